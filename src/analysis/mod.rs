@@ -1,0 +1,3 @@
+//! Host-side analysis in f64: fits, statistics and the spacing study.
+
+pub mod fit;

@@ -1,0 +1,713 @@
+//! The step: one time step of a batch of instances of one rod, lane-major (structure of arrays)
+//! so that every inner loop runs over instances and vectorises. `shaders/step.wgsl` mirrors it
+//! function for function with one invocation per instance.
+//!
+//! State kept relative to the nominal motion: torsion φ = θ − Ω∫s, axial u = y − V∫s, and both
+//! further split as s(t)·q_qs + q̂ where q_qs = K⁻¹·F_nominal is the quasi-static response to the
+//! nominal bit load; the state holds q̂, which stays small, so f32 keeps its digits. Lateral and
+//! axial states are likewise offsets from the static equilibrium under gravity, whose forces
+//! (gravity against the static wall reaction) cancel exactly and so never enter the step.
+
+use crate::backend::cpu::tables::{DriveState, Tables};
+use crate::model::instance::InstanceParams;
+use crate::model::params::Integrator;
+use crate::model::statics;
+use crate::observe::{self, slot, Observables};
+use crate::real::Real;
+use crate::rng;
+
+/// Three history vectors of one system: Houbolt (u[n], Δ[n], Δ[n−1]) with Δ[n] = u[n] − u[n−1];
+/// Newmark (u, v, a).
+#[derive(Clone, Debug)]
+pub struct History<R> {
+    pub h: [Vec<R>; 3],
+}
+
+impl<R: Real> History<R> {
+    fn at_rest(initial: Vec<R>, integrator: Integrator) -> Self {
+        let zeros = vec![R::zero(); initial.len()];
+        match integrator {
+            // At rest before t = 0, so the past increments are exactly zero (Houbolt's
+            // starter); Newmark starts from zero velocity and acceleration.
+            Integrator::Houbolt | Integrator::Newmark => History {
+                h: [initial, zeros.clone(), zeros],
+            },
+        }
+    }
+}
+
+/// A batch of `lanes` instances of one rod.
+pub struct Batch<'t, R> {
+    pub tables: &'t Tables<R>,
+    pub lanes: usize,
+    pub params: Vec<InstanceParams>,
+    /// Static lateral z-plane state per lane (all lateral DOFs), the vibration radius's origin.
+    pub static_lateral: Vec<R>,
+    /// The wall's static reaction (z) at each rod node per lane, which balanced gravity there.
+    pub static_reaction: Vec<R>,
+    pub torsion: History<R>,
+    pub axial: History<R>,
+    pub lateral_x: History<R>,
+    pub lateral_z: History<R>,
+    pub xi_prev: Vec<R>,
+    pub xi_next: Vec<R>,
+    pub acc: Vec<R>,
+    pub step: u32,
+    // Scratch, reused every step.
+    f_torsion: Vec<R>,
+    f_axial: Vec<R>,
+    f_x: Vec<R>,
+    f_z: Vec<R>,
+    combo: Vec<R>,
+    solved: Vec<R>,
+    /// Physical angular and axial speeds at the predicted state, per node.
+    omega_pred: Vec<R>,
+    axial_speed_pred: Vec<R>,
+    /// Normal force and penetration per rod node from this step's contact pass.
+    normal: Vec<R>,
+    penetration: Vec<R>,
+    bouncing: Vec<bool>,
+    /// Per lane: the face's damper c_bit, and the axial effective matrix's last inverse pivot
+    /// with c_bit added to the bit's diagonal.
+    bit_damping: Vec<R>,
+    axial_last_inv: Vec<R>,
+    /// Velocities at n+1 (for observation), per node.
+    v_axial_new: Vec<R>,
+    v_torsion_new: Vec<R>,
+    v_lateral: Vec<R>,
+}
+
+#[inline(always)]
+fn r<R: Real>(x: f64) -> R {
+    R::of(x)
+}
+
+impl<'t, R: Real> Batch<'t, R> {
+    /// A batch at rest in static equilibrium under gravity.
+    pub fn new(tables: &'t Tables<R>, params: Vec<InstanceParams>) -> Self {
+        let lanes = params.len();
+        let n = tables.nodes;
+        let p = &tables.params;
+        let lane_major = |per_lane: &dyn Fn(usize) -> Vec<f64>, len: usize| {
+            let cols: Vec<Vec<f64>> = (0..lanes).map(per_lane).collect();
+            let mut out = vec![R::zero(); len * lanes];
+            for (l, col) in cols.iter().enumerate() {
+                for (i, &v) in col.iter().enumerate() {
+                    out[i * lanes + l] = R::of(v);
+                }
+            }
+            out
+        };
+        let static_lateral = lane_major(
+            &|l| statics::lateral_equilibrium(p, &tables.rod, &params[l]),
+            2 * n,
+        );
+        let static_reaction = lane_major(
+            &|l| {
+                let z = statics::lateral_equilibrium(p, &tables.rod, &params[l]);
+                (0..n - 1)
+                    .map(|i| statics::wall_reaction(&params[l], i, z[2 * i]))
+                    .collect()
+            },
+            n - 1,
+        );
+        let picks = tables.pick_radius.len();
+        let mut xi_prev = vec![R::zero(); picks * lanes];
+        let mut xi_next = vec![R::zero(); picks * lanes];
+        for (l, ip) in params.iter().enumerate() {
+            for j in 0..picks {
+                // Stationary start: ξ(0) ~ N(0, σ²), then one OU step to the first knot.
+                let x0 = ip.perturbation_std * knot_normal(ip, j, 0);
+                xi_prev[j * lanes + l] = R::of(x0 as f64);
+                xi_next[j * lanes + l] = R::of(ou_step(ip, x0, knot_normal(ip, j, 1)) as f64);
+            }
+        }
+        let points = tables.measure.len();
+        let init = observe::initial_slots(points);
+        let mut acc = vec![R::zero(); init.len() * lanes];
+        for (s, &v) in init.iter().enumerate() {
+            for l in 0..lanes {
+                acc[s * lanes + l] = R::of(v);
+            }
+        }
+        let zeros = |k: usize| vec![R::zero(); k * lanes];
+        let bit_damping = params
+            .iter()
+            .map(|ip| R::of(ip.bit_damping_n_s_per_m as f64))
+            .collect();
+        let axial_last_inv = params
+            .iter()
+            .map(|ip| {
+                let a = &tables.axial;
+                R::of(1.0 / (a.last_pivot + a.damper_coefficient * ip.bit_damping_n_s_per_m as f64))
+            })
+            .collect();
+        Batch {
+            tables,
+            lanes,
+            torsion: History::at_rest(zeros(n), tables.integrator),
+            axial: History::at_rest(zeros(n), tables.integrator),
+            lateral_x: History::at_rest(zeros(2 * n), tables.integrator),
+            lateral_z: History::at_rest(zeros(2 * n), tables.integrator),
+            static_lateral,
+            static_reaction,
+            params,
+            xi_prev,
+            xi_next,
+            acc,
+            step: 0,
+            f_torsion: zeros(n),
+            f_axial: zeros(n),
+            f_x: zeros(2 * n),
+            f_z: zeros(2 * n),
+            combo: zeros(2 * n),
+            solved: zeros(2 * n),
+            omega_pred: zeros(n),
+            axial_speed_pred: zeros(n),
+            normal: zeros(n),
+            penetration: zeros(n),
+            bouncing: vec![false; lanes],
+            bit_damping,
+            axial_last_inv,
+            v_axial_new: zeros(n),
+            v_torsion_new: zeros(n),
+            v_lateral: zeros(2 * n),
+        }
+    }
+
+    /// Advances every lane by one step, t[n] → t[n+1].
+    pub fn step(&mut self) {
+        let target = self.step + 1;
+        let drive = self.tables.drive(target);
+        self.advance_perturbations(target);
+        self.base_forces(&drive);
+        self.contact_forces(&drive);
+        self.bit_forces(&drive);
+        let t = self.tables;
+        let lanes = self.lanes;
+        let face = Some((&self.bit_damping[..], &self.axial_last_inv[..]));
+        integrate_system(
+            &mut self.torsion,
+            &t.torsion,
+            &self.f_torsion,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_torsion_new,
+            None,
+            t,
+            lanes,
+        );
+        integrate_system(
+            &mut self.axial,
+            &t.axial,
+            &self.f_axial,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_axial_new,
+            face,
+            t,
+            lanes,
+        );
+        integrate_system(
+            &mut self.lateral_x,
+            &t.lateral,
+            &self.f_x,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_lateral,
+            None,
+            t,
+            lanes,
+        );
+        integrate_system(
+            &mut self.lateral_z,
+            &t.lateral,
+            &self.f_z,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_lateral,
+            None,
+            t,
+            lanes,
+        );
+        self.step = target;
+        if target > t.settle_steps {
+            self.observe(&drive, (target - t.settle_steps) as f64);
+        }
+    }
+
+    /// Runs `steps` steps, calling `sample` after each one.
+    pub fn run_with(&mut self, steps: u32, mut sample: impl FnMut(&Self)) {
+        for _ in 0..steps {
+            self.step();
+            sample(self);
+        }
+    }
+
+    /// Perturbation knots: on a knot boundary the next knot is drawn (OU exact discretisation).
+    fn advance_perturbations(&mut self, target: u32) {
+        let lanes = self.lanes;
+        for (l, ip) in self.params.iter().enumerate() {
+            let k = ip.perturbation_knot_steps;
+            if target % k == 0 {
+                let knot = target / k;
+                for j in 0..self.tables.pick_radius.len() {
+                    let prev = self.xi_next[j * lanes + l];
+                    self.xi_prev[j * lanes + l] = prev;
+                    let next = ou_step(ip, prev.f64() as f32, knot_normal(ip, j, knot + 1));
+                    self.xi_next[j * lanes + l] = R::of(next as f64);
+                }
+            }
+        }
+    }
+
+    /// Gravity, the nominal motion's inertia and the quasi-static split's correction terms.
+    fn base_forces(&mut self, d: &DriveState) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let n = t.nodes;
+        let (s, s_dot, s_ddot) = (r::<R>(d.s), r::<R>(d.s_dot), r::<R>(d.s_ddot));
+        let bit = n - 1;
+        for i in 0..n {
+            let jt = t.torsion.mass[i];
+            let ma = t.axial.mass[i];
+            for l in 0..lanes {
+                let ip = &self.params[l];
+                let t0 = R::of(ip.bit_torque_n_m as f64);
+                let w0 = R::of(ip.bit_weight_n as f64);
+                let mut ft = -jt * t.omega * s_dot + s_ddot * t0 * jt * t.torsion_green[i];
+                let mut fa = -ma * t.feed * s_dot + s_ddot * w0 * ma * t.axial_green[i];
+                if i == bit {
+                    ft = ft + (s + s_dot * t.damping) * t0;
+                    fa = fa + (s + s_dot * t.damping) * w0;
+                }
+                self.f_torsion[i * lanes + l] = ft;
+                self.f_axial[i * lanes + l] = fa;
+                // Physical speeds at the predicted state, for friction and the bit law.
+                let (_, qt) = predict(&self.torsion, i, l, lanes, t.integrator, t.dt);
+                let (_, qa) = predict(&self.axial, i, l, lanes, t.integrator, t.dt);
+                self.omega_pred[i * lanes + l] = s * t.omega - s_dot * t0 * t.torsion_green[i] + qt;
+                self.axial_speed_pred[i * lanes + l] =
+                    s * t.feed - s_dot * w0 * t.axial_green[i] + qa;
+            }
+        }
+        for d in 0..2 * n {
+            for l in 0..lanes {
+                self.f_x[d * lanes + l] = R::zero();
+                self.f_z[d * lanes + l] = R::zero();
+            }
+        }
+    }
+
+    /// The dynamic gap element at every rod node: normal force with yield, regularised Coulomb
+    /// friction around the circumference (lateral force and torque) and along the axis.
+    fn contact_forces(&mut self, _d: &DriveState) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let vreg2 = t.friction_regularisation * t.friction_regularisation;
+        for i in 0..t.cells {
+            let w = 2 * i;
+            for l in 0..lanes {
+                let ip = &self.params[l];
+                let (x, vx) = predict(&self.lateral_x, w, l, lanes, t.integrator, t.dt);
+                let (dz, vz) = predict(&self.lateral_z, w, l, lanes, t.integrator, t.dt);
+                let z = self.static_lateral[w * lanes + l] + dz;
+                // The static reaction balanced gravity; only the change acts on the offset.
+                let fz_static = self.static_reaction[i * lanes + l];
+                self.f_z[w * lanes + l] = self.f_z[w * lanes + l] - fz_static;
+                let stab = ip.is_stabilizer(i);
+                let (clr, kw, cw, mu, mu_axial, radius) = if stab {
+                    (
+                        ip.stabilizer_clearance_m,
+                        ip.stabilizer_stiffness_n_per_m,
+                        ip.stabilizer_damping_n_s_per_m,
+                        ip.stabilizer_friction,
+                        ip.stabilizer_friction,
+                        t.stabilizer_radius,
+                    )
+                } else {
+                    (
+                        ip.wall_clearance_m,
+                        ip.wall_stiffness_n_per_m,
+                        ip.wall_damping_n_s_per_m,
+                        ip.wall_friction,
+                        ip.axial_friction,
+                        t.rod_radius,
+                    )
+                };
+                let (clr, kw, cw) = (R::of(clr as f64), R::of(kw as f64), R::of(cw as f64));
+                let (mu, mu_axial) = (R::of(mu as f64), R::of(mu_axial as f64));
+                let yield_m = R::of(ip.wall_yield_m as f64);
+                let rr = (x * x + z * z).sqrt();
+                let e = rr - clr;
+                let k = i * lanes + l;
+                if e > R::zero() {
+                    let nx = x / rr;
+                    let nz = z / rr;
+                    let e_dot = vx * nx + vz * nz;
+                    let fn_ = (kw * e.min(yield_m) + cw * e_dot).max(R::zero());
+                    // One slip velocity (circumferential and axial) sets the friction's
+                    // direction, so a turning rod's axial friction is small.
+                    let slip = self.omega_pred[k] * radius + (vx * nz - vz * nx);
+                    let va = self.axial_speed_pred[k];
+                    let inv_slip = R::one() / (slip * slip + va * va + vreg2).sqrt();
+                    let ft = -mu * fn_ * slip * inv_slip;
+                    let fa = -mu_axial * fn_ * va * inv_slip;
+                    self.f_x[w * lanes + l] = self.f_x[w * lanes + l] - fn_ * nx + ft * nz;
+                    self.f_z[w * lanes + l] = self.f_z[w * lanes + l] - fn_ * nz - ft * nx;
+                    self.f_torsion[k] = self.f_torsion[k] + ft * radius;
+                    self.f_axial[k] = self.f_axial[k] + fa;
+                    self.normal[k] = fn_;
+                    self.penetration[k] = e;
+                } else {
+                    self.normal[k] = R::zero();
+                    self.penetration[k] = e;
+                }
+            }
+        }
+    }
+
+    /// Eqs. 8–10: the cutting law at the depth of cut δ = 2π·v_bit/Ω with each pick's share
+    /// perturbed by ξ_j, the resisting torque, the weight on bit and the lateral bit force;
+    /// nothing while the bit is off the face (δ ≤ 0, bit bounce).
+    ///
+    /// Axial: W = c_bit·v_bit + s·W₀·ξ̄. The damper's part c_bit·q̂̇ is in the effective matrix,
+    /// so only the rest is explicit here; during bounce the implicit damper is cancelled.
+    fn bit_forces(&mut self, d: &DriveState) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let bit = t.nodes - 1;
+        let wb = 2 * bit;
+        let picks = t.pick_radius.len();
+        let (s, s_dot) = (r::<R>(d.s), r::<R>(d.s_dot));
+        let inv_picks = R::one() / R::of(picks as f64);
+        for l in 0..lanes {
+            let ip = &self.params[l];
+            let k = bit * lanes + l;
+            let c_bit = self.bit_damping[l];
+            let v_bit = self.axial_speed_pred[k];
+            let cutting = v_bit > R::zero();
+            self.bouncing[l] = !cutting;
+            let t0 = R::of(ip.bit_torque_n_m as f64);
+            let w0 = R::of(ip.bit_weight_n as f64);
+            if !cutting {
+                let (_, q_dot) = predict(&self.axial, bit, l, lanes, t.integrator, t.dt);
+                // No load on the bit: the split's nominal terms stay, the implicit damper goes.
+                self.f_axial[k] = self.f_axial[k] + c_bit * q_dot;
+                continue;
+            }
+            let knot_steps = ip.perturbation_knot_steps;
+            let frac = R::of(((self.step + 1) % knot_steps) as f64 / knot_steps as f64);
+            let depth_ratio = v_bit / t.feed;
+            let (q_bit, _) = predict(&self.torsion, bit, l, lanes, t.integrator, t.dt);
+            let angle = r::<R>(d.phase) - s * t0 * t.torsion_green[bit] + q_bit;
+            let (sin_a, cos_a) = (angle.sin(), angle.cos());
+            let tangential_unit = t0 * t.inv_radius_sum;
+            let mut torque = R::zero();
+            let mut xi_sum = R::zero();
+            let mut fx = R::zero();
+            let mut fz = R::zero();
+            for j in 0..picks {
+                let xa = self.xi_prev[j * lanes + l];
+                let xb = self.xi_next[j * lanes + l];
+                let xi = xa + frac * (xb - xa);
+                let tangential = tangential_unit * (depth_ratio + s * xi);
+                torque = torque + t.pick_radius[j] * tangential;
+                xi_sum = xi_sum + xi;
+                // α_j = α_j0 + θ_bit; eq. 9's direction π + α_j.
+                let ca = t.pick_cos0[j] * cos_a - t.pick_sin0[j] * sin_a;
+                let sa = t.pick_sin0[j] * cos_a + t.pick_cos0[j] * sin_a;
+                let radial = t.radial_ratio * tangential;
+                fx = fx - radial * ca;
+                fz = fz - radial * sa;
+            }
+            // −W's explicit part: −c_bit·(s·V − ṡ·W₀·g) − s·W₀·ξ̄; with the split's +s·W₀ the
+            // nominal cancels (c_bit·V = W₀).
+            let explicit_weight = c_bit * (s * t.feed - s_dot * w0 * t.axial_green[bit])
+                + s * w0 * xi_sum * inv_picks;
+            self.f_axial[k] = self.f_axial[k] - explicit_weight;
+            self.f_torsion[k] = self.f_torsion[k] - torque;
+            self.f_x[wb * lanes + l] = self.f_x[wb * lanes + l] + fx;
+            self.f_z[wb * lanes + l] = self.f_z[wb * lanes + l] + fz;
+        }
+    }
+
+    /// Accumulates the observables of step n+1 (`count` = steps observed so far, this one too).
+    fn observe(&mut self, d: &DriveState, count: f64) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let points = t.measure.len();
+        let g = points * slot::PER_POINT;
+        let count = R::of(count);
+        let s_dot = r::<R>(d.s_dot);
+        let x_now = &self.lateral_x.h[0];
+        let z_now = &self.lateral_z.h[0];
+        for l in 0..lanes {
+            let ip = &self.params[l];
+            let w0 = R::of(ip.bit_weight_n as f64);
+            let a = |slot: usize| slot * lanes + l;
+            for (p, m) in t.measure.iter().enumerate() {
+                let (i0, i1) = (2 * m.node * lanes + l, 2 * (m.node + 1) * lanes + l);
+                let wt = R::of(m.weight);
+                let lerp = |v: &[R]| v[i0] + wt * (v[i1] - v[i0]);
+                let x = lerp(x_now);
+                let dz = lerp(z_now);
+                let radius = (x * x + dz * dz).sqrt();
+                let base = p * slot::PER_POINT;
+                let acc = &mut self.acc;
+                acc[a(base + slot::RADIUS_MAX)] = acc[a(base + slot::RADIUS_MAX)].max(radius);
+                let mean = acc[a(base + slot::RADIUS_MEAN)];
+                let delta = radius - mean;
+                let mean_new = mean + delta / count;
+                acc[a(base + slot::RADIUS_MEAN)] = mean_new;
+                acc[a(base + slot::RADIUS_M2)] =
+                    acc[a(base + slot::RADIUS_M2)] + delta * (radius - mean_new);
+                // Axial vibration velocity: the physical speed less the nominal feed.
+                let (j0, j1) = (m.node * lanes + l, (m.node + 1) * lanes + l);
+                let g0 = t.axial_green[m.node];
+                let g1 = t.axial_green[m.node + 1];
+                let v0 = self.v_axial_new[j0] - s_dot * w0 * g0;
+                let v1 = self.v_axial_new[j1] - s_dot * w0 * g1;
+                let v = v0 + wt * (v1 - v0);
+                acc[a(base + slot::AXIAL_PEAK)] = acc[a(base + slot::AXIAL_PEAK)].max(v.abs());
+                let last = acc[a(base + slot::AXIAL_LAST)];
+                if count > R::one() && v * last < R::zero() {
+                    acc[a(base + slot::AXIAL_CROSSINGS)] =
+                        acc[a(base + slot::AXIAL_CROSSINGS)] + R::one();
+                }
+                acc[a(base + slot::AXIAL_LAST)] = v;
+                let fn_ = self.normal[m.nearest * lanes + l];
+                let touching = fn_ > R::zero();
+                let was = acc[a(base + slot::IN_CONTACT)] > R::zero();
+                if touching && !was {
+                    acc[a(base + slot::IMPACTS)] = acc[a(base + slot::IMPACTS)] + R::one();
+                }
+                if touching {
+                    acc[a(base + slot::CONTACT_STEPS)] =
+                        acc[a(base + slot::CONTACT_STEPS)] + R::one();
+                }
+                acc[a(base + slot::IN_CONTACT)] = if touching { R::one() } else { R::zero() };
+                acc[a(base + slot::NORMAL_PEAK)] = acc[a(base + slot::NORMAL_PEAK)].max(fn_);
+            }
+            // Anywhere on the rod: the largest radius and penetration.
+            let mut any = self.acc[a(g + slot::RADIUS_ANY_MAX)];
+            let mut pen = self.acc[a(g + slot::PENETRATION_MAX)];
+            for i in 0..t.cells {
+                let k = 2 * i * lanes + l;
+                let x = x_now[k];
+                let dz = z_now[k];
+                any = any.max((x * x + dz * dz).sqrt());
+                pen = pen.max(self.penetration[i * lanes + l]);
+            }
+            self.acc[a(g + slot::RADIUS_ANY_MAX)] = any;
+            self.acc[a(g + slot::PENETRATION_MAX)] = pen;
+            // Bit speed ratio ω_bit/Ω.
+            let t0 = R::of(ip.bit_torque_n_m as f64);
+            let bit = t.nodes - 1;
+            let omega_bit = r::<R>(d.s) * t.omega - s_dot * t0 * t.torsion_green[bit]
+                + self.v_torsion_new[bit * lanes + l];
+            let ratio = omega_bit / t.omega;
+            let mean = self.acc[a(g + slot::SPEED_MEAN)];
+            let delta = ratio - mean;
+            let mean_new = mean + delta / count;
+            self.acc[a(g + slot::SPEED_MEAN)] = mean_new;
+            self.acc[a(g + slot::SPEED_M2)] =
+                self.acc[a(g + slot::SPEED_M2)] + delta * (ratio - mean_new);
+            self.acc[a(g + slot::SPEED_MIN)] = self.acc[a(g + slot::SPEED_MIN)].min(ratio);
+            if self.bouncing[l] {
+                self.acc[a(g + slot::BOUNCE_STEPS)] =
+                    self.acc[a(g + slot::BOUNCE_STEPS)] + R::one();
+            }
+        }
+    }
+
+    /// The observables of every lane so far.
+    pub fn observables(&self) -> Vec<Observables> {
+        let t = self.tables;
+        let points = t.measure.len();
+        let observed = self.step.saturating_sub(t.settle_steps);
+        let n_slots = observe::slots(points);
+        (0..self.lanes)
+            .map(|l| {
+                let acc: Vec<f64> = (0..n_slots)
+                    .map(|s| self.acc[s * self.lanes + l].f64())
+                    .collect();
+                observe::finish(&acc, points, observed, t.params.dt_s)
+            })
+            .collect()
+    }
+
+    /// Lane `l`'s current lateral position of rod node i relative to its static position.
+    pub fn lateral_offset(&self, l: usize, node: usize) -> (f64, f64) {
+        let k = 2 * node * self.lanes + l;
+        (self.lateral_x.h[0][k].f64(), self.lateral_z.h[0][k].f64())
+    }
+
+    /// Absolute lateral position (x, z) of rod node i.
+    pub fn lateral_position(&self, l: usize, node: usize) -> (f64, f64) {
+        let k = 2 * node * self.lanes + l;
+        (
+            self.lateral_x.h[0][k].f64(),
+            (self.static_lateral[k] + self.lateral_z.h[0][k]).f64(),
+        )
+    }
+
+    /// Axial vibration velocity (physical less nominal feed) at node i, at the last step.
+    pub fn axial_velocity(&self, l: usize, node: usize) -> f64 {
+        let d = self.tables.drive(self.step);
+        let w0 = self.params[l].bit_weight_n as f64;
+        self.v_axial_new[node * self.lanes + l].f64()
+            - d.s_dot * w0 * self.tables.axial_green[node].f64()
+    }
+
+    /// The bit's angular speed over Ω at the last step.
+    pub fn bit_speed_ratio(&self, l: usize) -> f64 {
+        let t = self.tables;
+        let d = t.drive(self.step);
+        let t0 = self.params[l].bit_torque_n_m as f64;
+        let bit = t.nodes - 1;
+        (d.s * t.omega.f64() - d.s_dot * t0 * t.torsion_green[bit].f64()
+            + self.v_torsion_new[bit * self.lanes + l].f64())
+            / t.omega.f64()
+    }
+}
+
+/// The normal draw for pick `j` at knot `knot` of one instance.
+fn knot_normal(ip: &InstanceParams, j: usize, knot: u32) -> f32 {
+    let seed = ip.seed_lo as u64 | (ip.seed_hi as u64) << 32;
+    let w = rng::block(seed, ip.instance, rng::stream::PICK_BASE + j as u32, knot);
+    rng::normal_f32(w[0], w[1])
+}
+
+/// One exact Ornstein–Uhlenbeck step between knots, in f32 as on the device.
+fn ou_step(ip: &InstanceParams, prev: f32, normal: f32) -> f32 {
+    let a = ip.perturbation_decay;
+    a * prev + (1.0 - a * a).sqrt() * ip.perturbation_std * normal
+}
+
+/// Predicted displacement and velocity of DOF `i`, lane `l`, at t[n+1].
+#[inline(always)]
+fn predict<R: Real>(
+    h: &History<R>,
+    i: usize,
+    l: usize,
+    lanes: usize,
+    integ: Integrator,
+    dt: R,
+) -> (R, R) {
+    let k = i * lanes + l;
+    let (a, b, c) = (h.h[0][k], h.h[1][k], h.h[2][k]);
+    match integ {
+        // Slots (u[n], Δ[n], Δ[n−1]): quadratic extrapolation 3u[n] − 3u[n−1] + u[n−2].
+        Integrator::Houbolt => (
+            a + r::<R>(2.0) * b - c,
+            (r::<R>(2.5) * b - r::<R>(1.5) * c) / dt,
+        ),
+        // Slots (u, v, a).
+        Integrator::Newmark => (a + dt * b + r::<R>(0.5) * dt * dt * c, b + dt * c),
+    }
+}
+
+/// One implicit step of one system in increment form, for every lane: solves A·Δ = r for the
+/// increment Δ = u[n+1] − u[n], so that f32 never subtracts two nearly equal displacements.
+/// Writes the velocity at t[n+1] of every DOF into `velocity`.
+///
+/// Houbolt, slots (u[n], Δ[n], Δ[n−1]):
+///   r = F − K·(u[n] − c/Δt·(7/6·Δ[n] − 1/3·Δ[n−1])) + M/Δt²·(3Δ[n] − Δ[n−1]),
+///   v[n+1] = (11Δ − 7Δ[n] + 2Δ[n−1])/(6Δt).
+/// Newmark, slots (u, v, a): r = F − K·(u − c·v) + M·(4v/Δt + a).
+#[allow(clippy::too_many_arguments)]
+fn integrate_system<R: Real>(
+    hist: &mut History<R>,
+    sys: &crate::backend::cpu::tables::SystemTables<R>,
+    force: &[R],
+    combo: &mut Vec<R>,
+    solved: &mut Vec<R>,
+    velocity: &mut [R],
+    last_damper: Option<(&[R], &[R])>,
+    t: &Tables<R>,
+    lanes: usize,
+) {
+    let last = (n_of(sys) - 1) * lanes;
+    let n = sys.mass.len();
+    let len = n * lanes;
+    let dt = t.dt;
+    combo.resize(len, R::zero());
+    solved.resize(len, R::zero());
+    let c = t.damping;
+    match t.integrator {
+        Integrator::Houbolt => {
+            let inv_dt2 = R::one() / (dt * dt);
+            let c_dt = c / dt;
+            for i in 0..n {
+                let m = sys.mass[i] * inv_dt2;
+                for l in 0..lanes {
+                    let k = i * lanes + l;
+                    let (u, d1, d2) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
+                    solved[k] = force[k] + m * (r::<R>(3.0) * d1 - d2);
+                    combo[k] = u - c_dt * (r::<R>(7.0 / 6.0) * d1 - d2 / r::<R>(3.0));
+                }
+            }
+            sys.stiffness
+                .mul_add_lanes(&combo[..len], &mut solved[..len], -R::one(), lanes);
+            let inv_6dt = R::one() / (r::<R>(6.0) * dt);
+            if let Some((damper, _)) = last_damper {
+                // −c·v[n+1]: its 11Δ/(6Δt) part sits in the pivot, the history part here.
+                for l in 0..lanes {
+                    let k = last + l;
+                    let (d1, d2) = (hist.h[1][k], hist.h[2][k]);
+                    solved[k] =
+                        solved[k] + damper[l] * (r::<R>(7.0) * d1 - r::<R>(2.0) * d2) * inv_6dt;
+                }
+            }
+            sys.factor
+                .solve_lanes_last(&mut solved[..len], lanes, last_damper.map(|d| d.1));
+            for k in 0..len {
+                let (u, d1, d2) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
+                let d = solved[k];
+                velocity[k] = (r::<R>(11.0) * d - r::<R>(7.0) * d1 + r::<R>(2.0) * d2) * inv_6dt;
+                hist.h[0][k] = u + d;
+                hist.h[1][k] = d;
+                hist.h[2][k] = d1;
+            }
+        }
+        Integrator::Newmark => {
+            let a1 = r::<R>(4.0) / dt;
+            for i in 0..n {
+                let m = sys.mass[i];
+                for l in 0..lanes {
+                    let k = i * lanes + l;
+                    let (u, v, a) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
+                    solved[k] = force[k] + m * (a1 * v + a);
+                    combo[k] = u - c * v;
+                }
+            }
+            sys.stiffness
+                .mul_add_lanes(&combo[..len], &mut solved[..len], -R::one(), lanes);
+            if let Some((damper, _)) = last_damper {
+                // −c·v[n+1] = −c·(2Δ/Δt − v): 2c/Δt sits in the pivot, c·v here.
+                for l in 0..lanes {
+                    let k = last + l;
+                    solved[k] = solved[k] + damper[l] * hist.h[1][k];
+                }
+            }
+            sys.factor
+                .solve_lanes_last(&mut solved[..len], lanes, last_damper.map(|d| d.1));
+            let a0 = r::<R>(4.0) / (dt * dt);
+            for k in 0..len {
+                let (u, v, a) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
+                let d = solved[k];
+                let a_new = a0 * (d - dt * v) - a;
+                let v_new = v + r::<R>(0.5) * dt * (a + a_new);
+                velocity[k] = v_new;
+                hist.h[0][k] = u + d;
+                hist.h[1][k] = v_new;
+                hist.h[2][k] = a_new;
+            }
+        }
+    }
+}
+
+fn n_of<R: Real>(sys: &crate::backend::cpu::tables::SystemTables<R>) -> usize {
+    sys.mass.len()
+}

@@ -1,0 +1,175 @@
+//! Everything the step reads that is the same for every instance of one rod: operators and
+//! their factors in the step's precision, gravity, pick layout, measure points and the drive
+//! schedule. Built once per rod and shared by every batch (and, on the GPU, uploaded once).
+
+use crate::integrate::banded::{BandedFactor, BandedOperator};
+use crate::integrate::scheme::EffectiveCoefficients;
+use crate::model::bit::PickLayout;
+use crate::model::params::{Integrator, Params};
+use crate::model::rod::{LinearSystem, RodMatrices};
+use crate::real::Real;
+
+/// One linear system in the step's precision: M, K (for C·x = c·K·x) and the effective factor.
+#[derive(Clone, Debug)]
+pub struct SystemTables<R> {
+    pub mass: Vec<R>,
+    pub stiffness: BandedOperator<R>,
+    pub factor: BandedFactor<R>,
+    /// The effective matrix's last pivot D[n−1] in f64, for per-instance bit terms.
+    pub last_pivot: f64,
+    /// What multiplies a damper in the effective matrix (Houbolt 11/(6Δt), Newmark 2/Δt).
+    pub damper_coefficient: f64,
+}
+
+impl<R: Real> SystemTables<R> {
+    fn new(sys: &LinearSystem, integrator: Integrator, dt: f64, damping: f64) -> Self {
+        let co = EffectiveCoefficients::of(integrator, dt);
+        let mut a = sys
+            .stiffness
+            .combine(1.0 + co.damping * damping, &sys.stiffness, 0.0);
+        a.add_diagonal(&sys.mass.iter().map(|m| co.mass * m).collect::<Vec<_>>());
+        let factor = a.factor().expect("effective matrix is positive definite");
+        SystemTables {
+            mass: sys.mass.iter().map(|&m| R::of(m)).collect(),
+            stiffness: sys.stiffness.cast(),
+            last_pivot: 1.0 / factor.inv_d[factor.n - 1],
+            damper_coefficient: co.damping,
+            factor: factor.cast(),
+        }
+    }
+}
+
+/// A measure point: linear interpolation between rod nodes `node` and `node + 1`.
+#[derive(Clone, Copy, Debug)]
+pub struct MeasurePoint {
+    pub node: usize,
+    pub weight: f64,
+    /// The nearest node, whose contact the point reports.
+    pub nearest: usize,
+}
+
+/// The drive's spin-up factor s(t) ∈ [0, 1] and its derivatives, and the nominal bit angle.
+#[derive(Clone, Copy, Debug)]
+pub struct DriveState {
+    pub s: f64,
+    pub s_dot: f64,
+    pub s_ddot: f64,
+    /// Ω·∫s dt modulo 2π, from the integer step count in f64.
+    pub phase: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Tables<R> {
+    pub params: Params,
+    pub rod: RodMatrices,
+    pub cells: usize,
+    pub nodes: usize,
+    pub integrator: Integrator,
+    pub dt: R,
+    pub damping: R,
+    pub torsion: SystemTables<R>,
+    pub axial: SystemTables<R>,
+    pub lateral: SystemTables<R>,
+    /// K⁻¹·e_bit of torsion and axial: the quasi-static shape the nominal bit load ramps along.
+    pub torsion_green: Vec<R>,
+    pub axial_green: Vec<R>,
+    pub omega: R,
+    pub feed: R,
+    pub rod_radius: R,
+    pub stabilizer_radius: R,
+    pub friction_regularisation: R,
+    pub pick_radius: Vec<R>,
+    pub pick_cos0: Vec<R>,
+    pub pick_sin0: Vec<R>,
+    pub inv_radius_sum: R,
+    pub radial_ratio: R,
+    pub measure: Vec<MeasurePoint>,
+    pub steps: u32,
+    pub settle_steps: u32,
+}
+
+impl<R: Real> Tables<R> {
+    /// Builds the tables of the rod described by `p` (its rod-level values; instance values such
+    /// as hardness or clearance live in `InstanceParams`).
+    pub fn new(p: &Params) -> Self {
+        let rod = RodMatrices::new(p);
+        let dt = p.dt_s;
+        let c = p.damping_s;
+        let cells = p.cells as usize;
+        let picks = PickLayout::new(p);
+        let cast = |v: &[f64]| v.iter().map(|&x| R::of(x)).collect::<Vec<R>>();
+        let dl = p.cell_length_m();
+        let measure = p
+            .measure_points_m
+            .iter()
+            .map(|&y| {
+                let u = (y / dl - 0.5).clamp(0.0, (cells - 1) as f64);
+                let node = (u.floor() as usize).min(cells - 2);
+                let weight = u - node as f64;
+                let nearest = if weight < 0.5 { node } else { node + 1 };
+                MeasurePoint {
+                    node,
+                    weight,
+                    nearest,
+                }
+            })
+            .collect();
+        Tables {
+            cells,
+            nodes: rod.nodes,
+            integrator: p.integrator,
+            dt: R::of(dt),
+            damping: R::of(c),
+            torsion: SystemTables::new(&rod.torsion, p.integrator, dt, c),
+            axial: SystemTables::new(&rod.axial, p.integrator, dt, c),
+            lateral: SystemTables::new(&rod.lateral, p.integrator, dt, c),
+            torsion_green: cast(&rod.torsion.green(cells)),
+            axial_green: cast(&rod.axial.green(cells)),
+            omega: R::of(p.omega_rad_s()),
+            feed: R::of(p.feed_m_s()),
+            rod_radius: R::of(p.rod_radius_m()),
+            stabilizer_radius: R::of(p.rod_radius_m() + 0.5 * p.stabilizer_oversize_m),
+            friction_regularisation: R::of(p.friction_regularisation_m_s),
+            pick_radius: cast(&picks.radius_m),
+            pick_cos0: picks.angle_rad.iter().map(|a| R::of(a.cos())).collect(),
+            pick_sin0: picks.angle_rad.iter().map(|a| R::of(a.sin())).collect(),
+            inv_radius_sum: R::of(1.0 / picks.radius_sum_m()),
+            radial_ratio: R::of(p.pick_radial_force_ratio),
+            measure,
+            steps: p.steps(),
+            settle_steps: p.settle_steps(),
+            params: p.clone(),
+            rod,
+        }
+    }
+
+    /// The drive at step `step` (t = step·Δt): a half-cosine spin-up of speed and feed.
+    pub fn drive(&self, step: u32) -> DriveState {
+        drive_state(&self.params, step)
+    }
+}
+
+/// s(t) = ½(1 − cos(π t/t_r)) for t < t_r, then 1; phase = Ω·∫₀ᵗ s.
+pub fn drive_state(p: &Params, step: u32) -> DriveState {
+    use std::f64::consts::{PI, TAU};
+    let t = step as f64 * p.dt_s;
+    let tr = p.spin_up_s;
+    let omega = p.omega_rad_s();
+    let (s, s_dot, s_ddot, integral) = if tr > 0.0 && t < tr {
+        let x = PI * t / tr;
+        (
+            0.5 * (1.0 - x.cos()),
+            0.5 * PI / tr * x.sin(),
+            0.5 * (PI / tr).powi(2) * x.cos(),
+            0.5 * t - 0.5 * tr / PI * x.sin(),
+        )
+    } else {
+        (1.0, 0.0, 0.0, t - 0.5 * tr)
+    };
+    DriveState {
+        s,
+        s_dot,
+        s_ddot,
+        phase: (omega * integral).rem_euclid(TAU),
+    }
+}

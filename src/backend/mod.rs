@@ -1,0 +1,3 @@
+//! Backends that integrate batches of instances.
+
+pub mod cpu;

@@ -1,0 +1,110 @@
+//! Subcommands: raw flags (clap) first, then validated library inputs, then the call.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+mod simulate;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "auger",
+    version,
+    about = "Monte Carlo sweeps of auger drill-rod vibration"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Flags that pick and change the rod parameters, shared by the commands that run one rod.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RodArgs {
+    /// Parameter preset: paper or steel.
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// Coal hardness (Protodyakonov f).
+    #[arg(long)]
+    pub hardness: Option<f64>,
+    /// Stabilizer spacing in m, or "none".
+    #[arg(long)]
+    pub spacing: Option<String>,
+    /// Simulated time in s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Time step in s.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Any parameter by its JSON name: --set key=value (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl RodArgs {
+    /// Phase two: the validated parameters.
+    pub fn params(&self) -> Result<auger::Params> {
+        let mut p = auger::Params::preset(&self.preset)?;
+        if let Some(f) = self.hardness {
+            p.set("hardness_f", &f.to_string())?;
+        }
+        if let Some(s) = &self.spacing {
+            p.set("stabilizer_spacing_m", s)?;
+        }
+        if let Some(d) = self.duration {
+            p.set("duration_s", &d.to_string())?;
+        }
+        if let Some(dt) = self.dt {
+            p.set("dt_s", &dt.to_string())?;
+        }
+        for kv in &self.set {
+            let (k, v) = kv
+                .split_once('=')
+                .with_context(|| format!("invalid --set {kv:?}: expected key=value"))?;
+            p.set(k.trim(), v.trim())?;
+        }
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Integrate one rod and write its time series, summary and plots.
+    Simulate {
+        #[command(flatten)]
+        rod: RodArgs,
+        /// Seed of the pick-load perturbations.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output folder.
+        #[arg(long, default_value = "out/simulate")]
+        out: PathBuf,
+        /// Time-series sampling interval in s.
+        #[arg(long, default_value_t = 0.005)]
+        sample_interval: f64,
+    },
+    /// Print the linear model's first natural frequencies (torsional, axial, lateral).
+    Modes {
+        #[command(flatten)]
+        rod: RodArgs,
+        /// How many of each to print.
+        #[arg(long, default_value_t = 5)]
+        count: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Simulate {
+            rod,
+            seed,
+            out,
+            sample_interval,
+        } => simulate::run(&rod.params()?, seed, &out, sample_interval),
+        Command::Modes { rod, count, json } => simulate::modes(&rod.params()?, count, json),
+    }
+}

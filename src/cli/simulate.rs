@@ -1,0 +1,113 @@
+//! `auger simulate` and `auger modes`.
+
+use std::path::Path;
+
+use anyhow::{bail, Result};
+
+use auger::report::{atomic, plot, summary};
+use auger::Params;
+
+pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64) -> Result<()> {
+    if !(sample_interval.is_finite() && sample_interval > 0.0) {
+        bail!("invalid --sample-interval = {sample_interval}: must be > 0");
+    }
+    let every = ((sample_interval / p.dt_s).round() as u32).max(1);
+    let sim = auger::simulate::simulate(p, seed, every)?;
+    atomic::ensure_dir(out)?;
+    summary::write_timeseries(&out.join("timeseries.csv"), &sim)?;
+    let labels: Vec<String> = p
+        .measure_points_m
+        .iter()
+        .enumerate()
+        .map(|(i, y)| format!("point {} ({y} m)", i + 1))
+        .collect();
+    let settle = p.settle_s;
+    let trails: Vec<Vec<(f64, f64)>> = (0..p.measure_points_m.len())
+        .map(|k| {
+            sim.samples
+                .iter()
+                .filter(|s| s.time_s >= settle)
+                .map(|s| {
+                    let pt = s.points[k];
+                    (1e3 * pt[0], 1e3 * pt[1])
+                })
+                .collect()
+        })
+        .collect();
+    plot::trails(&out.join("trails.svg"), &labels, &trails)?;
+    let radii: Vec<f64> = sim
+        .observables
+        .points
+        .iter()
+        .map(|o| o.max_radius_mm)
+        .collect();
+    plot::radius_depth(
+        &out.join("radius_depth.svg"),
+        &format!("max vibration radius, f = {}", p.hardness_f),
+        &p.measure_points_m,
+        &radii,
+        None,
+        sim.fit.as_ref(),
+    )?;
+    // The summary last: its presence means the run completed.
+    atomic::write_json(&out.join("summary.json"), &summary::summary_json(&sim))?;
+    let steps = p.steps() as f64;
+    println!(
+        "simulated {:.1} s in {} steps ({:.2} s wall, {:.0} steps/s); wrote {}",
+        p.duration_s,
+        p.steps(),
+        sim.wall_s,
+        steps / sim.wall_s,
+        out.display()
+    );
+    println!("point  y(m)  max r(mm)  mean r(mm)  var(mm²)  peak v_ax(mm/s)  f_ax(Hz)  contact");
+    for (i, (o, y)) in sim
+        .observables
+        .points
+        .iter()
+        .zip(&p.measure_points_m)
+        .enumerate()
+    {
+        println!(
+            "{:>5}  {:>4}  {:>9.3}  {:>10.3}  {:>8.4}  {:>15.3}  {:>8.2}  {:>7.3}",
+            i + 1,
+            y,
+            o.max_radius_mm,
+            o.mean_radius_mm,
+            o.radius_variance_mm2,
+            o.peak_axial_velocity_mm_s,
+            o.axial_frequency_hz,
+            o.contact_fraction
+        );
+    }
+    if let Some(f) = &sim.fit {
+        println!(
+            "fit: r = {:.4} mm · exp({:.5}/m · d), R² = {:.3}",
+            f.a_mm, f.b_per_m, f.r2
+        );
+    }
+    Ok(())
+}
+
+pub fn modes(p: &Params, count: usize, json: bool) -> Result<()> {
+    let m = summary::modes(p);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary::modes_json(p, &m, count))?
+        );
+        return Ok(());
+    }
+    let show = |name: &str, v: &[f64]| {
+        let s: Vec<String> = v.iter().take(count).map(|f| format!("{f:.4}")).collect();
+        println!("{name:<10} {}", s.join("  "));
+    };
+    println!(
+        "natural frequencies (Hz) of the linear model, {} cells:",
+        p.cells
+    );
+    show("torsional", &m.torsional_hz);
+    show("axial", &m.axial_hz);
+    show("lateral", &m.lateral_hz);
+    Ok(())
+}

@@ -1,0 +1,39 @@
+//! The library's error type: every message names the field and the value.
+
+use std::fmt::Display;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("invalid {field} = {value}: {reason}")]
+    Invalid {
+        field: String,
+        value: String,
+        reason: String,
+    },
+    #[error("{path}: {message}")]
+    File { path: String, message: String },
+    #[error("no GPU adapter: {0}")]
+    NoAdapter(String),
+    #[error("GPU: {0}")]
+    Gpu(String),
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+impl Error {
+    pub fn invalid(field: &str, value: impl Display, reason: &str) -> Self {
+        Error::Invalid {
+            field: field.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+    pub fn file(path: impl Display, message: impl Display) -> Self {
+        Error::File {
+            path: path.to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,250 @@
+//! Symmetric banded matrices and their LDLᵀ factors, solved for many right-hand sides at once.
+//!
+//! Vectors are lane-major: entry `i` of lane `l` is `x[i * lanes + l]`, so the inner loops run
+//! over instances with unit stride and vectorise.
+
+use crate::real::Real;
+
+/// A symmetric matrix stored by its lower band: `lower[i][k] = A[i][i-k]`, `k = 0..=bandwidth`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandedMatrix {
+    pub n: usize,
+    pub bandwidth: usize,
+    lower: Vec<f64>,
+}
+
+impl BandedMatrix {
+    pub fn zeros(n: usize, bandwidth: usize) -> Self {
+        BandedMatrix {
+            n,
+            bandwidth,
+            lower: vec![0.0; n * (bandwidth + 1)],
+        }
+    }
+
+    /// A[i][j] for |i − j| ≤ bandwidth (zero outside the band).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        let k = i - j;
+        if k > self.bandwidth {
+            0.0
+        } else {
+            self.lower[i * (self.bandwidth + 1) + k]
+        }
+    }
+
+    /// Adds `v` to A[i][j] (and so to A[j][i]).
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        let k = i - j;
+        assert!(k <= self.bandwidth, "entry ({i},{j}) outside the band");
+        self.lower[i * (self.bandwidth + 1) + k] += v;
+    }
+
+    /// a·self + b·other, both of the same shape.
+    pub fn combine(&self, a: f64, other: &BandedMatrix, b: f64) -> BandedMatrix {
+        assert_eq!((self.n, self.bandwidth), (other.n, other.bandwidth));
+        BandedMatrix {
+            n: self.n,
+            bandwidth: self.bandwidth,
+            lower: self
+                .lower
+                .iter()
+                .zip(&other.lower)
+                .map(|(x, y)| a * x + b * y)
+                .collect(),
+        }
+    }
+
+    /// Adds a diagonal.
+    pub fn add_diagonal(&mut self, d: &[f64]) {
+        for (i, &v) in d.iter().enumerate() {
+            self.add(i, i, v);
+        }
+    }
+
+    pub fn to_dense(&self) -> Vec<Vec<f64>> {
+        (0..self.n)
+            .map(|i| (0..self.n).map(|j| self.get(i, j)).collect())
+            .collect()
+    }
+
+    /// y = A·x for one vector, in f64.
+    pub fn mul_vec(&self, x: &[f64]) -> Vec<f64> {
+        (0..self.n)
+            .map(|i| {
+                let lo = i.saturating_sub(self.bandwidth);
+                let hi = (i + self.bandwidth).min(self.n - 1);
+                (lo..=hi).map(|j| self.get(i, j) * x[j]).sum()
+            })
+            .collect()
+    }
+
+    /// LDLᵀ factorisation; fails if a pivot is not positive (the matrix is not SPD).
+    pub fn factor(&self) -> Option<BandedFactor<f64>> {
+        let (n, bw) = (self.n, self.bandwidth);
+        let mut l = vec![0.0; n * bw.max(1)];
+        let mut d = vec![0.0; n];
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            for j in lo..i {
+                // L[i][j] = (A[i][j] − Σ_{m<j} L[i][m] D[m] L[j][m]) / D[j]
+                let mut s = self.get(i, j);
+                let mlo = i.saturating_sub(bw).max(j.saturating_sub(bw));
+                for m in mlo..j {
+                    s -= l[i * bw + (i - m - 1)] * d[m] * l[j * bw + (j - m - 1)];
+                }
+                l[i * bw + (i - j - 1)] = s / d[j];
+            }
+            let mut s = self.get(i, i);
+            for m in lo..i {
+                let lim = l[i * bw + (i - m - 1)];
+                s -= lim * lim * d[m];
+            }
+            if !(s > 0.0) || !s.is_finite() {
+                return None;
+            }
+            d[i] = s;
+        }
+        Some(BandedFactor {
+            n,
+            bandwidth: bw,
+            l,
+            inv_d: d.iter().map(|x| 1.0 / x).collect(),
+        })
+    }
+}
+
+/// The LDLᵀ factor of a symmetric banded matrix: `l[i*bw + k-1] = L[i][i-k]`, `inv_d[i] = 1/D[i]`.
+#[derive(Clone, Debug)]
+pub struct BandedFactor<R> {
+    pub n: usize,
+    pub bandwidth: usize,
+    pub l: Vec<R>,
+    pub inv_d: Vec<R>,
+}
+
+impl BandedFactor<f64> {
+    pub fn cast<R: Real>(&self) -> BandedFactor<R> {
+        BandedFactor {
+            n: self.n,
+            bandwidth: self.bandwidth,
+            l: self.l.iter().map(|&x| R::of(x)).collect(),
+            inv_d: self.inv_d.iter().map(|&x| R::of(x)).collect(),
+        }
+    }
+
+    /// Solves A·x = b for one f64 vector.
+    pub fn solve_one(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = b.to_vec();
+        self.solve_lanes(&mut x, 1);
+        x
+    }
+}
+
+impl<R: Real> BandedFactor<R> {
+    /// Solves A·x = b in place for `lanes` right-hand sides stored lane-major.
+    #[inline]
+    pub fn solve_lanes(&self, x: &mut [R], lanes: usize) {
+        self.solve_lanes_last(x, lanes, None);
+    }
+
+    /// As `solve_lanes`, with lane l's last pivot replaced by `last_inv_d[l]`: a change of
+    /// A[n−1][n−1] alone changes only the last pivot, so per-instance bit terms need no refactor.
+    #[inline]
+    pub fn solve_lanes_last(&self, x: &mut [R], lanes: usize, last_inv_d: Option<&[R]>) {
+        let (n, bw) = (self.n, self.bandwidth);
+        debug_assert_eq!(x.len(), n * lanes);
+        // Forward: L·y = b.
+        for i in 1..n {
+            let kmax = bw.min(i);
+            for k in 1..=kmax {
+                let lik = self.l[i * bw + k - 1];
+                let (head, tail) = x.split_at_mut(i * lanes);
+                let src = &head[(i - k) * lanes..(i - k + 1) * lanes];
+                for (xi, &xj) in tail[..lanes].iter_mut().zip(src) {
+                    *xi = *xi - lik * xj;
+                }
+            }
+        }
+        // Diagonal: D·z = y.
+        for i in 0..n {
+            let inv = self.inv_d[i];
+            let row = &mut x[i * lanes..(i + 1) * lanes];
+            match last_inv_d {
+                Some(last) if i == n - 1 => {
+                    for (xi, &li) in row.iter_mut().zip(last) {
+                        *xi = *xi * li;
+                    }
+                }
+                _ => {
+                    for xi in row {
+                        *xi = *xi * inv;
+                    }
+                }
+            }
+        }
+        // Backward: Lᵀ·x = z.
+        for i in (0..n.saturating_sub(1)).rev() {
+            let kmax = bw.min(n - 1 - i);
+            for k in 1..=kmax {
+                let lki = self.l[(i + k) * bw + k - 1];
+                let (head, tail) = x.split_at_mut((i + 1) * lanes);
+                let dst = &mut head[i * lanes..];
+                let src = &tail[(k - 1) * lanes..k * lanes];
+                for (xi, &xj) in dst.iter_mut().zip(src) {
+                    *xi = *xi - lki * xj;
+                }
+            }
+        }
+    }
+}
+
+/// A banded matrix cast to the step's precision, for y += s·A·x on lane-major vectors.
+#[derive(Clone, Debug)]
+pub struct BandedOperator<R> {
+    pub n: usize,
+    pub bandwidth: usize,
+    /// `lower[i*(bw+1) + k] = A[i][i-k]`.
+    pub lower: Vec<R>,
+}
+
+impl BandedMatrix {
+    pub fn cast<R: Real>(&self) -> BandedOperator<R> {
+        BandedOperator {
+            n: self.n,
+            bandwidth: self.bandwidth,
+            lower: self.lower.iter().map(|&x| R::of(x)).collect(),
+        }
+    }
+}
+
+impl<R: Real> BandedOperator<R> {
+    /// y += scale · A · x, lane-major.
+    #[inline]
+    pub fn mul_add_lanes(&self, x: &[R], y: &mut [R], scale: R, lanes: usize) {
+        let (n, bw) = (self.n, self.bandwidth);
+        let w = bw + 1;
+        for i in 0..n {
+            let yi = &mut y[i * lanes..(i + 1) * lanes];
+            let d = scale * self.lower[i * w];
+            for (yv, &xv) in yi.iter_mut().zip(&x[i * lanes..(i + 1) * lanes]) {
+                *yv = *yv + d * xv;
+            }
+            for k in 1..=bw {
+                if i >= k {
+                    let a = scale * self.lower[i * w + k];
+                    for (yv, &xv) in yi.iter_mut().zip(&x[(i - k) * lanes..(i - k + 1) * lanes]) {
+                        *yv = *yv + a * xv;
+                    }
+                }
+                if i + k < n {
+                    let a = scale * self.lower[(i + k) * w + k];
+                    for (yv, &xv) in yi.iter_mut().zip(&x[(i + k) * lanes..(i + k + 1) * lanes]) {
+                        *yv = *yv + a * xv;
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! The physical model: parameters, the rod's operators, the bit–coal law, stabilizers, and the
+//! static equilibrium every run starts from.
+
+pub mod bit;
+pub mod instance;
+pub mod params;
+pub mod rod;
+pub mod stabilizer;
+pub mod statics;

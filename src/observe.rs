@@ -1,0 +1,98 @@
+//! Per-instance observables (MODEL.md, "What each instance reports"), accumulated while
+//! stepping so that nothing but these numbers leaves the device.
+
+use serde::{Deserialize, Serialize};
+
+/// What one measure point reports after the settling time.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointObservables {
+    pub max_radius_mm: f64,
+    pub mean_radius_mm: f64,
+    pub radius_variance_mm2: f64,
+    pub peak_axial_velocity_mm_s: f64,
+    /// Mean-crossing rate of the axial velocity, /2: its dominant frequency.
+    pub axial_frequency_hz: f64,
+    /// Free→contact transitions at the nearest node.
+    pub impacts: f64,
+    pub contact_fraction: f64,
+    pub peak_normal_force_n: f64,
+}
+
+/// Everything one instance reports.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Observables {
+    pub points: Vec<PointObservables>,
+    /// Largest vibration radius at any rod node (the spacing study's "anywhere").
+    pub max_radius_any_mm: f64,
+    pub max_penetration_mm: f64,
+    /// Standard deviation of ω_bit/Ω.
+    pub bit_speed_fluctuation: f64,
+    /// Smallest ω_bit/Ω (stick–slip indicator).
+    pub min_bit_speed_ratio: f64,
+    /// Fraction of time the bit was off the face (δ ≤ 0).
+    pub bit_bounce_fraction: f64,
+}
+
+/// Accumulator slots per measure point, in order; the GPU's observables buffer uses the same.
+pub mod slot {
+    pub const RADIUS_MAX: usize = 0;
+    pub const RADIUS_MEAN: usize = 1;
+    pub const RADIUS_M2: usize = 2;
+    pub const AXIAL_PEAK: usize = 3;
+    pub const AXIAL_LAST: usize = 4;
+    pub const AXIAL_CROSSINGS: usize = 5;
+    pub const IMPACTS: usize = 6;
+    pub const CONTACT_STEPS: usize = 7;
+    pub const IN_CONTACT: usize = 8;
+    pub const NORMAL_PEAK: usize = 9;
+    pub const PER_POINT: usize = 10;
+    // Global slots, after the points.
+    pub const RADIUS_ANY_MAX: usize = 0;
+    pub const PENETRATION_MAX: usize = 1;
+    pub const SPEED_MEAN: usize = 2;
+    pub const SPEED_M2: usize = 3;
+    pub const SPEED_MIN: usize = 4;
+    pub const BOUNCE_STEPS: usize = 5;
+    pub const GLOBAL: usize = 6;
+}
+
+/// Accumulator count for `points` measure points.
+pub fn slots(points: usize) -> usize {
+    points * slot::PER_POINT + slot::GLOBAL
+}
+
+/// Initial accumulator values (maxima start at 0, the minimum at +∞ as f32::MAX).
+pub fn initial_slots(points: usize) -> Vec<f64> {
+    let mut v = vec![0.0; slots(points)];
+    v[points * slot::PER_POINT + slot::SPEED_MIN] = f32::MAX as f64;
+    v
+}
+
+/// Turns one instance's accumulators (SI) into its observables.
+pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Observables {
+    let n = observed_steps.max(1) as f64;
+    let duration = n * dt;
+    let g = points * slot::PER_POINT;
+    Observables {
+        points: (0..points)
+            .map(|p| {
+                let a = &acc[p * slot::PER_POINT..(p + 1) * slot::PER_POINT];
+                PointObservables {
+                    max_radius_mm: 1e3 * a[slot::RADIUS_MAX],
+                    mean_radius_mm: 1e3 * a[slot::RADIUS_MEAN],
+                    radius_variance_mm2: 1e6 * a[slot::RADIUS_M2] / n,
+                    peak_axial_velocity_mm_s: 1e3 * a[slot::AXIAL_PEAK],
+                    axial_frequency_hz: a[slot::AXIAL_CROSSINGS] / (2.0 * duration),
+                    impacts: a[slot::IMPACTS],
+                    contact_fraction: a[slot::CONTACT_STEPS] / n,
+                    peak_normal_force_n: a[slot::NORMAL_PEAK],
+                }
+            })
+            .collect(),
+        max_radius_any_mm: 1e3 * acc[g + slot::RADIUS_ANY_MAX],
+        max_penetration_mm: 1e3 * acc[g + slot::PENETRATION_MAX],
+        bit_speed_fluctuation: (acc[g + slot::SPEED_M2] / n).sqrt(),
+        min_bit_speed_ratio: acc[g + slot::SPEED_MIN],
+        bit_bounce_fraction: acc[g + slot::BOUNCE_STEPS] / n,
+    }
+}

@@ -1,0 +1,5 @@
+//! Output files: JSON summaries, CSV tables and SVG plots, each written atomically.
+
+pub mod atomic;
+pub mod plot;
+pub mod summary;

@@ -1,0 +1,84 @@
+//! One deterministic instance with its time series (`auger simulate`).
+
+use serde::Serialize;
+
+use crate::analysis::fit::{exponential_fit, ExpFit};
+use crate::backend::cpu::{Batch, Tables};
+use crate::error::Result;
+use crate::model::instance::InstanceParams;
+use crate::model::params::Params;
+use crate::observe::Observables;
+
+/// One row of `timeseries.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sample {
+    pub time_s: f64,
+    /// Per measure point: x, z (absolute, m), radius about the static position (m), axial
+    /// vibration velocity (m/s).
+    pub points: Vec<[f64; 4]>,
+    pub bit_speed_ratio: f64,
+}
+
+pub struct Simulation {
+    pub params: Params,
+    pub observables: Observables,
+    pub fit: Option<ExpFit>,
+    pub samples: Vec<Sample>,
+    pub wall_s: f64,
+}
+
+/// Runs one instance in f32 and samples its state every `sample_every` steps.
+pub fn simulate(p: &Params, seed: u64, sample_every: u32) -> Result<Simulation> {
+    p.validate()?;
+    let start = std::time::Instant::now();
+    let tables = Tables::<f32>::new(p);
+    let mut batch = Batch::new(&tables, vec![InstanceParams::new(p, seed, 0)]);
+    let mut samples = Vec::new();
+    let every = sample_every.max(1);
+    batch.run_with(p.steps(), |b| {
+        if b.step % every == 0 {
+            samples.push(sample_of(b));
+        }
+    });
+    let observables = batch.observables().remove(0);
+    let fit = fit_of(p, &observables);
+    Ok(Simulation {
+        params: p.clone(),
+        observables,
+        fit,
+        samples,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The depth–radius fit of one instance's maximum radii.
+pub fn fit_of(p: &Params, obs: &Observables) -> Option<ExpFit> {
+    let r: Vec<f64> = obs.points.iter().map(|o| o.max_radius_mm).collect();
+    exponential_fit(&p.measure_points_m, &r)
+}
+
+fn sample_of(b: &Batch<f32>) -> Sample {
+    let t = b.tables;
+    let points = t
+        .measure
+        .iter()
+        .map(|m| {
+            let w = m.weight;
+            let lerp =
+                |a: (f64, f64), c: (f64, f64)| (a.0 + w * (c.0 - a.0), a.1 + w * (c.1 - a.1));
+            let (x, z) = lerp(
+                b.lateral_position(0, m.node),
+                b.lateral_position(0, m.node + 1),
+            );
+            let (dx, dz) = lerp(b.lateral_offset(0, m.node), b.lateral_offset(0, m.node + 1));
+            let v0 = b.axial_velocity(0, m.node);
+            let v1 = b.axial_velocity(0, m.node + 1);
+            [x, z, (dx * dx + dz * dz).sqrt(), v0 + w * (v1 - v0)]
+        })
+        .collect();
+    Sample {
+        time_s: b.step as f64 * t.params.dt_s,
+        points,
+        bit_speed_ratio: b.bit_speed_ratio(0),
+    }
+}
