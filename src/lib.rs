@@ -1,6 +1,9 @@
 //! `auger`: Monte Carlo sweeps of auger drill-rod vibration (axial, lateral, torsional, with
 //! wall contact) on the CPU and, through wgpu, on the GPU.
 
+// Index loops over DOFs and lanes are kept: they mirror the WGSL kernel line for line.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod backend;
 pub mod error;

@@ -101,7 +101,7 @@ impl BandedMatrix {
                 let lim = l[i * bw + (i - m - 1)];
                 s -= lim * lim * d[m];
             }
-            if !(s > 0.0) || !s.is_finite() {
+            if s <= 0.0 || !s.is_finite() {
                 return None;
             }
             d[i] = s;

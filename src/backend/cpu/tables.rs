@@ -22,7 +22,7 @@ pub struct SystemTables<R> {
 }
 
 impl<R: Real> SystemTables<R> {
-    fn new(sys: &LinearSystem, integrator: Integrator, dt: f64, damping: f64) -> Self {
+    pub fn new(sys: &LinearSystem, integrator: Integrator, dt: f64, damping: f64) -> Self {
         let co = EffectiveCoefficients::of(integrator, dt);
         let mut a = sys
             .stiffness
