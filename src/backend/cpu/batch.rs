@@ -569,4 +569,3 @@ fn ou_step(ip: &InstanceParams, prev: f32, normal: f32) -> f32 {
     let a = ip.perturbation_decay;
     a * prev + (1.0 - a * a).sqrt() * ip.perturbation_std * normal
 }
-
