@@ -14,6 +14,7 @@ pub mod real;
 pub mod report;
 pub mod rng;
 pub mod simulate;
+pub mod sweep;
 
 pub use error::{Error, Result};
 pub use model::params::Params;

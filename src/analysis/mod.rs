@@ -1,3 +1,4 @@
 //! Host-side analysis in f64: fits, statistics and the spacing study.
 
 pub mod fit;
+pub mod stats;

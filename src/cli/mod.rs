@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 mod simulate;
+mod sweep;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -84,6 +85,31 @@ pub enum Command {
         #[arg(long, default_value_t = 0.005)]
         sample_interval: f64,
     },
+    /// Run a Monte Carlo sweep file (or one shard of it).
+    Sweep {
+        file: PathBuf,
+        /// Backend: cpu (auto falls back to it).
+        #[arg(long, default_value = "auto")]
+        backend: String,
+        /// Instances per grid point (overrides the file).
+        #[arg(long)]
+        instances: Option<u32>,
+        /// Worker threads (0: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run the i-th of n slices: --shard i/n.
+        #[arg(long)]
+        shard: Option<String>,
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+    },
+    /// Merge shard folders into the result of one run.
+    Merge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes {
         #[command(flatten)]
@@ -106,5 +132,21 @@ pub fn run(cli: Cli) -> Result<()> {
             sample_interval,
         } => simulate::run(&rod.params()?, seed, &out, sample_interval),
         Command::Modes { rod, count, json } => simulate::modes(&rod.params()?, count, json),
+        Command::Sweep {
+            file,
+            backend,
+            instances,
+            threads,
+            shard,
+            out,
+        } => sweep::run(sweep::SweepArgs {
+            file,
+            backend,
+            instances,
+            threads,
+            shard,
+            out,
+        }),
+        Command::Merge { dirs, out } => sweep::merge(&dirs, &out),
     }
 }

@@ -1,0 +1,13 @@
+//! Monte Carlo sweeps: the sweep file, the validated plan and its sampling, and running it.
+
+pub mod plan;
+pub mod run;
+pub mod schema;
+
+pub use plan::{Shard, SweepPlan};
+
+/// Reads and validates a sweep file.
+pub fn load(path: &std::path::Path) -> crate::Result<SweepPlan> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::file(path.display(), e))?;
+    SweepPlan::new(schema::parse(&text, &path.display().to_string())?)
+}

@@ -1,0 +1,305 @@
+//! A validated sweep: the base parameters, the grid's groups, the random dimensions, and how each
+//! instance's parameters follow from (seed, instance index) alone.
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use crate::error::{Error, Result};
+use crate::model::params::Params;
+use crate::rng;
+use crate::sweep::schema::{Design, Distribution, SpacingStudy, SweepFile};
+
+/// Parameters that may change from instance to instance of one rod (they enter only the
+/// per-instance constants, not the shared factored matrices).
+pub const INSTANCE_PARAMETERS: &[&str] = &[
+    "hardness_f",
+    "specific_energy_ratio",
+    "cutting_force_ratio",
+    "perturbation_std",
+    "perturbation_correlation_s",
+    "clearance_m",
+    "wall_stiffness_per_hardness_n_per_m",
+    "wall_damping_ratio",
+    "wall_yield_m",
+    "wall_friction",
+    "axial_friction",
+    "stabilizer_spacing_m",
+    "stabilizer_stiffness_n_per_m",
+    "stabilizer_friction",
+];
+
+/// One grid point: its axis values (None is a `"none"` spacing).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    pub values: Vec<(String, Option<f64>)>,
+    pub params: Params,
+}
+
+pub struct SweepPlan {
+    pub file: SweepFile,
+    pub base: Params,
+    pub groups: Vec<Group>,
+    pub random: Vec<(String, Distribution)>,
+    pub instances_per_group: u32,
+    pub seed: u64,
+    pub design: Design,
+    pub spacing: SpacingStudy,
+    /// FNV-1a of the canonical plan: shards of different sweeps never merge.
+    pub fingerprint: String,
+    lhs_cache: Mutex<HashMap<(usize, usize), std::sync::Arc<Vec<u32>>>>,
+}
+
+fn value_text(field: &str, v: &toml::Value) -> Result<String> {
+    match v {
+        toml::Value::Float(x) => Ok(x.to_string()),
+        toml::Value::Integer(i) => Ok(i.to_string()),
+        toml::Value::String(s) => Ok(s.clone()),
+        toml::Value::Boolean(b) => Ok(b.to_string()),
+        toml::Value::Array(a) => {
+            let parts: Result<Vec<String>> = a.iter().map(|x| value_text(field, x)).collect();
+            Ok(format!("[{}]", parts?.join(",")))
+        }
+        other => Err(Error::invalid(field, other, "unsupported value")),
+    }
+}
+
+impl SweepPlan {
+    pub fn new(file: SweepFile) -> Result<Self> {
+        let s = &file.sweep;
+        if s.instances == 0 {
+            return Err(Error::invalid("sweep.instances", 0, "must be at least 1"));
+        }
+        let mut base = Params::preset(&s.preset).map_err(|_| {
+            Error::invalid("sweep.preset", &s.preset, "known presets: paper, steel")
+        })?;
+        for (k, v) in &file.overrides {
+            base.set(k, &value_text(&format!("overrides.{k}"), v)?)
+                .map_err(|e| prefix(e, "overrides."))?;
+        }
+        base.validate().map_err(|e| prefix(e, "overrides."))?;
+        // Grid: the cartesian product of the axes, in file order (BTreeMap: by name).
+        let mut groups = vec![Group {
+            values: vec![],
+            params: base.clone(),
+        }];
+        for (name, levels) in &file.grid {
+            check_instance_parameter(&format!("grid.{name}"), name)?;
+            if levels.is_empty() {
+                return Err(Error::invalid(
+                    &format!("grid.{name}"),
+                    "[]",
+                    "needs at least one level",
+                ));
+            }
+            let mut next = vec![];
+            for g in &groups {
+                for level in levels {
+                    let text = value_text(&format!("grid.{name}"), level)?;
+                    let mut params = g.params.clone();
+                    params.set(name, &text).map_err(|e| prefix(e, "grid."))?;
+                    params.validate().map_err(|e| prefix(e, "grid."))?;
+                    let mut values = g.values.clone();
+                    values.push((name.clone(), text.parse::<f64>().ok()));
+                    next.push(Group { values, params });
+                }
+            }
+            groups = next;
+        }
+        let mut random = vec![];
+        for (name, dist) in &file.random {
+            check_instance_parameter(&format!("random.{name}"), name)?;
+            if file.grid.contains_key(name) {
+                return Err(Error::invalid(
+                    &format!("random.{name}"),
+                    name,
+                    "is also a grid axis",
+                ));
+            }
+            dist.validate(name)?;
+            random.push((name.clone(), dist.clone()));
+        }
+        let sp = &file.spacing_study;
+        if !(sp.radius_limit_mm.is_finite() && sp.radius_limit_mm > 0.0) {
+            return Err(Error::invalid(
+                "spacing_study.radius_limit_mm",
+                sp.radius_limit_mm,
+                "must be > 0",
+            ));
+        }
+        if !(sp.target_probability > 0.0 && sp.target_probability < 1.0) {
+            return Err(Error::invalid(
+                "spacing_study.target_probability",
+                sp.target_probability,
+                "must lie in (0, 1)",
+            ));
+        }
+        if !(sp.jump_mm.is_finite() && sp.jump_mm > 0.0) {
+            return Err(Error::invalid(
+                "spacing_study.jump_mm",
+                sp.jump_mm,
+                "must be > 0",
+            ));
+        }
+        let total = groups.len() as u64 * s.instances as u64;
+        if total > u32::MAX as u64 {
+            return Err(Error::invalid(
+                "sweep.instances",
+                s.instances,
+                "too many instances in all",
+            ));
+        }
+        let canonical = serde_json::to_string(&file).expect("sweep file serialises");
+        let fingerprint = format!("{:016x}", fnv1a(canonical.as_bytes()));
+        Ok(SweepPlan {
+            base,
+            groups,
+            random,
+            instances_per_group: s.instances,
+            seed: s.seed,
+            design: s.design,
+            spacing: file.spacing_study.clone(),
+            fingerprint,
+            file,
+            lhs_cache: Mutex::new(HashMap::new()),
+        })
+    }
+
+    pub fn total_instances(&self) -> u32 {
+        self.groups.len() as u32 * self.instances_per_group
+    }
+
+    pub fn group_of(&self, index: u32) -> usize {
+        (index / self.instances_per_group) as usize
+    }
+
+    /// The uniform u ∈ (0, 1) of dimension `dim` for instance `index`.
+    pub fn unit(&self, index: u32, dim: usize) -> f64 {
+        let w = rng::block(self.seed, index, rng::stream::SAMPLE_BASE + dim as u32, 0);
+        let jitter = rng::unit_f64(w);
+        let u = match self.design {
+            Design::MonteCarlo => jitter,
+            Design::LatinHypercube => {
+                let n = self.instances_per_group;
+                let group = self.group_of(index);
+                let k = (index % n) as usize;
+                let perm = self.lhs_permutation(group, dim);
+                (perm[k] as f64 + jitter) / n as f64
+            }
+        };
+        u.clamp(1e-12, 1.0 - 1e-12)
+    }
+
+    /// A random permutation of the strata of one (group, dimension), from the generator alone.
+    fn lhs_permutation(&self, group: usize, dim: usize) -> std::sync::Arc<Vec<u32>> {
+        let mut cache = self.lhs_cache.lock().expect("lhs cache");
+        cache
+            .entry((group, dim))
+            .or_insert_with(|| {
+                let n = self.instances_per_group;
+                let mut keyed: Vec<(u64, u32)> = (0..n)
+                    .map(|j| {
+                        let w = rng::block(
+                            self.seed,
+                            group as u32,
+                            rng::stream::LHS_BASE + dim as u32,
+                            j,
+                        );
+                        (((w[0] as u64) << 32) | w[1] as u64, j)
+                    })
+                    .collect();
+                keyed.sort_unstable();
+                std::sync::Arc::new(keyed.into_iter().map(|(_, j)| j).collect())
+            })
+            .clone()
+    }
+
+    /// Instance `index`'s parameters and its drawn values (in `random` order).
+    pub fn instance(&self, index: u32) -> Result<(Params, Vec<f64>)> {
+        let group = &self.groups[self.group_of(index)];
+        let mut p = group.params.clone();
+        let mut drawn = Vec::with_capacity(self.random.len());
+        for (d, (name, dist)) in self.random.iter().enumerate() {
+            let v = dist.quantile(self.unit(index, d));
+            p.set(name, &format!("{v:e}"))
+                .map_err(|e| prefix(e, "random."))?;
+            drawn.push(v);
+        }
+        p.validate().map_err(|e| {
+            Error::invalid(
+                "random",
+                format!("instance {index}"),
+                &format!("drew an impossible value: {e}"),
+            )
+        })?;
+        Ok((p, drawn))
+    }
+}
+
+fn check_instance_parameter(field: &str, name: &str) -> Result<()> {
+    if INSTANCE_PARAMETERS.contains(&name) {
+        return Ok(());
+    }
+    if crate::model::params::Params::paper()
+        .to_json()
+        .get(name)
+        .is_some()
+    {
+        Err(Error::invalid(
+            field,
+            name,
+            "is a rod property shared by all instances; set it in [overrides] instead",
+        ))
+    } else {
+        Err(Error::invalid(field, name, "unknown parameter"))
+    }
+}
+
+fn prefix(e: Error, section: &str) -> Error {
+    match e {
+        Error::Invalid {
+            field,
+            value,
+            reason,
+        } => Error::Invalid {
+            field: format!("{section}{field}"),
+            value,
+            reason,
+        },
+        other => other,
+    }
+}
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// `i/n`: the i-th of n contiguous slices of the instances.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    pub index: u32,
+    pub count: u32,
+}
+
+impl Shard {
+    pub fn parse(text: &str) -> Result<Self> {
+        let bad = || Error::invalid("--shard", text, "expected i/n with 0 <= i < n");
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    pub fn range(&self, total: u32) -> std::ops::Range<u32> {
+        let t = total as u64;
+        let lo = t * self.index as u64 / self.count as u64;
+        let hi = t * (self.index as u64 + 1) / self.count as u64;
+        lo as u32..hi as u32
+    }
+}

@@ -1,0 +1,224 @@
+//! The sweep file (TOML), parsed strictly: unknown keys, wrong types and impossible values are
+//! errors naming the field and the value.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A whole sweep file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    pub sweep: SweepSection,
+    /// Fixed parameter overrides of the preset, by parameter name.
+    #[serde(default)]
+    pub overrides: BTreeMap<String, toml::Value>,
+    /// Randomised parameters: name → distribution.
+    #[serde(default)]
+    pub random: BTreeMap<String, Distribution>,
+    /// Grid axes: name → levels (crossed with each other and with the random draws).
+    #[serde(default)]
+    pub grid: BTreeMap<String, Vec<toml::Value>>,
+    #[serde(default)]
+    pub spacing_study: SpacingStudy,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    #[serde(default = "default_preset")]
+    pub preset: String,
+    /// Instances per grid point.
+    pub instances: u32,
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    #[serde(default)]
+    pub design: Design,
+}
+
+fn default_preset() -> String {
+    "paper".into()
+}
+fn default_seed() -> u64 {
+    1
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Design {
+    #[default]
+    MonteCarlo,
+    LatinHypercube,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpacingStudy {
+    /// A vibration radius above this anywhere on the rod is an exceedance.
+    pub radius_limit_mm: f64,
+    /// The recommended spacing keeps the exceedance probability's Wilson upper bound under this.
+    pub target_probability: f64,
+    /// The paper's rule: the first point whose mean maximum radius exceeds point 1's by this.
+    #[serde(default = "default_jump")]
+    pub jump_mm: f64,
+}
+
+fn default_jump() -> f64 {
+    1.0
+}
+
+impl Default for SpacingStudy {
+    fn default() -> Self {
+        SpacingStudy {
+            radius_limit_mm: 40.0,
+            target_probability: 0.1,
+            jump_mm: 1.0,
+        }
+    }
+}
+
+/// A distribution of one randomised parameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "dist", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Distribution {
+    Fixed {
+        value: f64,
+    },
+    Uniform {
+        low: f64,
+        high: f64,
+    },
+    Normal {
+        mean: f64,
+        std: f64,
+    },
+    TruncatedNormal {
+        mean: f64,
+        std: f64,
+        low: f64,
+        high: f64,
+    },
+    /// ln X ~ N(ln median, sigma²).
+    Lognormal {
+        median: f64,
+        sigma: f64,
+    },
+    Triangular {
+        low: f64,
+        mode: f64,
+        high: f64,
+    },
+}
+
+impl Distribution {
+    pub fn validate(&self, name: &str) -> Result<()> {
+        let bad = |what: &str, v: f64, why: &str| {
+            Err(Error::invalid(&format!("random.{name}.{what}"), v, why))
+        };
+        let finite = |what: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                bad(what, v, "must be finite")
+            }
+        };
+        match *self {
+            Distribution::Fixed { value } => finite("value", value),
+            Distribution::Uniform { low, high } => {
+                finite("low", low)?;
+                finite("high", high)?;
+                if high <= low {
+                    return bad("high", high, "must exceed low");
+                }
+                Ok(())
+            }
+            Distribution::Normal { mean, std } => {
+                finite("mean", mean)?;
+                if !(std.is_finite() && std > 0.0) {
+                    return bad("std", std, "must be > 0");
+                }
+                Ok(())
+            }
+            Distribution::TruncatedNormal {
+                mean,
+                std,
+                low,
+                high,
+            } => {
+                finite("mean", mean)?;
+                finite("low", low)?;
+                finite("high", high)?;
+                if !(std.is_finite() && std > 0.0) {
+                    return bad("std", std, "must be > 0");
+                }
+                if high <= low {
+                    return bad("high", high, "must exceed low");
+                }
+                Ok(())
+            }
+            Distribution::Lognormal { median, sigma } => {
+                if !(median.is_finite() && median > 0.0) {
+                    return bad("median", median, "must be > 0");
+                }
+                if !(sigma.is_finite() && sigma > 0.0) {
+                    return bad("sigma", sigma, "must be > 0");
+                }
+                Ok(())
+            }
+            Distribution::Triangular { low, mode, high } => {
+                finite("low", low)?;
+                finite("mode", mode)?;
+                finite("high", high)?;
+                if !(low <= mode && mode <= high && low < high) {
+                    return bad("mode", mode, "needs low <= mode <= high and low < high");
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The value at cumulative probability u ∈ (0, 1) (inverse CDF).
+    pub fn quantile(&self, u: f64) -> f64 {
+        use statrs::distribution::{ContinuousCDF, Normal};
+        let std_normal = Normal::new(0.0, 1.0).expect("standard normal");
+        match *self {
+            Distribution::Fixed { value } => value,
+            Distribution::Uniform { low, high } => low + u * (high - low),
+            Distribution::Normal { mean, std } => mean + std * std_normal.inverse_cdf(u),
+            Distribution::TruncatedNormal {
+                mean,
+                std,
+                low,
+                high,
+            } => {
+                let a = std_normal.cdf((low - mean) / std);
+                let b = std_normal.cdf((high - mean) / std);
+                (mean + std * std_normal.inverse_cdf(a + u * (b - a))).clamp(low, high)
+            }
+            Distribution::Lognormal { median, sigma } => {
+                median * (sigma * std_normal.inverse_cdf(u)).exp()
+            }
+            Distribution::Triangular { low, mode, high } => {
+                let c = (mode - low) / (high - low);
+                if u < c {
+                    low + (u * (high - low) * (mode - low)).sqrt()
+                } else {
+                    high - ((1.0 - u) * (high - low) * (high - mode)).sqrt()
+                }
+            }
+        }
+    }
+}
+
+/// Parses a sweep file's text; `origin` names it in errors.
+pub fn parse(text: &str, origin: &str) -> Result<SweepFile> {
+    toml::from_str(text).map_err(|e| {
+        let msg = e.message().to_string();
+        Error::file(
+            origin,
+            msg.lines().next().unwrap_or("malformed TOML").to_string(),
+        )
+    })
+}
