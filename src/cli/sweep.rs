@@ -33,7 +33,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let mut plan = sweep::load(&a.file)?;
     if let Some(n) = a.instances {
         let mut file = plan.file.clone();
-        file.sweep.instances = n;
+        file.sweep.instances = n as i64;
         plan = SweepPlan::new(file)?;
     }
     let total = plan.total_instances();

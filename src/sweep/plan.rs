@@ -35,6 +35,9 @@ pub struct Group {
     pub params: Params,
 }
 
+/// Latin-hypercube strata permutations by (group, dimension).
+type LhsCache = HashMap<(usize, usize), std::sync::Arc<Vec<u32>>>;
+
 pub struct SweepPlan {
     pub file: SweepFile,
     pub base: Params,
@@ -46,7 +49,7 @@ pub struct SweepPlan {
     pub spacing: SpacingStudy,
     /// FNV-1a of the canonical plan: shards of different sweeps never merge.
     pub fingerprint: String,
-    lhs_cache: Mutex<HashMap<(usize, usize), std::sync::Arc<Vec<u32>>>>,
+    lhs_cache: Mutex<LhsCache>,
 }
 
 fn value_text(field: &str, v: &toml::Value) -> Result<String> {
@@ -66,8 +69,12 @@ fn value_text(field: &str, v: &toml::Value) -> Result<String> {
 impl SweepPlan {
     pub fn new(file: SweepFile) -> Result<Self> {
         let s = &file.sweep;
-        if s.instances == 0 {
-            return Err(Error::invalid("sweep.instances", 0, "must be at least 1"));
+        if s.instances < 1 || s.instances > u32::MAX as i64 {
+            return Err(Error::invalid(
+                "sweep.instances",
+                s.instances,
+                "must be at least 1",
+            ));
         }
         let mut base = Params::preset(&s.preset).map_err(|_| {
             Error::invalid("sweep.preset", &s.preset, "known presets: paper, steel")
@@ -141,6 +148,7 @@ impl SweepPlan {
             ));
         }
         let total = groups.len() as u64 * s.instances as u64;
+        let instances_per_group = s.instances as u32;
         if total > u32::MAX as u64 {
             return Err(Error::invalid(
                 "sweep.instances",
@@ -154,7 +162,7 @@ impl SweepPlan {
             base,
             groups,
             random,
-            instances_per_group: s.instances,
+            instances_per_group,
             seed: s.seed,
             design: s.design,
             spacing: file.spacing_study.clone(),

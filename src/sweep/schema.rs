@@ -30,8 +30,8 @@ pub struct SweepFile {
 pub struct SweepSection {
     #[serde(default = "default_preset")]
     pub preset: String,
-    /// Instances per grid point.
-    pub instances: u32,
+    /// Instances per grid point (signed so that a negative count gets this crate's message).
+    pub instances: i64,
     #[serde(default = "default_seed")]
     pub seed: u64,
     #[serde(default)]
