@@ -122,9 +122,10 @@ pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
             let k = any.iter().filter(|&&r| r > sp.radius_limit_mm).count() as u64;
             let n = any.len() as u64;
             let ci = wilson95(k, n);
-            probs.push(k as f64 / n.max(1) as f64);
+            let p_hat = k as f64 / n.max(1) as f64;
+            probs.push(p_hat);
             cis.push(ci);
-            if ci[1] <= sp.target_probability {
+            if p_hat <= sp.target_probability {
                 recommended = Some(json!(s));
             }
         }

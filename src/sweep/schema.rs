@@ -58,7 +58,7 @@ pub enum Design {
 pub struct SpacingStudy {
     /// A vibration radius above this anywhere on the rod is an exceedance.
     pub radius_limit_mm: f64,
-    /// The recommended spacing keeps the exceedance probability's Wilson upper bound under this.
+    /// The recommended spacing is the widest whose estimated exceedance probability is at most this.
     pub target_probability: f64,
     /// The paper's rule: the first point whose mean maximum radius exceeds point 1's by this.
     #[serde(default = "default_jump")]
