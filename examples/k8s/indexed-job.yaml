@@ -1,0 +1,28 @@
+# One shard per completion index; merge afterwards (a second Job or by hand) with
+#   auger merge /data/shards/* --out /data/results
+# The image must contain the auger binary and the sweep file; /data is a shared volume.
+# Not tested here: these machines have no Kubernetes.
+apiVersion: batch/v1
+kind: Job
+metadata:
+  name: auger-sweep
+spec:
+  completionMode: Indexed
+  completions: 8
+  parallelism: 8
+  template:
+    spec:
+      restartPolicy: Never
+      containers:
+        - name: shard
+          image: auger:latest
+          command: ["sh", "-c"]
+          args:
+            - auger sweep /sweeps/spacing.toml --shard ${JOB_COMPLETION_INDEX}/8 --out /data/shards/${JOB_COMPLETION_INDEX}
+          resources:
+            requests: { cpu: "2", memory: "512Mi" }
+          volumeMounts:
+            - { name: data, mountPath: /data }
+      volumes:
+        - name: data
+          persistentVolumeClaim: { claimName: auger-data }
