@@ -34,31 +34,42 @@ fn stiff_drive() -> Params {
     p
 }
 
+/// Compares a chain's first three frequencies with the continuous solution for the ratio of
+/// distributed to tip inertia and the wave speed c.
+fn check_chain(name: &str, p: &Params, ratio: f64, c: f64, numeric: &[f64]) {
+    let le = p.length_m + 0.5 * p.cell_length_m();
+    let analytic = tip_mass_roots(ratio, 3)
+        .into_iter()
+        .map(|b| b * c / (std::f64::consts::TAU * le));
+    for (k, (a, n)) in analytic.zip(numeric).enumerate() {
+        let err = (n - a).abs() / a;
+        println!(
+            "{name} mode {}: analytic {a:.4} Hz, chain {n:.4} Hz, error {:.3} %",
+            k + 1,
+            100.0 * err
+        );
+        assert!(
+            err < [0.002, 0.01, 0.02][k],
+            "{name} mode {} off by {:.3} %",
+            k + 1,
+            100.0 * err
+        );
+    }
+}
+
 #[test]
 fn torsional_frequencies_match_the_continuous_shaft() {
     let p = stiff_drive();
     let le = p.length_m + 0.5 * p.cell_length_m();
     let ratio = p.density_kg_m3 * p.polar_moment_m4 * le / p.bit_inertia_kg_m2;
     let c = (p.shear_modulus_pa / p.density_kg_m3).sqrt();
-    let analytic: Vec<f64> = tip_mass_roots(ratio, 3)
-        .iter()
-        .map(|b| b * c / (std::f64::consts::TAU * le))
-        .collect();
-    let numeric = RodMatrices::new(&p).torsion.natural_frequencies_hz();
-    for (k, (a, n)) in analytic.iter().zip(&numeric).enumerate() {
-        let err = (n - a).abs() / a;
-        println!(
-            "torsional mode {}: analytic {a:.4} Hz, chain {n:.4} Hz, error {:.3} %",
-            k + 1,
-            100.0 * err
-        );
-        assert!(
-            err < [0.002, 0.01, 0.02][k],
-            "mode {} off by {:.3} %",
-            k + 1,
-            100.0 * err
-        );
-    }
+    check_chain(
+        "torsional",
+        &p,
+        ratio,
+        c,
+        &RodMatrices::new(&p).torsion.natural_frequencies_hz(),
+    );
 }
 
 #[test]
@@ -67,25 +78,13 @@ fn axial_frequencies_match_the_continuous_bar() {
     let le = p.length_m + 0.5 * p.cell_length_m();
     let ratio = p.mass_per_m() * le / p.bit_mass_kg;
     let c = (p.young_modulus_pa * p.area_m2 / p.mass_per_m()).sqrt();
-    let analytic: Vec<f64> = tip_mass_roots(ratio, 3)
-        .iter()
-        .map(|b| b * c / (std::f64::consts::TAU * le))
-        .collect();
-    let numeric = RodMatrices::new(&p).axial.natural_frequencies_hz();
-    for (k, (a, n)) in analytic.iter().zip(&numeric).enumerate() {
-        let err = (n - a).abs() / a;
-        println!(
-            "axial mode {}: analytic {a:.4} Hz, chain {n:.4} Hz, error {:.3} %",
-            k + 1,
-            100.0 * err
-        );
-        assert!(
-            err < [0.002, 0.01, 0.02][k],
-            "mode {} off by {:.3} %",
-            k + 1,
-            100.0 * err
-        );
-    }
+    check_chain(
+        "axial",
+        &p,
+        ratio,
+        c,
+        &RodMatrices::new(&p).axial.natural_frequencies_hz(),
+    );
 }
 
 #[test]
