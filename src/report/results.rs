@@ -35,15 +35,6 @@ fn per_point(s: &[Summary]) -> Value {
     })
 }
 
-fn group_value(plan: &SweepPlan, g: usize, name: &str) -> Option<f64> {
-    let p = &plan.groups[g].params;
-    match name {
-        "hardness_f" => Some(p.hardness_f),
-        "stabilizer_spacing_m" => p.stabilizer_spacing_m,
-        _ => None,
-    }
-}
-
 /// `results.json` from the complete per-instance table (sorted by index).
 pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
     let points = &plan.base.measure_points_m;
@@ -97,9 +88,7 @@ pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
         }));
     }
     // Spacing study per hardness level.
-    let mut hardness: Vec<f64> = (0..plan.groups.len())
-        .filter_map(|g| group_value(plan, g, "hardness_f"))
-        .collect();
+    let mut hardness: Vec<f64> = plan.groups.iter().map(|g| g.params.hardness_f).collect();
     hardness.sort_by(|a, b| b.total_cmp(a));
     hardness.dedup();
     let sp = &plan.spacing;

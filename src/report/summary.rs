@@ -40,13 +40,11 @@ pub fn summary_json(sim: &Simulation) -> Value {
 pub fn write_timeseries(path: &Path, sim: &Simulation) -> Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["time_s".to_string()];
-    for (i, y) in sim.params.measure_points_m.iter().enumerate() {
-        let p = i + 1;
+    for p in 1..=sim.params.measure_points_m.len() {
         header.push(format!("p{p}_x_mm"));
         header.push(format!("p{p}_z_mm"));
         header.push(format!("p{p}_radius_mm"));
         header.push(format!("p{p}_axial_velocity_mm_s"));
-        let _ = y;
     }
     header.push("bit_speed_ratio".into());
     w.write_record(&header).map_err(csv_err(path))?;

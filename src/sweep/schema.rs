@@ -124,16 +124,17 @@ impl Distribution {
                 bad(what, v, "must be finite")
             }
         };
+        let ordered = |low: f64, high: f64| {
+            finite("low", low)?;
+            finite("high", high)?;
+            if high <= low {
+                return bad("high", high, "must exceed low");
+            }
+            Ok(())
+        };
         match *self {
             Distribution::Fixed { value } => finite("value", value),
-            Distribution::Uniform { low, high } => {
-                finite("low", low)?;
-                finite("high", high)?;
-                if high <= low {
-                    return bad("high", high, "must exceed low");
-                }
-                Ok(())
-            }
+            Distribution::Uniform { low, high } => ordered(low, high),
             Distribution::Normal { mean, std } => {
                 finite("mean", mean)?;
                 if !(std.is_finite() && std > 0.0) {
@@ -147,16 +148,8 @@ impl Distribution {
                 low,
                 high,
             } => {
-                finite("mean", mean)?;
-                finite("low", low)?;
-                finite("high", high)?;
-                if !(std.is_finite() && std > 0.0) {
-                    return bad("std", std, "must be > 0");
-                }
-                if high <= low {
-                    return bad("high", high, "must exceed low");
-                }
-                Ok(())
+                Distribution::Normal { mean, std }.validate(name)?;
+                ordered(low, high)
             }
             Distribution::Lognormal { median, sigma } => {
                 if !(median.is_finite() && median > 0.0) {

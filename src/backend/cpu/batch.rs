@@ -161,7 +161,7 @@ impl<'t, R: Real> Batch<'t, R> {
         let drive = self.tables.drive(target);
         self.advance_perturbations(target);
         self.base_forces(&drive);
-        self.contact_forces(&drive);
+        self.contact_forces();
         self.bit_forces(&drive);
         let t = self.tables;
         let lanes = self.lanes;
@@ -286,7 +286,7 @@ impl<'t, R: Real> Batch<'t, R> {
 
     /// The dynamic gap element at every rod node: normal force with yield, regularised Coulomb
     /// friction around the circumference (lateral force and torque) and along the axis.
-    fn contact_forces(&mut self, _d: &DriveState) {
+    fn contact_forces(&mut self) {
         let t = self.tables;
         let lanes = self.lanes;
         let vreg2 = t.friction_regularisation * t.friction_regularisation;
