@@ -4,6 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 use auger::sweep::plan::SweepPlan;
+use auger::backend::Engine;
 use auger::sweep::run::run_range;
 use auger::sweep::schema::parse;
 
@@ -24,7 +25,7 @@ fn sweep_1000(c: &mut Criterion) {
     ));
     group.sample_size(10);
     group.bench_function("1000_instances_cpu", |b| {
-        b.iter(|| run_range(&plan, 0..total, 0, &|_| {}).unwrap())
+        b.iter(|| run_range(&plan, 0..total, &Engine::cpu(0), &|_| {}).unwrap())
     });
     group.finish();
 }

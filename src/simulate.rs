@@ -4,6 +4,8 @@ use serde::Serialize;
 
 use crate::analysis::fit::{exponential_fit, ExpFit};
 use crate::backend::cpu::{Batch, Tables};
+use crate::backend::gpu::RunOptions;
+use crate::backend::Engine;
 use crate::error::Result;
 use crate::model::instance::InstanceParams;
 use crate::model::params::Params;
@@ -27,20 +29,34 @@ pub struct Simulation {
     pub wall_s: f64,
 }
 
-/// Runs one instance in f32 and samples its state every `sample_every` steps.
-pub fn simulate(p: &Params, seed: u64, sample_every: u32) -> Result<Simulation> {
+/// Runs one instance in f32 on `engine` and samples its state every `sample_every` steps.
+pub fn simulate(p: &Params, seed: u64, sample_every: u32, engine: &Engine) -> Result<Simulation> {
     p.validate()?;
     let start = std::time::Instant::now();
     let tables = Tables::<f32>::new(p);
-    let mut batch = Batch::new(&tables, vec![InstanceParams::new(p, seed, 0)]);
-    let mut samples = Vec::new();
+    let instance = InstanceParams::new(p, seed, 0);
     let every = sample_every.max(1);
-    batch.run_with(p.steps(), |b| {
-        if b.step % every == 0 {
-            samples.push(sample_of(b));
+    let (observables, samples) = match engine {
+        Engine::Cpu { .. } => {
+            let mut batch = Batch::new(&tables, vec![instance]);
+            let mut samples = Vec::new();
+            batch.run_with(p.steps(), |b| {
+                if b.step % every == 0 {
+                    samples.push(sample_of(b));
+                }
+            });
+            (batch.observables().remove(0), samples)
         }
-    });
-    let observables = batch.observables().remove(0);
+        Engine::Gpu(gpu) => {
+            let opts = RunOptions {
+                series_every: every,
+                ..Default::default()
+            };
+            let mut run = gpu.run(&tables, &[instance], &opts, &|_| {})?;
+            let samples = samples_of_series(&run.series, p, every);
+            (run.observables.remove(0), samples)
+        }
+    };
     let fit = fit_of(p, &observables);
     Ok(Simulation {
         params: p.clone(),
@@ -49,6 +65,22 @@ pub fn simulate(p: &Params, seed: u64, sample_every: u32) -> Result<Simulation> 
         samples,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The GPU's lane-0 series (4 values per point, then the bit speed ratio, per sample).
+fn samples_of_series(series: &[f32], p: &Params, every: u32) -> Vec<Sample> {
+    let points = p.measure_points_m.len();
+    series
+        .chunks_exact(4 * points + 1)
+        .enumerate()
+        .map(|(k, s)| Sample {
+            time_s: ((k as u32 + 1) * every) as f64 * p.dt_s,
+            points: (0..points)
+                .map(|j| std::array::from_fn(|c| s[4 * j + c] as f64))
+                .collect(),
+            bit_speed_ratio: s[4 * points] as f64,
+        })
+        .collect()
 }
 
 /// The depth–radius fit of one instance's maximum radii.

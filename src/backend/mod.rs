@@ -1,3 +1,7 @@
-//! Backends that integrate batches of instances.
+//! Backends that integrate batches of instances, and the choice between them.
 
 pub mod cpu;
+pub mod engine;
+pub mod gpu;
+
+pub use engine::{BackendChoice, Engine};

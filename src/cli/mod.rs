@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
+mod info;
 mod simulate;
 mod sweep;
 
@@ -84,11 +85,14 @@ pub enum Command {
         /// Time-series sampling interval in s.
         #[arg(long, default_value_t = 0.005)]
         sample_interval: f64,
+        /// Backend: auto (a hardware GPU if present, else the CPU), cpu or gpu.
+        #[arg(long, default_value = "auto")]
+        backend: String,
     },
     /// Run a Monte Carlo sweep file (or one shard of it).
     Sweep {
         file: PathBuf,
-        /// Backend: cpu (auto falls back to it).
+        /// Backend: auto (a hardware GPU if present, else the CPU), cpu or gpu.
         #[arg(long, default_value = "auto")]
         backend: String,
         /// Instances per grid point (overrides the file).
@@ -110,6 +114,12 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// List the GPU adapters and backends wgpu sees, and which one `--backend auto` picks.
+    Info {
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes {
         #[command(flatten)]
@@ -123,6 +133,13 @@ pub enum Command {
     },
 }
 
+/// Phase two of `--backend`: the ready engine, with auto's fallback said in one line.
+pub fn engine(backend: &str, threads: usize) -> Result<auger::backend::Engine> {
+    use auger::backend::{BackendChoice, Engine};
+    let choice = BackendChoice::parse(backend)?;
+    Ok(Engine::select(choice, threads, &|note| eprintln!("{note}"))?)
+}
+
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate {
@@ -130,7 +147,9 @@ pub fn run(cli: Cli) -> Result<()> {
             seed,
             out,
             sample_interval,
-        } => simulate::run(&rod.params()?, seed, &out, sample_interval),
+            backend,
+        } => simulate::run(&rod.params()?, seed, &out, sample_interval, &backend),
+        Command::Info { json } => info::run(json),
         Command::Modes { rod, count, json } => simulate::modes(&rod.params()?, count, json),
         Command::Sweep {
             file,

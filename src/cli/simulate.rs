@@ -7,12 +7,13 @@ use anyhow::{bail, Result};
 use auger::report::{atomic, plot, summary};
 use auger::Params;
 
-pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64) -> Result<()> {
+pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &str) -> Result<()> {
     if !(sample_interval.is_finite() && sample_interval > 0.0) {
         bail!("invalid --sample-interval = {sample_interval}: must be > 0");
     }
     let every = ((sample_interval / p.dt_s).round() as u32).max(1);
-    let sim = auger::simulate::simulate(p, seed, every)?;
+    let engine = super::engine(backend, 1)?;
+    let sim = auger::simulate::simulate(p, seed, every, &engine)?;
     atomic::ensure_dir(out)?;
     summary::write_timeseries(&out.join("timeseries.csv"), &sim)?;
     let labels: Vec<String> = p
@@ -53,11 +54,13 @@ pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64) -> Result<()
     atomic::write_json(&out.join("summary.json"), &summary::summary_json(&sim))?;
     let steps = p.steps() as f64;
     println!(
-        "simulated {:.1} s in {} steps ({:.2} s wall, {:.0} steps/s); wrote {}",
+        "simulated {:.1} s in {} steps ({:.2} s wall, {:.0} steps/s, {} backend: {}); wrote {}",
         p.duration_s,
         p.steps(),
         sim.wall_s,
         steps / sim.wall_s,
+        engine.kind(),
+        engine.device(),
         out.display()
     );
     println!("point  y(m)  max r(mm)  mean r(mm)  var(mm²)  peak v_ax(mm/s)  f_ax(Hz)  contact");

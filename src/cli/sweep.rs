@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 
 use auger::report::{atomic, results};
 use auger::sweep::{self, run, Shard, SweepPlan};
@@ -18,12 +18,6 @@ pub struct SweepArgs {
 }
 
 pub fn run(a: SweepArgs) -> Result<()> {
-    if a.backend != "cpu" && a.backend != "auto" {
-        bail!(
-            "invalid --backend = {}: this build has the cpu backend only",
-            a.backend
-        );
-    }
     let shard = a
         .shard
         .as_deref()
@@ -65,7 +59,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
             }
         }
     };
-    let records = run::run_range(&plan, range.clone(), a.threads, &progress)?;
+    let engine = super::engine(&a.backend, a.threads)?;
+    let records = run::run_range(&plan, range.clone(), &engine, &progress)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -83,9 +78,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
     atomic::write_json(&a.out.join("shard.json"), &shard_file)?;
     let steps = plan.base.steps() as f64 * count as f64;
     eprintln!(
-        "ran {count} instances ({} steps each) in {wall:.2} s: {:.3e} instance-steps/s on the cpu backend",
+        "ran {count} instances ({} steps each) in {wall:.2} s: {:.3e} instance-steps/s on the {} backend ({})",
         plan.base.steps(),
-        steps / wall
+        steps / wall,
+        engine.kind(),
+        engine.device()
     );
     if shard.count == 1 {
         let res = results::write_complete(&a.out, &plan, &shard_file.records)?;

@@ -15,6 +15,7 @@ use crate::model::statics;
 use crate::observe::{self, slot, Observables};
 use crate::real::Real;
 use crate::rng;
+use rayon::prelude::*;
 
 /// A batch of `lanes` instances of one rod.
 pub struct Batch<'t, R> {
@@ -41,11 +42,11 @@ pub struct Batch<'t, R> {
     combo: Vec<R>,
     solved: Vec<R>,
     /// Physical angular and axial speeds at the predicted state, per node.
-    omega_pred: Vec<R>,
-    axial_speed_pred: Vec<R>,
+    pub omega_pred: Vec<R>,
+    pub axial_speed_pred: Vec<R>,
     /// Normal force and penetration per rod node from this step's contact pass.
-    normal: Vec<R>,
-    penetration: Vec<R>,
+    pub normal: Vec<R>,
+    pub penetration: Vec<R>,
     bouncing: Vec<bool>,
     /// Per lane: the face's damper c_bit, and the axial effective matrix's last inverse pivot
     /// with c_bit added to the bit's diagonal.
@@ -67,61 +68,16 @@ impl<'t, R: Real> Batch<'t, R> {
     pub fn new(tables: &'t Tables<R>, params: Vec<InstanceParams>) -> Self {
         let lanes = params.len();
         let n = tables.nodes;
-        let p = &tables.params;
-        let lane_major = |per_lane: &dyn Fn(usize) -> Vec<f64>, len: usize| {
-            let cols: Vec<Vec<f64>> = (0..lanes).map(per_lane).collect();
-            let mut out = vec![R::zero(); len * lanes];
-            for (l, col) in cols.iter().enumerate() {
-                for (i, &v) in col.iter().enumerate() {
-                    out[i * lanes + l] = R::of(v);
-                }
-            }
-            out
-        };
-        let static_lateral = lane_major(
-            &|l| statics::lateral_equilibrium(p, &tables.rod, &params[l]),
-            2 * n,
-        );
-        let static_reaction = lane_major(
-            &|l| {
-                let z = statics::lateral_equilibrium(p, &tables.rod, &params[l]);
-                (0..n - 1)
-                    .map(|i| statics::wall_reaction(&params[l], i, z[2 * i]))
-                    .collect()
-            },
-            n - 1,
-        );
-        let picks = tables.pick_radius.len();
-        let mut xi_prev = vec![R::zero(); picks * lanes];
-        let mut xi_next = vec![R::zero(); picks * lanes];
-        for (l, ip) in params.iter().enumerate() {
-            for j in 0..picks {
-                // Stationary start: ξ(0) ~ N(0, σ²), then one OU step to the first knot.
-                let x0 = ip.perturbation_std * knot_normal(ip, j, 0);
-                xi_prev[j * lanes + l] = R::of(x0 as f64);
-                xi_next[j * lanes + l] = R::of(ou_step(ip, x0, knot_normal(ip, j, 1)) as f64);
-            }
-        }
-        let points = tables.measure.len();
-        let init = observe::initial_slots(points);
-        let mut acc = vec![R::zero(); init.len() * lanes];
-        for (s, &v) in init.iter().enumerate() {
-            for l in 0..lanes {
-                acc[s * lanes + l] = R::of(v);
-            }
-        }
+        let InitialState {
+            static_lateral,
+            static_reaction,
+            xi_prev,
+            xi_next,
+            acc,
+            bit_damping,
+            axial_last_inv,
+        } = InitialState::new(tables, &params);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
-        let bit_damping = params
-            .iter()
-            .map(|ip| R::of(ip.bit_damping_n_s_per_m as f64))
-            .collect();
-        let axial_last_inv = params
-            .iter()
-            .map(|ip| {
-                let a = &tables.axial;
-                R::of(1.0 / (a.last_pivot + a.damper_coefficient * ip.bit_damping_n_s_per_m as f64))
-            })
-            .collect();
         Batch {
             tables,
             lanes,
@@ -554,6 +510,88 @@ impl<'t, R: Real> Batch<'t, R> {
         (d.s * t.omega.f64() - d.s_dot * t0 * t.torsion_green[bit].f64()
             + self.v_torsion_new[bit * self.lanes + l].f64())
             / t.omega.f64()
+    }
+}
+
+/// Everything of a batch's initial state that is not zero, lane-major: the static equilibrium,
+/// the perturbations' first knots, the accumulators' start values and the bit's damper terms.
+/// The GPU backend uploads the same vectors.
+pub struct InitialState<R> {
+    pub static_lateral: Vec<R>,
+    pub static_reaction: Vec<R>,
+    pub xi_prev: Vec<R>,
+    pub xi_next: Vec<R>,
+    pub acc: Vec<R>,
+    pub bit_damping: Vec<R>,
+    pub axial_last_inv: Vec<R>,
+}
+
+impl<R: Real> InitialState<R> {
+    pub fn new(tables: &Tables<R>, params: &[InstanceParams]) -> Self {
+        let lanes = params.len();
+        let n = tables.nodes;
+        let p = &tables.params;
+        let lane_major = |cols: &[Vec<f64>], len: usize| {
+            let mut out = vec![R::zero(); len * lanes];
+            for (l, col) in cols.iter().enumerate() {
+                for (i, &v) in col.iter().enumerate() {
+                    out[i * lanes + l] = R::of(v);
+                }
+            }
+            out
+        };
+        let statics: Vec<Vec<f64>> = params
+            .par_iter()
+            .map(|ip| statics::lateral_equilibrium(p, &tables.rod, ip))
+            .collect();
+        let reactions: Vec<Vec<f64>> = params
+            .iter()
+            .zip(&statics)
+            .map(|(ip, z)| {
+                (0..n - 1)
+                    .map(|i| statics::wall_reaction(ip, i, z[2 * i]))
+                    .collect()
+            })
+            .collect();
+        let picks = tables.pick_radius.len();
+        let mut xi_prev = vec![R::zero(); picks * lanes];
+        let mut xi_next = vec![R::zero(); picks * lanes];
+        for (l, ip) in params.iter().enumerate() {
+            for j in 0..picks {
+                // Stationary start: ξ(0) ~ N(0, σ²), then one OU step to the first knot.
+                let x0 = ip.perturbation_std * knot_normal(ip, j, 0);
+                xi_prev[j * lanes + l] = R::of(x0 as f64);
+                xi_next[j * lanes + l] = R::of(ou_step(ip, x0, knot_normal(ip, j, 1)) as f64);
+            }
+        }
+        let init = observe::initial_slots(tables.measure.len());
+        let mut acc = vec![R::zero(); init.len() * lanes];
+        for (s, &v) in init.iter().enumerate() {
+            for l in 0..lanes {
+                acc[s * lanes + l] = R::of(v);
+            }
+        }
+        let a = &tables.axial;
+        InitialState {
+            static_lateral: lane_major(&statics, 2 * n),
+            static_reaction: lane_major(&reactions, n - 1),
+            xi_prev,
+            xi_next,
+            acc,
+            bit_damping: params
+                .iter()
+                .map(|ip| R::of(ip.bit_damping_n_s_per_m as f64))
+                .collect(),
+            axial_last_inv: params
+                .iter()
+                .map(|ip| {
+                    R::of(
+                        1.0 / (a.last_pivot
+                            + a.damper_coefficient * ip.bit_damping_n_s_per_m as f64),
+                    )
+                })
+                .collect(),
+        }
     }
 }
 

@@ -1,0 +1,480 @@
+// The step kernel: one invocation integrates one instance for `cfg.step_count` steps. It mirrors
+// src/backend/cpu/batch.rs (and system.rs) function for function and line for line; the host
+// prepends types.wgsl, rng.wgsl and the constants generated from the Rust side (slots, systems,
+// integrator codes, streams, workgroup size).
+//
+// Memory: `state` holds every per-instance vector lane-major, row r of lane l at r·lanes + l, as
+// on the CPU, so neighbouring invocations touch neighbouring words.
+
+@group(0) @binding(0) var<uniform> cfg: StepConfig;
+@group(0) @binding(1) var<storage, read> tables: array<f32>;
+// Per step: (s, ṡ, s̈, phase) of the drive, computed on the host in f64 as DriveState.
+@group(0) @binding(2) var<storage, read> drive: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> instances: array<InstanceParams>;
+@group(0) @binding(4) var<storage, read_write> state: array<f32>;
+// Lane 0's time series for `auger simulate --backend gpu`: per sample, (x, z, radius, axial
+// velocity) per measure point, then the bit speed ratio.
+@group(0) @binding(5) var<storage, read_write> series: array<f32>;
+
+var<private> lane: u32;
+var<private> ip: InstanceParams;
+
+// Index of row `row` of this invocation's lane.
+fn at(row: u32) -> u32 {
+    return row * cfg.lanes + lane;
+}
+
+// Index of history slot `slot` of DOF `i` of system `sys`.
+fn hist(sys: u32, slot: u32, i: u32) -> u32 {
+    let c = cfg.systems[sys];
+    return at(c.history + slot * c.n + i);
+}
+
+// Predicted displacement and velocity of DOF i at t[n+1] (system.rs `predict`).
+fn predict(sys: u32, i: u32) -> vec2<f32> {
+    let a = state[hist(sys, 0u, i)];
+    let b = state[hist(sys, 1u, i)];
+    let c = state[hist(sys, 2u, i)];
+    let dt = cfg.dt;
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        return vec2<f32>(a + 2.0 * b - c, (2.5 * b - 1.5 * c) / dt);
+    }
+    return vec2<f32>(a + dt * b + 0.5 * dt * dt * c, b + dt * c);
+}
+
+fn is_stabilizer(node: u32) -> bool {
+    return ((ip.stabilizer_mask[node / 32u] >> (node % 32u)) & 1u) == 1u;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn run_steps(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if gid.x >= cfg.active_lanes {
+        return;
+    }
+    lane = gid.x;
+    ip = instances[gid.x];
+    for (var k = 0u; k < cfg.step_count; k++) {
+        step_to(cfg.step_begin + k + 1u);
+    }
+}
+
+// Batch::step: advances this lane from step next − 1 to step `next`.
+fn step_to(next: u32) {
+    let d = drive[next];
+    advance_perturbations(next);
+    base_forces(d);
+    contact_forces();
+    bit_forces(d, next);
+    integrate_system(SYS_TORSION, false);
+    integrate_system(SYS_AXIAL, true);
+    integrate_system(SYS_LATERAL_X, false);
+    integrate_system(SYS_LATERAL_Z, false);
+    if next > cfg.settle_steps {
+        observe(d, f32(next - cfg.settle_steps));
+    }
+    if cfg.series_every > 0u && next % cfg.series_every == 0u && lane == 0u {
+        record_sample(d, next);
+    }
+}
+
+fn knot_normal(j: u32, knot: u32) -> f32 {
+    let w = rng_block(ip.seed_lo, ip.seed_hi, ip.instance, STREAM_PICK_BASE + j, knot);
+    return normal_f32(w.x, w.y);
+}
+
+fn ou_step(prev: f32, normal: f32) -> f32 {
+    let a = ip.perturbation_decay;
+    return a * prev + sqrt(1.0 - a * a) * ip.perturbation_std * normal;
+}
+
+fn advance_perturbations(next: u32) {
+    let k = ip.perturbation_knot_steps;
+    if next % k == 0u {
+        let knot = next / k;
+        for (var j = 0u; j < cfg.picks; j++) {
+            let prev = state[at(cfg.xi_next + j)];
+            state[at(cfg.xi_prev + j)] = prev;
+            state[at(cfg.xi_next + j)] = ou_step(prev, knot_normal(j, knot + 1u));
+        }
+    }
+}
+
+fn base_forces(d: vec4<f32>) {
+    let s = d.x;
+    let s_dot = d.y;
+    let s_ddot = d.z;
+    let n = cfg.nodes;
+    let bit = n - 1u;
+    let tor = cfg.systems[SYS_TORSION];
+    let ax = cfg.systems[SYS_AXIAL];
+    let t0 = ip.bit_torque_n_m;
+    let w0 = ip.bit_weight_n;
+    for (var i = 0u; i < n; i++) {
+        let jt = tables[tor.mass + i];
+        let ma = tables[ax.mass + i];
+        let gt = tables[cfg.torsion_green + i];
+        let ga = tables[cfg.axial_green + i];
+        var ft = -jt * cfg.omega * s_dot + s_ddot * t0 * jt * gt;
+        var fa = -ma * cfg.feed * s_dot + s_ddot * w0 * ma * ga;
+        if i == bit {
+            ft = ft + (s + s_dot * cfg.damping) * t0;
+            fa = fa + (s + s_dot * cfg.damping) * w0;
+        }
+        state[at(tor.force + i)] = ft;
+        state[at(ax.force + i)] = fa;
+        let qt = predict(SYS_TORSION, i).y;
+        let qa = predict(SYS_AXIAL, i).y;
+        state[at(cfg.omega_pred + i)] = s * cfg.omega - s_dot * t0 * gt + qt;
+        state[at(cfg.axial_speed_pred + i)] = s * cfg.feed - s_dot * w0 * ga + qa;
+    }
+    let fx = cfg.systems[SYS_LATERAL_X].force;
+    let fz = cfg.systems[SYS_LATERAL_Z].force;
+    for (var dof = 0u; dof < 2u * n; dof++) {
+        state[at(fx + dof)] = 0.0;
+        state[at(fz + dof)] = 0.0;
+    }
+}
+
+fn contact_forces() {
+    let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
+    let f_t = cfg.systems[SYS_TORSION].force;
+    let f_a = cfg.systems[SYS_AXIAL].force;
+    let f_x = cfg.systems[SYS_LATERAL_X].force;
+    let f_z = cfg.systems[SYS_LATERAL_Z].force;
+    for (var i = 0u; i < cfg.cells; i++) {
+        let w = 2u * i;
+        let px = predict(SYS_LATERAL_X, w);
+        let pz = predict(SYS_LATERAL_Z, w);
+        let x = px.x;
+        let vx = px.y;
+        let vz = pz.y;
+        let z = state[at(cfg.static_lateral + w)] + pz.x;
+        let fz_static = state[at(cfg.static_reaction + i)];
+        state[at(f_z + w)] = state[at(f_z + w)] - fz_static;
+        var clr = ip.wall_clearance_m;
+        var kw = ip.wall_stiffness_n_per_m;
+        var cw = ip.wall_damping_n_s_per_m;
+        var mu = ip.wall_friction;
+        var mu_axial = ip.axial_friction;
+        var radius = cfg.rod_radius;
+        if is_stabilizer(i) {
+            clr = ip.stabilizer_clearance_m;
+            kw = ip.stabilizer_stiffness_n_per_m;
+            cw = ip.stabilizer_damping_n_s_per_m;
+            mu = ip.stabilizer_friction;
+            mu_axial = ip.stabilizer_friction;
+            radius = cfg.stabilizer_radius;
+        }
+        let rr = sqrt(x * x + z * z);
+        let e = rr - clr;
+        if e > 0.0 {
+            let nx = x / rr;
+            let nz = z / rr;
+            let e_dot = vx * nx + vz * nz;
+            let normal_force = max(kw * min(e, ip.wall_yield_m) + cw * e_dot, 0.0);
+            let slip = state[at(cfg.omega_pred + i)] * radius + (vx * nz - vz * nx);
+            let va = state[at(cfg.axial_speed_pred + i)];
+            let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
+            let ft = -mu * normal_force * slip * inv_slip;
+            let fa = -mu_axial * normal_force * va * inv_slip;
+            state[at(f_x + w)] = state[at(f_x + w)] - normal_force * nx + ft * nz;
+            state[at(f_z + w)] = state[at(f_z + w)] - normal_force * nz - ft * nx;
+            state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
+            state[at(f_a + i)] = state[at(f_a + i)] + fa;
+            state[at(cfg.normal + i)] = normal_force;
+        } else {
+            state[at(cfg.normal + i)] = 0.0;
+        }
+        state[at(cfg.penetration + i)] = e;
+    }
+}
+
+fn bit_forces(d: vec4<f32>, next: u32) {
+    let s = d.x;
+    let s_dot = d.y;
+    let bit = cfg.nodes - 1u;
+    let wb = 2u * bit;
+    let k_a = at(cfg.systems[SYS_AXIAL].force + bit);
+    let c_bit = state[at(cfg.bit_damping)];
+    let v_bit = state[at(cfg.axial_speed_pred + bit)];
+    let cutting = v_bit > 0.0;
+    state[at(cfg.bouncing)] = select(1.0, 0.0, cutting);
+    let t0 = ip.bit_torque_n_m;
+    let w0 = ip.bit_weight_n;
+    if !cutting {
+        let q_dot = predict(SYS_AXIAL, bit).y;
+        state[k_a] = state[k_a] + c_bit * q_dot;
+        return;
+    }
+    let knot_steps = ip.perturbation_knot_steps;
+    let frac = f32(next % knot_steps) / f32(knot_steps);
+    let depth_ratio = v_bit / cfg.feed;
+    let q_bit = predict(SYS_TORSION, bit).x;
+    let angle = d.w - s * t0 * tables[cfg.torsion_green + bit] + q_bit;
+    let sin_a = sin(angle);
+    let cos_a = cos(angle);
+    let tangential_unit = t0 * cfg.inv_radius_sum;
+    var torque = 0.0;
+    var xi_sum = 0.0;
+    var fx = 0.0;
+    var fz = 0.0;
+    for (var j = 0u; j < cfg.picks; j++) {
+        let xa = state[at(cfg.xi_prev + j)];
+        let xb = state[at(cfg.xi_next + j)];
+        let xi = xa + frac * (xb - xa);
+        let tangential = tangential_unit * (depth_ratio + s * xi);
+        torque = torque + tables[cfg.pick_radius + j] * tangential;
+        xi_sum = xi_sum + xi;
+        let c0 = tables[cfg.pick_cos0 + j];
+        let s0 = tables[cfg.pick_sin0 + j];
+        let ca = c0 * cos_a - s0 * sin_a;
+        let sa = s0 * cos_a + c0 * sin_a;
+        let radial = cfg.radial_ratio * tangential;
+        fx = fx - radial * ca;
+        fz = fz - radial * sa;
+    }
+    let inv_picks = 1.0 / f32(cfg.picks);
+    let explicit_weight = c_bit * (s * cfg.feed - s_dot * w0 * tables[cfg.axial_green + bit])
+        + s * w0 * xi_sum * inv_picks;
+    state[k_a] = state[k_a] - explicit_weight;
+    let k_t = at(cfg.systems[SYS_TORSION].force + bit);
+    state[k_t] = state[k_t] - torque;
+    let k_x = at(cfg.systems[SYS_LATERAL_X].force + wb);
+    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + wb);
+    state[k_x] = state[k_x] + fx;
+    state[k_z] = state[k_z] + fz;
+}
+
+// y += scale·K·x with x = combo, y = solved (BandedOperator::mul_add_lanes).
+fn mul_add(c: SystemConfig, scale: f32) {
+    let n = c.n;
+    let bw = c.bandwidth;
+    let w = bw + 1u;
+    for (var i = 0u; i < n; i++) {
+        var y = state[at(cfg.solved + i)];
+        y = y + scale * tables[c.stiffness + i * w] * state[at(cfg.combo + i)];
+        for (var k = 1u; k <= bw; k++) {
+            if i >= k {
+                y = y + scale * tables[c.stiffness + i * w + k] * state[at(cfg.combo + i - k)];
+            }
+            if i + k < n {
+                y = y + scale * tables[c.stiffness + (i + k) * w + k] * state[at(cfg.combo + i + k)];
+            }
+        }
+        state[at(cfg.solved + i)] = y;
+    }
+}
+
+// Solves A·x = b in place in `solved`, the last pivot per lane when `with_damper`
+// (BandedFactor::solve_lanes_last).
+fn solve(c: SystemConfig, with_damper: bool) {
+    let n = c.n;
+    let bw = c.bandwidth;
+    for (var i = 1u; i < n; i++) {
+        let kmax = min(bw, i);
+        var x = state[at(cfg.solved + i)];
+        for (var k = 1u; k <= kmax; k++) {
+            x = x - tables[c.factor_l + i * bw + k - 1u] * state[at(cfg.solved + i - k)];
+        }
+        state[at(cfg.solved + i)] = x;
+    }
+    for (var i = 0u; i < n; i++) {
+        var inv = tables[c.factor_inv_d + i];
+        if with_damper && i == n - 1u {
+            inv = state[at(cfg.axial_last_inv)];
+        }
+        state[at(cfg.solved + i)] = state[at(cfg.solved + i)] * inv;
+    }
+    for (var ii = 1u; ii < n; ii++) {
+        let i = n - 1u - ii;
+        let kmax = min(bw, n - 1u - i);
+        var x = state[at(cfg.solved + i)];
+        for (var k = 1u; k <= kmax; k++) {
+            x = x - tables[c.factor_l + (i + k) * bw + k - 1u] * state[at(cfg.solved + i + k)];
+        }
+        state[at(cfg.solved + i)] = x;
+    }
+}
+
+// integrate_system: one implicit step of system `sys` in increment form.
+fn integrate_system(sys: u32, with_damper: bool) {
+    let c = cfg.systems[sys];
+    let n = c.n;
+    let last = n - 1u;
+    let dt = cfg.dt;
+    let damping = cfg.damping;
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        let inv_dt2 = 1.0 / (dt * dt);
+        let c_dt = damping / dt;
+        for (var i = 0u; i < n; i++) {
+            let m = tables[c.mass + i] * inv_dt2;
+            let u = state[hist(sys, 0u, i)];
+            let d1 = state[hist(sys, 1u, i)];
+            let d2 = state[hist(sys, 2u, i)];
+            state[at(cfg.solved + i)] = state[at(c.force + i)] + m * (3.0 * d1 - d2);
+            state[at(cfg.combo + i)] = u - c_dt * (7.0 / 6.0 * d1 - d2 / 3.0);
+        }
+        mul_add(c, -1.0);
+        let inv_6dt = 1.0 / (6.0 * dt);
+        if with_damper {
+            let d1 = state[hist(sys, 1u, last)];
+            let d2 = state[hist(sys, 2u, last)];
+            let k = at(cfg.solved + last);
+            state[k] = state[k] + state[at(cfg.bit_damping)] * (7.0 * d1 - 2.0 * d2) * inv_6dt;
+        }
+        solve(c, with_damper);
+        for (var i = 0u; i < n; i++) {
+            let u = state[hist(sys, 0u, i)];
+            let d1 = state[hist(sys, 1u, i)];
+            let d2 = state[hist(sys, 2u, i)];
+            let d = state[at(cfg.solved + i)];
+            state[at(c.velocity + i)] = (11.0 * d - 7.0 * d1 + 2.0 * d2) * inv_6dt;
+            state[hist(sys, 0u, i)] = u + d;
+            state[hist(sys, 1u, i)] = d;
+            state[hist(sys, 2u, i)] = d1;
+        }
+    } else {
+        let a1 = 4.0 / dt;
+        for (var i = 0u; i < n; i++) {
+            let m = tables[c.mass + i];
+            let u = state[hist(sys, 0u, i)];
+            let v = state[hist(sys, 1u, i)];
+            let a = state[hist(sys, 2u, i)];
+            state[at(cfg.solved + i)] = state[at(c.force + i)] + m * (a1 * v + a);
+            state[at(cfg.combo + i)] = u - damping * v;
+        }
+        mul_add(c, -1.0);
+        if with_damper {
+            let k = at(cfg.solved + last);
+            state[k] = state[k] + state[at(cfg.bit_damping)] * state[hist(sys, 1u, last)];
+        }
+        solve(c, with_damper);
+        let a0 = 4.0 / (dt * dt);
+        for (var i = 0u; i < n; i++) {
+            let u = state[hist(sys, 0u, i)];
+            let v = state[hist(sys, 1u, i)];
+            let a = state[hist(sys, 2u, i)];
+            let d = state[at(cfg.solved + i)];
+            let a_new = a0 * (d - dt * v) - a;
+            let v_new = v + 0.5 * dt * (a + a_new);
+            state[at(c.velocity + i)] = v_new;
+            state[hist(sys, 0u, i)] = u + d;
+            state[hist(sys, 1u, i)] = v_new;
+            state[hist(sys, 2u, i)] = a_new;
+        }
+    }
+}
+
+fn acc_max(slot: u32, v: f32) {
+    state[at(cfg.acc + slot)] = max(state[at(cfg.acc + slot)], v);
+}
+
+fn acc_add(slot: u32, v: f32) {
+    state[at(cfg.acc + slot)] = state[at(cfg.acc + slot)] + v;
+}
+
+// Measure point p: (node, weight, nearest) from the tables.
+fn measure_point(p: u32) -> vec3<f32> {
+    let m = cfg.measure + 3u * p;
+    return vec3<f32>(tables[m], tables[m + 1u], tables[m + 2u]);
+}
+
+// Lane 0's lateral offset (slot 0) of DOF w of a lateral system, interpolated.
+fn lerp_lateral(sys: u32, node: u32, weight: f32) -> f32 {
+    let a = state[hist(sys, 0u, 2u * node)];
+    let b = state[hist(sys, 0u, 2u * (node + 1u))];
+    return a + weight * (b - a);
+}
+
+// The axial vibration velocity at a measure point: physical speed less the nominal feed.
+fn axial_vibration(d: vec4<f32>, node: u32, weight: f32) -> f32 {
+    let vel = cfg.systems[SYS_AXIAL].velocity;
+    let w0 = ip.bit_weight_n;
+    let v0 = state[at(vel + node)] - d.y * w0 * tables[cfg.axial_green + node];
+    let v1 = state[at(vel + node + 1u)] - d.y * w0 * tables[cfg.axial_green + node + 1u];
+    return v0 + weight * (v1 - v0);
+}
+
+fn bit_speed_ratio(d: vec4<f32>) -> f32 {
+    let bit = cfg.nodes - 1u;
+    let omega_bit = d.x * cfg.omega - d.y * ip.bit_torque_n_m * tables[cfg.torsion_green + bit]
+        + state[at(cfg.systems[SYS_TORSION].velocity + bit)];
+    return omega_bit / cfg.omega;
+}
+
+fn observe(d: vec4<f32>, count: f32) {
+    let g = cfg.points * SLOT_PER_POINT;
+    for (var p = 0u; p < cfg.points; p++) {
+        let m = measure_point(p);
+        let node = u32(m.x);
+        let wt = m.y;
+        let x = lerp_lateral(SYS_LATERAL_X, node, wt);
+        let dz = lerp_lateral(SYS_LATERAL_Z, node, wt);
+        let radius = sqrt(x * x + dz * dz);
+        let base = p * SLOT_PER_POINT;
+        acc_max(base + SLOT_RADIUS_MAX, radius);
+        let mean = state[at(cfg.acc + base + SLOT_RADIUS_MEAN)];
+        let delta = radius - mean;
+        let mean_new = mean + delta / count;
+        state[at(cfg.acc + base + SLOT_RADIUS_MEAN)] = mean_new;
+        acc_add(base + SLOT_RADIUS_M2, delta * (radius - mean_new));
+        let v = axial_vibration(d, node, wt);
+        acc_max(base + SLOT_AXIAL_PEAK, abs(v));
+        let last = state[at(cfg.acc + base + SLOT_AXIAL_LAST)];
+        if count > 1.0 && v * last < 0.0 {
+            acc_add(base + SLOT_AXIAL_CROSSINGS, 1.0);
+        }
+        state[at(cfg.acc + base + SLOT_AXIAL_LAST)] = v;
+        let normal_force = state[at(cfg.normal + u32(m.z))];
+        let touching = normal_force > 0.0;
+        let was = state[at(cfg.acc + base + SLOT_IN_CONTACT)] > 0.0;
+        if touching && !was {
+            acc_add(base + SLOT_IMPACTS, 1.0);
+        }
+        if touching {
+            acc_add(base + SLOT_CONTACT_STEPS, 1.0);
+        }
+        state[at(cfg.acc + base + SLOT_IN_CONTACT)] = select(0.0, 1.0, touching);
+        acc_max(base + SLOT_NORMAL_PEAK, normal_force);
+    }
+    var any = state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)];
+    var pen = state[at(cfg.acc + g + SLOT_PENETRATION_MAX)];
+    for (var i = 0u; i < cfg.cells; i++) {
+        let x = state[hist(SYS_LATERAL_X, 0u, 2u * i)];
+        let dz = state[hist(SYS_LATERAL_Z, 0u, 2u * i)];
+        any = max(any, sqrt(x * x + dz * dz));
+        pen = max(pen, state[at(cfg.penetration + i)]);
+    }
+    state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)] = any;
+    state[at(cfg.acc + g + SLOT_PENETRATION_MAX)] = pen;
+    let ratio = bit_speed_ratio(d);
+    let mean = state[at(cfg.acc + g + SLOT_SPEED_MEAN)];
+    let delta = ratio - mean;
+    let mean_new = mean + delta / count;
+    state[at(cfg.acc + g + SLOT_SPEED_MEAN)] = mean_new;
+    acc_add(g + SLOT_SPEED_M2, delta * (ratio - mean_new));
+    state[at(cfg.acc + g + SLOT_SPEED_MIN)] = min(state[at(cfg.acc + g + SLOT_SPEED_MIN)], ratio);
+    if state[at(cfg.bouncing)] > 0.0 {
+        acc_add(g + SLOT_BOUNCE_STEPS, 1.0);
+    }
+}
+
+// simulate.rs `sample_of` for lane 0.
+fn record_sample(d: vec4<f32>, next: u32) {
+    let stride = 4u * cfg.points + 1u;
+    let base = (next / cfg.series_every - 1u - cfg.series_base) * stride;
+    for (var p = 0u; p < cfg.points; p++) {
+        let m = measure_point(p);
+        let node = u32(m.x);
+        let wt = m.y;
+        let x = lerp_lateral(SYS_LATERAL_X, node, wt);
+        let dz = lerp_lateral(SYS_LATERAL_Z, node, wt);
+        let z0 = state[at(cfg.static_lateral + 2u * node)];
+        let z1 = state[at(cfg.static_lateral + 2u * (node + 1u))];
+        series[base + 4u * p] = x;
+        series[base + 4u * p + 1u] = z0 + wt * (z1 - z0) + dz;
+        series[base + 4u * p + 2u] = sqrt(x * x + dz * dz);
+        series[base + 4u * p + 3u] = axial_vibration(d, node, wt);
+    }
+    series[base + 4u * cfg.points] = bit_speed_ratio(d);
+}

@@ -1,0 +1,142 @@
+//! Choosing a backend (`--backend auto|cpu|gpu`) and running a set of instances of one rod on it.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
+
+use crate::backend::cpu::{Batch, Tables};
+use crate::backend::gpu::{GpuContext, GpuStepper, RunOptions};
+use crate::error::{Error, Result};
+use crate::model::instance::InstanceParams;
+use crate::observe::Observables;
+
+/// Lanes per CPU batch: wide enough to vectorise, small enough to spread over cores.
+pub const CPU_LANES: usize = 16;
+
+/// What the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendChoice {
+    /// A hardware GPU if there is one, else the CPU (software adapters are not GPUs).
+    Auto,
+    Cpu,
+    /// Any adapter, software ones too; an error if there is none.
+    Gpu,
+}
+
+impl BackendChoice {
+    pub fn parse(text: &str) -> Result<Self> {
+        match text {
+            "auto" => Ok(BackendChoice::Auto),
+            "cpu" => Ok(BackendChoice::Cpu),
+            "gpu" => Ok(BackendChoice::Gpu),
+            _ => Err(Error::invalid("--backend", text, "expected auto, cpu or gpu")),
+        }
+    }
+}
+
+/// A ready backend.
+pub enum Engine {
+    /// The CPU backend on `threads` worker threads (0: all cores).
+    Cpu { threads: usize },
+    Gpu(Box<GpuStepper>),
+}
+
+impl Engine {
+    pub fn cpu(threads: usize) -> Self {
+        Engine::Cpu { threads }
+    }
+
+    /// The backend for `choice`; `note` gets the one line saying why auto fell back to the CPU.
+    pub fn select(choice: BackendChoice, threads: usize, note: &dyn Fn(&str)) -> Result<Self> {
+        match choice {
+            BackendChoice::Cpu => Ok(Engine::cpu(threads)),
+            BackendChoice::Gpu => {
+                let ctx = GpuContext::new()
+                    .map_err(|e| Error::NoAdapter(format!("--backend gpu: {e}")))?;
+                Ok(Engine::Gpu(Box::new(GpuStepper::new(ctx)?)))
+            }
+            BackendChoice::Auto => match GpuContext::new() {
+                Ok(ctx) if !ctx.adapter.software => {
+                    Ok(Engine::Gpu(Box::new(GpuStepper::new(ctx)?)))
+                }
+                Ok(ctx) => {
+                    note(&format!(
+                        "only a software adapter ({}); using the CPU backend (--backend gpu uses it)",
+                        ctx.adapter.name
+                    ));
+                    Ok(Engine::cpu(threads))
+                }
+                Err(e) => {
+                    note(&format!("{e}; falling back to the CPU backend"));
+                    Ok(Engine::cpu(threads))
+                }
+            },
+        }
+    }
+
+    /// "cpu" or "gpu", as results and benchmark rows name it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Engine::Cpu { .. } => "cpu",
+            Engine::Gpu(_) => "gpu",
+        }
+    }
+
+    /// The device, in words.
+    pub fn device(&self) -> String {
+        match self {
+            Engine::Cpu { threads } => {
+                let n = if *threads == 0 {
+                    rayon::current_num_threads()
+                } else {
+                    *threads
+                };
+                format!("CPU, {n} threads")
+            }
+            Engine::Gpu(g) => g.ctx.adapter.label(),
+        }
+    }
+
+    /// Runs every instance of `params` (one rod) for the rod's full duration; `progress` gets
+    /// the number of instances finished so far.
+    pub fn run(
+        &self,
+        tables: &Tables<f32>,
+        params: &[InstanceParams],
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Vec<Observables>> {
+        match self {
+            Engine::Cpu { threads } => run_cpu(tables, params, *threads, progress),
+            Engine::Gpu(g) => Ok(g
+                .run(tables, params, &RunOptions::default(), progress)?
+                .observables),
+        }
+    }
+}
+
+/// Lane-major batches of consecutive instances spread over a rayon pool.
+fn run_cpu(
+    tables: &Tables<f32>,
+    params: &[InstanceParams],
+    threads: usize,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<Observables>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::invalid("--threads", threads, &e.to_string()))?;
+    let done = AtomicU64::new(0);
+    let chunks: Vec<Vec<Observables>> = pool.install(|| {
+        params
+            .par_chunks(CPU_LANES)
+            .map(|chunk| {
+                let mut batch = Batch::new(tables, chunk.to_vec());
+                batch.run_with(tables.steps, |_| {});
+                let n = chunk.len() as u64;
+                progress(done.fetch_add(n, Ordering::Relaxed) + n);
+                batch.observables()
+            })
+            .collect()
+    });
+    Ok(chunks.into_iter().flatten().collect())
+}

@@ -1,0 +1,328 @@
+//! What the step kernel reads, in one place: the uniform `StepConfig` (twin of `StepConfig` in
+//! shaders/types.wgsl), the flat table buffer and the rows of the lane-major state buffer.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::backend::cpu::Tables;
+use crate::integrate::banded::{BandedFactor, BandedOperator};
+use crate::model::instance::InstanceParams;
+use crate::model::params::Integrator;
+use crate::observe;
+
+/// Systems in `StepConfig::systems`, in this order (the WGSL's SYS_* constants).
+pub const SYS_TORSION: u32 = 0;
+pub const SYS_AXIAL: u32 = 1;
+pub const SYS_LATERAL_X: u32 = 2;
+pub const SYS_LATERAL_Z: u32 = 3;
+
+/// WGSL's integrator codes.
+pub fn integrator_code(i: Integrator) -> u32 {
+    match i {
+        Integrator::Houbolt => 0,
+        Integrator::Newmark => 1,
+    }
+}
+
+/// Where one linear system's tables and state live.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SystemConfig {
+    pub n: u32,
+    pub bandwidth: u32,
+    /// Offsets into the table buffer.
+    pub mass: u32,
+    pub stiffness: u32,
+    pub factor_l: u32,
+    pub factor_inv_d: u32,
+    /// First rows of the state buffer: 3 history slots of n rows, the force and the velocity.
+    pub history: u32,
+    pub force: u32,
+    pub velocity: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+/// The kernel's uniform: sizes, the dispatch's step range, offsets and the rod's scalars.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct StepConfig {
+    pub systems: [SystemConfig; 4],
+    /// Lane stride of the state buffer, and how many lanes hold an instance.
+    pub lanes: u32,
+    pub active_lanes: u32,
+    /// This dispatch advances steps step_begin+1 ..= step_begin+step_count.
+    pub step_begin: u32,
+    pub step_count: u32,
+    pub settle_steps: u32,
+    pub cells: u32,
+    pub nodes: u32,
+    pub picks: u32,
+    pub points: u32,
+    pub integrator: u32,
+    /// Lane 0 records a sample every this many steps (0: none); samples before this dispatch.
+    pub series_every: u32,
+    pub series_base: u32,
+    // Table offsets.
+    pub torsion_green: u32,
+    pub axial_green: u32,
+    pub pick_radius: u32,
+    pub pick_cos0: u32,
+    pub pick_sin0: u32,
+    pub measure: u32,
+    // State rows.
+    pub xi_prev: u32,
+    pub xi_next: u32,
+    pub static_lateral: u32,
+    pub static_reaction: u32,
+    pub bit_damping: u32,
+    pub axial_last_inv: u32,
+    pub combo: u32,
+    pub solved: u32,
+    pub omega_pred: u32,
+    pub axial_speed_pred: u32,
+    pub normal: u32,
+    pub penetration: u32,
+    pub bouncing: u32,
+    pub acc: u32,
+    // The rod's scalars.
+    pub dt: f32,
+    pub damping: f32,
+    pub omega: f32,
+    pub feed: f32,
+    pub rod_radius: f32,
+    pub stabilizer_radius: f32,
+    pub friction_regularisation: f32,
+    pub inv_radius_sum: f32,
+    pub radial_ratio: f32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+/// (field, byte offset) of a `#[repr(C)]` struct, for the layout test against naga.
+macro_rules! field_offsets {
+    ($t:ty; $($f:ident),* $(,)?) => {
+        vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+    };
+}
+
+/// Every Pod struct the device reads, with its WGSL name, size and field offsets.
+pub fn device_structs() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    vec![
+        (
+            "InstanceParams",
+            std::mem::size_of::<InstanceParams>(),
+            field_offsets!(InstanceParams; bit_weight_n, bit_torque_n_m, bit_damping_n_s_per_m,
+                wall_clearance_m, wall_stiffness_n_per_m, wall_damping_n_s_per_m, wall_yield_m,
+                wall_friction, axial_friction, stabilizer_clearance_m,
+                stabilizer_stiffness_n_per_m, stabilizer_damping_n_s_per_m, stabilizer_friction,
+                perturbation_std, perturbation_decay, perturbation_knot_steps, seed_lo, seed_hi,
+                instance, stabilizer_mask),
+        ),
+        (
+            "SystemConfig",
+            std::mem::size_of::<SystemConfig>(),
+            field_offsets!(SystemConfig; n, bandwidth, mass, stiffness, factor_l, factor_inv_d,
+                history, force, velocity, pad0, pad1, pad2),
+        ),
+        (
+            "StepConfig",
+            std::mem::size_of::<StepConfig>(),
+            field_offsets!(StepConfig; systems, lanes, active_lanes, step_begin, step_count,
+                settle_steps, cells, nodes, picks, points, integrator, series_every, series_base,
+                torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
+                xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, combo,
+                solved, omega_pred, axial_speed_pred, normal, penetration, bouncing, acc, dt,
+                damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2),
+        ),
+    ]
+}
+
+/// A rod's device layout: the table buffer's contents, the uniform (without the dispatch's
+/// fields) and the number of state rows per lane.
+pub struct DeviceLayout {
+    pub tables: Vec<f32>,
+    pub config: StepConfig,
+    pub rows: u32,
+}
+
+/// Appends rows to the state layout.
+struct Rows(u32);
+impl Rows {
+    fn take(&mut self, n: usize) -> u32 {
+        let at = self.0;
+        self.0 += n as u32;
+        at
+    }
+}
+
+/// Appends a slice to the table buffer.
+fn push(tables: &mut Vec<f32>, v: &[f32]) -> u32 {
+    let at = tables.len() as u32;
+    tables.extend_from_slice(v);
+    at
+}
+
+fn push_system(
+    tables: &mut Vec<f32>,
+    rows: &mut Rows,
+    mass: &[f32],
+    stiffness: &BandedOperator<f32>,
+    factor: &BandedFactor<f32>,
+    shared: Option<SystemConfig>,
+) -> SystemConfig {
+    let n = mass.len();
+    let (mass, stiffness, factor_l, factor_inv_d) = match shared {
+        Some(s) => (s.mass, s.stiffness, s.factor_l, s.factor_inv_d),
+        None => (
+            push(tables, mass),
+            push(tables, &stiffness.lower),
+            push(tables, &factor.l),
+            push(tables, &factor.inv_d),
+        ),
+    };
+    SystemConfig {
+        n: n as u32,
+        bandwidth: factor.bandwidth as u32,
+        mass,
+        stiffness,
+        factor_l,
+        factor_inv_d,
+        history: rows.take(3 * n),
+        force: rows.take(n),
+        velocity: rows.take(n),
+        ..Default::default()
+    }
+}
+
+impl DeviceLayout {
+    pub fn new(t: &Tables<f32>) -> Self {
+        let mut tables = Vec::new();
+        let mut rows = Rows(0);
+        let torsion = push_system(
+            &mut tables,
+            &mut rows,
+            &t.torsion.mass,
+            &t.torsion.stiffness,
+            &t.torsion.factor,
+            None,
+        );
+        let axial = push_system(
+            &mut tables,
+            &mut rows,
+            &t.axial.mass,
+            &t.axial.stiffness,
+            &t.axial.factor,
+            None,
+        );
+        let lat = &t.lateral;
+        let lateral_x = push_system(
+            &mut tables,
+            &mut rows,
+            &lat.mass,
+            &lat.stiffness,
+            &lat.factor,
+            None,
+        );
+        let lateral_z = push_system(
+            &mut tables,
+            &mut rows,
+            &lat.mass,
+            &lat.stiffness,
+            &lat.factor,
+            Some(lateral_x),
+        );
+        let n = t.nodes;
+        let picks = t.pick_radius.len();
+        let points = t.measure.len();
+        let measure: Vec<f32> = t
+            .measure
+            .iter()
+            .flat_map(|m| [m.node as f32, m.weight as f32, m.nearest as f32])
+            .collect();
+        let config = StepConfig {
+            systems: [torsion, axial, lateral_x, lateral_z],
+            settle_steps: t.settle_steps,
+            cells: t.cells as u32,
+            nodes: n as u32,
+            picks: picks as u32,
+            points: points as u32,
+            integrator: integrator_code(t.integrator),
+            torsion_green: push(&mut tables, &t.torsion_green),
+            axial_green: push(&mut tables, &t.axial_green),
+            pick_radius: push(&mut tables, &t.pick_radius),
+            pick_cos0: push(&mut tables, &t.pick_cos0),
+            pick_sin0: push(&mut tables, &t.pick_sin0),
+            measure: push(&mut tables, &measure),
+            xi_prev: rows.take(picks),
+            xi_next: rows.take(picks),
+            static_lateral: rows.take(2 * n),
+            static_reaction: rows.take(n - 1),
+            bit_damping: rows.take(1),
+            axial_last_inv: rows.take(1),
+            combo: rows.take(2 * n),
+            solved: rows.take(2 * n),
+            omega_pred: rows.take(n),
+            axial_speed_pred: rows.take(n),
+            normal: rows.take(n),
+            penetration: rows.take(n),
+            bouncing: rows.take(1),
+            acc: rows.take(observe::slots(points)),
+            dt: t.dt,
+            damping: t.damping,
+            omega: t.omega,
+            feed: t.feed,
+            rod_radius: t.rod_radius,
+            stabilizer_radius: t.stabilizer_radius,
+            friction_regularisation: t.friction_regularisation,
+            inv_radius_sum: t.inv_radius_sum,
+            radial_ratio: t.radial_ratio,
+            ..Default::default()
+        };
+        DeviceLayout {
+            tables,
+            config,
+            rows: rows.0,
+        }
+    }
+
+}
+
+/// Loop-header evaluations one invocation makes per step (each loop run counts its iterations
+/// plus the final failed test), mirroring the loops of shaders/step.wgsl. llvmpipe (lavapipe)
+/// stops every loop of an invocation once their total reaches 65 535 (gallivm's loop limiter),
+/// which silently truncates long dispatches; the host keeps each dispatch under it.
+pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
+    let run = |iterations: u64| iterations + 1;
+    let system = |s: &SystemConfig| {
+        let (n, bw) = (s.n as u64, s.bandwidth as u64);
+        let setup = run(n);
+        let mul_add = run(n) + n * run(bw);
+        let forward = run(n - 1) + (n - 1) * run(bw);
+        let diagonal = run(n);
+        let backward = run(n - 1) + (n - 1) * run(bw);
+        let update = run(n);
+        setup + mul_add + forward + diagonal + backward + update
+    };
+    let (nodes, cells, picks, points) = (
+        c.nodes as u64,
+        c.cells as u64,
+        c.picks as u64,
+        c.points as u64,
+    );
+    let step = run(1)
+        + run(picks)
+        + run(nodes)
+        + run(2 * nodes)
+        + run(cells)
+        + run(picks)
+        + c.systems.iter().map(system).sum::<u64>()
+        + run(points)
+        + run(cells);
+    step
+}
+
+/// llvmpipe's per-invocation loop budget, with a margin.
+pub const SOFTWARE_LOOP_BUDGET: u64 = 60_000;

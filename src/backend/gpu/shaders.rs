@@ -1,0 +1,80 @@
+//! The WGSL sources: the files in shaders/ with the constants generated from the Rust side
+//! prepended, so slot numbers, system indices and stream bases have one source.
+
+use crate::backend::gpu::layout::{SYS_AXIAL, SYS_LATERAL_X, SYS_LATERAL_Z, SYS_TORSION};
+use crate::observe::slot;
+use crate::rng::stream;
+
+pub const TYPES: &str = include_str!("../../../shaders/types.wgsl");
+pub const RNG: &str = include_str!("../../../shaders/rng.wgsl");
+pub const STEP: &str = include_str!("../../../shaders/step.wgsl");
+pub const RNG_CHECK: &str = include_str!("../../../shaders/rng_check.wgsl");
+
+/// Invocations per workgroup of the step kernel (one instance each).
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// The constants every kernel shares, as WGSL.
+pub fn constants() -> String {
+    let consts: &[(&str, u32)] = &[
+        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+        ("SYS_TORSION", SYS_TORSION),
+        ("SYS_AXIAL", SYS_AXIAL),
+        ("SYS_LATERAL_X", SYS_LATERAL_X),
+        ("SYS_LATERAL_Z", SYS_LATERAL_Z),
+        ("INTEGRATOR_HOUBOLT", 0),
+        ("STREAM_PICK_BASE", stream::PICK_BASE),
+        ("SLOT_RADIUS_MAX", slot::RADIUS_MAX as u32),
+        ("SLOT_RADIUS_MEAN", slot::RADIUS_MEAN as u32),
+        ("SLOT_RADIUS_M2", slot::RADIUS_M2 as u32),
+        ("SLOT_AXIAL_PEAK", slot::AXIAL_PEAK as u32),
+        ("SLOT_AXIAL_LAST", slot::AXIAL_LAST as u32),
+        ("SLOT_AXIAL_CROSSINGS", slot::AXIAL_CROSSINGS as u32),
+        ("SLOT_IMPACTS", slot::IMPACTS as u32),
+        ("SLOT_CONTACT_STEPS", slot::CONTACT_STEPS as u32),
+        ("SLOT_IN_CONTACT", slot::IN_CONTACT as u32),
+        ("SLOT_NORMAL_PEAK", slot::NORMAL_PEAK as u32),
+        ("SLOT_PER_POINT", slot::PER_POINT as u32),
+        ("SLOT_RADIUS_ANY_MAX", slot::RADIUS_ANY_MAX as u32),
+        ("SLOT_PENETRATION_MAX", slot::PENETRATION_MAX as u32),
+        ("SLOT_SPEED_MEAN", slot::SPEED_MEAN as u32),
+        ("SLOT_SPEED_M2", slot::SPEED_M2 as u32),
+        ("SLOT_SPEED_MIN", slot::SPEED_MIN as u32),
+        ("SLOT_BOUNCE_STEPS", slot::BOUNCE_STEPS as u32),
+    ];
+    consts
+        .iter()
+        .map(|(name, v)| format!("const {name}: u32 = {v}u;\n"))
+        .collect()
+}
+
+/// The step kernel's full source (entry point `run_steps`).
+pub fn step_source() -> String {
+    format!("{}\n{TYPES}\n{RNG}\n{STEP}", constants())
+}
+
+/// The generator check kernel's full source (entry point `rng_check`).
+pub fn rng_check_source() -> String {
+    format!("{RNG}\n{RNG_CHECK}")
+}
+
+/// Every module the engine compiles, by name, for validation.
+pub fn modules() -> Vec<(&'static str, String)> {
+    vec![
+        ("types.wgsl", TYPES.to_string()),
+        ("rng.wgsl", RNG.to_string()),
+        ("step (constants + types + rng + step.wgsl)", step_source()),
+        ("rng_check (rng + rng_check.wgsl)", rng_check_source()),
+    ]
+}
+
+/// Parses and validates a WGSL module with naga, as wgpu would, without a device.
+pub fn validate(source: &str) -> Result<naga::Module, String> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string(source))?;
+    Ok(module)
+}
