@@ -51,8 +51,12 @@ impl Engine {
         match choice {
             BackendChoice::Cpu => Ok(Engine::cpu(threads)),
             BackendChoice::Gpu => {
-                let ctx = GpuContext::new()
-                    .map_err(|e| Error::NoAdapter(format!("--backend gpu: {e}")))?;
+                let ctx = GpuContext::new().map_err(|e| match e {
+                    Error::NoAdapter(why) => {
+                        Error::invalid("--backend", "gpu", &format!("no GPU adapter ({why})"))
+                    }
+                    other => other,
+                })?;
                 Ok(Engine::Gpu(Box::new(GpuStepper::new(ctx)?)))
             }
             BackendChoice::Auto => match GpuContext::new() {

@@ -26,3 +26,22 @@ pub fn short_paper(duration: f64) -> Params {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
 }
+
+/// The GPU backend on whatever adapter wgpu finds (lavapipe in CI). Without one the test skips
+/// with the reason printed, unless AUGER_REQUIRE_GPU=1 (set by .ci/run), where it fails.
+pub fn gpu_or_skip(test: &str) -> Option<auger::backend::gpu::GpuStepper> {
+    use auger::backend::gpu::{GpuContext, GpuStepper};
+    match GpuContext::new().and_then(GpuStepper::new) {
+        Ok(g) => {
+            eprintln!("{test}: GPU backend on {}", g.ctx.adapter.label());
+            Some(g)
+        }
+        Err(e) if std::env::var("AUGER_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("{test}: AUGER_REQUIRE_GPU=1 but the GPU backend is unavailable: {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping {test}: {e} (set AUGER_REQUIRE_GPU=1 to make this a failure)");
+            None
+        }
+    }
+}

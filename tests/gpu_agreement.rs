@@ -1,0 +1,257 @@
+//! The WGSL step against the Rust step (`compare_gpu_cpu`): the generator's bits, every
+//! observable of the same instances, the time series, and a sweep's recommendation. On lavapipe
+//! in CI; skipped with a reason where no adapter exists (failed when AUGER_REQUIRE_GPU=1).
+
+mod common;
+
+use auger::backend::cpu::Tables;
+use auger::backend::gpu::{rng_check, RunOptions};
+use auger::backend::Engine;
+use auger::model::instance::InstanceParams;
+use auger::observe::Observables;
+use auger::{rng, Params};
+use common::gpu_or_skip;
+
+/// Every observable of one instance, by name, with the absolute floor below which two values
+/// count as equal (a quantity that is zero on one side is compared against this).
+fn observables(o: &Observables) -> Vec<(String, f64, f64)> {
+    let mut v = vec![];
+    for (i, p) in o.points.iter().enumerate() {
+        let n = |s: &str| format!("point {} {s}", i + 1);
+        v.push((n("max radius mm"), p.max_radius_mm, 1e-3));
+        v.push((n("mean radius mm"), p.mean_radius_mm, 1e-3));
+        v.push((n("radius variance mm2"), p.radius_variance_mm2, 1e-3));
+        v.push((n("peak axial velocity mm/s"), p.peak_axial_velocity_mm_s, 1e-3));
+        v.push((n("axial frequency Hz"), p.axial_frequency_hz, 1.0));
+        v.push((n("impacts"), p.impacts, 2.0));
+        v.push((n("contact fraction"), p.contact_fraction, 2e-3));
+        v.push((n("peak normal force N"), p.peak_normal_force_n, 1.0));
+    }
+    v.push(("max radius anywhere mm".into(), o.max_radius_any_mm, 1e-3));
+    v.push(("max penetration mm".into(), o.max_penetration_mm, 1e-3));
+    v.push(("bit speed fluctuation".into(), o.bit_speed_fluctuation, 1e-4));
+    v.push(("min bit speed ratio".into(), o.min_bit_speed_ratio, 1e-4));
+    v.push(("bit bounce fraction".into(), o.bit_bounce_fraction, 2e-3));
+    v
+}
+
+/// Seeds × hardness × stabilizers on one rod (these differ only in InstanceParams).
+fn cases(base: &Params) -> Vec<InstanceParams> {
+    let mut out = vec![];
+    for (k, (seed, f, spacing)) in [1u64, 7, 42]
+        .iter()
+        .flat_map(|&s| {
+            [4.65, 2.7]
+                .iter()
+                .flat_map(move |&f| [None, Some(4.0)].map(move |sp| (s, f, sp)))
+        })
+        .enumerate()
+    {
+        let mut p = base.clone();
+        p.hardness_f = f;
+        p.stabilizer_spacing_m = spacing;
+        p.validate().unwrap();
+        out.push(InstanceParams::new(&p, seed, k as u32));
+    }
+    out
+}
+
+#[test]
+fn generator_gives_the_same_bits_on_both_sides() {
+    let Some(gpu) = gpu_or_skip("generator_gives_the_same_bits_on_both_sides") else {
+        return;
+    };
+    let mut inputs = vec![];
+    for k in 0..512u32 {
+        let seed = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xFFFF_0000_1234;
+        inputs.push((seed, k * 7919, rng::stream::PICK_BASE + k % 6, k.wrapping_mul(2_654_435_761)));
+    }
+    inputs.push((u64::MAX, u32::MAX, u32::MAX, u32::MAX));
+    inputs.push((0, 0, 0, 0));
+    let device = rng_check::device_blocks(&gpu.ctx, &inputs).unwrap();
+    let mut worst_normal = 0.0f32;
+    for (&(seed, inst, stream, counter), (words, normal)) in inputs.iter().zip(&device) {
+        let host = rng::block(seed, inst, stream, counter);
+        assert_eq!(*words, host, "Philox block for {seed:#x}/{inst}/{stream}/{counter}");
+        let host_normal = rng::normal_f32(host[0], host[1]);
+        worst_normal = worst_normal.max((normal - host_normal).abs());
+    }
+    // The words are exact; the normal goes through log and cos, which WGSL allows a few ulp.
+    println!("worst |normal_gpu − normal_cpu| = {worst_normal:e}");
+    assert!(worst_normal < 1e-4, "normals differ by {worst_normal}");
+}
+
+/// The tolerance: both sides run the same f32 operations, so they differ by the device's
+/// rounding of sqrt, division, sin, cos and log (a few ulp, WGSL's allowance) and by any fused
+/// multiply-add, i.e. 1e-7 relative per operation. The f32 step stays within 0.23 % of the f64
+/// step over 3 s (tests/verification_dynamics.rs), which bounds how far perturbations of that
+/// size grow through these dynamics; 1 % relative (with the per-quantity floors above for values
+/// near zero and for counts) leaves a margin of four over that.
+const RELATIVE_TOLERANCE: f64 = 0.01;
+
+#[test]
+fn gpu_and_cpu_agree_on_every_observable() {
+    let Some(gpu) = gpu_or_skip("gpu_and_cpu_agree_on_every_observable") else {
+        return;
+    };
+    let mut base = Params::paper();
+    base.duration_s = 1.5;
+    base.settle_s = 1.0;
+    let tables = Tables::<f32>::new(&base);
+    let params = cases(&base);
+    let cpu = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
+    let run = gpu.run(&tables, &params, &RunOptions::default(), &|_| {}).unwrap();
+    assert_eq!(run.observables.len(), params.len());
+    let mut worst = (0.0f64, String::new());
+    for (k, (c, g)) in cpu.iter().zip(&run.observables).enumerate() {
+        for ((name, x, floor), (_, y, _)) in observables(c).into_iter().zip(observables(g)) {
+            let diff = (x - y).abs();
+            let rel = diff / x.abs().max(floor);
+            if rel > worst.0 {
+                worst = (rel, format!("case {k} {name}: cpu {x} gpu {y}"));
+            }
+            assert!(
+                diff <= floor || rel <= RELATIVE_TOLERANCE,
+                "case {k} {name}: cpu {x}, gpu {y} (relative {rel:.2e})"
+            );
+        }
+    }
+    println!(
+        "{} instances, worst relative difference {:.2e} ({})",
+        params.len(),
+        worst.0,
+        worst.1
+    );
+}
+
+#[test]
+fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
+    let Some(gpu) = gpu_or_skip("dispatch_chunking_and_batch_size_do_not_change_gpu_results")
+    else {
+        return;
+    };
+    let mut base = Params::paper();
+    base.duration_s = 0.3;
+    base.settle_s = 0.1;
+    let tables = Tables::<f32>::new(&base);
+    let params: Vec<InstanceParams> = cases(&base).into_iter().cycle().take(70).collect();
+    let adaptive = gpu.run(&tables, &params, &RunOptions::default(), &|_| {}).unwrap();
+    let one_step = RunOptions {
+        steps_per_dispatch: Some(1),
+        max_lanes: Some(64),
+        ..Default::default()
+    };
+    let small = gpu.run(&tables, &params, &one_step, &|_| {}).unwrap();
+    assert_eq!(small.batches, 2, "70 instances in batches of 64");
+    assert_eq!(small.dispatches, 2 * tables.steps as usize);
+    assert!(adaptive.dispatches < small.dispatches);
+    // Each lane's arithmetic is the same whatever the dispatch boundaries: bit for bit.
+    assert_eq!(adaptive.observables, small.observables);
+}
+
+#[test]
+fn gpu_time_series_follows_the_cpu_one() {
+    let Some(gpu) = gpu_or_skip("gpu_time_series_follows_the_cpu_one") else {
+        return;
+    };
+    let mut p = Params::paper();
+    p.duration_s = 1.2;
+    let engine = Engine::Gpu(Box::new(gpu));
+    let g = auger::simulate::simulate(&p, 3, 20, &engine).unwrap();
+    let c = auger::simulate::simulate(&p, 3, 20, &Engine::cpu(1)).unwrap();
+    assert_eq!(g.samples.len(), c.samples.len());
+    assert_eq!(g.samples.len(), (p.steps() / 20) as usize);
+    // Each column (point, quantity) is compared on the scale of its own signal, its largest
+    // magnitude over the run, so zero crossings do not blow up a relative error.
+    let points = p.measure_points_m.len();
+    let mut scale = vec![[0.0f64; 4]; points];
+    for s in &c.samples {
+        for (k, v) in s.points.iter().enumerate() {
+            for q in 0..4 {
+                scale[k][q] = scale[k][q].max(v[q].abs());
+            }
+        }
+    }
+    let mut worst = 0.0f64;
+    for (a, b) in g.samples.iter().zip(&c.samples) {
+        assert_eq!(a.time_s, b.time_s);
+        for (k, (pa, pb)) in a.points.iter().zip(&b.points).enumerate() {
+            for q in 0..4 {
+                let rel = (pa[q] - pb[q]).abs() / scale[k][q].max(1e-9);
+                worst = worst.max(rel);
+                assert!(
+                    rel < RELATIVE_TOLERANCE,
+                    "t = {}, point {}, column {q}: gpu {}, cpu {}",
+                    a.time_s,
+                    k + 1,
+                    pa[q],
+                    pb[q]
+                );
+            }
+        }
+        assert!((a.bit_speed_ratio - b.bit_speed_ratio).abs() < 1e-3);
+    }
+    println!("time series: worst relative difference {worst:.2e}");
+}
+
+const SPACING_SWEEP: &str = r#"
+[sweep]
+instances = 4
+seed = 5
+[overrides]
+duration_s = 1.5
+[random.clearance_m]
+dist = "uniform"
+low = 0.048
+high = 0.052
+[grid]
+hardness_f = [4.65, 2.7]
+stabilizer_spacing_m = [4.0, 8.0, "none"]
+[spacing_study]
+radius_limit_mm = 25.0
+target_probability = 0.25
+"#;
+
+#[test]
+fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
+    use auger::report::results::results_json;
+    use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
+    let Some(gpu) = gpu_or_skip("a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu")
+    else {
+        return;
+    };
+    let plan = SweepPlan::new(parse(SPACING_SWEEP, "test").unwrap()).unwrap();
+    let all = 0..plan.total_instances();
+    let cpu = run_range(&plan, all.clone(), &Engine::cpu(0), &|_| {}).unwrap();
+    let gpu_records = run_range(&plan, all, &Engine::Gpu(Box::new(gpu)), &|_| {}).unwrap();
+    let (a, b) = (results_json(&plan, &cpu), results_json(&plan, &gpu_records));
+    for (x, y) in cpu.iter().zip(&gpu_records) {
+        assert_eq!(x.drawn, y.drawn);
+        let (rx, ry) = (x.observables.max_radius_any_mm, y.observables.max_radius_any_mm);
+        assert!((rx - ry).abs() <= RELATIVE_TOLERANCE * rx.abs().max(1e-3));
+    }
+    let study = |v: &serde_json::Value| {
+        v["spacing_study"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                println!(
+                    "f = {}: exceedance {} → recommended {}, jump rule {}",
+                    s["hardness_f"],
+                    s["exceedance_probability"],
+                    s["recommended_spacing_m"],
+                    s["jump_rule_spacing_m"]
+                );
+                (
+                    s["exceedance_probability"].clone(),
+                    s["recommended_spacing_m"].clone(),
+                    s["jump_rule_spacing_m"].clone(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let (sa, sb) = (study(&a), study(&b));
+    assert_eq!(sa.len(), 2);
+    assert_eq!(sa, sb, "recommended spacings, cpu vs gpu");
+}
