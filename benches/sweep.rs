@@ -3,8 +3,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-use auger::sweep::plan::SweepPlan;
 use auger::backend::Engine;
+use auger::sweep::plan::SweepPlan;
 use auger::sweep::run::run_range;
 use auger::sweep::schema::parse;
 

@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod backend;
+pub mod bench;
 pub mod error;
 pub mod integrate;
 pub mod model;

@@ -34,7 +34,14 @@ fn gpu_without_an_adapter_fails_with_a_clear_message_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("out");
     let out = auger_without_adapters()
-        .args(["simulate", "--duration", "1.05", "--backend", "gpu", "--out"])
+        .args([
+            "simulate",
+            "--duration",
+            "1.05",
+            "--backend",
+            "gpu",
+            "--out",
+        ])
         .arg(&out_dir)
         .output()
         .unwrap();
@@ -56,7 +63,10 @@ fn an_unknown_backend_is_refused() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("invalid --backend = tpu"), "stderr: {stderr}");
+    assert!(
+        stderr.contains("invalid --backend = tpu"),
+        "stderr: {stderr}"
+    );
 }
 
 #[test]

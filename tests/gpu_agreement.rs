@@ -21,7 +21,11 @@ fn observables(o: &Observables) -> Vec<(String, f64, f64)> {
         v.push((n("max radius mm"), p.max_radius_mm, 1e-3));
         v.push((n("mean radius mm"), p.mean_radius_mm, 1e-3));
         v.push((n("radius variance mm2"), p.radius_variance_mm2, 1e-3));
-        v.push((n("peak axial velocity mm/s"), p.peak_axial_velocity_mm_s, 1e-3));
+        v.push((
+            n("peak axial velocity mm/s"),
+            p.peak_axial_velocity_mm_s,
+            1e-3,
+        ));
         v.push((n("axial frequency Hz"), p.axial_frequency_hz, 1.0));
         v.push((n("impacts"), p.impacts, 2.0));
         v.push((n("contact fraction"), p.contact_fraction, 2e-3));
@@ -29,7 +33,11 @@ fn observables(o: &Observables) -> Vec<(String, f64, f64)> {
     }
     v.push(("max radius anywhere mm".into(), o.max_radius_any_mm, 1e-3));
     v.push(("max penetration mm".into(), o.max_penetration_mm, 1e-3));
-    v.push(("bit speed fluctuation".into(), o.bit_speed_fluctuation, 1e-4));
+    v.push((
+        "bit speed fluctuation".into(),
+        o.bit_speed_fluctuation,
+        1e-4,
+    ));
     v.push(("min bit speed ratio".into(), o.min_bit_speed_ratio, 1e-4));
     v.push(("bit bounce fraction".into(), o.bit_bounce_fraction, 2e-3));
     v
@@ -64,7 +72,12 @@ fn generator_gives_the_same_bits_on_both_sides() {
     let mut inputs = vec![];
     for k in 0..512u32 {
         let seed = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xFFFF_0000_1234;
-        inputs.push((seed, k * 7919, rng::stream::PICK_BASE + k % 6, k.wrapping_mul(2_654_435_761)));
+        inputs.push((
+            seed,
+            k * 7919,
+            rng::stream::PICK_BASE + k % 6,
+            k.wrapping_mul(2_654_435_761),
+        ));
     }
     inputs.push((u64::MAX, u32::MAX, u32::MAX, u32::MAX));
     inputs.push((0, 0, 0, 0));
@@ -72,7 +85,10 @@ fn generator_gives_the_same_bits_on_both_sides() {
     let mut worst_normal = 0.0f32;
     for (&(seed, inst, stream, counter), (words, normal)) in inputs.iter().zip(&device) {
         let host = rng::block(seed, inst, stream, counter);
-        assert_eq!(*words, host, "Philox block for {seed:#x}/{inst}/{stream}/{counter}");
+        assert_eq!(
+            *words, host,
+            "Philox block for {seed:#x}/{inst}/{stream}/{counter}"
+        );
         let host_normal = rng::normal_f32(host[0], host[1]);
         worst_normal = worst_normal.max((normal - host_normal).abs());
     }
@@ -100,7 +116,9 @@ fn gpu_and_cpu_agree_on_every_observable() {
     let tables = Tables::<f32>::new(&base);
     let params = cases(&base);
     let cpu = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
-    let run = gpu.run(&tables, &params, &RunOptions::default(), &|_| {}).unwrap();
+    let run = gpu
+        .run(&tables, &params, &RunOptions::default(), &|_| {})
+        .unwrap();
     assert_eq!(run.observables.len(), params.len());
     let mut worst = (0.0f64, String::new());
     for (k, (c, g)) in cpu.iter().zip(&run.observables).enumerate() {
@@ -135,7 +153,9 @@ fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     base.settle_s = 0.1;
     let tables = Tables::<f32>::new(&base);
     let params: Vec<InstanceParams> = cases(&base).into_iter().cycle().take(70).collect();
-    let adaptive = gpu.run(&tables, &params, &RunOptions::default(), &|_| {}).unwrap();
+    let adaptive = gpu
+        .run(&tables, &params, &RunOptions::default(), &|_| {})
+        .unwrap();
     let one_step = RunOptions {
         steps_per_dispatch: Some(1),
         max_lanes: Some(64),
@@ -227,7 +247,10 @@ fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     let (a, b) = (results_json(&plan, &cpu), results_json(&plan, &gpu_records));
     for (x, y) in cpu.iter().zip(&gpu_records) {
         assert_eq!(x.drawn, y.drawn);
-        let (rx, ry) = (x.observables.max_radius_any_mm, y.observables.max_radius_any_mm);
+        let (rx, ry) = (
+            x.observables.max_radius_any_mm,
+            y.observables.max_radius_any_mm,
+        );
         assert!((rx - ry).abs() <= RELATIVE_TOLERANCE * rx.abs().max(1e-3));
     }
     let study = |v: &serde_json::Value| {

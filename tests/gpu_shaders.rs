@@ -29,15 +29,15 @@ fn pod_structs_match_their_wgsl_twins() {
             panic!("{name} is not a struct in the WGSL");
         };
         assert_eq!(*span as usize, size, "{name}: WGSL size vs Rust size_of");
-        assert_eq!(layouter[handle].size as usize, size, "{name}: naga layout size");
+        assert_eq!(
+            layouter[handle].size as usize, size,
+            "{name}: naga layout size"
+        );
         let wgsl: Vec<(String, usize)> = members
             .iter()
             .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
             .collect();
-        let rust: Vec<(String, usize)> = fields
-            .iter()
-            .map(|(f, o)| (f.to_string(), *o))
-            .collect();
+        let rust: Vec<(String, usize)> = fields.iter().map(|(f, o)| (f.to_string(), *o)).collect();
         assert_eq!(wgsl, rust, "{name}: field names and offsets, WGSL vs Rust");
     }
 }

@@ -5,8 +5,8 @@ use std::path::Path;
 use std::process::Command;
 
 use auger::analysis::stats::{summarise, wilson95};
-use auger::sweep::plan::SweepPlan;
 use auger::backend::Engine;
+use auger::sweep::plan::SweepPlan;
 use auger::sweep::run::run_range;
 use auger::sweep::schema::parse;
 

@@ -29,7 +29,11 @@ impl BackendChoice {
             "auto" => Ok(BackendChoice::Auto),
             "cpu" => Ok(BackendChoice::Cpu),
             "gpu" => Ok(BackendChoice::Gpu),
-            _ => Err(Error::invalid("--backend", text, "expected auto, cpu or gpu")),
+            _ => Err(Error::invalid(
+                "--backend",
+                text,
+                "expected auto, cpu or gpu",
+            )),
         }
     }
 }
@@ -37,7 +41,9 @@ impl BackendChoice {
 /// A ready backend.
 pub enum Engine {
     /// The CPU backend on `threads` worker threads (0: all cores).
-    Cpu { threads: usize },
+    Cpu {
+        threads: usize,
+    },
     Gpu(Box<GpuStepper>),
 }
 

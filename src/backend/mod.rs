@@ -1,5 +1,6 @@
 //! Backends that integrate batches of instances, and the choice between them.
 
+pub mod cost;
 pub mod cpu;
 pub mod engine;
 pub mod gpu;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod info;
 mod simulate;
 mod sweep;
@@ -120,6 +121,28 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Throughput of the backends on the same instances: a table (or JSON) with the GPU/CPU
+    /// ratio measured in this run, FLOPs per instance-step and the fraction of the CPU's peak.
+    Bench {
+        /// Instance counts to run.
+        #[arg(long, num_args = 1.., default_values_t = vec![1000u32, 10000])]
+        instances: Vec<u32>,
+        /// Rod discretisations (cells) to run.
+        #[arg(long, num_args = 1.., default_values_t = vec![40u32])]
+        cells: Vec<u32>,
+        /// Steps per run.
+        #[arg(long, default_value_t = 200)]
+        steps: u32,
+        /// Backends: cpu, gpu or both ("cpu,gpu"); a missing GPU drops its rows with a note.
+        #[arg(long, default_value = "cpu,gpu")]
+        backends: String,
+        /// CPU worker threads (0: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes {
         #[command(flatten)]
@@ -137,7 +160,9 @@ pub enum Command {
 pub fn engine(backend: &str, threads: usize) -> Result<auger::backend::Engine> {
     use auger::backend::{BackendChoice, Engine};
     let choice = BackendChoice::parse(backend)?;
-    Ok(Engine::select(choice, threads, &|note| eprintln!("{note}"))?)
+    Ok(Engine::select(choice, threads, &|note| {
+        eprintln!("{note}")
+    })?)
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -150,6 +175,21 @@ pub fn run(cli: Cli) -> Result<()> {
             backend,
         } => simulate::run(&rod.params()?, seed, &out, sample_interval, &backend),
         Command::Info { json } => info::run(json),
+        Command::Bench {
+            instances,
+            cells,
+            steps,
+            backends,
+            threads,
+            json,
+        } => bench::run(bench::BenchArgs {
+            instances,
+            cells,
+            steps,
+            backends,
+            threads,
+            json,
+        }),
         Command::Modes { rod, count, json } => simulate::modes(&rod.params()?, count, json),
         Command::Sweep {
             file,

@@ -540,10 +540,29 @@ impl<R: Real> InitialState<R> {
             }
             out
         };
-        let statics: Vec<Vec<f64>> = params
+        // The equilibrium depends on the wall and stabilizers, not on the seed: solve it once
+        // per distinct instance (grid sweeps and benchmarks repeat them).
+        let key = |ip: &InstanceParams| {
+            let mut k = *ip;
+            (k.seed_lo, k.seed_hi, k.instance) = (0, 0, 0);
+            bytemuck::bytes_of(&k).to_vec()
+        };
+        let mut distinct: std::collections::HashMap<Vec<u8>, usize> = Default::default();
+        let mut firsts = vec![];
+        let which: Vec<usize> = params
+            .iter()
+            .map(|ip| {
+                *distinct.entry(key(ip)).or_insert_with(|| {
+                    firsts.push(*ip);
+                    firsts.len() - 1
+                })
+            })
+            .collect();
+        let solved: Vec<Vec<f64>> = firsts
             .par_iter()
             .map(|ip| statics::lateral_equilibrium(p, &tables.rod, ip))
             .collect();
+        let statics: Vec<Vec<f64>> = which.iter().map(|&k| solved[k].clone()).collect();
         let reactions: Vec<Vec<f64>> = params
             .iter()
             .zip(&statics)

@@ -107,8 +107,11 @@ macro_rules! field_offsets {
     };
 }
 
+/// A Pod struct as the layout test sees it: WGSL name, size, (field, offset) in order.
+pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
 /// Every Pod struct the device reads, with its WGSL name, size and field offsets.
-pub fn device_structs() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+pub fn device_structs() -> Vec<StructLayout> {
     vec![
         (
             "InstanceParams",
@@ -287,7 +290,6 @@ impl DeviceLayout {
             rows: rows.0,
         }
     }
-
 }
 
 /// Loop-header evaluations one invocation makes per step (each loop run counts its iterations

@@ -85,11 +85,13 @@ impl GpuStepper {
     /// storage-binding and buffer limits and the budget, a whole number of workgroups.
     pub fn capacity(&self, rows: u32) -> u32 {
         let l = &self.ctx.limits;
-        let bytes = (l.max_storage_buffer_binding_size as u64)
+        let bytes = l
+            .max_storage_buffer_binding_size
             .min(l.max_buffer_size)
             .min(STATE_BUDGET_BYTES);
         let lanes = bytes / row_bytes(rows, 1);
-        let groups = (lanes / WORKGROUP_SIZE as u64).min(l.max_compute_workgroups_per_dimension as u64);
+        let groups =
+            (lanes / WORKGROUP_SIZE as u64).min(l.max_compute_workgroups_per_dimension as u64);
         (groups * WORKGROUP_SIZE as u64).min(u32::MAX as u64) as u32
     }
 
@@ -124,7 +126,7 @@ impl GpuStepper {
             })
             .collect();
         let drive_bytes = std::mem::size_of_val(drive.as_slice()) as u64;
-        if drive_bytes > ctx.limits.max_storage_buffer_binding_size as u64 {
+        if drive_bytes > ctx.limits.max_storage_buffer_binding_size {
             return Err(Error::invalid(
                 "duration_s",
                 tables.params.duration_s,
@@ -151,11 +153,9 @@ impl GpuStepper {
         let points = tables.measure.len() as u32;
         let stride = 4 * points + 1;
         let every = opts.series_every;
-        let max_samples = if every > 0 {
-            MAX_STEPS_PER_DISPATCH / every + 1
-        } else {
-            0
-        };
+        let max_samples = MAX_STEPS_PER_DISPATCH
+            .checked_div(every)
+            .map_or(0, |k| k + 1);
         let series_buf = dev.create_buffer(&wgpu::BufferDescriptor {
             label: Some("series"),
             size: 4 * (max_samples * stride).max(1) as u64,
@@ -211,7 +211,7 @@ impl GpuStepper {
                 let count = chunk.min(steps - done);
                 cfg.step_begin = done;
                 cfg.step_count = count;
-                cfg.series_base = if every > 0 { done / every } else { 0 };
+                cfg.series_base = done.checked_div(every).unwrap_or(0);
                 ctx.queue
                     .write_buffer(&uniform_buf, 0, bytemuck::bytes_of(&cfg));
                 let started = Instant::now();
@@ -226,8 +226,8 @@ impl GpuStepper {
                 ctx.wait()?;
                 dispatches += 1;
                 let elapsed = started.elapsed().as_secs_f64();
-                if every > 0 {
-                    let samples = (done + count) / every - done / every;
+                if let Some(after) = (done + count).checked_div(every) {
+                    let samples = after - done / every;
                     if samples > 0 {
                         let bytes = ctx.read_back(&series_buf, 0, 4 * (samples * stride) as u64)?;
                         series.extend_from_slice(cast_slice::<u8, f32>(&bytes));
@@ -240,7 +240,8 @@ impl GpuStepper {
                 } else if elapsed > 2.0 * DISPATCH_TARGET_S {
                     chunk = (chunk / 2).max(1);
                 }
-                let finished = b as u64 * lanes as u64 + active as u64 * done as u64 / steps.max(1) as u64;
+                let finished =
+                    b as u64 * lanes as u64 + active as u64 * done as u64 / steps.max(1) as u64;
                 progress(finished);
             }
             let bytes = ctx.read_back(
@@ -255,8 +256,15 @@ impl GpuStepper {
             }
             let observed = steps.saturating_sub(tables.settle_steps);
             for l in 0..active as usize {
-                let lane: Vec<f64> = (0..slots).map(|s| acc[s * lanes as usize + l] as f64).collect();
-                observables.push(observe::finish(&lane, points as usize, observed, tables.params.dt_s));
+                let lane: Vec<f64> = (0..slots)
+                    .map(|s| acc[s * lanes as usize + l] as f64)
+                    .collect();
+                observables.push(observe::finish(
+                    &lane,
+                    points as usize,
+                    observed,
+                    tables.params.dt_s,
+                ));
             }
         }
         Ok(GpuRun {

@@ -1,0 +1,42 @@
+//! Both backends on the same instances: instance-steps per second of the 40-cell paper rod, the
+//! CPU on every core and the GPU on the adapter wgpu finds (skipped, with the reason, if none).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+
+use auger::backend::cpu::Tables;
+use auger::backend::{BackendChoice, Engine};
+use auger::bench::{bench_instances, bench_params};
+
+fn backends(c: &mut Criterion) {
+    let steps = 100;
+    let p = bench_params(40, steps).expect("valid bench rod");
+    let tables = Tables::<f32>::new(&p);
+    let mut engines = vec![Engine::cpu(0)];
+    match Engine::select(BackendChoice::Gpu, 0, &|_| {}) {
+        Ok(g) => {
+            eprintln!("gpu: {}", g.device());
+            engines.push(g);
+        }
+        Err(e) => eprintln!("skipping the gpu rows: {e}"),
+    }
+    let mut group = c.benchmark_group("backends");
+    for instances in [1024u32, 8192] {
+        let params = bench_instances(&p, instances);
+        group.throughput(Throughput::Elements(instances as u64 * steps as u64));
+        for e in &engines {
+            group.bench_with_input(
+                BenchmarkId::new(e.kind(), instances),
+                &params,
+                |b, params| b.iter(|| e.run(&tables, params, &|_| {}).expect("run")),
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(5));
+    targets = backends
+}
+criterion_main!(benches);

@@ -1,0 +1,60 @@
+//! Floating-point operations per instance-step, counted from the step's code (batch.rs and its
+//! WGSL twin), so that throughput converts to GFLOP/s. Adds, multiplies, divisions, square roots
+//! and sin/cos each count one; min, max and comparisons count none. Contact is counted as if
+//! every node touched the wall (the rod mostly rests on it) and the bit as cutting.
+
+use crate::backend::cpu::Tables;
+use crate::model::params::Integrator;
+
+/// Per-step operation counts of the step's phases.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct StepCost {
+    pub base_forces: u64,
+    pub contact: u64,
+    pub bit: u64,
+    pub integrate: u64,
+    pub observe: u64,
+}
+
+impl StepCost {
+    pub fn of<R>(t: &Tables<R>) -> Self {
+        let nodes = t.nodes as u64;
+        let cells = t.cells as u64;
+        let picks = t.pick_radius.len() as u64;
+        let points = t.measure.len() as u64;
+        let predict = match t.integrator {
+            Integrator::Houbolt => 7,
+            Integrator::Newmark => 8,
+        };
+        // Two forces (6 each), two predictions, two predicted speeds (5 each).
+        let base_forces = nodes * (12 + 2 * predict + 10);
+        // Two predictions, z, the static reaction, the radius (4), the gap; in contact: normal
+        // (2 div, 3 ė, 3 force), slip (5), its inverse norm (7), two frictions (6), four force
+        // updates (11).
+        let contact = cells * (2 * predict + 1 + 1 + 4 + 1 + 2 + 3 + 3 + 5 + 7 + 6 + 11);
+        // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
+        // rotation 6, radial 1, lateral 4.
+        let bit = 20 + 2 * predict + picks * 20;
+        // Per DOF of a system with half-bandwidth b: right-hand side 10, K·x 3(1+2b), LDLᵀ solve
+        // 4b+1, update 6.
+        let system = |dofs: u64, b: u64| dofs * (10 + 3 * (1 + 2 * b) + 4 * b + 1 + 6);
+        let bw = |s: &crate::backend::cpu::tables::SystemTables<R>| s.factor.bandwidth as u64;
+        let integrate = system(nodes, bw(&t.torsion))
+            + system(nodes, bw(&t.axial))
+            + 2 * system(2 * nodes, bw(&t.lateral));
+        // Per point: two interpolations (6), radius (4), Welford (5), axial speed (9), misc (4);
+        // per cell: the radius anywhere (4); the bit speed and its statistics (about 12).
+        let observe = points * 28 + cells * 4 + 12;
+        StepCost {
+            base_forces,
+            contact,
+            bit,
+            integrate,
+            observe,
+        }
+    }
+
+    pub fn total(&self) -> u64 {
+        self.base_forces + self.contact + self.bit + self.integrate + self.observe
+    }
+}

@@ -1,0 +1,112 @@
+//! `auger bench`: the table (or JSON) of backend throughput.
+
+use anyhow::{bail, Result};
+
+use auger::backend::{BackendChoice, Engine};
+use auger::bench::{self, peak};
+
+pub struct BenchArgs {
+    pub instances: Vec<u32>,
+    pub cells: Vec<u32>,
+    pub steps: u32,
+    pub backends: String,
+    pub threads: usize,
+    pub json: bool,
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    if a.steps == 0 {
+        bail!("invalid --steps = 0: must be at least 1");
+    }
+    let mut engines = vec![];
+    for name in a.backends.split(',').map(str::trim) {
+        match BackendChoice::parse(name)? {
+            BackendChoice::Cpu => engines.push(Engine::cpu(a.threads)),
+            BackendChoice::Gpu => match Engine::select(BackendChoice::Gpu, a.threads, &|_| {}) {
+                Ok(e) => engines.push(e),
+                Err(e) => eprintln!("no gpu rows: {e}"),
+            },
+            BackendChoice::Auto => bail!("invalid --backends = {name}: expected cpu and/or gpu"),
+        }
+    }
+    let peak = peak::measure_cpu_peak(0.5);
+    let mut rows = vec![];
+    for &cells in &a.cells {
+        for &n in &a.instances {
+            for e in &engines {
+                let row = bench::measure(e, n, cells, a.steps)?;
+                if !a.json {
+                    eprintln!(
+                        "{} {} instances × {} cells: {:.3e} instance-steps/s",
+                        row.backend, n, cells, row.instance_steps_per_s
+                    );
+                }
+                rows.push(row);
+            }
+        }
+    }
+    let ratios = bench::ratios(&rows);
+    if a.json {
+        let v = serde_json::json!({
+            "rows": rows,
+            "gpu_cpu_ratio": ratios,
+            "cpu_peak": peak,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!(
+        "{:<4} {:<58} {:>9} {:>5} {:>6} {:>9} {:>14} {:>9} {:>8} {:>7}",
+        "",
+        "device",
+        "instances",
+        "cells",
+        "steps",
+        "wall s",
+        "inst-steps/s",
+        "flop/step",
+        "GFLOP/s",
+        "% peak"
+    );
+    for r in &rows {
+        let pct = match (&peak, r.backend.as_str()) {
+            (Some(p), "cpu") => format!("{:.1}", 100.0 * r.gflops / p.gflops),
+            _ => "n/a".into(),
+        };
+        println!(
+            "{:<4} {:<58} {:>9} {:>5} {:>6} {:>9.3} {:>14.4e} {:>9} {:>8.2} {:>7}",
+            r.backend,
+            truncate(&r.device, 58),
+            r.instances,
+            r.cells,
+            r.steps,
+            r.wall_s,
+            r.instance_steps_per_s,
+            r.flops_per_instance_step,
+            r.gflops,
+            pct
+        );
+    }
+    for q in &ratios {
+        println!(
+            "gpu/cpu ratio, {} instances × {} cells: {:.3}",
+            q.instances, q.cells, q.ratio
+        );
+    }
+    match &peak {
+        Some(p) => println!(
+            "cpu peak (measured, {} FMA on {} threads): {:.1} GFLOP/s",
+            p.unit, p.threads, p.gflops
+        ),
+        None => println!("cpu peak: no FMA unit detected, % of peak not given"),
+    }
+    Ok(())
+}
+
+fn truncate(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        s.chars().take(n - 1).collect::<String>() + "…"
+    }
+}
