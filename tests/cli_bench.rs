@@ -25,7 +25,11 @@ fn bench_json_has_rows_and_ratios() {
         ])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let rows = v["rows"].as_array().unwrap();
     let cpu: Vec<_> = rows.iter().filter(|r| r["backend"] == "cpu").collect();
@@ -43,7 +47,9 @@ fn bench_json_has_rows_and_ratios() {
         assert!(r["flops_per_instance_step"].as_u64().unwrap() > 1000);
     }
     // More cells, more work per step.
-    assert!(cpu[1]["flops_per_instance_step"].as_u64() > cpu[0]["flops_per_instance_step"].as_u64());
+    assert!(
+        cpu[1]["flops_per_instance_step"].as_u64() > cpu[0]["flops_per_instance_step"].as_u64()
+    );
     let gpu_rows = rows.iter().filter(|r| r["backend"] == "gpu").count();
     let ratios = v["gpu_cpu_ratio"].as_array().unwrap();
     assert_eq!(ratios.len(), gpu_rows);
@@ -63,11 +69,7 @@ fn bench_refuses_bad_sizes() {
         (vec!["--steps", "0"], "invalid --steps = 0"),
         (vec!["--backends", "cpu,tpu"], "invalid --backend = tpu"),
     ] {
-        let out = auger()
-            .arg("bench")
-            .args(&args)
-            .output()
-            .unwrap();
+        let out = auger().arg("bench").args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(1), "{args:?}");
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains(needle), "{args:?}: {stderr}");

@@ -10,8 +10,23 @@ use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
 use crate::observe::Observables;
 
-/// Lanes per CPU batch: wide enough to vectorise, small enough to spread over cores.
-pub const CPU_LANES: usize = 16;
+/// Lanes per CPU batch at most: wider batches amortise each DOF loop's overhead over more
+/// instances (measured on the 2-core Xeon, 4096 instances: 16 lanes 1.15e6, 32 lanes 1.83e6,
+/// 64 lanes 2.05e6, 128 lanes 2.16e6, 256 lanes 2.09e6 instance-steps/s).
+pub const CPU_LANES: usize = 128;
+/// Lanes per CPU batch at least (one AVX-512 vector of f32).
+pub const CPU_MIN_LANES: usize = 16;
+
+/// Lanes per batch for `instances` instances on `threads` threads: the widest batch that still
+/// leaves every thread two batches, in whole vectors. Results do not depend on it: every lane
+/// runs the same operations whatever its batch.
+pub fn cpu_lanes(instances: usize, threads: usize) -> usize {
+    let per_thread = instances.div_ceil(2 * threads.max(1));
+    per_thread
+        .div_ceil(CPU_MIN_LANES)
+        .saturating_mul(CPU_MIN_LANES)
+        .clamp(CPU_MIN_LANES, CPU_LANES)
+}
 
 /// What the user asked for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -136,9 +151,10 @@ fn run_cpu(
         .build()
         .map_err(|e| Error::invalid("--threads", threads, &e.to_string()))?;
     let done = AtomicU64::new(0);
+    let lanes = cpu_lanes(params.len(), pool.current_num_threads());
     let chunks: Vec<Vec<Observables>> = pool.install(|| {
         params
-            .par_chunks(CPU_LANES)
+            .par_chunks(lanes)
             .map(|chunk| {
                 let mut batch = Batch::new(tables, chunk.to_vec());
                 batch.run_with(tables.steps, |_| {});

@@ -8,7 +8,9 @@
 //! axial states are likewise offsets from the static equilibrium under gravity, whose forces
 //! (gravity against the static wall reaction) cancel exactly and so never enter the step.
 
-use crate::backend::cpu::system::{integrate_system, predict, History, Scheme};
+use crate::backend::cpu::system::{
+    history_row, integrate_system, predict, predict_values, History, Scheme,
+};
 use crate::backend::cpu::tables::{DriveState, Tables};
 use crate::model::instance::InstanceParams;
 use crate::model::statics;
@@ -52,6 +54,13 @@ pub struct Batch<'t, R> {
     /// with c_bit added to the bit's diagonal.
     bit_damping: Vec<R>,
     axial_last_inv: Vec<R>,
+    /// The wall (or stabilizer) each rod node meets, per node and lane, so that the contact
+    /// loop reads unit-stride rows instead of branching per lane: clearance, stiffness,
+    /// damping, circumferential and axial friction, contact radius, yield.
+    contact: ContactRows<R>,
+    /// Per lane: the nominal bit torque T₀ and weight W₀.
+    bit_torque: Vec<R>,
+    bit_weight: Vec<R>,
     /// Velocities at n+1 (for observation), per node.
     v_axial_new: Vec<R>,
     v_torsion_new: Vec<R>,
@@ -78,6 +87,15 @@ impl<'t, R: Real> Batch<'t, R> {
             axial_last_inv,
         } = InitialState::new(tables, &params);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
+        let contact = ContactRows::new(tables, &params);
+        let bit_torque = params
+            .iter()
+            .map(|ip| R::of(ip.bit_torque_n_m as f64))
+            .collect();
+        let bit_weight = params
+            .iter()
+            .map(|ip| R::of(ip.bit_weight_n as f64))
+            .collect();
         Batch {
             tables,
             lanes,
@@ -105,6 +123,9 @@ impl<'t, R: Real> Batch<'t, R> {
             bouncing: vec![false; lanes],
             bit_damping,
             axial_last_inv,
+            contact,
+            bit_torque,
+            bit_weight,
             v_axial_new: zeros(n),
             v_torsion_new: zeros(n),
             v_lateral: zeros(2 * n),
@@ -208,102 +229,109 @@ impl<'t, R: Real> Batch<'t, R> {
         let lanes = self.lanes;
         let n = t.nodes;
         let (s, s_dot, s_ddot) = (r::<R>(d.s), r::<R>(d.s_dot), r::<R>(d.s_ddot));
+        let (integ, dt) = (t.integrator, t.dt);
         let bit = n - 1;
+        let t0s = &self.bit_torque[..lanes];
+        let w0s = &self.bit_weight[..lanes];
         for i in 0..n {
             let jt = t.torsion.mass[i];
             let ma = t.axial.mass[i];
+            let (gt, ga) = (t.torsion_green[i], t.axial_green[i]);
+            let row = i * lanes..(i + 1) * lanes;
+            let (ta, tb, tc) = history_row(&self.torsion, i, lanes);
+            let (aa, ab, ac) = history_row(&self.axial, i, lanes);
+            let f_t = &mut self.f_torsion[row.clone()];
+            let f_a = &mut self.f_axial[row.clone()];
+            let omega = &mut self.omega_pred[row.clone()];
+            let speed = &mut self.axial_speed_pred[row];
             for l in 0..lanes {
-                let ip = &self.params[l];
-                let t0 = R::of(ip.bit_torque_n_m as f64);
-                let w0 = R::of(ip.bit_weight_n as f64);
-                let mut ft = -jt * t.omega * s_dot + s_ddot * t0 * jt * t.torsion_green[i];
-                let mut fa = -ma * t.feed * s_dot + s_ddot * w0 * ma * t.axial_green[i];
+                let (t0, w0) = (t0s[l], w0s[l]);
+                let mut ft = -jt * t.omega * s_dot + s_ddot * t0 * jt * gt;
+                let mut fa = -ma * t.feed * s_dot + s_ddot * w0 * ma * ga;
                 if i == bit {
                     ft = ft + (s + s_dot * t.damping) * t0;
                     fa = fa + (s + s_dot * t.damping) * w0;
                 }
-                self.f_torsion[i * lanes + l] = ft;
-                self.f_axial[i * lanes + l] = fa;
+                f_t[l] = ft;
+                f_a[l] = fa;
                 // Physical speeds at the predicted state, for friction and the bit law.
-                let (_, qt) = predict(&self.torsion, i, l, lanes, t.integrator, t.dt);
-                let (_, qa) = predict(&self.axial, i, l, lanes, t.integrator, t.dt);
-                self.omega_pred[i * lanes + l] = s * t.omega - s_dot * t0 * t.torsion_green[i] + qt;
-                self.axial_speed_pred[i * lanes + l] =
-                    s * t.feed - s_dot * w0 * t.axial_green[i] + qa;
+                let (_, qt) = predict_values(ta[l], tb[l], tc[l], integ, dt);
+                let (_, qa) = predict_values(aa[l], ab[l], ac[l], integ, dt);
+                omega[l] = s * t.omega - s_dot * t0 * gt + qt;
+                speed[l] = s * t.feed - s_dot * w0 * ga + qa;
             }
         }
-        for d in 0..2 * n {
-            for l in 0..lanes {
-                self.f_x[d * lanes + l] = R::zero();
-                self.f_z[d * lanes + l] = R::zero();
-            }
-        }
+        self.f_x[..2 * n * lanes].fill(R::zero());
+        self.f_z[..2 * n * lanes].fill(R::zero());
     }
 
     /// The dynamic gap element at every rod node: normal force with yield, regularised Coulomb
     /// friction around the circumference (lateral force and torque) and along the axis.
+    ///
+    /// Branch-free over lanes so that it vectorises: a node off the wall gets a zero normal
+    /// force, which zeroes every force term (the same sums as skipping them), and the normal
+    /// direction is taken of max(r, tiny) so that a centred rod gives 0, not NaN.
     fn contact_forces(&mut self) {
         let t = self.tables;
         let lanes = self.lanes;
         let vreg2 = t.friction_regularisation * t.friction_regularisation;
+        let tiny = R::min_positive_value();
+        let c = &self.contact;
+        let (integ, dt) = (t.integrator, t.dt);
         for i in 0..t.cells {
             let w = 2 * i;
+            let row = i * lanes..(i + 1) * lanes;
+            let wrow = w * lanes..(w + 1) * lanes;
+            let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
+            let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
+            let z_static = &self.static_lateral[wrow.clone()];
+            let reaction = &self.static_reaction[row.clone()];
+            let (clearance, stiffness, damping) = (
+                &c.clearance[row.clone()],
+                &c.stiffness[row.clone()],
+                &c.damping[row.clone()],
+            );
+            let (friction, axial_friction, radii) = (
+                &c.friction[row.clone()],
+                &c.axial_friction[row.clone()],
+                &c.radius[row.clone()],
+            );
+            let yields = &c.yield_m[..lanes];
+            let omega = &self.omega_pred[row.clone()];
+            let speed = &self.axial_speed_pred[row.clone()];
+            let f_x = &mut self.f_x[wrow.clone()];
+            let f_z = &mut self.f_z[wrow];
+            let f_t = &mut self.f_torsion[row.clone()];
+            let f_a = &mut self.f_axial[row.clone()];
+            let normal = &mut self.normal[row.clone()];
+            let penetration = &mut self.penetration[row];
             for l in 0..lanes {
-                let ip = &self.params[l];
-                let (x, vx) = predict(&self.lateral_x, w, l, lanes, t.integrator, t.dt);
-                let (dz, vz) = predict(&self.lateral_z, w, l, lanes, t.integrator, t.dt);
-                let z = self.static_lateral[w * lanes + l] + dz;
-                // The static reaction balanced gravity; only the change acts on the offset.
-                let fz_static = self.static_reaction[i * lanes + l];
-                self.f_z[w * lanes + l] = self.f_z[w * lanes + l] - fz_static;
-                let stab = ip.is_stabilizer(i);
-                let (clr, kw, cw, mu, mu_axial, radius) = if stab {
-                    (
-                        ip.stabilizer_clearance_m,
-                        ip.stabilizer_stiffness_n_per_m,
-                        ip.stabilizer_damping_n_s_per_m,
-                        ip.stabilizer_friction,
-                        ip.stabilizer_friction,
-                        t.stabilizer_radius,
-                    )
-                } else {
-                    (
-                        ip.wall_clearance_m,
-                        ip.wall_stiffness_n_per_m,
-                        ip.wall_damping_n_s_per_m,
-                        ip.wall_friction,
-                        ip.axial_friction,
-                        t.rod_radius,
-                    )
-                };
-                let (clr, kw, cw) = (R::of(clr as f64), R::of(kw as f64), R::of(cw as f64));
-                let (mu, mu_axial) = (R::of(mu as f64), R::of(mu_axial as f64));
-                let yield_m = R::of(ip.wall_yield_m as f64);
+                let (x, vx) = predict_values(xa[l], xb[l], xc[l], integ, dt);
+                let (dz, vz) = predict_values(za[l], zb[l], zc[l], integ, dt);
+                let z = z_static[l] + dz;
+                let (clr, kw, cw) = (clearance[l], stiffness[l], damping[l]);
+                let (mu, mu_axial, radius) = (friction[l], axial_friction[l], radii[l]);
                 let rr = (x * x + z * z).sqrt();
                 let e = rr - clr;
-                let k = i * lanes + l;
-                if e > R::zero() {
-                    let nx = x / rr;
-                    let nz = z / rr;
-                    let e_dot = vx * nx + vz * nz;
-                    let fn_ = (kw * e.min(yield_m) + cw * e_dot).max(R::zero());
-                    // One slip velocity (circumferential and axial) sets the friction's
-                    // direction, so a turning rod's axial friction is small.
-                    let slip = self.omega_pred[k] * radius + (vx * nz - vz * nx);
-                    let va = self.axial_speed_pred[k];
-                    let inv_slip = R::one() / (slip * slip + va * va + vreg2).sqrt();
-                    let ft = -mu * fn_ * slip * inv_slip;
-                    let fa = -mu_axial * fn_ * va * inv_slip;
-                    self.f_x[w * lanes + l] = self.f_x[w * lanes + l] - fn_ * nx + ft * nz;
-                    self.f_z[w * lanes + l] = self.f_z[w * lanes + l] - fn_ * nz - ft * nx;
-                    self.f_torsion[k] = self.f_torsion[k] + ft * radius;
-                    self.f_axial[k] = self.f_axial[k] + fa;
-                    self.normal[k] = fn_;
-                    self.penetration[k] = e;
-                } else {
-                    self.normal[k] = R::zero();
-                    self.penetration[k] = e;
-                }
+                let nx = x / rr.max(tiny);
+                let nz = z / rr.max(tiny);
+                let e_dot = vx * nx + vz * nz;
+                let pushed = (kw * e.min(yields[l]) + cw * e_dot).max(R::zero());
+                let fn_ = if e > R::zero() { pushed } else { R::zero() };
+                // One slip velocity (circumferential and axial) sets the friction's
+                // direction, so a turning rod's axial friction is small.
+                let slip = omega[l] * radius + (vx * nz - vz * nx);
+                let va = speed[l];
+                let inv_slip = R::one() / (slip * slip + va * va + vreg2).sqrt();
+                let ft = -mu * fn_ * slip * inv_slip;
+                let fa = -mu_axial * fn_ * va * inv_slip;
+                // The static reaction balanced gravity; only the change acts on the offset.
+                f_x[l] = f_x[l] - fn_ * nx + ft * nz;
+                f_z[l] = f_z[l] - reaction[l] - fn_ * nz - ft * nx;
+                f_t[l] = f_t[l] + ft * radius;
+                f_a[l] = f_a[l] + fa;
+                normal[l] = fn_;
+                penetration[l] = e;
             }
         }
     }
@@ -510,6 +538,68 @@ impl<'t, R: Real> Batch<'t, R> {
         (d.s * t.omega.f64() - d.s_dot * t0 * t.torsion_green[bit].f64()
             + self.v_torsion_new[bit * self.lanes + l].f64())
             / t.omega.f64()
+    }
+}
+
+/// Per node and lane, what the contact pass reads (see `Batch::contact`).
+struct ContactRows<R> {
+    clearance: Vec<R>,
+    stiffness: Vec<R>,
+    damping: Vec<R>,
+    friction: Vec<R>,
+    axial_friction: Vec<R>,
+    radius: Vec<R>,
+    yield_m: Vec<R>,
+}
+
+impl<R: Real> ContactRows<R> {
+    fn new(tables: &Tables<R>, params: &[InstanceParams]) -> Self {
+        let lanes = params.len();
+        let len = tables.cells * lanes;
+        let mut rows = ContactRows {
+            clearance: Vec::with_capacity(len),
+            stiffness: Vec::with_capacity(len),
+            damping: Vec::with_capacity(len),
+            friction: Vec::with_capacity(len),
+            axial_friction: Vec::with_capacity(len),
+            radius: Vec::with_capacity(len),
+            yield_m: params
+                .iter()
+                .map(|ip| R::of(ip.wall_yield_m as f64))
+                .collect(),
+        };
+        for i in 0..tables.cells {
+            for ip in params {
+                let stab = ip.is_stabilizer(i);
+                let (clr, kw, cw, mu, mu_axial, radius) = if stab {
+                    (
+                        ip.stabilizer_clearance_m,
+                        ip.stabilizer_stiffness_n_per_m,
+                        ip.stabilizer_damping_n_s_per_m,
+                        ip.stabilizer_friction,
+                        ip.stabilizer_friction,
+                        tables.stabilizer_radius,
+                    )
+                } else {
+                    (
+                        ip.wall_clearance_m,
+                        ip.wall_stiffness_n_per_m,
+                        ip.wall_damping_n_s_per_m,
+                        ip.wall_friction,
+                        ip.axial_friction,
+                        tables.rod_radius,
+                    )
+                };
+                let f = |v: f32| R::of(v as f64);
+                rows.clearance.push(f(clr));
+                rows.stiffness.push(f(kw));
+                rows.damping.push(f(cw));
+                rows.friction.push(f(mu));
+                rows.axial_friction.push(f(mu_axial));
+                rows.radius.push(radius);
+            }
+        }
+        rows
     }
 }
 

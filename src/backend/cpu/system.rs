@@ -49,14 +49,26 @@ pub fn predict<R: Real>(
     dt: R,
 ) -> (R, R) {
     let k = i * lanes + l;
-    let (a, b, c) = (h.h[0][k], h.h[1][k], h.h[2][k]);
+    // Houbolt slots (u[n], Δ[n], Δ[n−1]): quadratic extrapolation 3u[n] − 3u[n−1] + u[n−2];
+    // Newmark slots (u, v, a).
+    predict_values(h.h[0][k], h.h[1][k], h.h[2][k], integ, dt)
+}
+
+/// The three history rows (all lanes) of DOF `i`, for loops the compiler can vectorise.
+#[inline(always)]
+pub fn history_row<R>(h: &History<R>, i: usize, lanes: usize) -> (&[R], &[R], &[R]) {
+    let r = i * lanes..(i + 1) * lanes;
+    (&h.h[0][r.clone()], &h.h[1][r.clone()], &h.h[2][r])
+}
+
+/// `predict` on one lane's history values (a, b, c) of a row from `history_row`.
+#[inline(always)]
+pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R, R) {
     match integ {
-        // Slots (u[n], Δ[n], Δ[n−1]): quadratic extrapolation 3u[n] − 3u[n−1] + u[n−2].
         Integrator::Houbolt => (
             a + r::<R>(2.0) * b - c,
             (r::<R>(2.5) * b - r::<R>(1.5) * c) / dt,
         ),
-        // Slots (u, v, a).
         Integrator::Newmark => (a + dt * b + r::<R>(0.5) * dt * dt * c, b + dt * c),
     }
 }
