@@ -1,4 +1,4 @@
-// The step kernel: one invocation integrates one instance for `cfg.step_count` steps. It mirrors
+// The step kernel: one invocation integrates one instance for `range.step_count` steps. It mirrors
 // src/backend/cpu/batch.rs (and system.rs) function for function and line for line; the host
 // prepends types.wgsl, rng.wgsl and the constants generated from the Rust side (slots, systems,
 // integrator codes, streams, workgroup size).
@@ -15,6 +15,7 @@
 // Lane 0's time series for `auger simulate --backend gpu`: per sample, (x, z, radius, axial
 // velocity) per measure point, then the bit speed ratio.
 @group(0) @binding(5) var<storage, read_write> series: array<f32>;
+@group(0) @binding(6) var<storage, read> range: DispatchRange;
 
 var<private> lane: u32;
 var<private> ip: InstanceParams;
@@ -53,8 +54,8 @@ fn run_steps(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     lane = gid.x;
     ip = instances[gid.x];
-    for (var k = 0u; k < cfg.step_count; k++) {
-        step_to(cfg.step_begin + k + 1u);
+    for (var k = 0u; k < range.step_count; k++) {
+        step_to(range.step_begin + k + 1u);
     }
 }
 
@@ -462,7 +463,7 @@ fn observe(d: vec4<f32>, count: f32) {
 // simulate.rs `sample_of` for lane 0.
 fn record_sample(d: vec4<f32>, next: u32) {
     let stride = 4u * cfg.points + 1u;
-    let base = (next / cfg.series_every - 1u - cfg.series_base) * stride;
+    let base = (next / cfg.series_every - 1u - range.series_base) * stride;
     for (var p = 0u; p < cfg.points; p++) {
         let m = measure_point(p);
         let node = u32(m.x);

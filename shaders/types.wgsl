@@ -45,8 +45,6 @@ struct StepConfig {
     systems: array<SystemConfig, 4>,
     lanes: u32,
     active_lanes: u32,
-    step_begin: u32,
-    step_count: u32,
     settle_steps: u32,
     cells: u32,
     nodes: u32,
@@ -54,7 +52,6 @@ struct StepConfig {
     points: u32,
     integrator: u32,
     series_every: u32,
-    series_base: u32,
     torsion_green: u32,
     axial_green: u32,
     pick_radius: u32,
@@ -87,4 +84,16 @@ struct StepConfig {
     pad0: u32,
     pad1: u32,
     pad2: u32,
+    pad3: u32,
+    pad4: u32,
+}
+
+// What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe
+// compiles a shader variant for each new set of uniform values its loops and branches read
+// ("inlined uniforms"), which made every dispatch a recompilation (about 0.13 s each).
+struct DispatchRange {
+    step_begin: u32,
+    step_count: u32,
+    series_base: u32,
+    pad0: u32,
 }

@@ -39,6 +39,9 @@ pub struct Ratio {
 /// The rod a benchmark runs: the paper's, with `cells` cells, for `steps` steps, observing
 /// from the first step so that the observables' work is included.
 pub fn bench_params(cells: u32, steps: u32) -> Result<Params> {
+    if steps < 2 {
+        return Err(Error::invalid("--steps", steps, "must be at least 2"));
+    }
     let mut p = Params::paper();
     p.cells = cells;
     p.duration_s = steps as f64 * p.dt_s;

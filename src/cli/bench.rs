@@ -15,9 +15,6 @@ pub struct BenchArgs {
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
-    if a.steps == 0 {
-        bail!("invalid --steps = 0: must be at least 1");
-    }
     let mut engines = vec![];
     for name in a.backends.split(',').map(str::trim) {
         match BackendChoice::parse(name)? {

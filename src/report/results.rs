@@ -285,24 +285,37 @@ pub fn merge_shards(
     plan_fingerprint: Option<&str>,
     dirs: &[std::path::PathBuf],
 ) -> Result<(crate::sweep::schema::SweepFile, Vec<InstanceRecord>)> {
+    let dirs_given = dirs.len();
     let mut shards: Vec<ShardFile> = vec![];
+    let mut read_dirs = vec![];
     for d in dirs {
         let path = d.join("shard.json");
+        // A shard that failed or is still running has a folder but no shard.json (it is
+        // written last, atomically): it counts as missing, named below by its index.
+        if !path.exists() && d.is_dir() {
+            eprintln!(
+                "{}: no shard.json (a failed or unfinished shard)",
+                d.display()
+            );
+            continue;
+        }
         let text = std::fs::read_to_string(&path).map_err(|e| Error::file(path.display(), e))?;
         let s: ShardFile =
             serde_json::from_str(&text).map_err(|e| Error::file(path.display(), e))?;
         shards.push(s);
+        read_dirs.push(d);
     }
+    let dirs = read_dirs;
     let Some(first) = shards.first() else {
         return Err(Error::invalid(
             "merge",
-            "no folders",
-            "needs at least one shard folder",
+            format!("{} folders", dirs_given),
+            "no finished shard among them (each needs a shard.json)",
         ));
     };
     let fp = plan_fingerprint.unwrap_or(&first.fingerprint).to_string();
     let sweep = first.sweep.clone();
-    for (s, d) in shards.iter().zip(dirs) {
+    for (s, d) in shards.iter().zip(&dirs) {
         if s.fingerprint != fp {
             return Err(Error::invalid(
                 "fingerprint",

@@ -51,18 +51,14 @@ pub struct StepConfig {
     /// Lane stride of the state buffer, and how many lanes hold an instance.
     pub lanes: u32,
     pub active_lanes: u32,
-    /// This dispatch advances steps step_begin+1 ..= step_begin+step_count.
-    pub step_begin: u32,
-    pub step_count: u32,
     pub settle_steps: u32,
     pub cells: u32,
     pub nodes: u32,
     pub picks: u32,
     pub points: u32,
     pub integrator: u32,
-    /// Lane 0 records a sample every this many steps (0: none); samples before this dispatch.
+    /// Lane 0 records a sample every this many steps (0: none).
     pub series_every: u32,
-    pub series_base: u32,
     // Table offsets.
     pub torsion_green: u32,
     pub axial_green: u32,
@@ -98,6 +94,20 @@ pub struct StepConfig {
     pub pad0: u32,
     pub pad1: u32,
     pub pad2: u32,
+    pub pad3: u32,
+    pub pad4: u32,
+}
+
+/// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct DispatchRange {
+    /// This dispatch advances steps step_begin+1 ..= step_begin+step_count.
+    pub step_begin: u32,
+    pub step_count: u32,
+    /// Samples of the time series recorded before this dispatch.
+    pub series_base: u32,
+    pub pad0: u32,
 }
 
 /// (field, byte offset) of a `#[repr(C)]` struct, for the layout test against naga.
@@ -132,13 +142,18 @@ pub fn device_structs() -> Vec<StructLayout> {
         (
             "StepConfig",
             std::mem::size_of::<StepConfig>(),
-            field_offsets!(StepConfig; systems, lanes, active_lanes, step_begin, step_count,
-                settle_steps, cells, nodes, picks, points, integrator, series_every, series_base,
+            field_offsets!(StepConfig; systems, lanes, active_lanes,
+                settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
                 xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, combo,
                 solved, omega_pred, axial_speed_pred, normal, penetration, bouncing, acc, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2),
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3, pad4),
+        ),
+        (
+            "DispatchRange",
+            std::mem::size_of::<DispatchRange>(),
+            field_offsets!(DispatchRange; step_begin, step_count, series_base, pad0),
         ),
     ]
 }

@@ -10,7 +10,7 @@ use bytemuck::cast_slice;
 use crate::backend::cpu::batch::InitialState;
 use crate::backend::cpu::Tables;
 use crate::backend::gpu::context::GpuContext;
-use crate::backend::gpu::layout::{self, DeviceLayout, StepConfig};
+use crate::backend::gpu::layout::{self, DeviceLayout, DispatchRange, StepConfig};
 use crate::backend::gpu::shaders::{self, WORKGROUP_SIZE};
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
@@ -168,6 +168,12 @@ impl GpuStepper {
             usage: wgpu::BufferUsages::UNIFORM | copy_dst,
             mapped_at_creation: false,
         });
+        let range_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("range"),
+            size: std::mem::size_of::<DispatchRange>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | copy_dst,
+            mapped_at_creation: false,
+        });
         let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("step"),
             layout: &self.pipeline.get_bind_group_layout(0),
@@ -178,6 +184,7 @@ impl GpuStepper {
                 (3, &instance_buf),
                 (4, &state_buf),
                 (5, &series_buf),
+                (6, &range_buf),
             ]
             .map(|(binding, buf)| wgpu::BindGroupEntry {
                 binding,
@@ -204,16 +211,21 @@ impl GpuStepper {
         for (b, batch) in params.chunks(lanes as usize).enumerate() {
             batches += 1;
             let active = batch.len() as u32;
-            self.upload(&cfg, &state_buf, &instance_buf, tables, batch)?;
             cfg.active_lanes = active;
+            ctx.queue
+                .write_buffer(&uniform_buf, 0, bytemuck::bytes_of(&cfg));
+            self.upload(&cfg, &state_buf, &instance_buf, tables, batch)?;
             let mut done = 0u32;
             while done < steps {
                 let count = chunk.min(steps - done);
-                cfg.step_begin = done;
-                cfg.step_count = count;
-                cfg.series_base = done.checked_div(every).unwrap_or(0);
+                let range = DispatchRange {
+                    step_begin: done,
+                    step_count: count,
+                    series_base: done.checked_div(every).unwrap_or(0),
+                    pad0: 0,
+                };
                 ctx.queue
-                    .write_buffer(&uniform_buf, 0, bytemuck::bytes_of(&cfg));
+                    .write_buffer(&range_buf, 0, bytemuck::bytes_of(&range));
                 let started = Instant::now();
                 let mut enc = dev.create_command_encoder(&Default::default());
                 {
