@@ -142,6 +142,8 @@ fn contact_forces() {
     let f_a = cfg.systems[SYS_AXIAL].force;
     let f_x = cfg.systems[SYS_LATERAL_X].force;
     let f_z = cfg.systems[SYS_LATERAL_Z].force;
+    var friction_total = 0.0;
+    var normal_total = 0.0;
     for (var i = 0u; i < cfg.cells; i++) {
         let w = 2u * i;
         let px = predict(SYS_LATERAL_X, w);
@@ -183,11 +185,15 @@ fn contact_forces() {
             state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
             state[at(f_a + i)] = state[at(f_a + i)] + fa;
             state[at(cfg.normal + i)] = normal_force;
+            friction_total = friction_total - fa;
+            normal_total = normal_total + normal_force;
         } else {
             state[at(cfg.normal + i)] = 0.0;
         }
         state[at(cfg.penetration + i)] = e;
     }
+    state[at(cfg.friction_total)] = friction_total;
+    state[at(cfg.normal_total)] = normal_total;
 }
 
 fn bit_forces(d: vec4<f32>, next: u32) {
@@ -458,6 +464,13 @@ fn observe(d: vec4<f32>, count: f32) {
     if state[at(cfg.bouncing)] > 0.0 {
         acc_add(g + SLOT_BOUNCE_STEPS, 1.0);
     }
+    acc_mean(g + SLOT_FRICTION_MEAN, state[at(cfg.friction_total)], count);
+    acc_mean(g + SLOT_NORMAL_SUM_MEAN, state[at(cfg.normal_total)], count);
+}
+
+fn acc_mean(slot: u32, x: f32, count: f32) {
+    let mean = state[at(cfg.acc + slot)];
+    state[at(cfg.acc + slot)] = mean + (x - mean) / count;
 }
 
 // simulate.rs `sample_of` for lane 0.

@@ -13,6 +13,7 @@ pub mod model;
 pub mod observe;
 pub mod real;
 pub mod report;
+pub mod reproduce;
 pub mod rng;
 pub mod simulate;
 pub mod sweep;

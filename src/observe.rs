@@ -31,6 +31,13 @@ pub struct Observables {
     pub min_bit_speed_ratio: f64,
     /// Fraction of time the bit was off the face (δ ≤ 0).
     pub bit_bounce_fraction: f64,
+    /// Time mean of the wall's axial friction along the whole rod, resisting the feed (N): what
+    /// the feed cylinder pushes against besides the bit (the field model's input).
+    #[serde(default)]
+    pub mean_feed_friction_n: f64,
+    /// Time mean of the sum of the wall's normal forces over the rod's nodes (N).
+    #[serde(default)]
+    pub mean_total_normal_force_n: f64,
 }
 
 /// Accumulator slots per measure point, in order; the GPU's observables buffer uses the same.
@@ -53,7 +60,9 @@ pub mod slot {
     pub const SPEED_M2: usize = 3;
     pub const SPEED_MIN: usize = 4;
     pub const BOUNCE_STEPS: usize = 5;
-    pub const GLOBAL: usize = 6;
+    pub const FRICTION_MEAN: usize = 6;
+    pub const NORMAL_SUM_MEAN: usize = 7;
+    pub const GLOBAL: usize = 8;
 }
 
 /// Accumulator count for `points` measure points.
@@ -94,5 +103,7 @@ pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Obser
         bit_speed_fluctuation: (acc[g + slot::SPEED_M2] / n).sqrt(),
         min_bit_speed_ratio: acc[g + slot::SPEED_MIN],
         bit_bounce_fraction: acc[g + slot::BOUNCE_STEPS] / n,
+        mean_feed_friction_n: acc[g + slot::FRICTION_MEAN],
+        mean_total_normal_force_n: acc[g + slot::NORMAL_SUM_MEAN],
     }
 }

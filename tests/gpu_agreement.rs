@@ -40,6 +40,12 @@ fn observables(o: &Observables) -> Vec<(String, f64, f64)> {
     ));
     v.push(("min bit speed ratio".into(), o.min_bit_speed_ratio, 1e-4));
     v.push(("bit bounce fraction".into(), o.bit_bounce_fraction, 2e-3));
+    v.push(("mean feed friction N".into(), o.mean_feed_friction_n, 1.0));
+    v.push((
+        "mean total normal force N".into(),
+        o.mean_total_normal_force_n,
+        1.0,
+    ));
     v
 }
 

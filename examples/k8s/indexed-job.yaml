@@ -1,5 +1,6 @@
-# One shard per completion index; merge afterwards (a second Job or by hand) with
-#   auger merge /data/shards/* --out /data/results
+# One shard per completion index; merge afterwards with examples/k8s/merge-job.yaml (or by hand:
+#   auger merge /data/shards/* --out /data/results).
+# For a GPU node, add `nvidia.com/gpu: 1` under resources.limits and `--backend gpu` to the args.
 # The image must contain the auger binary and the sweep file; /data is a shared volume.
 # Not tested here: these machines have no Kubernetes.
 apiVersion: batch/v1

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# One shard of a sweep per array task. Submit the array, then the merge after it:
+# `auger slurm FILE --shards N` writes and submits the equivalent of this script for you. By hand,
+# one shard of a sweep per array task. Submit the array, then the merge after it:
 #   jid=$(sbatch --parsable --array=0-7 examples/slurm/sweep.sbatch sweeps/spacing.toml 8 shards)
 #   sbatch --dependency=afterok:$jid --wrap "auger merge shards/* --out results"
 # Site options (partition, account, time, --gres=gpu:1) go on the sbatch command line.

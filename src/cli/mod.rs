@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod info;
+mod reproduce;
 mod simulate;
 mod slurm;
 mod sweep;
@@ -182,6 +183,27 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Reproduce the paper: §3's cases and §4's field experiment, calibrated and predicted,
+    /// written as report.md, report.json and SVG figures.
+    Reproduce {
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+        /// Backend: auto, cpu or gpu.
+        #[arg(long, default_value = "auto")]
+        backend: String,
+        /// A reduced run (shorter cases, fewer rods), as the test runs it.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Rerun the calibration alone (cutting-law scale, field constants) and write it as JSON.
+    Calibrate {
+        #[arg(long, default_value = "out/calibration.json")]
+        out: PathBuf,
+        #[arg(long, default_value = "auto")]
+        backend: String,
+        #[arg(long)]
+        quick: bool,
+    },
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes {
         #[command(flatten)]
@@ -214,6 +236,16 @@ pub fn run(cli: Cli) -> Result<()> {
             backend,
         } => simulate::run(&rod.params()?, seed, &out, sample_interval, &backend),
         Command::Info { json } => info::run(json),
+        Command::Reproduce {
+            out,
+            backend,
+            quick,
+        } => reproduce::run(&out, &backend, quick),
+        Command::Calibrate {
+            out,
+            backend,
+            quick,
+        } => reproduce::calibrate(&out, &backend, quick),
         Command::Bench {
             instances,
             cells,

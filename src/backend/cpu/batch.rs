@@ -50,6 +50,10 @@ pub struct Batch<'t, R> {
     pub normal: Vec<R>,
     pub penetration: Vec<R>,
     bouncing: Vec<bool>,
+    /// Per lane, this step's sums over the rod of the axial friction against the feed and of
+    /// the normal forces.
+    friction_total: Vec<R>,
+    normal_total: Vec<R>,
     /// Per lane: the face's damper c_bit, and the axial effective matrix's last inverse pivot
     /// with c_bit added to the bit's diagonal.
     bit_damping: Vec<R>,
@@ -121,6 +125,8 @@ impl<'t, R: Real> Batch<'t, R> {
             normal: zeros(n),
             penetration: zeros(n),
             bouncing: vec![false; lanes],
+            friction_total: vec![R::zero(); lanes],
+            normal_total: vec![R::zero(); lanes],
             bit_damping,
             axial_last_inv,
             contact,
@@ -278,6 +284,8 @@ impl<'t, R: Real> Batch<'t, R> {
         let tiny = R::min_positive_value();
         let c = &self.contact;
         let (integ, dt) = (t.integrator, t.dt);
+        self.friction_total.fill(R::zero());
+        self.normal_total.fill(R::zero());
         for i in 0..t.cells {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
@@ -305,6 +313,8 @@ impl<'t, R: Real> Batch<'t, R> {
             let f_a = &mut self.f_axial[row.clone()];
             let normal = &mut self.normal[row.clone()];
             let penetration = &mut self.penetration[row];
+            let friction_total = &mut self.friction_total[..lanes];
+            let normal_total = &mut self.normal_total[..lanes];
             for l in 0..lanes {
                 let (x, vx) = predict_values(xa[l], xb[l], xc[l], integ, dt);
                 let (dz, vz) = predict_values(za[l], zb[l], zc[l], integ, dt);
@@ -332,6 +342,8 @@ impl<'t, R: Real> Batch<'t, R> {
                 f_a[l] = f_a[l] + fa;
                 normal[l] = fn_;
                 penetration[l] = e;
+                friction_total[l] = friction_total[l] - fa;
+                normal_total[l] = normal_total[l] + fn_;
             }
         }
     }
@@ -486,6 +498,13 @@ impl<'t, R: Real> Batch<'t, R> {
             if self.bouncing[l] {
                 self.acc[a(g + slot::BOUNCE_STEPS)] =
                     self.acc[a(g + slot::BOUNCE_STEPS)] + R::one();
+            }
+            for (slot, x) in [
+                (g + slot::FRICTION_MEAN, self.friction_total[l]),
+                (g + slot::NORMAL_SUM_MEAN, self.normal_total[l]),
+            ] {
+                let mean = self.acc[a(slot)];
+                self.acc[a(slot)] = mean + (x - mean) / count;
             }
         }
     }

@@ -40,6 +40,8 @@ pub fn constants() -> String {
         ("SLOT_SPEED_M2", slot::SPEED_M2 as u32),
         ("SLOT_SPEED_MIN", slot::SPEED_MIN as u32),
         ("SLOT_BOUNCE_STEPS", slot::BOUNCE_STEPS as u32),
+        ("SLOT_FRICTION_MEAN", slot::FRICTION_MEAN as u32),
+        ("SLOT_NORMAL_SUM_MEAN", slot::NORMAL_SUM_MEAN as u32),
     ];
     consts
         .iter()

@@ -1,0 +1,45 @@
+//! `auger reproduce` and `auger calibrate`.
+
+use std::path::Path;
+
+use anyhow::Result;
+
+use auger::reproduce::{self, calibrate, report, ReproduceConfig};
+
+fn config(quick: bool) -> ReproduceConfig {
+    if quick {
+        ReproduceConfig::quick()
+    } else {
+        ReproduceConfig::full()
+    }
+}
+
+pub fn run(out: &Path, backend: &str, quick: bool) -> Result<()> {
+    let engine = super::engine(backend, 0)?;
+    let cfg = config(quick);
+    let r = reproduce::reproduce(&engine, &cfg, &|s| eprintln!("{s}"))?;
+    report::write(out, &r)?;
+    println!("{}", report::markdown(&r));
+    println!("wrote {} (report.json, report.md, SVGs)", out.display());
+    Ok(())
+}
+
+pub fn calibrate(out: &Path, backend: &str, quick: bool) -> Result<()> {
+    let engine = super::engine(backend, 0)?;
+    let cfg = config(quick);
+    let c = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s)?;
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        auger::report::atomic::ensure_dir(dir)?;
+    }
+    auger::report::atomic::write_json(out, &c)?;
+    println!(
+        "specific_energy_ratio = {:.4} (peak axial velocity {:.3} mm/s at f = 4.65, paper 6.474; {} runs)",
+        c.specific_energy_ratio, c.peak_axial_velocity_mm_s, c.iterations
+    );
+    println!(
+        "field: stop at a {:.1} MPa increment (group 4's), cylinder area {:.3e} m² (group 4 stops at 27 m)",
+        c.field_pressure_limit_mpa, c.field_cylinder_area_m2
+    );
+    println!("wrote {}", out.display());
+    Ok(())
+}

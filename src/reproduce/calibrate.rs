@@ -1,0 +1,119 @@
+//! The calibration, stated: which parameters are fitted to which paper numbers, by routines
+//! `auger calibrate` reruns. Everything else `auger reproduce` reports is a prediction.
+//!
+//! 1. The cutting law's scale (`specific_energy_ratio`, ε/σ_c) to the peak axial vibration
+//!    velocity at f = 4.65 (6.474 mm/s) in the deterministic 10 s case: secant iterations on
+//!    log(peak) against log(ratio), the peak being nearly proportional to the load.
+//! 2. The field model's machine constants to group 4 of Table 3 (no stabilizers): the pressure
+//!    increment at which drilling stops is taken as group 4's (7 MPa), and the feed cylinder's
+//!    area is fitted so that group 4 stops at its depth (27 m). See `field.rs`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::backend::Engine;
+use crate::error::{Error, Result};
+use crate::reproduce::field::{FieldCurve, FieldModel};
+use crate::reproduce::paper;
+use crate::Params;
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Calibration {
+    /// ε/σ_c of the cutting law.
+    pub specific_energy_ratio: f64,
+    /// The peak axial velocity at f = 4.65 with it (mm/s), and the iterations it took.
+    pub peak_axial_velocity_mm_s: f64,
+    pub iterations: usize,
+    /// The drilling-pressure increment at which drilling stops (MPa).
+    pub field_pressure_limit_mpa: f64,
+    /// The feed cylinder's effective area (m²).
+    pub field_cylinder_area_m2: f64,
+}
+
+/// The deterministic case of §3 at hardness `f`: the paper preset, 10 s (or `duration`), seed 1.
+pub fn paper_case(f: f64, duration_s: f64, specific_energy_ratio: f64) -> Result<Params> {
+    let mut p = Params::paper();
+    p.hardness_f = f;
+    p.duration_s = duration_s;
+    p.specific_energy_ratio = specific_energy_ratio;
+    p.validate()?;
+    Ok(p)
+}
+
+/// The largest peak axial vibration velocity over the measure points (mm/s).
+pub fn peak_axial(o: &crate::observe::Observables) -> f64 {
+    o.points
+        .iter()
+        .map(|x| x.peak_axial_velocity_mm_s)
+        .fold(0.0, f64::max)
+}
+
+/// Runs instances of one rod that differ only in instance parameters (one engine call).
+pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f64> {
+    let p = paper_case(f, duration_s, ratio)?;
+    let tables = crate::backend::cpu::Tables::<f32>::new(&p);
+    let ip = crate::model::instance::InstanceParams::new(&p, 1, 0);
+    let obs = engine.run(&tables, &[ip], &|_| {})?;
+    Ok(peak_axial(&obs[0]))
+}
+
+/// Fits `specific_energy_ratio` so that the f = 4.65 case peaks at 6.474 mm/s (to 0.5 %).
+pub fn fit_cutting_scale(engine: &Engine, duration_s: f64) -> Result<(f64, f64, usize)> {
+    let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
+    let f = paper::HARDNESS[0];
+    let mut x0 = Params::paper().specific_energy_ratio;
+    let mut y0 = peak_at(engine, f, duration_s, x0)?;
+    let mut x1 = x0 * target / y0;
+    let mut y1 = peak_at(engine, f, duration_s, x1)?;
+    for it in 2..12 {
+        if (y1 / target - 1.0).abs() < 0.005 {
+            return Ok((x1, y1, it));
+        }
+        let slope = (y1.ln() - y0.ln()) / (x1.ln() - x0.ln());
+        let slope = if slope.is_finite() && slope > 0.1 {
+            slope
+        } else {
+            1.0
+        };
+        let x2 = (x1.ln() + (target.ln() - y1.ln()) / slope).exp();
+        (x0, y0) = (x1, y1);
+        x1 = x2.clamp(0.05, 20.0);
+        y1 = peak_at(engine, f, duration_s, x1)?;
+    }
+    if (y1 / target - 1.0).abs() < 0.02 {
+        return Ok((x1, y1, 12));
+    }
+    Err(Error::invalid(
+        "specific_energy_ratio",
+        x1,
+        &format!("calibration did not converge: peak {y1:.3} mm/s against {target} mm/s"),
+    ))
+}
+
+/// The field constants from group 4's curve (no stabilizers): (pressure limit, cylinder area).
+pub fn fit_field(curve: &FieldCurve) -> Result<(f64, f64)> {
+    let limit = paper::FIELD_INCREMENT_MPA[3];
+    let increase = curve.increase(paper::FIELD_DEPTH_M[3]);
+    if !(increase.is_finite() && increase > 0.0) {
+        return Err(Error::invalid(
+            "field_cylinder_area_m2",
+            increase / (limit * 1e6),
+            "the no-stabilizer feed force does not grow from the first section to 27 m",
+        ));
+    }
+    // Just under the increase at 27 m, so that the first section reaching it is 27 m itself.
+    Ok((limit, increase * (1.0 - 1e-9) / (limit * 1e6)))
+}
+
+/// Runs both calibrations.
+pub fn calibrate(engine: &Engine, model: &FieldModel, duration_s: f64) -> Result<Calibration> {
+    let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s)?;
+    let curves = model.curves(engine, ratio)?;
+    let (limit, area) = fit_field(&curves[3])?;
+    Ok(Calibration {
+        specific_energy_ratio: ratio,
+        peak_axial_velocity_mm_s: peak,
+        iterations,
+        field_pressure_limit_mpa: limit,
+        field_cylinder_area_m2: area,
+    })
+}

@@ -1,0 +1,520 @@
+//! `auger reproduce`: the paper's §3 simulations and §4 field experiment, calibrated on stated
+//! numbers (`calibrate.rs`) and predicted elsewhere, with every comparison's error.
+
+pub mod calibrate;
+pub mod field;
+pub mod paper;
+pub mod report;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::analysis::fit::ExpFit;
+use crate::analysis::stats::{summarise, Summary};
+use crate::backend::Engine;
+use crate::error::Result;
+use crate::report::results::results_json;
+use crate::simulate::{simulate, Sample};
+use crate::sweep::plan::SweepPlan;
+use crate::sweep::run::run_range;
+use crate::sweep::schema::parse;
+use calibrate::{paper_case, peak_axial, Calibration};
+use field::{FieldCurve, FieldModel, FieldPrediction};
+
+/// How big the reproduction is. `full` is the paper's setup; `quick` is the test's.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReproduceConfig {
+    /// §3's deterministic cases (and the calibration): the paper's 10 s.
+    pub duration_s: f64,
+    pub mc_instances: u32,
+    pub mc_duration_s: f64,
+    pub spacing_instances: u32,
+    pub spacing_duration_s: f64,
+    pub spacings_m: Vec<Option<f64>>,
+    pub radius_limit_mm: f64,
+    pub target_probability: f64,
+    pub field: FieldModel,
+}
+
+impl ReproduceConfig {
+    pub fn full() -> Self {
+        ReproduceConfig {
+            duration_s: 10.0,
+            mc_instances: 32,
+            mc_duration_s: 4.0,
+            spacing_instances: 16,
+            spacing_duration_s: 3.0,
+            spacings_m: vec![Some(4.0), Some(8.0), Some(12.0), Some(16.0), None],
+            radius_limit_mm: 25.0,
+            target_probability: 0.1,
+            field: FieldModel {
+                max_sections: 80,
+                instances: 8,
+                duration_s: 2.0,
+                settle_s: 1.0,
+                seed: 4,
+            },
+        }
+    }
+
+    /// A reduced reproduction (about half the work) for the test: shorter deterministic cases
+    /// and fewer rods, but spacing cells and field runs as long as the full run's, because the
+    /// spacing and field claims hinge on them.
+    pub fn quick() -> Self {
+        ReproduceConfig {
+            duration_s: 4.0,
+            mc_instances: 12,
+            spacing_instances: 12,
+            field: FieldModel {
+                instances: 4,
+                ..Self::full().field
+            },
+            ..Self::full()
+        }
+    }
+}
+
+/// One comparison with the paper.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub quantity: String,
+    pub paper: f64,
+    pub auger: Option<f64>,
+    pub relative_error: Option<f64>,
+    /// "calibrated" or "predicted".
+    pub role: &'static str,
+}
+
+/// A qualitative claim of the paper and whether the model reproduces it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Claim {
+    pub claim: String,
+    pub holds: bool,
+    pub evidence: String,
+}
+
+/// §3's deterministic case at one hardness.
+#[derive(Clone, Debug, Serialize)]
+pub struct Case {
+    pub hardness_f: f64,
+    pub max_radius_mm: Vec<f64>,
+    pub mean_radius_mm: Vec<f64>,
+    pub radius_variance_mm2: Vec<f64>,
+    pub fit: Option<ExpFit>,
+    pub peak_axial_velocity_mm_s: f64,
+    /// The measure point (index) with the largest peak, and its dominant axial frequency.
+    pub peak_point: usize,
+    pub axial_frequency_hz: f64,
+    #[serde(skip)]
+    pub samples: Vec<Sample>,
+}
+
+/// §3's Monte Carlo distributions at one hardness.
+#[derive(Clone, Debug, Serialize)]
+pub struct Ensemble {
+    pub hardness_f: f64,
+    pub instances: usize,
+    pub peak_axial_velocity_mm_s: Summary,
+    pub axial_frequency_hz: Summary,
+    pub max_radius_mm: Vec<Summary>,
+    pub fit_b_per_m: Option<f64>,
+    pub fit_b_ci95: Option<[f64; 2]>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SpacingResult {
+    pub hardness_f: f64,
+    pub spacings_m: Vec<Option<f64>>,
+    pub exceedance_probability: Vec<f64>,
+    pub recommended_spacing_m: Option<f64>,
+    pub jump_rule_spacing_m: Option<f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub config: ReproduceConfig,
+    pub calibration: Calibration,
+    pub rows: Vec<Row>,
+    pub claims: Vec<Claim>,
+    pub deterministic: Vec<Case>,
+    pub monte_carlo: Vec<Ensemble>,
+    pub spacing: Vec<SpacingResult>,
+    pub field_curves: Vec<FieldCurve>,
+    pub field: Vec<FieldPrediction>,
+    pub backend: String,
+    pub wall_s: f64,
+}
+
+fn row(quantity: String, paper: f64, auger: Option<f64>, role: &'static str) -> Row {
+    Row {
+        quantity,
+        paper,
+        auger,
+        relative_error: auger.map(|a| (a - paper) / paper),
+        role,
+    }
+}
+
+fn deterministic(engine: &Engine, f: f64, cfg: &ReproduceConfig, ratio: f64) -> Result<Case> {
+    let p = paper_case(f, cfg.duration_s, ratio)?;
+    let sim = simulate(&p, 1, 25, engine)?;
+    let o = &sim.observables;
+    let peak = peak_axial(o);
+    let peak_point = o
+        .points
+        .iter()
+        .position(|x| x.peak_axial_velocity_mm_s == peak)
+        .unwrap_or(0);
+    Ok(Case {
+        hardness_f: f,
+        max_radius_mm: o.points.iter().map(|x| x.max_radius_mm).collect(),
+        mean_radius_mm: o.points.iter().map(|x| x.mean_radius_mm).collect(),
+        radius_variance_mm2: o.points.iter().map(|x| x.radius_variance_mm2).collect(),
+        fit: sim.fit.clone(),
+        peak_axial_velocity_mm_s: peak,
+        peak_point,
+        axial_frequency_hz: o.points[peak_point].axial_frequency_hz,
+        samples: sim.samples,
+    })
+}
+
+fn spacing_text(s: &Option<f64>) -> String {
+    s.map_or("\"none\"".into(), |v| format!("{v:?}"))
+}
+
+fn sweep_text(
+    instances: u32,
+    seed: u64,
+    duration: f64,
+    ratio: f64,
+    spacings: &[Option<f64>],
+    cfg: &ReproduceConfig,
+) -> String {
+    let spacings: Vec<String> = spacings.iter().map(spacing_text).collect();
+    format!(
+        r#"[sweep]
+preset = "paper"
+instances = {instances}
+seed = {seed}
+design = "latin-hypercube"
+[overrides]
+duration_s = {duration:?}
+specific_energy_ratio = {ratio:?}
+[random.clearance_m]
+dist = "uniform"
+low = 0.048
+high = 0.052
+[random.perturbation_std]
+dist = "truncated-normal"
+mean = 0.15
+std = 0.03
+low = 0.05
+high = 0.3
+[grid]
+hardness_f = [4.65, 3.7, 2.7]
+stabilizer_spacing_m = [{}]
+[spacing_study]
+radius_limit_mm = {:?}
+target_probability = {:?}
+"#,
+        spacings.join(", "),
+        cfg.radius_limit_mm,
+        cfg.target_probability
+    )
+}
+
+fn plan_of(text: &str) -> Result<SweepPlan> {
+    SweepPlan::new(parse(text, "reproduce")?)
+}
+
+fn ensembles(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<Ensemble>> {
+    let plan = plan_of(&sweep_text(
+        cfg.mc_instances,
+        2024,
+        cfg.mc_duration_s,
+        ratio,
+        &[None],
+        cfg,
+    ))?;
+    let records = run_range(&plan, 0..plan.total_instances(), engine, &|_| {})?;
+    let res = results_json(&plan, &records);
+    let points = plan.base.measure_points_m.len();
+    Ok(plan
+        .groups
+        .iter()
+        .enumerate()
+        .map(|(g, group)| {
+            let rec: Vec<_> = records.iter().filter(|r| r.group == g).collect();
+            let peaks: Vec<f64> = rec.iter().map(|r| peak_axial(&r.observables)).collect();
+            let freq: Vec<f64> = rec
+                .iter()
+                .map(|r| {
+                    let o = &r.observables;
+                    let k = o
+                        .points
+                        .iter()
+                        .position(|x| x.peak_axial_velocity_mm_s == peak_axial(o))
+                        .unwrap_or(0);
+                    o.points[k].axial_frequency_hz
+                })
+                .collect();
+            let fit = &res["groups"][g]["fit"];
+            Ensemble {
+                hardness_f: group.params.hardness_f,
+                instances: rec.len(),
+                peak_axial_velocity_mm_s: summarise(&peaks),
+                axial_frequency_hz: summarise(&freq),
+                max_radius_mm: (0..points)
+                    .map(|k| {
+                        summarise(
+                            &rec.iter()
+                                .map(|r| r.observables.points[k].max_radius_mm)
+                                .collect::<Vec<_>>(),
+                        )
+                    })
+                    .collect(),
+                fit_b_per_m: fit["b_per_m"].as_f64(),
+                fit_b_ci95: serde_json::from_value(fit["b_ci95"].clone()).ok().flatten(),
+            }
+        })
+        .collect())
+}
+
+fn spacing(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<SpacingResult>> {
+    let plan = plan_of(&sweep_text(
+        cfg.spacing_instances,
+        99,
+        cfg.spacing_duration_s,
+        ratio,
+        &cfg.spacings_m,
+        cfg,
+    ))?;
+    let records = run_range(&plan, 0..plan.total_instances(), engine, &|_| {})?;
+    let res = results_json(&plan, &records);
+    Ok(res["spacing_study"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|s| SpacingResult {
+            hardness_f: s["hardness_f"].as_f64().unwrap_or(f64::NAN),
+            spacings_m: serde_json::from_value(s["spacings_m"].clone()).unwrap_or_default(),
+            exceedance_probability: serde_json::from_value(s["exceedance_probability"].clone())
+                .unwrap_or_default(),
+            recommended_spacing_m: s["recommended_spacing_m"].as_f64(),
+            jump_rule_spacing_m: s["jump_rule_spacing_m"].as_f64(),
+        })
+        .collect())
+}
+
+/// Strictly falling along the list (each next value smaller).
+fn falls(v: &[f64]) -> bool {
+    v.windows(2).all(|w| w[1] < w[0])
+}
+
+fn fmt(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.3}"))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+fn claims(
+    det: &[Case],
+    mc: &[Ensemble],
+    spacing: &[SpacingResult],
+    field: &[FieldPrediction],
+) -> Vec<Claim> {
+    let mut c = vec![];
+    let bs: Vec<f64> = det
+        .iter()
+        .map(|d| d.fit.as_ref().map_or(f64::NAN, |f| f.b_per_m))
+        .collect();
+    c.push(Claim {
+        claim: "the maximum radius grows exponentially with depth (fit b > 0 at every f)".into(),
+        holds: bs.iter().all(|&b| b > 0.0),
+        evidence: format!("b = {} /m at f = 4.65 / 3.7 / 2.7", fmt(&bs)),
+    });
+    let smallest = det
+        .iter()
+        .all(|d| d.max_radius_mm[1..].iter().all(|&r| r > d.max_radius_mm[0]));
+    c.push(Claim {
+        claim: "measure point 1 (4 m) has the smallest maximum radius".into(),
+        holds: smallest,
+        evidence: det
+            .iter()
+            .map(|d| format!("f = {}: {}", d.hardness_f, fmt(&d.max_radius_mm)))
+            .collect::<Vec<_>>()
+            .join("; "),
+    });
+    let mean_r: Vec<f64> = mc
+        .iter()
+        .map(|e| e.max_radius_mm.iter().map(|s| s.mean).sum::<f64>() / e.max_radius_mm.len() as f64)
+        .collect();
+    c.push(Claim {
+        claim: "the vibration radius falls with f (Monte Carlo mean over the points)".into(),
+        holds: falls(&mean_r),
+        evidence: format!("{} mm at f = 4.65 / 3.7 / 2.7", fmt(&mean_r)),
+    });
+    let peaks: Vec<f64> = det.iter().map(|d| d.peak_axial_velocity_mm_s).collect();
+    c.push(Claim {
+        claim: "the peak axial vibration velocity falls with f".into(),
+        holds: falls(&peaks),
+        evidence: format!("{} mm/s (deterministic)", fmt(&peaks)),
+    });
+    let freq: Vec<f64> = mc.iter().map(|e| e.axial_frequency_hz.mean).collect();
+    c.push(Claim {
+        claim: "the axial vibration frequency falls with f (Monte Carlo mean)".into(),
+        holds: falls(&freq),
+        evidence: format!("{} Hz", fmt(&freq)),
+    });
+    let rec: Vec<f64> = spacing
+        .iter()
+        .map(|s| s.recommended_spacing_m.unwrap_or(0.0))
+        .collect();
+    c.push(Claim {
+        claim:
+            "the recommended spacing widens as f falls (never narrower, wider at 2.7 than at 4.65)"
+                .into(),
+        holds: rec.windows(2).all(|w| w[1] >= w[0]) && rec.last() > rec.first(),
+        evidence: format!("{} m (0: none qualifies)", fmt(&rec)),
+    });
+    let depth: Vec<f64> = field
+        .iter()
+        .map(|g| g.depth_m.unwrap_or(f64::INFINITY))
+        .collect();
+    c.push(Claim {
+        claim: "the field depth falls as the stabilizer spacing widens (4, 6, 8 m, none)".into(),
+        holds: depth.windows(2).all(|w| w[1] < w[0]),
+        evidence: format!("{} m (inf: beyond the simulated lengths)", fmt(&depth)),
+    });
+    c
+}
+
+/// Runs everything and returns the report (nothing written).
+pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &dyn Fn(&str)) -> Result<Report> {
+    let start = std::time::Instant::now();
+    log("calibrating the cutting law on the f = 4.65 peak axial velocity");
+    let (ratio, peak, iterations) = calibrate::fit_cutting_scale(engine, cfg.duration_s)?;
+    log(&format!(
+        "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); field runs"
+    ));
+    let curves = cfg.field.curves(engine, ratio)?;
+    let (limit, area) = calibrate::fit_field(&curves[3])?;
+    let calibration = Calibration {
+        specific_energy_ratio: ratio,
+        peak_axial_velocity_mm_s: peak,
+        iterations,
+        field_pressure_limit_mpa: limit,
+        field_cylinder_area_m2: area,
+    };
+    log("§3 deterministic cases");
+    let det: Vec<Case> = match engine {
+        Engine::Cpu { .. } => paper::HARDNESS
+            .par_iter()
+            .map(|&f| deterministic(engine, f, cfg, ratio))
+            .collect::<Result<_>>()?,
+        Engine::Gpu(_) => paper::HARDNESS
+            .iter()
+            .map(|&f| deterministic(engine, f, cfg, ratio))
+            .collect::<Result<_>>()?,
+    };
+    log("§3 Monte Carlo ensembles");
+    let mc = ensembles(engine, cfg, ratio)?;
+    log("stabilizer spacing study");
+    let sp = spacing(engine, cfg, ratio)?;
+    let max_m = cfg.field.max_length_m();
+    let field: Vec<FieldPrediction> = curves
+        .iter()
+        .map(|c| field::predict(c, limit, area, max_m))
+        .collect();
+    let mut rows = vec![];
+    for (k, d) in det.iter().enumerate() {
+        rows.push(row(
+            format!("peak axial vibration velocity, f = {} (mm/s)", d.hardness_f),
+            paper::PEAK_AXIAL_VELOCITY_MM_S[k],
+            Some(d.peak_axial_velocity_mm_s),
+            if k == 0 { "calibrated" } else { "predicted" },
+        ));
+    }
+    for (k, e) in mc.iter().enumerate() {
+        rows.push(row(
+            format!(
+                "peak axial vibration velocity, f = {}, Monte Carlo mean (mm/s)",
+                e.hardness_f
+            ),
+            paper::PEAK_AXIAL_VELOCITY_MM_S[k],
+            Some(e.peak_axial_velocity_mm_s.mean),
+            "predicted",
+        ));
+    }
+    for (k, s) in sp.iter().enumerate() {
+        rows.push(row(
+            format!(
+                "recommended spacing, f = {}, exceedance rule (m)",
+                s.hardness_f
+            ),
+            paper::RECOMMENDED_SPACING_M[k],
+            s.recommended_spacing_m,
+            "predicted",
+        ));
+        rows.push(row(
+            format!("recommended spacing, f = {}, jump rule (m)", s.hardness_f),
+            paper::RECOMMENDED_SPACING_M[k],
+            s.jump_rule_spacing_m,
+            "predicted",
+        ));
+    }
+    let names = ["every 4 m", "every 6 m", "every 8 m", "none"];
+    for (k, g) in field.iter().enumerate() {
+        let role = if k == 3 { "calibrated" } else { "predicted" };
+        rows.push(row(
+            format!("field depth, stabilizers {} (m)", names[k]),
+            paper::FIELD_DEPTH_M[k],
+            g.depth_m,
+            role,
+        ));
+        rows.push(row(
+            format!("field pressure increment, stabilizers {} (MPa)", names[k]),
+            paper::FIELD_INCREMENT_MPA[k],
+            g.pressure_increment_mpa,
+            role,
+        ));
+    }
+    let ratio_depth = match (field[0].depth_m, field[3].depth_m) {
+        (Some(a), Some(b)) => Some(a / b),
+        _ => None,
+    };
+    rows.push(row(
+        "field depth ratio, every 4 m over none".into(),
+        paper::FIELD_DEPTH_RATIO,
+        ratio_depth,
+        "predicted",
+    ));
+    let reduction = match (
+        field[0].pressure_increment_mpa,
+        field[3].pressure_increment_mpa,
+    ) {
+        (Some(a), Some(b)) => Some(1.0 - a / b),
+        _ => None,
+    };
+    rows.push(row(
+        "field pressure-increment reduction, every 4 m against none".into(),
+        paper::FIELD_INCREMENT_REDUCTION,
+        reduction,
+        "predicted",
+    ));
+    let claims = claims(&det, &mc, &sp, &field);
+    Ok(Report {
+        config: cfg.clone(),
+        calibration,
+        rows,
+        claims,
+        deterministic: det,
+        monte_carlo: mc,
+        spacing: sp,
+        field_curves: curves,
+        field,
+        backend: format!("{} ({})", engine.kind(), engine.device()),
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,265 @@
+//! Writes a reproduction: report.json (the `rows` the issue names, and everything behind them),
+//! report.md (the tables) and SVG figures. report.json is written last.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::Result;
+use crate::report::{atomic, plot};
+use crate::reproduce::{paper, Report};
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("—".into(), |x| format!("{x:.digits$}"))
+}
+
+fn spacing_label(s: Option<f64>) -> String {
+    s.map_or("none".into(), |v| format!("{v} m"))
+}
+
+/// The Markdown tables.
+pub fn markdown(r: &Report) -> String {
+    let mut m = String::new();
+    let c = &r.calibration;
+    let _ = writeln!(
+        m,
+        "# auger reproduce: the paper's results, calibrated and predicted\n"
+    );
+    let _ = writeln!(
+        m,
+        "Backend: {}. Wall time {:.1} s. Configuration: §3 cases {} s; Monte Carlo {} rods × {} s \
+         per hardness; spacing study {} rods per cell × {} s; field lengths 1.5–{} m, {} rods \
+         per length and spacing.\n",
+        r.backend,
+        r.wall_s,
+        r.config.duration_s,
+        r.config.mc_instances,
+        r.config.mc_duration_s,
+        r.config.spacing_instances,
+        r.config.spacing_duration_s,
+        r.config.field.max_length_m(),
+        r.config.field.instances
+    );
+    let _ = writeln!(m, "## Calibration\n");
+    let _ = writeln!(m, "| parameter | fitted to | value |\n| --- | --- | --- |");
+    let _ = writeln!(
+        m,
+        "| specific_energy_ratio (ε/σ_c) | peak axial velocity 6.474 mm/s at f = 4.65 | {:.4} ({:.3} mm/s, {} runs) |",
+        c.specific_energy_ratio, c.peak_axial_velocity_mm_s, c.iterations
+    );
+    let _ = writeln!(
+        m,
+        "| field stop: drilling-pressure increment | group 4's increment (taken as the limit) | {:.1} MPa |",
+        c.field_pressure_limit_mpa
+    );
+    let _ = writeln!(
+        m,
+        "| field feed-cylinder area | group 4 stops at 27 m | {:.3e} m² |\n",
+        c.field_cylinder_area_m2
+    );
+    let _ = writeln!(m, "## Every comparison\n");
+    let _ = writeln!(
+        m,
+        "| quantity | paper | auger | relative error | role |\n| --- | --- | --- | --- | --- |"
+    );
+    for row in &r.rows {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} |",
+            row.quantity,
+            row.paper,
+            opt(row.auger, 3),
+            row.relative_error
+                .map_or("—".into(), |e| format!("{:+.1} %", 100.0 * e)),
+            row.role
+        );
+    }
+    let _ = writeln!(m, "\n## The paper's qualitative claims\n");
+    let _ = writeln!(m, "| claim | holds | evidence |\n| --- | --- | --- |");
+    for cl in &r.claims {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} |",
+            cl.claim,
+            if cl.holds { "yes" } else { "no" },
+            cl.evidence
+        );
+    }
+    let _ = writeln!(m, "\n## §3 deterministic cases (seed 1)\n");
+    let _ = writeln!(
+        m,
+        "| f | max radius at 4/8/12/16/20 m (mm) | mean radius (mm) | variance (mm²) | fit b (/m), R² | peak axial (mm/s) | axial frequency (Hz) |\n| --- | --- | --- | --- | --- | --- | --- |"
+    );
+    let list = |v: &[f64], d: usize| {
+        v.iter()
+            .map(|x| format!("{x:.d$}"))
+            .collect::<Vec<_>>()
+            .join(" / ")
+    };
+    for d in &r.deterministic {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} | {:.3} | {:.2} |",
+            d.hardness_f,
+            list(&d.max_radius_mm, 2),
+            list(&d.mean_radius_mm, 2),
+            list(&d.radius_variance_mm2, 2),
+            d.fit
+                .as_ref()
+                .map_or("—".into(), |f| format!("{:.4}, {:.2}", f.b_per_m, f.r2)),
+            d.peak_axial_velocity_mm_s,
+            d.axial_frequency_hz
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\n## §3 Monte Carlo (clearance and perturbation strength drawn)\n"
+    );
+    let _ = writeln!(
+        m,
+        "| f | rods | peak axial mean [P5, P95] (mm/s) | axial frequency mean (Hz) | mean max radius at 4/8/12/16/20 m (mm) | ensemble fit b [95 %] (/m) |\n| --- | --- | --- | --- | --- | --- |"
+    );
+    for e in &r.monte_carlo {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {:.3} [{:.3}, {:.3}] | {:.2} | {} | {} {} |",
+            e.hardness_f,
+            e.instances,
+            e.peak_axial_velocity_mm_s.mean,
+            e.peak_axial_velocity_mm_s.p5,
+            e.peak_axial_velocity_mm_s.p95,
+            e.axial_frequency_hz.mean,
+            list(
+                &e.max_radius_mm.iter().map(|s| s.mean).collect::<Vec<_>>(),
+                2
+            ),
+            opt(e.fit_b_per_m, 4),
+            e.fit_b_ci95
+                .map_or(String::new(), |c| format!("[{:.4}, {:.4}]", c[0], c[1]))
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\n## Stabilizer spacing (limit {} mm anywhere, target probability {})\n",
+        r.config.radius_limit_mm, r.config.target_probability
+    );
+    let _ = writeln!(
+        m,
+        "| f | spacings | exceedance | recommended | jump rule | paper |\n| --- | --- | --- | --- | --- | --- |"
+    );
+    for (k, s) in r.spacing.iter().enumerate() {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} | {} m |",
+            s.hardness_f,
+            s.spacings_m
+                .iter()
+                .map(|x| spacing_label(*x))
+                .collect::<Vec<_>>()
+                .join(", "),
+            list(&s.exceedance_probability, 2),
+            opt(s.recommended_spacing_m, 0),
+            opt(s.jump_rule_spacing_m, 0),
+            paper::RECOMMENDED_SPACING_M[k]
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\n## §4 field experiment (f = 2.5, horizontal holes in an 8° seam)\n"
+    );
+    let _ = writeln!(
+        m,
+        "| stabilizers | depth (m) | paper | pressure increment (MPa) | paper | fit F(L) = F₀ + bL + cL² |\n| --- | --- | --- | --- | --- | --- |"
+    );
+    for (k, (g, curve)) in r.field.iter().zip(&r.field_curves).enumerate() {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} | {:.0} N + {:.2} N/m·L + {:.4} N/m²·L² |",
+            spacing_label(g.spacing_m),
+            opt(g.depth_m, 1),
+            paper::FIELD_DEPTH_M[k],
+            opt(g.pressure_increment_mpa, 2),
+            paper::FIELD_INCREMENT_MPA[k],
+            curve.coef[0],
+            curve.coef[1],
+            curve.coef[2]
+        );
+    }
+    m
+}
+
+/// Writes report.md, the figures and report.json (last) into `dir`.
+pub fn write(dir: &Path, r: &Report) -> Result<()> {
+    atomic::ensure_dir(dir)?;
+    let depths = paper_points();
+    for d in &r.deterministic {
+        plot::radius_depth(
+            &dir.join(format!("radius_depth_f{}.svg", d.hardness_f)),
+            &format!("max vibration radius, f = {} (deterministic)", d.hardness_f),
+            &depths,
+            &d.max_radius_mm,
+            None,
+            d.fit.as_ref(),
+        )?;
+        let trace: Vec<(f64, f64)> = d
+            .samples
+            .iter()
+            .map(|s| (s.time_s, 1e3 * s.points[d.peak_point][3]))
+            .collect();
+        plot::lines(
+            &dir.join(format!("axial_velocity_f{}.svg", d.hardness_f)),
+            &format!(
+                "axial vibration velocity at {} m, f = {}",
+                depths[d.peak_point], d.hardness_f
+            ),
+            "time (s)",
+            "mm/s",
+            &[("velocity".into(), trace)],
+        )?;
+    }
+    let series: Vec<(String, Vec<(f64, f64)>)> = r
+        .field_curves
+        .iter()
+        .map(|c| {
+            (
+                format!("stabilizers {}", spacing_label(c.spacing_m)),
+                c.points.iter().map(|p| (p.length_m, p.force_n)).collect(),
+            )
+        })
+        .collect();
+    plot::lines(
+        &dir.join("field_feed_force.svg"),
+        "feed force against rod length (f = 2.5, 8°)",
+        "rod length (m)",
+        "N",
+        &series,
+    )?;
+    let exceed: Vec<(String, Vec<(f64, f64)>)> = r
+        .spacing
+        .iter()
+        .map(|s| {
+            let widest = s.spacings_m.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+            (
+                format!("f = {}", s.hardness_f),
+                s.spacings_m
+                    .iter()
+                    .zip(&s.exceedance_probability)
+                    .map(|(sp, p)| (sp.unwrap_or(widest + 4.0), *p))
+                    .collect(),
+            )
+        })
+        .collect();
+    plot::lines(
+        &dir.join("spacing_exceedance.svg"),
+        "exceedance probability against spacing (rightmost: none)",
+        "spacing (m)",
+        "probability",
+        &exceed,
+    )?;
+    atomic::write(&dir.join("report.md"), markdown(r).as_bytes())?;
+    atomic::write_json(&dir.join("report.json"), r)?;
+    Ok(())
+}
+
+fn paper_points() -> Vec<f64> {
+    crate::Params::paper().measure_points_m
+}

@@ -1,0 +1,38 @@
+//! A reduced reproduction of the paper (`ReproduceConfig::quick`): the calibration hits its
+//! target, every row is labelled, and the paper's qualitative claims hold.
+
+use auger::backend::Engine;
+use auger::reproduce::{paper, reproduce, ReproduceConfig};
+
+#[test]
+fn a_reduced_reproduction_shows_the_papers_claims() {
+    let cfg = ReproduceConfig::quick();
+    let r = reproduce(&Engine::cpu(0), &cfg, &|s| eprintln!("{s}")).unwrap();
+    for c in &r.claims {
+        println!("{}: {} ({})", c.claim, c.holds, c.evidence);
+    }
+    for row in &r.rows {
+        println!(
+            "{}: paper {}, auger {:?}, error {:?}, {}",
+            row.quantity, row.paper, row.auger, row.relative_error, row.role
+        );
+    }
+    // The calibration is a fit, not a copy: it lands within its tolerance of the target.
+    let peak = &r.rows[0];
+    assert_eq!(peak.role, "calibrated");
+    assert!(peak.relative_error.unwrap().abs() < 0.02);
+    // The other two peaks are predictions, and every row is one or the other.
+    assert!(r.rows[1..3].iter().all(|row| row.role == "predicted"));
+    assert!(r
+        .rows
+        .iter()
+        .all(|row| row.role == "calibrated" || row.role == "predicted"));
+    assert_eq!(r.field.len(), paper::FIELD_SPACINGS_M.len());
+    let failed: Vec<&str> = r
+        .claims
+        .iter()
+        .filter(|c| !c.holds)
+        .map(|c| c.claim.as_str())
+        .collect();
+    assert!(failed.is_empty(), "claims that do not hold: {failed:?}");
+}
