@@ -8,7 +8,7 @@ use auger::backend::{BackendChoice, Engine};
 use auger::bench::{bench_instances, bench_params};
 
 fn backends(c: &mut Criterion) {
-    let steps = 100;
+    let steps = 50;
     let p = bench_params(40, steps).expect("valid bench rod");
     let tables = Tables::<f32>::new(&p);
     let mut engines = vec![Engine::cpu(0)];
@@ -20,7 +20,7 @@ fn backends(c: &mut Criterion) {
         Err(e) => eprintln!("skipping the gpu rows: {e}"),
     }
     let mut group = c.benchmark_group("backends");
-    for instances in [1024u32, 8192] {
+    for instances in [1024u32, 4096] {
         let params = bench_instances(&p, instances);
         group.throughput(Throughput::Elements(instances as u64 * steps as u64));
         for e in &engines {

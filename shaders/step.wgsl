@@ -142,8 +142,6 @@ fn contact_forces() {
     let f_a = cfg.systems[SYS_AXIAL].force;
     let f_x = cfg.systems[SYS_LATERAL_X].force;
     let f_z = cfg.systems[SYS_LATERAL_Z].force;
-    var friction_total = 0.0;
-    var normal_total = 0.0;
     for (var i = 0u; i < cfg.cells; i++) {
         let w = 2u * i;
         let px = predict(SYS_LATERAL_X, w);
@@ -185,15 +183,13 @@ fn contact_forces() {
             state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
             state[at(f_a + i)] = state[at(f_a + i)] + fa;
             state[at(cfg.normal + i)] = normal_force;
-            friction_total = friction_total - fa;
-            normal_total = normal_total + normal_force;
+            state[at(cfg.axial_friction + i)] = fa;
         } else {
             state[at(cfg.normal + i)] = 0.0;
+            state[at(cfg.axial_friction + i)] = 0.0;
         }
         state[at(cfg.penetration + i)] = e;
     }
-    state[at(cfg.friction_total)] = friction_total;
-    state[at(cfg.normal_total)] = normal_total;
 }
 
 fn bit_forces(d: vec4<f32>, next: u32) {
@@ -446,11 +442,15 @@ fn observe(d: vec4<f32>, count: f32) {
     }
     var any = state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)];
     var pen = state[at(cfg.acc + g + SLOT_PENETRATION_MAX)];
+    var friction = 0.0;
+    var normal = 0.0;
     for (var i = 0u; i < cfg.cells; i++) {
         let x = state[hist(SYS_LATERAL_X, 0u, 2u * i)];
         let dz = state[hist(SYS_LATERAL_Z, 0u, 2u * i)];
         any = max(any, sqrt(x * x + dz * dz));
         pen = max(pen, state[at(cfg.penetration + i)]);
+        friction = friction - state[at(cfg.axial_friction + i)];
+        normal = normal + state[at(cfg.normal + i)];
     }
     state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)] = any;
     state[at(cfg.acc + g + SLOT_PENETRATION_MAX)] = pen;
@@ -464,8 +464,8 @@ fn observe(d: vec4<f32>, count: f32) {
     if state[at(cfg.bouncing)] > 0.0 {
         acc_add(g + SLOT_BOUNCE_STEPS, 1.0);
     }
-    acc_mean(g + SLOT_FRICTION_MEAN, state[at(cfg.friction_total)], count);
-    acc_mean(g + SLOT_NORMAL_SUM_MEAN, state[at(cfg.normal_total)], count);
+    acc_mean(g + SLOT_FRICTION_MEAN, friction, count);
+    acc_mean(g + SLOT_NORMAL_SUM_MEAN, normal, count);
 }
 
 fn acc_mean(slot: u32, x: f32, count: f32) {

@@ -71,8 +71,7 @@ struct StepConfig {
     normal: u32,
     penetration: u32,
     bouncing: u32,
-    friction_total: u32,
-    normal_total: u32,
+    axial_friction: u32,
     acc: u32,
     dt: f32,
     damping: f32,
@@ -86,6 +85,7 @@ struct StepConfig {
     pad0: u32,
     pad1: u32,
     pad2: u32,
+    pad3: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

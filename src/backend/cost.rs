@@ -30,8 +30,8 @@ impl StepCost {
         let base_forces = nodes * (12 + 2 * predict + 10);
         // Two predictions, z, the static reaction, the radius (4), the gap; in contact: normal
         // (2 div, 3 ė, 3 force), slip (5), its inverse norm (7), two frictions (6), four force
-        // updates (11).
-        let contact = cells * (2 * predict + 1 + 1 + 4 + 1 + 2 + 3 + 3 + 5 + 7 + 6 + 11);
+        // updates (11), the rod's friction and normal sums (2).
+        let contact = cells * (2 * predict + 1 + 1 + 4 + 1 + 2 + 3 + 3 + 5 + 7 + 6 + 11 + 2);
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.
         let bit = 20 + 2 * predict + picks * 20;
@@ -43,8 +43,9 @@ impl StepCost {
             + system(nodes, bw(&t.axial))
             + 2 * system(2 * nodes, bw(&t.lateral));
         // Per point: two interpolations (6), radius (4), Welford (5), axial speed (9), misc (4);
-        // per cell: the radius anywhere (4); the bit speed and its statistics (about 12).
-        let observe = points * 28 + cells * 4 + 12;
+        // per cell: the radius anywhere (4); the bit speed and its statistics (about 12); the
+        // friction and normal means (6).
+        let observe = points * 28 + cells * 4 + 18;
         StepCost {
             base_forces,
             contact,

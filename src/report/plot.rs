@@ -135,10 +135,11 @@ pub fn lines(
         root.fill(&WHITE)
             .map_err(|e| plot_err(path)(e.to_string()))?;
         let pts = series.iter().flat_map(|s| s.1.iter());
-        let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, 1e-9f64);
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, 0.0f64, 1e-9f64);
         for &(x, y) in pts {
             x0 = x0.min(x);
             x1 = x1.max(x);
+            y0 = y0.min(y);
             y1 = y1.max(y);
         }
         if x0 >= x1 {
@@ -150,7 +151,7 @@ pub fn lines(
             .margin(10)
             .x_label_area_size(32)
             .y_label_area_size(48)
-            .build_cartesian_2d(x0..x1, 0.0..y1 * 1.1)
+            .build_cartesian_2d(x0..x1, y0 * 1.1..y1 * 1.1)
             .map_err(|e| plot_err(path)(e.to_string()))?;
         chart
             .configure_mesh()

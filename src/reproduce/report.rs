@@ -222,13 +222,16 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
         .map(|c| {
             (
                 format!("stabilizers {}", spacing_label(c.spacing_m)),
-                c.points.iter().map(|p| (p.length_m, p.force_n)).collect(),
+                c.points
+                    .iter()
+                    .map(|p| (p.length_m, p.friction_n))
+                    .collect(),
             )
         })
         .collect();
     plot::lines(
-        &dir.join("field_feed_force.svg"),
-        "feed force against rod length (f = 2.5, 8°)",
+        &dir.join("field_friction.svg"),
+        "wall friction against the feed vs rod length (f = 2.5)",
         "rod length (m)",
         "N",
         &series,

@@ -50,10 +50,11 @@ pub struct Batch<'t, R> {
     pub normal: Vec<R>,
     pub penetration: Vec<R>,
     bouncing: Vec<bool>,
-    /// Per lane, this step's sums over the rod of the axial friction against the feed and of
-    /// the normal forces.
-    friction_total: Vec<R>,
-    normal_total: Vec<R>,
+    /// Axial friction force per rod node from this step's contact pass.
+    axial_friction: Vec<R>,
+    /// Per lane, for observation: the largest radius and penetration anywhere, and the rod's
+    /// friction and normal-force sums.
+    rod_sums: [Vec<R>; 4],
     /// Per lane: the face's damper c_bit, and the axial effective matrix's last inverse pivot
     /// with c_bit added to the bit's diagonal.
     bit_damping: Vec<R>,
@@ -125,8 +126,8 @@ impl<'t, R: Real> Batch<'t, R> {
             normal: zeros(n),
             penetration: zeros(n),
             bouncing: vec![false; lanes],
-            friction_total: vec![R::zero(); lanes],
-            normal_total: vec![R::zero(); lanes],
+            axial_friction: zeros(n),
+            rod_sums: std::array::from_fn(|_| vec![R::zero(); lanes]),
             bit_damping,
             axial_last_inv,
             contact,
@@ -240,32 +241,31 @@ impl<'t, R: Real> Batch<'t, R> {
         let t0s = &self.bit_torque[..lanes];
         let w0s = &self.bit_weight[..lanes];
         for i in 0..n {
-            let jt = t.torsion.mass[i];
-            let ma = t.axial.mass[i];
-            let (gt, ga) = (t.torsion_green[i], t.axial_green[i]);
             let row = i * lanes..(i + 1) * lanes;
-            let (ta, tb, tc) = history_row(&self.torsion, i, lanes);
-            let (aa, ab, ac) = history_row(&self.axial, i, lanes);
-            let f_t = &mut self.f_torsion[row.clone()];
-            let f_a = &mut self.f_axial[row.clone()];
-            let omega = &mut self.omega_pred[row.clone()];
-            let speed = &mut self.axial_speed_pred[row];
-            for l in 0..lanes {
-                let (t0, w0) = (t0s[l], w0s[l]);
-                let mut ft = -jt * t.omega * s_dot + s_ddot * t0 * jt * gt;
-                let mut fa = -ma * t.feed * s_dot + s_ddot * w0 * ma * ga;
-                if i == bit {
-                    ft = ft + (s + s_dot * t.damping) * t0;
-                    fa = fa + (s + s_dot * t.damping) * w0;
-                }
-                f_t[l] = ft;
-                f_a[l] = fa;
-                // Physical speeds at the predicted state, for friction and the bit law.
-                let (_, qt) = predict_values(ta[l], tb[l], tc[l], integ, dt);
-                let (_, qa) = predict_values(aa[l], ab[l], ac[l], integ, dt);
-                omega[l] = s * t.omega - s_dot * t0 * gt + qt;
-                speed[l] = s * t.feed - s_dot * w0 * ga + qa;
-            }
+            let inputs = BaseInputs {
+                jt: t.torsion.mass[i],
+                ma: t.axial.mass[i],
+                gt: t.torsion_green[i],
+                ga: t.axial_green[i],
+                torsion: history_row(&self.torsion, i, lanes),
+                axial: history_row(&self.axial, i, lanes),
+                t0s,
+                w0s,
+                at_bit: i == bit,
+                drive: [s, s_dot, s_ddot],
+                omega: t.omega,
+                feed: t.feed,
+                damping: t.damping,
+                integ,
+                dt,
+            };
+            base_row(
+                &inputs,
+                &mut self.f_torsion[row.clone()],
+                &mut self.f_axial[row.clone()],
+                &mut self.omega_pred[row.clone()],
+                &mut self.axial_speed_pred[row],
+            );
         }
         self.f_x[..2 * n * lanes].fill(R::zero());
         self.f_z[..2 * n * lanes].fill(R::zero());
@@ -284,67 +284,41 @@ impl<'t, R: Real> Batch<'t, R> {
         let tiny = R::min_positive_value();
         let c = &self.contact;
         let (integ, dt) = (t.integrator, t.dt);
-        self.friction_total.fill(R::zero());
-        self.normal_total.fill(R::zero());
         for i in 0..t.cells {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
             let wrow = w * lanes..(w + 1) * lanes;
             let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
             let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
-            let z_static = &self.static_lateral[wrow.clone()];
-            let reaction = &self.static_reaction[row.clone()];
-            let (clearance, stiffness, damping) = (
-                &c.clearance[row.clone()],
-                &c.stiffness[row.clone()],
-                &c.damping[row.clone()],
+            let inputs = ContactInputs {
+                x: [xa, xb, xc],
+                z: [za, zb, zc],
+                z_static: &self.static_lateral[wrow.clone()],
+                reaction: &self.static_reaction[row.clone()],
+                clearance: &c.clearance[row.clone()],
+                stiffness: &c.stiffness[row.clone()],
+                damping: &c.damping[row.clone()],
+                friction: &c.friction[row.clone()],
+                axial_friction: &c.axial_friction[row.clone()],
+                radius: &c.radius[row.clone()],
+                yields: &c.yield_m[..lanes],
+                omega: &self.omega_pred[row.clone()],
+                speed: &self.axial_speed_pred[row.clone()],
+                integ,
+                dt,
+                vreg2,
+                tiny,
+            };
+            contact_row(
+                &inputs,
+                &mut self.f_x[wrow.clone()],
+                &mut self.f_z[wrow],
+                &mut self.f_torsion[row.clone()],
+                &mut self.f_axial[row.clone()],
+                &mut self.normal[row.clone()],
+                &mut self.axial_friction[row.clone()],
+                &mut self.penetration[row],
             );
-            let (friction, axial_friction, radii) = (
-                &c.friction[row.clone()],
-                &c.axial_friction[row.clone()],
-                &c.radius[row.clone()],
-            );
-            let yields = &c.yield_m[..lanes];
-            let omega = &self.omega_pred[row.clone()];
-            let speed = &self.axial_speed_pred[row.clone()];
-            let f_x = &mut self.f_x[wrow.clone()];
-            let f_z = &mut self.f_z[wrow];
-            let f_t = &mut self.f_torsion[row.clone()];
-            let f_a = &mut self.f_axial[row.clone()];
-            let normal = &mut self.normal[row.clone()];
-            let penetration = &mut self.penetration[row];
-            let friction_total = &mut self.friction_total[..lanes];
-            let normal_total = &mut self.normal_total[..lanes];
-            for l in 0..lanes {
-                let (x, vx) = predict_values(xa[l], xb[l], xc[l], integ, dt);
-                let (dz, vz) = predict_values(za[l], zb[l], zc[l], integ, dt);
-                let z = z_static[l] + dz;
-                let (clr, kw, cw) = (clearance[l], stiffness[l], damping[l]);
-                let (mu, mu_axial, radius) = (friction[l], axial_friction[l], radii[l]);
-                let rr = (x * x + z * z).sqrt();
-                let e = rr - clr;
-                let nx = x / rr.max(tiny);
-                let nz = z / rr.max(tiny);
-                let e_dot = vx * nx + vz * nz;
-                let pushed = (kw * e.min(yields[l]) + cw * e_dot).max(R::zero());
-                let fn_ = if e > R::zero() { pushed } else { R::zero() };
-                // One slip velocity (circumferential and axial) sets the friction's
-                // direction, so a turning rod's axial friction is small.
-                let slip = omega[l] * radius + (vx * nz - vz * nx);
-                let va = speed[l];
-                let inv_slip = R::one() / (slip * slip + va * va + vreg2).sqrt();
-                let ft = -mu * fn_ * slip * inv_slip;
-                let fa = -mu_axial * fn_ * va * inv_slip;
-                // The static reaction balanced gravity; only the change acts on the offset.
-                f_x[l] = f_x[l] - fn_ * nx + ft * nz;
-                f_z[l] = f_z[l] - reaction[l] - fn_ * nz - ft * nx;
-                f_t[l] = f_t[l] + ft * radius;
-                f_a[l] = f_a[l] + fa;
-                normal[l] = fn_;
-                penetration[l] = e;
-                friction_total[l] = friction_total[l] - fa;
-                normal_total[l] = normal_total[l] + fn_;
-            }
         }
     }
 
@@ -423,6 +397,32 @@ impl<'t, R: Real> Batch<'t, R> {
         let s_dot = r::<R>(d.s_dot);
         let x_now = &self.lateral_x.h[0];
         let z_now = &self.lateral_z.h[0];
+        // Anywhere on the rod, node by node over all lanes (unit stride; the same order per
+        // lane as the WGSL's loop): the largest radius and penetration, and the sums of the
+        // axial friction against the feed and of the normal forces.
+        {
+            let [any, pen, friction, normal] = &mut self.rod_sums;
+            for l in 0..lanes {
+                any[l] = self.acc[(g + slot::RADIUS_ANY_MAX) * lanes + l];
+                pen[l] = self.acc[(g + slot::PENETRATION_MAX) * lanes + l];
+                friction[l] = R::zero();
+                normal[l] = R::zero();
+            }
+            for i in 0..t.cells {
+                let (w, row) = (2 * i * lanes, i * lanes);
+                let x = &x_now[w..w + lanes];
+                let z = &z_now[w..w + lanes];
+                let p = &self.penetration[row..row + lanes];
+                let fa = &self.axial_friction[row..row + lanes];
+                let fn_ = &self.normal[row..row + lanes];
+                for l in 0..lanes {
+                    any[l] = any[l].max((x[l] * x[l] + z[l] * z[l]).sqrt());
+                    pen[l] = pen[l].max(p[l]);
+                    friction[l] = friction[l] - fa[l];
+                    normal[l] = normal[l] + fn_[l];
+                }
+            }
+        }
         for l in 0..lanes {
             let ip = &self.params[l];
             let w0 = R::of(ip.bit_weight_n as f64);
@@ -470,16 +470,7 @@ impl<'t, R: Real> Batch<'t, R> {
                 acc[a(base + slot::IN_CONTACT)] = if touching { R::one() } else { R::zero() };
                 acc[a(base + slot::NORMAL_PEAK)] = acc[a(base + slot::NORMAL_PEAK)].max(fn_);
             }
-            // Anywhere on the rod: the largest radius and penetration.
-            let mut any = self.acc[a(g + slot::RADIUS_ANY_MAX)];
-            let mut pen = self.acc[a(g + slot::PENETRATION_MAX)];
-            for i in 0..t.cells {
-                let k = 2 * i * lanes + l;
-                let x = x_now[k];
-                let dz = z_now[k];
-                any = any.max((x * x + dz * dz).sqrt());
-                pen = pen.max(self.penetration[i * lanes + l]);
-            }
+            let [any, pen, friction, normal] = [0, 1, 2, 3].map(|r| self.rod_sums[r][l]);
             self.acc[a(g + slot::RADIUS_ANY_MAX)] = any;
             self.acc[a(g + slot::PENETRATION_MAX)] = pen;
             // Bit speed ratio ω_bit/Ω.
@@ -500,8 +491,8 @@ impl<'t, R: Real> Batch<'t, R> {
                     self.acc[a(g + slot::BOUNCE_STEPS)] + R::one();
             }
             for (slot, x) in [
-                (g + slot::FRICTION_MEAN, self.friction_total[l]),
-                (g + slot::NORMAL_SUM_MEAN, self.normal_total[l]),
+                (g + slot::FRICTION_MEAN, friction),
+                (g + slot::NORMAL_SUM_MEAN, normal),
             ] {
                 let mean = self.acc[a(slot)];
                 self.acc[a(slot)] = mean + (x - mean) / count;
@@ -557,6 +548,128 @@ impl<'t, R: Real> Batch<'t, R> {
         (d.s * t.omega.f64() - d.s_dot * t0 * t.torsion_green[bit].f64()
             + self.v_torsion_new[bit * self.lanes + l].f64())
             / t.omega.f64()
+    }
+}
+
+/// One node's row of what `base_forces` reads, all lanes.
+struct BaseInputs<'a, R> {
+    jt: R,
+    ma: R,
+    gt: R,
+    ga: R,
+    torsion: (&'a [R], &'a [R], &'a [R]),
+    axial: (&'a [R], &'a [R], &'a [R]),
+    t0s: &'a [R],
+    w0s: &'a [R],
+    at_bit: bool,
+    /// s, ṡ, s̈.
+    drive: [R; 3],
+    omega: R,
+    feed: R,
+    damping: R,
+    integ: crate::model::params::Integrator,
+    dt: R,
+}
+
+/// `base_forces` on one node's row; its own function for the reason `contact_row` gives.
+#[inline(never)]
+fn base_row<R: Real>(
+    c: &BaseInputs<R>,
+    f_t: &mut [R],
+    f_a: &mut [R],
+    omega_pred: &mut [R],
+    speed_pred: &mut [R],
+) {
+    let [s, s_dot, s_ddot] = c.drive;
+    let (jt, ma, gt, ga) = (c.jt, c.ma, c.gt, c.ga);
+    let (ta, tb, tc) = c.torsion;
+    let (aa, ab, ac) = c.axial;
+    for l in 0..f_t.len() {
+        let (t0, w0) = (c.t0s[l], c.w0s[l]);
+        let mut ft = -jt * c.omega * s_dot + s_ddot * t0 * jt * gt;
+        let mut fa = -ma * c.feed * s_dot + s_ddot * w0 * ma * ga;
+        if c.at_bit {
+            ft = ft + (s + s_dot * c.damping) * t0;
+            fa = fa + (s + s_dot * c.damping) * w0;
+        }
+        f_t[l] = ft;
+        f_a[l] = fa;
+        // Physical speeds at the predicted state, for friction and the bit law.
+        let (_, qt) = predict_values(ta[l], tb[l], tc[l], c.integ, c.dt);
+        let (_, qa) = predict_values(aa[l], ab[l], ac[l], c.integ, c.dt);
+        omega_pred[l] = s * c.omega - s_dot * t0 * gt + qt;
+        speed_pred[l] = s * c.feed - s_dot * w0 * ga + qa;
+    }
+}
+
+/// One node's row of everything the contact pass reads, all lanes.
+struct ContactInputs<'a, R> {
+    /// The lateral x and z history rows of the node's w DOF.
+    x: [&'a [R]; 3],
+    z: [&'a [R]; 3],
+    z_static: &'a [R],
+    reaction: &'a [R],
+    clearance: &'a [R],
+    stiffness: &'a [R],
+    damping: &'a [R],
+    friction: &'a [R],
+    axial_friction: &'a [R],
+    radius: &'a [R],
+    yields: &'a [R],
+    omega: &'a [R],
+    speed: &'a [R],
+    integ: crate::model::params::Integrator,
+    dt: R,
+    vreg2: R,
+    tiny: R,
+}
+
+/// The gap element on one node's row, every lane. A function of its own so that each output is
+/// a `&mut` parameter: LLVM then knows they alias nothing and vectorises the loop without runtime
+/// overlap checks (inline, with seven output streams, it gave up: 1.5e6 against 2.2e6
+/// instance-steps/s).
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn contact_row<R: Real>(
+    c: &ContactInputs<R>,
+    f_x: &mut [R],
+    f_z: &mut [R],
+    f_t: &mut [R],
+    f_a: &mut [R],
+    normal: &mut [R],
+    friction_out: &mut [R],
+    penetration: &mut [R],
+) {
+    let lanes = f_x.len();
+    let (integ, dt) = (c.integ, c.dt);
+    for l in 0..lanes {
+        let (x, vx) = predict_values(c.x[0][l], c.x[1][l], c.x[2][l], integ, dt);
+        let (dz, vz) = predict_values(c.z[0][l], c.z[1][l], c.z[2][l], integ, dt);
+        let z = c.z_static[l] + dz;
+        let (clr, kw, cw) = (c.clearance[l], c.stiffness[l], c.damping[l]);
+        let (mu, mu_axial, radius) = (c.friction[l], c.axial_friction[l], c.radius[l]);
+        let rr = (x * x + z * z).sqrt();
+        let e = rr - clr;
+        let nx = x / rr.max(c.tiny);
+        let nz = z / rr.max(c.tiny);
+        let e_dot = vx * nx + vz * nz;
+        let pushed = (kw * e.min(c.yields[l]) + cw * e_dot).max(R::zero());
+        let fn_ = if e > R::zero() { pushed } else { R::zero() };
+        // One slip velocity (circumferential and axial) sets the friction's direction, so a
+        // turning rod's axial friction is small.
+        let slip = c.omega[l] * radius + (vx * nz - vz * nx);
+        let va = c.speed[l];
+        let inv_slip = R::one() / (slip * slip + va * va + c.vreg2).sqrt();
+        let ft = -mu * fn_ * slip * inv_slip;
+        let fa = -mu_axial * fn_ * va * inv_slip;
+        // The static reaction balanced gravity; only the change acts on the offset.
+        f_x[l] = f_x[l] - fn_ * nx + ft * nz;
+        f_z[l] = f_z[l] - c.reaction[l] - fn_ * nz - ft * nx;
+        f_t[l] = f_t[l] + ft * radius;
+        f_a[l] = f_a[l] + fa;
+        normal[l] = fn_;
+        friction_out[l] = fa;
+        penetration[l] = e;
     }
 }
 

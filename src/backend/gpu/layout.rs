@@ -80,8 +80,7 @@ pub struct StepConfig {
     pub normal: u32,
     pub penetration: u32,
     pub bouncing: u32,
-    pub friction_total: u32,
-    pub normal_total: u32,
+    pub axial_friction: u32,
     pub acc: u32,
     // The rod's scalars.
     pub dt: f32,
@@ -96,6 +95,7 @@ pub struct StepConfig {
     pub pad0: u32,
     pub pad1: u32,
     pub pad2: u32,
+    pub pad3: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -146,9 +146,9 @@ pub fn device_structs() -> Vec<StructLayout> {
                 settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
                 xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, combo,
-                solved, omega_pred, axial_speed_pred, normal, penetration, bouncing, friction_total, normal_total, acc, dt,
+                solved, omega_pred, axial_speed_pred, normal, penetration, bouncing, axial_friction, acc, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2),
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3),
         ),
         (
             "DispatchRange",
@@ -287,8 +287,7 @@ impl DeviceLayout {
             normal: rows.take(n),
             penetration: rows.take(n),
             bouncing: rows.take(1),
-            friction_total: rows.take(1),
-            normal_total: rows.take(1),
+            axial_friction: rows.take(n),
             acc: rows.take(observe::slots(points)),
             dt: t.dt,
             damping: t.damping,
