@@ -389,6 +389,19 @@ fn lerp_lateral(sys: u32, node: u32, weight: f32) -> f32 {
     return a + weight * (b - a);
 }
 
+// A measure point's lateral (x, z) offset from its static position.
+fn lateral_offset(node: u32, weight: f32) -> vec2<f32> {
+    return vec2<f32>(
+        lerp_lateral(SYS_LATERAL_X, node, weight),
+        lerp_lateral(SYS_LATERAL_Z, node, weight)
+    );
+}
+
+// sqrt(x² + z²) written out as the CPU computes it (WGSL's length() may round differently).
+fn length_of(v: vec2<f32>) -> f32 {
+    return sqrt(v.x * v.x + v.y * v.y);
+}
+
 // The axial vibration velocity at a measure point: physical speed less the nominal feed.
 fn axial_vibration(d: vec4<f32>, node: u32, weight: f32) -> f32 {
     let vel = cfg.systems[SYS_AXIAL].velocity;
@@ -411,9 +424,8 @@ fn observe(d: vec4<f32>, count: f32) {
         let m = measure_point(p);
         let node = u32(m.x);
         let wt = m.y;
-        let x = lerp_lateral(SYS_LATERAL_X, node, wt);
-        let dz = lerp_lateral(SYS_LATERAL_Z, node, wt);
-        let radius = sqrt(x * x + dz * dz);
+        let offset = lateral_offset(node, wt);
+        let radius = length_of(offset);
         let base = p * SLOT_PER_POINT;
         acc_max(base + SLOT_RADIUS_MAX, radius);
         let mean = state[at(cfg.acc + base + SLOT_RADIUS_MEAN)];
@@ -481,13 +493,12 @@ fn record_sample(d: vec4<f32>, next: u32) {
         let m = measure_point(p);
         let node = u32(m.x);
         let wt = m.y;
-        let x = lerp_lateral(SYS_LATERAL_X, node, wt);
-        let dz = lerp_lateral(SYS_LATERAL_Z, node, wt);
+        let offset = lateral_offset(node, wt);
         let z0 = state[at(cfg.static_lateral + 2u * node)];
         let z1 = state[at(cfg.static_lateral + 2u * (node + 1u))];
-        series[base + 4u * p] = x;
-        series[base + 4u * p + 1u] = z0 + wt * (z1 - z0) + dz;
-        series[base + 4u * p + 2u] = sqrt(x * x + dz * dz);
+        series[base + 4u * p] = offset.x;
+        series[base + 4u * p + 1u] = z0 + wt * (z1 - z0) + offset.y;
+        series[base + 4u * p + 2u] = length_of(offset);
         series[base + 4u * p + 3u] = axial_vibration(d, node, wt);
     }
     series[base + 4u * cfg.points] = bit_speed_ratio(d);
