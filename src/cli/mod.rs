@@ -111,43 +111,7 @@ pub enum Command {
         out: PathBuf,
     },
     /// Submit a sweep to Slurm: one job array of shards and a merge job after it.
-    Slurm {
-        file: PathBuf,
-        /// Number of shards (array tasks).
-        #[arg(long)]
-        shards: u32,
-        /// Slurm partition.
-        #[arg(long)]
-        partition: Option<String>,
-        /// Output folder: shards/, logs/, slurm/ and the merged results.json.
-        #[arg(long, default_value = "out/slurm")]
-        out: PathBuf,
-        /// Extra sbatch option for every job (repeatable), e.g. --sbatch-arg=--account=proj.
-        #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
-        sbatch_args: Vec<String>,
-        /// Extra sbatch option for the shard tasks only, e.g. --shard-sbatch-arg=--gres=gpu:1.
-        #[arg(
-            long = "shard-sbatch-arg",
-            value_name = "ARG",
-            allow_hyphen_values = true
-        )]
-        shard_sbatch_args: Vec<String>,
-        /// Submit only these shard indices (comma-separated), e.g. to rerun failed ones.
-        #[arg(long)]
-        only: Option<String>,
-        /// Backend of the shard tasks.
-        #[arg(long, default_value = "auto")]
-        backend: String,
-        /// Threads per shard task (0: all the task's cores).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
-        /// Block until the merge job ends (sbatch --wait); fails if it fails.
-        #[arg(long)]
-        wait: bool,
-        /// Print the sbatch commands and write the scripts without submitting.
-        #[arg(long)]
-        dry_run: bool,
-    },
+    Slurm(slurm::SlurmArgs),
     /// Merge shard folders into the result of one run.
     Merge {
         #[arg(required = true)]
@@ -278,30 +242,6 @@ pub fn run(cli: Cli) -> Result<()> {
             out,
         }),
         Command::Merge { dirs, out } => sweep::merge(&dirs, &out),
-        Command::Slurm {
-            file,
-            shards,
-            partition,
-            out,
-            sbatch_args,
-            shard_sbatch_args,
-            only,
-            backend,
-            threads,
-            wait,
-            dry_run,
-        } => slurm::run(slurm::SlurmArgs {
-            file,
-            shards,
-            partition,
-            out,
-            sbatch_args,
-            shard_sbatch_args,
-            only,
-            backend,
-            threads,
-            wait,
-            dry_run,
-        }),
+        Command::Slurm(args) => slurm::run(args),
     }
 }

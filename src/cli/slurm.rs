@@ -10,17 +10,42 @@ use anyhow::{bail, Context, Result};
 use auger::report::atomic;
 use auger::sweep;
 
+#[derive(clap::Args, Debug)]
 pub struct SlurmArgs {
     pub file: PathBuf,
+    /// Number of shards (array tasks).
+    #[arg(long)]
     pub shards: u32,
+    /// Slurm partition.
+    #[arg(long)]
     pub partition: Option<String>,
+    /// Output folder: shards/, logs/, slurm/ and the merged results.json.
+    #[arg(long, default_value = "out/slurm")]
     pub out: PathBuf,
+    /// Extra sbatch option for every job (repeatable), e.g. --sbatch-arg=--account=proj.
+    #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
     pub sbatch_args: Vec<String>,
+    /// Extra sbatch option for the shard tasks only, e.g. --shard-sbatch-arg=--gres=gpu:1.
+    #[arg(
+        long = "shard-sbatch-arg",
+        value_name = "ARG",
+        allow_hyphen_values = true
+    )]
     pub shard_sbatch_args: Vec<String>,
+    /// Submit only these shard indices (comma-separated), e.g. to rerun failed ones.
+    #[arg(long)]
     pub only: Option<String>,
+    /// Backend of the shard tasks.
+    #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// Threads per shard task (0: all the task's cores).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Block until the merge job ends (sbatch --wait); fails if it fails.
+    #[arg(long)]
     pub wait: bool,
+    /// Print the sbatch commands and write the scripts without submitting.
+    #[arg(long)]
     pub dry_run: bool,
 }
 
