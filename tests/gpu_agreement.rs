@@ -284,3 +284,66 @@ fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     assert_eq!(sa.len(), 2);
     assert_eq!(sa, sb, "recommended spacings, cpu vs gpu");
 }
+
+#[test]
+fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
+    if gpu_or_skip("the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let run = |backend: &str| {
+        let out_dir = dir.path().join(backend);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_auger"))
+            .env("XDG_RUNTIME_DIR", "/tmp")
+            .args(["sweep", "sweeps/smoke.toml", "--backend", backend, "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+        let text = std::fs::read_to_string(out_dir.join("results.json")).unwrap();
+        (
+            stdout,
+            serde_json::from_str::<serde_json::Value>(&text).unwrap(),
+        )
+    };
+    let (_, cpu) = run("cpu");
+    let (_, gpu) = run("gpu");
+    let study = |v: &serde_json::Value| {
+        v["spacing_study"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                (
+                    s["exceedance_probability"].clone(),
+                    s["recommended_spacing_m"].clone(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(study(&cpu), study(&gpu));
+    for (a, b) in cpu["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(gpu["groups"].as_array().unwrap())
+    {
+        for (x, y) in a["max_radius_mm"]["mean"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(b["max_radius_mm"]["mean"].as_array().unwrap())
+        {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= RELATIVE_TOLERANCE * x.abs(),
+                "cpu {x}, gpu {y}"
+            );
+        }
+    }
+}
