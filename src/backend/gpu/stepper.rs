@@ -246,11 +246,13 @@ impl GpuStepper {
                     }
                 }
                 done += count;
-                if opts.steps_per_dispatch.is_some() {
-                } else if elapsed < 0.5 * DISPATCH_TARGET_S {
-                    chunk = (chunk * 2).min(max_chunk);
-                } else if elapsed > 2.0 * DISPATCH_TARGET_S {
-                    chunk = (chunk / 2).max(1);
+                // A fixed chunk stays fixed; otherwise aim each dispatch at the target time.
+                if opts.steps_per_dispatch.is_none() {
+                    if elapsed < 0.5 * DISPATCH_TARGET_S {
+                        chunk = (chunk * 2).min(max_chunk);
+                    } else if elapsed > 2.0 * DISPATCH_TARGET_S {
+                        chunk = (chunk / 2).max(1);
+                    }
                 }
                 let finished =
                     b as u64 * lanes as u64 + active as u64 * done as u64 / steps.max(1) as u64;
