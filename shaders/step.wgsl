@@ -151,7 +151,6 @@ fn contact_forces() {
         let vz = pz.y;
         let z = state[at(cfg.static_lateral + w)] + pz.x;
         let fz_static = state[at(cfg.static_reaction + i)];
-        state[at(f_z + w)] = state[at(f_z + w)] - fz_static;
         var clr = ip.wall_clearance_m;
         var kw = ip.wall_stiffness_n_per_m;
         var cw = ip.wall_damping_n_s_per_m;
@@ -166,28 +165,26 @@ fn contact_forces() {
             mu_axial = ip.stabilizer_friction;
             radius = cfg.stabilizer_radius;
         }
+        // Branch-free, as `contact_row`: off the wall the normal force is zero, which zeroes
+        // every force term; the direction of max(r, tiny) keeps a centred rod at 0, not NaN.
         let rr = sqrt(x * x + z * z);
         let e = rr - clr;
-        if e > 0.0 {
-            let nx = x / rr;
-            let nz = z / rr;
-            let e_dot = vx * nx + vz * nz;
-            let normal_force = max(kw * min(e, ip.wall_yield_m) + cw * e_dot, 0.0);
-            let slip = state[at(cfg.omega_pred + i)] * radius + (vx * nz - vz * nx);
-            let va = state[at(cfg.axial_speed_pred + i)];
-            let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
-            let ft = -mu * normal_force * slip * inv_slip;
-            let fa = -mu_axial * normal_force * va * inv_slip;
-            state[at(f_x + w)] = state[at(f_x + w)] - normal_force * nx + ft * nz;
-            state[at(f_z + w)] = state[at(f_z + w)] - normal_force * nz - ft * nx;
-            state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
-            state[at(f_a + i)] = state[at(f_a + i)] + fa;
-            state[at(cfg.normal + i)] = normal_force;
-            state[at(cfg.axial_friction + i)] = fa;
-        } else {
-            state[at(cfg.normal + i)] = 0.0;
-            state[at(cfg.axial_friction + i)] = 0.0;
-        }
+        let nx = x / max(rr, TINY);
+        let nz = z / max(rr, TINY);
+        let e_dot = vx * nx + vz * nz;
+        let pushed = max(kw * min(e, ip.wall_yield_m) + cw * e_dot, 0.0);
+        let normal_force = select(0.0, pushed, e > 0.0);
+        let slip = state[at(cfg.omega_pred + i)] * radius + (vx * nz - vz * nx);
+        let va = state[at(cfg.axial_speed_pred + i)];
+        let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
+        let ft = -mu * normal_force * slip * inv_slip;
+        let fa = -mu_axial * normal_force * va * inv_slip;
+        state[at(f_x + w)] = state[at(f_x + w)] - normal_force * nx + ft * nz;
+        state[at(f_z + w)] = state[at(f_z + w)] - fz_static - normal_force * nz - ft * nx;
+        state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
+        state[at(f_a + i)] = state[at(f_a + i)] + fa;
+        state[at(cfg.normal + i)] = normal_force;
+        state[at(cfg.axial_friction + i)] = fa;
         state[at(cfg.penetration + i)] = e;
     }
 }
@@ -382,7 +379,8 @@ fn measure_point(p: u32) -> vec3<f32> {
     return vec3<f32>(tables[m], tables[m + 1u], tables[m + 2u]);
 }
 
-// Lane 0's lateral offset (slot 0) of DOF w of a lateral system, interpolated.
+// This lane's lateral displacement (history slot 0) at a measure point between `node` and
+// `node + 1`.
 fn lerp_lateral(sys: u32, node: u32, weight: f32) -> f32 {
     let a = state[hist(sys, 0u, 2u * node)];
     let b = state[hist(sys, 0u, 2u * (node + 1u))];

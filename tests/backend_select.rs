@@ -1,12 +1,14 @@
 //! `--backend`: auto falls back to the CPU in one line, gpu fails clearly, on a machine without
 //! adapters (simulated by asking wgpu for a backend this platform does not have).
 
+mod common;
+
 use std::process::Command;
 
 /// `auger` as if the machine had no GPU: WGPU_BACKEND names a backend not built on Linux.
 fn auger_without_adapters() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_auger"));
-    c.env("WGPU_BACKEND", "dx12").env("XDG_RUNTIME_DIR", "/tmp");
+    let mut c = common::auger();
+    c.env("WGPU_BACKEND", "dx12");
     c
 }
 

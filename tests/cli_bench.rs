@@ -1,12 +1,8 @@
 //! `auger bench`: the JSON names, the ratio measured in the same run, and bad input.
 
-use std::process::Command;
+mod common;
 
-fn auger() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_auger"));
-    c.env("XDG_RUNTIME_DIR", "/tmp");
-    c
-}
+use common::auger;
 
 #[test]
 fn bench_json_has_rows_and_ratios() {

@@ -1,10 +1,8 @@
 //! `auger simulate` end to end: outputs, JSON names, and bad input.
 
-use std::process::Command;
+mod common;
 
-fn auger() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_auger"))
-}
+use common::auger;
 
 #[test]
 fn simulate_writes_timeseries_summary_and_plots() {

@@ -1,11 +1,9 @@
 //! `auger slurm` without a cluster: the scripts and sbatch commands it would submit, and bad
 //! input. The real submission runs in CI on a single-node Slurm (.ci/slurm-test.sh).
 
-use std::process::Command;
+mod common;
 
-fn auger() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_auger"))
-}
+use common::auger;
 
 #[test]
 fn dry_run_writes_an_array_script_and_an_afterok_merge() {

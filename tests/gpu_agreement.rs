@@ -293,8 +293,7 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
     let dir = tempfile::tempdir().unwrap();
     let run = |backend: &str| {
         let out_dir = dir.path().join(backend);
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_auger"))
-            .env("XDG_RUNTIME_DIR", "/tmp")
+        let out = common::auger()
             .args(["sweep", "sweeps/smoke.toml", "--backend", backend, "--out"])
             .arg(&out_dir)
             .output()

@@ -1,8 +1,11 @@
 //! Sweeps: determinism contracts (seed, threads, shards), sampling designs, intervals and
 //! bad input.
 
+mod common;
+
+use common::auger;
+
 use std::path::Path;
-use std::process::Command;
 
 use auger::analysis::stats::{summarise, wilson95};
 use auger::backend::Engine;
@@ -131,10 +134,6 @@ fn intervals_cover_a_known_answer_at_about_the_stated_rate() {
     println!("coverage of nominal 95 %: mean ± 1.96 SE {m:.3}, Wilson {w:.3}");
     assert!((0.92..=0.975).contains(&m), "mean interval coverage {m}");
     assert!((0.92..=0.99).contains(&w), "Wilson coverage {w}");
-}
-
-fn auger() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_auger"))
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {

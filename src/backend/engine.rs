@@ -146,13 +146,9 @@ fn run_cpu(
     threads: usize,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<Observables>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::invalid("--threads", threads, &e.to_string()))?;
     let done = AtomicU64::new(0);
-    let lanes = cpu_lanes(params.len(), pool.current_num_threads());
-    let chunks: Vec<Vec<Observables>> = pool.install(|| {
+    let run = || -> Vec<Vec<Observables>> {
+        let lanes = cpu_lanes(params.len(), rayon::current_num_threads());
         params
             .par_chunks(lanes)
             .map(|chunk| {
@@ -163,6 +159,16 @@ fn run_cpu(
                 batch.observables()
             })
             .collect()
-    });
+    };
+    // All cores: the global pool (no pool built per call, e.g. per field length in reproduce).
+    let chunks = if threads == 0 {
+        run()
+    } else {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::invalid("--threads", threads, &e.to_string()))?
+            .install(run)
+    };
     Ok(chunks.into_iter().flatten().collect())
 }

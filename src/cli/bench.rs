@@ -5,12 +5,25 @@ use anyhow::{bail, Result};
 use auger::backend::{BackendChoice, Engine};
 use auger::bench::{self, peak};
 
+#[derive(clap::Args, Debug)]
 pub struct BenchArgs {
+    /// Instance counts to run.
+    #[arg(long, num_args = 1.., default_values_t = vec![1000u32, 10000])]
     pub instances: Vec<u32>,
+    /// Rod discretisations (cells) to run.
+    #[arg(long, num_args = 1.., default_values_t = vec![40u32])]
     pub cells: Vec<u32>,
+    /// Steps per run.
+    #[arg(long, default_value_t = 200)]
     pub steps: u32,
+    /// Backends: cpu, gpu or both ("cpu,gpu"); a missing GPU drops its rows with a note.
+    #[arg(long, default_value = "cpu,gpu")]
     pub backends: String,
+    /// CPU worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Print JSON.
+    #[arg(long)]
     pub json: bool,
 }
 

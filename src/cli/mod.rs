@@ -127,46 +127,21 @@ pub enum Command {
     },
     /// Throughput of the backends on the same instances: a table (or JSON) with the GPU/CPU
     /// ratio measured in this run, FLOPs per instance-step and the fraction of the CPU's peak.
-    Bench {
-        /// Instance counts to run.
-        #[arg(long, num_args = 1.., default_values_t = vec![1000u32, 10000])]
-        instances: Vec<u32>,
-        /// Rod discretisations (cells) to run.
-        #[arg(long, num_args = 1.., default_values_t = vec![40u32])]
-        cells: Vec<u32>,
-        /// Steps per run.
-        #[arg(long, default_value_t = 200)]
-        steps: u32,
-        /// Backends: cpu, gpu or both ("cpu,gpu"); a missing GPU drops its rows with a note.
-        #[arg(long, default_value = "cpu,gpu")]
-        backends: String,
-        /// CPU worker threads (0: all cores).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    Bench(bench::BenchArgs),
     /// Reproduce the paper: §3's cases and §4's field experiment, calibrated and predicted,
     /// written as report.md, report.json and SVG figures.
     Reproduce {
         #[arg(long, default_value = "out/reproduce")]
         out: PathBuf,
-        /// Backend: auto, cpu or gpu.
-        #[arg(long, default_value = "auto")]
-        backend: String,
-        /// A reduced run (shorter cases, fewer rods), as the test runs it.
-        #[arg(long)]
-        quick: bool,
+        #[command(flatten)]
+        study: reproduce::StudyArgs,
     },
     /// Rerun the calibration alone (cutting-law scale, field constants) and write it as JSON.
     Calibrate {
         #[arg(long, default_value = "out/calibration.json")]
         out: PathBuf,
-        #[arg(long, default_value = "auto")]
-        backend: String,
-        #[arg(long)]
-        quick: bool,
+        #[command(flatten)]
+        study: reproduce::StudyArgs,
     },
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes {
@@ -200,31 +175,9 @@ pub fn run(cli: Cli) -> Result<()> {
             backend,
         } => simulate::run(&rod.params()?, seed, &out, sample_interval, &backend),
         Command::Info { json } => info::run(json),
-        Command::Reproduce {
-            out,
-            backend,
-            quick,
-        } => reproduce::run(&out, &backend, quick),
-        Command::Calibrate {
-            out,
-            backend,
-            quick,
-        } => reproduce::calibrate(&out, &backend, quick),
-        Command::Bench {
-            instances,
-            cells,
-            steps,
-            backends,
-            threads,
-            json,
-        } => bench::run(bench::BenchArgs {
-            instances,
-            cells,
-            steps,
-            backends,
-            threads,
-            json,
-        }),
+        Command::Reproduce { out, study } => reproduce::run(&out, &study),
+        Command::Calibrate { out, study } => reproduce::calibrate(&out, &study),
+        Command::Bench(args) => bench::run(args),
         Command::Modes { rod, count, json } => simulate::modes(&rod.params()?, count, json),
         Command::Sweep {
             file,

@@ -6,6 +6,17 @@ use anyhow::Result;
 
 use auger::reproduce::{self, calibrate, report, ReproduceConfig};
 
+/// What `reproduce` and `calibrate` share.
+#[derive(clap::Args, Debug)]
+pub struct StudyArgs {
+    /// Backend: auto, cpu or gpu.
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// A reduced run (shorter cases, fewer rods), as the test runs it.
+    #[arg(long)]
+    pub quick: bool,
+}
+
 fn config(quick: bool) -> ReproduceConfig {
     if quick {
         ReproduceConfig::quick()
@@ -14,9 +25,9 @@ fn config(quick: bool) -> ReproduceConfig {
     }
 }
 
-pub fn run(out: &Path, backend: &str, quick: bool) -> Result<()> {
-    let engine = super::engine(backend, 0)?;
-    let cfg = config(quick);
+pub fn run(out: &Path, study: &StudyArgs) -> Result<()> {
+    let engine = super::engine(&study.backend, 0)?;
+    let cfg = config(study.quick);
     let r = reproduce::reproduce(&engine, &cfg, &|s| eprintln!("{s}"))?;
     report::write(out, &r)?;
     println!("{}", report::markdown(&r));
@@ -24,10 +35,10 @@ pub fn run(out: &Path, backend: &str, quick: bool) -> Result<()> {
     Ok(())
 }
 
-pub fn calibrate(out: &Path, backend: &str, quick: bool) -> Result<()> {
-    let engine = super::engine(backend, 0)?;
-    let cfg = config(quick);
-    let c = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s)?;
+pub fn calibrate(out: &Path, study: &StudyArgs) -> Result<()> {
+    let engine = super::engine(&study.backend, 0)?;
+    let cfg = config(study.quick);
+    let (c, _) = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s, &|s| eprintln!("{s}"))?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         auger::report::atomic::ensure_dir(dir)?;
     }

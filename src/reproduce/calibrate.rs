@@ -47,6 +47,15 @@ pub fn peak_axial(o: &crate::observe::Observables) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The measure point (index) with the largest peak axial vibration velocity.
+pub fn peak_point(o: &crate::observe::Observables) -> usize {
+    let peak = peak_axial(o);
+    o.points
+        .iter()
+        .position(|x| x.peak_axial_velocity_mm_s == peak)
+        .unwrap_or(0)
+}
+
 /// Runs instances of one rod that differ only in instance parameters (one engine call).
 pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f64> {
     let p = paper_case(f, duration_s, ratio)?;
@@ -104,16 +113,27 @@ pub fn fit_field(curve: &FieldCurve) -> Result<(f64, f64)> {
     Ok((limit, increase * (1.0 - 1e-9) / (limit * 1e6)))
 }
 
-/// Runs both calibrations.
-pub fn calibrate(engine: &Engine, model: &FieldModel, duration_s: f64) -> Result<Calibration> {
+/// Runs both calibrations; also returns the field's force curves (spacings 4, 6, 8 m, none),
+/// which `reproduce` reports.
+pub fn calibrate(
+    engine: &Engine,
+    model: &FieldModel,
+    duration_s: f64,
+    log: &dyn Fn(&str),
+) -> Result<(Calibration, Vec<FieldCurve>)> {
+    log("calibrating the cutting law on the f = 4.65 peak axial velocity");
     let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s)?;
+    log(&format!(
+        "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); field runs"
+    ));
     let curves = model.curves(engine, ratio)?;
     let (limit, area) = fit_field(&curves[3])?;
-    Ok(Calibration {
+    let calibration = Calibration {
         specific_energy_ratio: ratio,
         peak_axial_velocity_mm_s: peak,
         iterations,
         field_pressure_limit_mpa: limit,
         field_cylinder_area_m2: area,
-    })
+    };
+    Ok((calibration, curves))
 }

@@ -18,7 +18,7 @@ use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::run_range;
 use crate::sweep::schema::parse;
-use calibrate::{paper_case, peak_axial, Calibration};
+use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldCurve, FieldModel, FieldPrediction};
 
 /// How big the reproduction is. `full` is the paper's setup; `quick` is the test's.
@@ -160,11 +160,7 @@ fn deterministic(engine: &Engine, f: f64, cfg: &ReproduceConfig, ratio: f64) -> 
     let sim = simulate(&p, 1, 25, engine)?;
     let o = &sim.observables;
     let peak = peak_axial(o);
-    let peak_point = o
-        .points
-        .iter()
-        .position(|x| x.peak_axial_velocity_mm_s == peak)
-        .unwrap_or(0);
+    let peak_point = peak_point(o);
     Ok(Case {
         hardness_f: f,
         max_radius_mm: o.points.iter().map(|x| x.max_radius_mm).collect(),
@@ -250,12 +246,7 @@ fn ensembles(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<E
                 .iter()
                 .map(|r| {
                     let o = &r.observables;
-                    let k = o
-                        .points
-                        .iter()
-                        .position(|x| x.peak_axial_velocity_mm_s == peak_axial(o))
-                        .unwrap_or(0);
-                    o.points[k].axial_frequency_hz
+                    o.points[peak_point(o)].axial_frequency_hz
                 })
                 .collect();
             let fit = &res["groups"][g]["fit"];
@@ -393,20 +384,12 @@ fn claims(
 /// Runs everything and returns the report (nothing written).
 pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &dyn Fn(&str)) -> Result<Report> {
     let start = std::time::Instant::now();
-    log("calibrating the cutting law on the f = 4.65 peak axial velocity");
-    let (ratio, peak, iterations) = calibrate::fit_cutting_scale(engine, cfg.duration_s)?;
-    log(&format!(
-        "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); field runs"
-    ));
-    let curves = cfg.field.curves(engine, ratio)?;
-    let (limit, area) = calibrate::fit_field(&curves[3])?;
-    let calibration = Calibration {
-        specific_energy_ratio: ratio,
-        peak_axial_velocity_mm_s: peak,
-        iterations,
-        field_pressure_limit_mpa: limit,
-        field_cylinder_area_m2: area,
-    };
+    let (calibration, curves) = calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log)?;
+    let (ratio, limit, area) = (
+        calibration.specific_energy_ratio,
+        calibration.field_pressure_limit_mpa,
+        calibration.field_cylinder_area_m2,
+    );
     log("§3 deterministic cases");
     let det: Vec<Case> = match engine {
         Engine::Cpu { .. } => paper::HARDNESS

@@ -45,3 +45,10 @@ pub fn gpu_or_skip(test: &str) -> Option<auger::backend::gpu::GpuStepper> {
         }
     }
 }
+
+/// The `auger` binary under test (XDG_RUNTIME_DIR set, so the Vulkan loader stays quiet).
+pub fn auger() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_auger"));
+    c.env("XDG_RUNTIME_DIR", "/tmp");
+    c
+}

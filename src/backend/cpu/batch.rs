@@ -44,11 +44,11 @@ pub struct Batch<'t, R> {
     combo: Vec<R>,
     solved: Vec<R>,
     /// Physical angular and axial speeds at the predicted state, per node.
-    pub omega_pred: Vec<R>,
-    pub axial_speed_pred: Vec<R>,
+    omega_pred: Vec<R>,
+    axial_speed_pred: Vec<R>,
     /// Normal force and penetration per rod node from this step's contact pass.
-    pub normal: Vec<R>,
-    pub penetration: Vec<R>,
+    normal: Vec<R>,
+    penetration: Vec<R>,
     bouncing: Vec<bool>,
     /// Axial friction force per rod node from this step's contact pass.
     axial_friction: Vec<R>,

@@ -43,10 +43,13 @@ pub fn constants() -> String {
         ("SLOT_FRICTION_MEAN", slot::FRICTION_MEAN as u32),
         ("SLOT_NORMAL_SUM_MEAN", slot::NORMAL_SUM_MEAN as u32),
     ];
-    consts
+    let mut out: String = consts
         .iter()
         .map(|(name, v)| format!("const {name}: u32 = {v}u;\n"))
-        .collect()
+        .collect();
+    // The CPU contact pass's R::min_positive_value(), bit for bit.
+    out.push_str(&format!("const TINY: f32 = {:e};\n", f32::MIN_POSITIVE));
+    out
 }
 
 /// The step kernel's full source (entry point `run_steps`).

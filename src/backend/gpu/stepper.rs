@@ -31,13 +31,9 @@ pub struct RunOptions {
     pub series_every: u32,
     /// At most this many lanes per batch (tests use it to force several batches).
     pub max_lanes: Option<u32>,
-    /// Run only this many steps instead of the rod's full count (tests compare states).
-    pub steps: Option<u32>,
     /// A fixed number of steps per dispatch instead of the adaptive one (tests use it to show
     /// that the chunking does not change results).
     pub steps_per_dispatch: Option<u32>,
-    /// Read the last batch's whole state buffer back (tests compare it with the CPU's).
-    pub read_state: bool,
 }
 
 pub struct GpuRun {
@@ -47,9 +43,6 @@ pub struct GpuRun {
     pub batches: usize,
     pub lanes_per_batch: u32,
     pub dispatches: usize,
-    /// The last batch's state buffer, `lanes_per_batch` wide, if `read_state` was set.
-    pub state: Vec<f32>,
-    pub layout_config: StepConfig,
 }
 
 pub struct GpuStepper {
@@ -106,7 +99,7 @@ impl GpuStepper {
     ) -> Result<GpuRun> {
         let ctx = &self.ctx;
         let layout = DeviceLayout::new(tables);
-        let steps = opts.steps.unwrap_or(tables.steps);
+        let steps = tables.steps;
         let total = params.len() as u32;
         let capacity = self.capacity(layout.rows);
         if capacity == 0 {
@@ -207,7 +200,6 @@ impl GpuStepper {
         let mut chunk = opts.steps_per_dispatch.unwrap_or(1).clamp(1, max_chunk);
         let mut dispatches = 0;
         let mut batches = 0;
-        let mut state = Vec::new();
         for (b, batch) in params.chunks(lanes as usize).enumerate() {
             batches += 1;
             let active = batch.len() as u32;
@@ -264,10 +256,6 @@ impl GpuStepper {
                 row_bytes(slots as u32, lanes),
             )?;
             let acc: &[f32] = cast_slice(&bytes);
-            if opts.read_state {
-                let all = ctx.read_back(&state_buf, 0, row_bytes(layout.rows, lanes))?;
-                state = cast_slice::<u8, f32>(&all).to_vec();
-            }
             let observed = steps.saturating_sub(tables.settle_steps);
             for l in 0..active as usize {
                 let lane: Vec<f64> = (0..slots)
@@ -287,8 +275,6 @@ impl GpuStepper {
             batches,
             lanes_per_batch: lanes,
             dispatches,
-            state,
-            layout_config: cfg,
         })
     }
 
