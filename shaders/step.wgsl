@@ -19,6 +19,8 @@
 
 var<private> lane: u32;
 var<private> ip: InstanceParams;
+// The largest penetration of this step's contact pass (NaN-carrying, as the CPU's fold).
+var<private> max_penetration: f32;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -59,8 +61,12 @@ fn run_steps(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// Batch::step: advances this lane from step next − 1 to step `next`.
+// Batch::step: advances this lane from step next − 1 to step `next`; a diverged lane stops.
 fn step_to(next: u32) {
+    let g = cfg.points * SLOT_PER_POINT;
+    if state[at(cfg.acc + g + SLOT_DIVERGED_STEP)] > 0.0 {
+        return;
+    }
     let d = drive[next];
     advance_perturbations(next);
     base_forces(d);
@@ -70,12 +76,43 @@ fn step_to(next: u32) {
     integrate_system(SYS_AXIAL, true);
     integrate_system(SYS_LATERAL_X, false);
     integrate_system(SYS_LATERAL_Z, false);
+    if check_divergence(next) {
+        return;
+    }
     if next > cfg.settle_steps {
         observe(d, f32(next - cfg.settle_steps));
     }
     if cfg.series_every > 0u && next % cfg.series_every == 0u && lane == 0u {
         record_sample(d, next);
     }
+}
+
+// Non-finite test on the bits: compilers may assume floats are never NaN and fold `x != x`.
+fn is_finite_f32(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+// observe::state_diverged.
+fn state_diverged(probes: vec4<f32>, worst: f32, bound: f32) -> bool {
+    let finite = is_finite_f32(probes.x) && is_finite_f32(probes.y) && is_finite_f32(probes.z)
+        && is_finite_f32(probes.w);
+    return !finite || !is_finite_f32(worst) || worst > bound;
+}
+
+// Batch::check_divergence: records the step and reports whether this lane left its bounds.
+fn check_divergence(next: u32) -> bool {
+    let bit = cfg.nodes - 1u;
+    let probes = vec4<f32>(
+        state[hist(SYS_TORSION, 0u, bit)],
+        state[hist(SYS_AXIAL, 0u, bit)],
+        state[hist(SYS_LATERAL_X, 0u, 2u * bit)],
+        state[hist(SYS_LATERAL_Z, 0u, 2u * bit)]
+    );
+    if state_diverged(probes, max_penetration, DIVERGENCE_YIELD_MULTIPLE * ip.wall_yield_m) {
+        state[at(cfg.acc + cfg.points * SLOT_PER_POINT + SLOT_DIVERGED_STEP)] = f32(next);
+        return true;
+    }
+    return false;
 }
 
 fn knot_normal(j: u32, knot: u32) -> f32 {
@@ -142,6 +179,7 @@ fn contact_forces() {
     let f_a = cfg.systems[SYS_AXIAL].force;
     let f_x = cfg.systems[SYS_LATERAL_X].force;
     let f_z = cfg.systems[SYS_LATERAL_Z].force;
+    max_penetration = -3.4028235e38;
     for (var i = 0u; i < cfg.cells; i++) {
         let w = 2u * i;
         let px = predict(SYS_LATERAL_X, w);
@@ -186,6 +224,9 @@ fn contact_forces() {
         state[at(cfg.normal + i)] = normal_force;
         state[at(cfg.axial_friction + i)] = fa;
         state[at(cfg.penetration + i)] = e;
+        if e > max_penetration || !is_finite_f32(e) {
+            max_penetration = e;
+        }
     }
 }
 
@@ -433,15 +474,14 @@ fn observe(d: vec4<f32>, count: f32) {
         acc_add(base + SLOT_RADIUS_M2, delta * (radius - mean_new));
         let v = axial_vibration(d, node, wt);
         acc_max(base + SLOT_AXIAL_PEAK, abs(v));
-        let last = state[at(cfg.acc + base + SLOT_AXIAL_LAST)];
-        if count > 1.0 && v * last < 0.0 {
+        if mean_crossing(base, v, count) {
             acc_add(base + SLOT_AXIAL_CROSSINGS, 1.0);
         }
-        state[at(cfg.acc + base + SLOT_AXIAL_LAST)] = v;
         let normal_force = state[at(cfg.normal + u32(m.z))];
         let touching = normal_force > 0.0;
         let was = state[at(cfg.acc + base + SLOT_IN_CONTACT)] > 0.0;
-        if touching && !was {
+        // The first observed step sets the contact state without counting an impact.
+        if touching && !was && count > 1.0 {
             acc_add(base + SLOT_IMPACTS, 1.0);
         }
         if touching {
@@ -476,6 +516,17 @@ fn observe(d: vec4<f32>, count: f32) {
     }
     acc_mean(g + SLOT_FRICTION_MEAN, friction, count);
     acc_mean(g + SLOT_NORMAL_SUM_MEAN, normal, count);
+}
+
+// observe::mean_crossing on measure point slots `base`.
+fn mean_crossing(base: u32, v: f32, count: f32) -> bool {
+    let mean = state[at(cfg.acc + base + SLOT_AXIAL_MEAN)];
+    let mean_new = mean + (v - mean) / count;
+    let deviation = v - mean_new;
+    let crossed = count > 1.0 && deviation * state[at(cfg.acc + base + SLOT_AXIAL_LAST)] < 0.0;
+    state[at(cfg.acc + base + SLOT_AXIAL_MEAN)] = mean_new;
+    state[at(cfg.acc + base + SLOT_AXIAL_LAST)] = deviation;
+    return crossed;
 }
 
 fn acc_mean(slot: u32, x: f32, count: f32) {

@@ -10,9 +10,11 @@ pub struct PointObservables {
     pub mean_radius_mm: f64,
     pub radius_variance_mm2: f64,
     pub peak_axial_velocity_mm_s: f64,
-    /// Mean-crossing rate of the axial velocity, /2: its dominant frequency.
+    /// Crossings of the axial velocity through its running mean, over twice the observed
+    /// time: its dominant frequency (see `mean_crossing`).
     pub axial_frequency_hz: f64,
-    /// Free→contact transitions at the nearest node.
+    /// Free→contact transitions at the nearest node after the settling time; a node already
+    /// on the wall when observation starts has made no impact.
     pub impacts: f64,
     pub contact_fraction: f64,
     pub peak_normal_force_n: f64,
@@ -38,6 +40,46 @@ pub struct Observables {
     /// Time mean of the sum of the wall's normal forces over the rod's nodes (N).
     #[serde(default)]
     pub mean_total_normal_force_n: f64,
+    /// When the state left its physical bounds (non-finite, or penetration past
+    /// `DIVERGENCE_YIELD_MULTIPLE` wall yields): the instance stopped there and every other
+    /// observable is meaningless. None: it stayed healthy.
+    #[serde(default)]
+    pub diverged_at_s: Option<f64>,
+}
+
+/// A state whose penetration passes this many wall yields (ΔM) is diverged: the capped wall
+/// force can no longer hold the rod, so the model is outside its validity (normal runs stay
+/// under one yield).
+pub const DIVERGENCE_YIELD_MULTIPLE: f64 = 10.0;
+
+impl Observables {
+    pub fn diverged(&self) -> bool {
+        self.diverged_at_s.is_some()
+    }
+}
+
+/// One step of the mean-crossing counter, on the value `v` at observed step `count` (1-based):
+/// updates the running mean and the last deviation from it and returns whether the signal
+/// crossed its mean. The WGSL `mean_crossing` is its twin.
+pub fn mean_crossing<R: crate::real::Real>(
+    v: R,
+    count: R,
+    mean: &mut R,
+    last_deviation: &mut R,
+) -> bool {
+    let mean_new = *mean + (v - *mean) / count;
+    let deviation = v - mean_new;
+    let crossed = count > R::one() && deviation * *last_deviation < R::zero();
+    *mean = mean_new;
+    *last_deviation = deviation;
+    crossed
+}
+
+/// Whether one lane's state has left its bounds: any probe non-finite (a NaN or ∞ anywhere in
+/// a system spreads through its banded solve to every DOF, so one DOF per system shows it), or
+/// the largest penetration past `bound` or NaN. The WGSL `state_diverged` is its twin.
+pub fn state_diverged<R: crate::real::Real>(probes: [R; 4], max_penetration: R, bound: R) -> bool {
+    probes.iter().any(|p| !p.is_finite()) || !(max_penetration <= bound)
 }
 
 /// Accumulator slots per measure point, in order; the GPU's observables buffer uses the same.
@@ -52,7 +94,9 @@ pub mod slot {
     pub const CONTACT_STEPS: usize = 7;
     pub const IN_CONTACT: usize = 8;
     pub const NORMAL_PEAK: usize = 9;
-    pub const PER_POINT: usize = 10;
+    /// Running mean of the axial velocity (the level `AXIAL_LAST`'s deviation is taken from).
+    pub const AXIAL_MEAN: usize = 10;
+    pub const PER_POINT: usize = 11;
     // Global slots, after the points.
     pub const RADIUS_ANY_MAX: usize = 0;
     pub const PENETRATION_MAX: usize = 1;
@@ -62,7 +106,9 @@ pub mod slot {
     pub const BOUNCE_STEPS: usize = 5;
     pub const FRICTION_MEAN: usize = 6;
     pub const NORMAL_SUM_MEAN: usize = 7;
-    pub const GLOBAL: usize = 8;
+    /// The step at which the state diverged (0: healthy).
+    pub const DIVERGED_STEP: usize = 8;
+    pub const GLOBAL: usize = 9;
 }
 
 /// Accumulator count for `points` measure points.
@@ -105,5 +151,6 @@ pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Obser
         bit_bounce_fraction: acc[g + slot::BOUNCE_STEPS] / n,
         mean_feed_friction_n: acc[g + slot::FRICTION_MEAN],
         mean_total_normal_force_n: acc[g + slot::NORMAL_SUM_MEAN],
+        diverged_at_s: (acc[g + slot::DIVERGED_STEP] > 0.0).then(|| acc[g + slot::DIVERGED_STEP] * dt),
     }
 }

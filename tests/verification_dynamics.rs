@@ -217,3 +217,34 @@ fn deterministic_case_shows_the_papers_trends() {
         "peak axial velocity rises with f"
     );
 }
+
+/// ω_bit/Ω of lane 0 at every step of `p`'s run.
+fn bit_speed_series(p: &Params) -> Vec<f64> {
+    let tables = Tables::<f32>::new(p);
+    let mut batch = Batch::new(&tables, vec![InstanceParams::new(p, 2, 0)]);
+    let mut out = vec![];
+    batch.run_with(p.steps(), |b| out.push(b.bit_speed_ratio(0)));
+    out
+}
+
+#[test]
+fn a_spin_up_starts_without_a_velocity_kick() {
+    // A spin-up's s̈ jumps at t = 0; a history at rest with zero acceleration meets it with a
+    // forcing step, which Houbolt turns into a lasting velocity error of about a0·Δt/2 (so it
+    // halves with Δt). Started consistently, Δt and Δt/2 agree to second order in Δt.
+    let mut coarse = short_paper(0.6);
+    coarse.spin_up_s = 0.5;
+    coarse.settle_s = 0.1;
+    coarse.perturbation_std = 0.0;
+    let mut fine = coarse.clone();
+    fine.dt_s = coarse.dt_s / 2.0;
+    let (a, b) = (bit_speed_series(&coarse), bit_speed_series(&fine));
+    // Compare on the coarse grid through the first 0.2 s (the kick would ring from t = 0).
+    let steps = (0.2 / coarse.dt_s) as usize;
+    let worst = (0..steps)
+        .map(|k| (a[k] - b[2 * k + 1]).abs())
+        .fold(0.0f64, f64::max);
+    println!("largest |Δ(ω_bit/Ω)| between Δt and Δt/2 over 0.2 s of spin-up: {worst:.3e}");
+    // Measured: 2.4e-4 started consistently, 1.8e-3 with the at-rest history.
+    assert!(worst < 6e-4, "Δt and Δt/2 differ by {worst:.3e} in ω_bit/Ω");
+}

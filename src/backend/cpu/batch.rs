@@ -11,6 +11,7 @@
 use crate::backend::cpu::system::{
     history_row, integrate_system, predict, predict_values, History, Scheme,
 };
+use crate::model::params::Integrator;
 use crate::backend::cpu::tables::{DriveState, Tables};
 use crate::model::instance::InstanceParams;
 use crate::model::statics;
@@ -36,6 +37,10 @@ pub struct Batch<'t, R> {
     pub xi_next: Vec<R>,
     pub acc: Vec<R>,
     pub step: u32,
+    /// Per lane: the state left its bounds (see `check_divergence`); its observables are frozen.
+    pub diverged: Vec<bool>,
+    /// Per lane: the penetration past which the state counts as diverged.
+    divergence_bound: Vec<R>,
     // Scratch, reused every step.
     f_torsion: Vec<R>,
     f_axial: Vec<R>,
@@ -90,9 +95,15 @@ impl<'t, R: Real> Batch<'t, R> {
             acc,
             bit_damping,
             axial_last_inv,
+            torsion_history,
+            axial_history,
         } = InitialState::new(tables, &params);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
         let contact = ContactRows::new(tables, &params);
+        let divergence_bound = params
+            .iter()
+            .map(|ip| R::of(observe::DIVERGENCE_YIELD_MULTIPLE * ip.wall_yield_m as f64))
+            .collect();
         let bit_torque = params
             .iter()
             .map(|ip| R::of(ip.bit_torque_n_m as f64))
@@ -104,8 +115,8 @@ impl<'t, R: Real> Batch<'t, R> {
         Batch {
             tables,
             lanes,
-            torsion: History::at_rest(zeros(n), tables.integrator),
-            axial: History::at_rest(zeros(n), tables.integrator),
+            torsion: History { h: torsion_history },
+            axial: History { h: axial_history },
             lateral_x: History::at_rest(zeros(2 * n), tables.integrator),
             lateral_z: History::at_rest(zeros(2 * n), tables.integrator),
             static_lateral,
@@ -115,6 +126,8 @@ impl<'t, R: Real> Batch<'t, R> {
             xi_next,
             acc,
             step: 0,
+            diverged: vec![false; lanes],
+            divergence_bound,
             f_torsion: zeros(n),
             f_axial: zeros(n),
             f_x: zeros(2 * n),
@@ -200,16 +213,49 @@ impl<'t, R: Real> Batch<'t, R> {
             lanes,
         );
         self.step = target;
+        self.check_divergence(target);
         if target > t.settle_steps {
             self.observe(&drive, (target - t.settle_steps) as f64);
         }
     }
 
-    /// Runs `steps` steps, calling `sample` after each one.
+    /// Runs `steps` steps, calling `sample` after each one; stops early once every lane has
+    /// diverged (nothing is left to observe).
     pub fn run_with(&mut self, steps: u32, mut sample: impl FnMut(&Self)) {
         for _ in 0..steps {
             self.step();
             sample(self);
+            if self.diverged.iter().all(|&d| d) {
+                break;
+            }
+        }
+    }
+
+    /// Marks every lane whose state left its bounds at step `step` (`observe::state_diverged`
+    /// on the bit DOF of each system and the largest penetration of this step's contact pass)
+    /// and records the step; such a lane is observed no more.
+    fn check_divergence(&mut self, step: u32) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let bit = t.nodes - 1;
+        let g = t.measure.len() * slot::PER_POINT;
+        for l in 0..lanes {
+            if self.diverged[l] {
+                continue;
+            }
+            let worst = (0..t.cells)
+                .map(|i| self.penetration[i * lanes + l])
+                .fold(R::neg_infinity(), |a, e| if e > a || e.is_nan() { e } else { a });
+            let probes = [
+                self.torsion.h[0][bit * lanes + l],
+                self.axial.h[0][bit * lanes + l],
+                self.lateral_x.h[0][2 * bit * lanes + l],
+                self.lateral_z.h[0][2 * bit * lanes + l],
+            ];
+            if observe::state_diverged(probes, worst, self.divergence_bound[l]) {
+                self.diverged[l] = true;
+                self.acc[(g + slot::DIVERGED_STEP) * lanes + l] = R::of(step as f64);
+            }
         }
     }
 
@@ -424,6 +470,9 @@ impl<'t, R: Real> Batch<'t, R> {
             }
         }
         for l in 0..lanes {
+            if self.diverged[l] {
+                continue;
+            }
             let ip = &self.params[l];
             let w0 = R::of(ip.bit_weight_n as f64);
             let a = |slot: usize| slot * lanes + l;
@@ -451,16 +500,20 @@ impl<'t, R: Real> Batch<'t, R> {
                 let v1 = self.v_axial_new[j1] - s_dot * w0 * g1;
                 let v = v0 + wt * (v1 - v0);
                 acc[a(base + slot::AXIAL_PEAK)] = acc[a(base + slot::AXIAL_PEAK)].max(v.abs());
-                let last = acc[a(base + slot::AXIAL_LAST)];
-                if count > R::one() && v * last < R::zero() {
+                let (mut mean_v, mut last) =
+                    (acc[a(base + slot::AXIAL_MEAN)], acc[a(base + slot::AXIAL_LAST)]);
+                if observe::mean_crossing(v, count, &mut mean_v, &mut last) {
                     acc[a(base + slot::AXIAL_CROSSINGS)] =
                         acc[a(base + slot::AXIAL_CROSSINGS)] + R::one();
                 }
-                acc[a(base + slot::AXIAL_LAST)] = v;
+                acc[a(base + slot::AXIAL_MEAN)] = mean_v;
+                acc[a(base + slot::AXIAL_LAST)] = last;
                 let fn_ = self.normal[m.nearest * lanes + l];
                 let touching = fn_ > R::zero();
                 let was = acc[a(base + slot::IN_CONTACT)] > R::zero();
-                if touching && !was {
+                // The first observed step sets the contact state without counting: a node
+                // resting on the wall when observation starts has not hit it.
+                if touching && !was && count > R::one() {
                     acc[a(base + slot::IMPACTS)] = acc[a(base + slot::IMPACTS)] + R::one();
                 }
                 if touching {
@@ -746,6 +799,23 @@ pub struct InitialState<R> {
     pub acc: Vec<R>,
     pub bit_damping: Vec<R>,
     pub axial_last_inv: Vec<R>,
+    /// The torsion and axial history slots (n rows each): at rest, with the acceleration that
+    /// the spin-up's forcing gives at t = 0 (see `consistent_history`).
+    pub torsion_history: [Vec<R>; 3],
+    pub axial_history: [Vec<R>; 3],
+}
+
+/// History slots of a system at rest at t = 0 with acceleration `a0` (lane-major): Houbolt's
+/// (u, Δ[0], Δ[−1]) from the parabola u(t) = ½·a0·t² through t = −Δt and −2Δt, Newmark's
+/// (u, v, a) = (0, 0, a0). Starting the split state this way, rather than with zero past
+/// increments, keeps a spin-up's jump in s̈ at t = 0 from giving Houbolt a forcing step and
+/// the chains a lasting velocity kick of about a0·Δt/2.
+fn consistent_history<R: Real>(a0: &[f64], integrator: Integrator, dt: f64) -> [Vec<R>; 3] {
+    let of = |k: f64| a0.iter().map(|&a| R::of(k * a)).collect::<Vec<R>>();
+    match integrator {
+        Integrator::Houbolt => [of(0.0), of(-0.5 * dt * dt), of(-1.5 * dt * dt)],
+        Integrator::Newmark => [of(0.0), of(0.0), of(1.0)],
+    }
 }
 
 impl<R: Real> InitialState<R> {
@@ -813,7 +883,22 @@ impl<R: Real> InitialState<R> {
             }
         }
         let a = &tables.axial;
+        // The split state's acceleration at t = 0 (at rest, s = ṡ = 0): M⁻¹ of base_row's
+        // s̈·T₀·J·g (torsion) and s̈·W₀·m·g (axial), i.e. s̈(0)·T₀·g and s̈(0)·W₀·g per node.
+        let s_ddot0 = crate::backend::cpu::tables::drive_state(p, 0).s_ddot;
+        let mut a0_torsion = vec![0.0; n * lanes];
+        let mut a0_axial = vec![0.0; n * lanes];
+        for (l, ip) in params.iter().enumerate() {
+            for i in 0..n {
+                a0_torsion[i * lanes + l] =
+                    s_ddot0 * ip.bit_torque_n_m as f64 * tables.torsion_green[i].f64();
+                a0_axial[i * lanes + l] =
+                    s_ddot0 * ip.bit_weight_n as f64 * tables.axial_green[i].f64();
+            }
+        }
         InitialState {
+            torsion_history: consistent_history(&a0_torsion, tables.integrator, p.dt_s),
+            axial_history: consistent_history(&a0_axial, tables.integrator, p.dt_s),
             static_lateral: lane_major(&statics, 2 * n),
             static_reaction: lane_major(&reactions, n - 1),
             xi_prev,

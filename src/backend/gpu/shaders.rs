@@ -33,6 +33,7 @@ pub fn constants() -> String {
         ("SLOT_CONTACT_STEPS", slot::CONTACT_STEPS as u32),
         ("SLOT_IN_CONTACT", slot::IN_CONTACT as u32),
         ("SLOT_NORMAL_PEAK", slot::NORMAL_PEAK as u32),
+        ("SLOT_AXIAL_MEAN", slot::AXIAL_MEAN as u32),
         ("SLOT_PER_POINT", slot::PER_POINT as u32),
         ("SLOT_RADIUS_ANY_MAX", slot::RADIUS_ANY_MAX as u32),
         ("SLOT_PENETRATION_MAX", slot::PENETRATION_MAX as u32),
@@ -42,6 +43,7 @@ pub fn constants() -> String {
         ("SLOT_BOUNCE_STEPS", slot::BOUNCE_STEPS as u32),
         ("SLOT_FRICTION_MEAN", slot::FRICTION_MEAN as u32),
         ("SLOT_NORMAL_SUM_MEAN", slot::NORMAL_SUM_MEAN as u32),
+        ("SLOT_DIVERGED_STEP", slot::DIVERGED_STEP as u32),
     ];
     let mut out: String = consts
         .iter()
@@ -49,6 +51,10 @@ pub fn constants() -> String {
         .collect();
     // The CPU contact pass's R::min_positive_value(), bit for bit.
     out.push_str(&format!("const TINY: f32 = {:e};\n", f32::MIN_POSITIVE));
+    out.push_str(&format!(
+        "const DIVERGENCE_YIELD_MULTIPLE: f32 = {:?};\n",
+        crate::observe::DIVERGENCE_YIELD_MULTIPLE as f32
+    ));
     out
 }
 

@@ -306,7 +306,18 @@ impl GpuStepper {
             (cfg.acc, &init.acc),
             (cfg.bit_damping, &init.bit_damping),
             (cfg.axial_last_inv, &init.axial_last_inv),
-        ] {
+        ]
+        .into_iter()
+        .chain((0..3).flat_map(|slot| {
+            let rows = |sys: u32| {
+                let c = cfg.systems[sys as usize];
+                c.history + slot as u32 * c.n
+            };
+            [
+                (rows(layout::SYS_TORSION), &init.torsion_history[slot]),
+                (rows(layout::SYS_AXIAL), &init.axial_history[slot]),
+            ]
+        })) {
             if v.is_empty() {
                 continue;
             }
