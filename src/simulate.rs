@@ -57,6 +57,13 @@ pub fn simulate(p: &Params, seed: u64, sample_every: u32, engine: &Engine) -> Re
             (run.observables.remove(0), samples)
         }
     };
+    if let Some(at_s) = observables.diverged_at_s {
+        return Err(crate::Error::Diverged {
+            at_s,
+            multiple: crate::observe::DIVERGENCE_YIELD_MULTIPLE,
+            cause: crate::model::limits::likely_divergence_cause(p),
+        });
+    }
     let fit = fit_of(p, &observables);
     Ok(Simulation {
         params: p.clone(),

@@ -29,18 +29,22 @@ pub struct RodArgs {
     /// Parameter preset: paper or steel.
     #[arg(long, default_value = "paper")]
     pub preset: String,
-    /// Coal hardness (Protodyakonov f).
-    #[arg(long)]
+    /// Coal hardness (Protodyakonov f) [default: the preset's, 4.65].
+    #[arg(long, allow_negative_numbers = true)]
     pub hardness: Option<f64>,
-    /// Stabilizer spacing in m, or "none".
-    #[arg(long)]
+    /// Stabilizer spacing in m, or "none" [default: the preset's, none].
+    #[arg(long, allow_negative_numbers = true)]
     pub spacing: Option<String>,
-    /// Simulated time in s.
-    #[arg(long)]
+    /// Simulated time in s [default: the preset's, 10].
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Time step in s.
-    #[arg(long)]
+    /// Time step in s [default: the preset's, 2e-4]; refused above the rod's step limit.
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
+    /// Run even with a step above the limit that resolves the contact and friction (experts:
+    /// the results are then not converged in Δt).
+    #[arg(long)]
+    pub allow_coarse_dt: bool,
     /// Any parameter by its JSON name: --set key=value (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -69,6 +73,11 @@ impl RodArgs {
             p.set(k.trim(), v.trim())?;
         }
         p.validate()?;
+        auger::model::limits::validity(&p)?;
+        auger::model::limits::check_step(&p, self.allow_coarse_dt)?;
+        for w in auger::model::limits::implausible(&p) {
+            eprintln!("warning: {w}");
+        }
         Ok(p)
     }
 }

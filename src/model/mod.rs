@@ -3,6 +3,7 @@
 
 pub mod bit;
 pub mod instance;
+pub mod limits;
 pub mod params;
 pub mod rod;
 pub mod stabilizer;
