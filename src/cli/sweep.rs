@@ -3,9 +3,11 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 
+use auger::report::outdir::OutDir;
 use auger::report::{atomic, results};
+use auger::sweep::estimate;
 use auger::sweep::{self, run, Shard, SweepPlan};
 
 pub struct SweepArgs {
@@ -33,6 +35,18 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let total = plan.total_instances();
     let range = shard.range(total);
     let count = (range.end - range.start) as u64;
+    let out = OutDir::claim(&a.out, &[])?;
+    let engine = super::engine(&a.backend, a.threads)?;
+    // Memory first: it is refused before the preflight walks every instance.
+    let estimate = estimate::of_sweep(&plan, count, &engine);
+    estimate.check()?;
+    if estimate.seconds > 3.0 || !estimate.seconds_known && estimate.instance_steps > 1e9 {
+        eprintln!("{estimate}");
+    }
+    let preflight = plan.preflight(range.clone())?;
+    for w in &preflight.warnings {
+        eprintln!("warning: {w}");
+    }
     let start = std::time::Instant::now();
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(count);
@@ -44,28 +58,24 @@ pub fn run(a: SweepArgs) -> Result<()> {
         );
         b
     });
-    let step = (count / 10).max(1);
-    let last = std::sync::atomic::AtomicU64::new(0);
+    // Without a terminal (logs, Slurm): a line every 10 s, and at the end.
+    let last = std::sync::Mutex::new(0.0f64);
     let progress = |n: u64| match &bar {
         Some(b) => b.set_position(n),
         None => {
-            let prev = last.load(std::sync::atomic::Ordering::Relaxed);
-            if n / step > prev / step || n == count {
-                last.store(n, std::sync::atomic::Ordering::Relaxed);
-                eprintln!(
-                    "{n}/{count} instances, {:.1} s",
-                    start.elapsed().as_secs_f64()
-                );
+            let now = start.elapsed().as_secs_f64();
+            let mut last = last.lock().expect("progress clock");
+            if now - *last >= 10.0 || n == count {
+                *last = now;
+                eprintln!("{n}/{count} instances, {now:.1} s");
             }
         }
     };
-    let engine = super::engine(&a.backend, a.threads)?;
     let records = run::run_range(&plan, range.clone(), &engine, &progress)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     let wall = start.elapsed().as_secs_f64();
-    atomic::ensure_dir(&a.out)?;
     let shard_file = results::ShardFile {
         fingerprint: plan.fingerprint.clone(),
         sweep: plan.file.clone(),
@@ -74,8 +84,10 @@ pub fn run(a: SweepArgs) -> Result<()> {
         first: range.start,
         end: range.end,
         records,
-    };
-    atomic::write_json(&a.out.join("shard.json"), &shard_file)?;
+        checksum: String::new(),
+    }
+    .seal();
+    atomic::write_json(&out.join("shard.json"), &shard_file)?;
     let steps = plan.base.steps() as f64 * count as f64;
     eprintln!(
         "ran {count} instances ({} steps each) in {wall:.2} s: {:.3e} instance-steps/s on the {} backend ({})",
@@ -84,10 +96,21 @@ pub fn run(a: SweepArgs) -> Result<()> {
         engine.kind(),
         engine.device()
     );
+    let diverged = results::diverged_report(&plan, &shard_file.records);
+    if let Some(report) = &diverged {
+        if !plan.file.sweep.allow_diverged {
+            results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
+            bail!(
+                "{report}; instances.csv marks them (diverged_at_s) and no results.json was written; set [sweep] allow_diverged = true to count them as exceeding and leave them out of the statistics"
+            );
+        }
+        eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
+    }
     if shard.count == 1 {
-        let res = results::write_complete(&a.out, &plan, &shard_file.records)?;
-        print_summary(&res, &a.out);
+        let res = results::write_complete(&out.path, &plan, &shard_file.records)?;
+        print_summary(&plan, &res, &out.path);
     } else {
+        results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
         println!(
             "shard {}/{} written to {}; merge all shards with `auger merge`",
             shard.index,
@@ -101,34 +124,80 @@ pub fn run(a: SweepArgs) -> Result<()> {
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     let (file, records) = results::merge_shards(None, dirs)?;
     let plan = SweepPlan::new(file)?;
-    atomic::ensure_dir(out)?;
-    let res = results::write_complete(out, &plan, &records)?;
-    print_summary(&res, out);
+    let out = OutDir::claim(out, &[])?;
+    if let Some(report) = results::diverged_report(&plan, &records) {
+        if !plan.file.sweep.allow_diverged {
+            bail!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them");
+        }
+        eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
+    }
+    let res = results::write_complete(&out.path, &plan, &records)?;
+    print_summary(&plan, &res, &out.path);
     Ok(())
 }
 
-fn print_summary(res: &serde_json::Value, out: &Path) {
+/// The console's summary: one labelled, rounded row per group (every grid axis in its label)
+/// and one line per spacing study.
+fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
     println!("wrote {}", out.join("results.json").display());
-    for g in res["groups"].as_array().into_iter().flatten() {
+    let points: Vec<String> = plan
+        .base
+        .measure_points_m
+        .iter()
+        .map(|y| format!("{y} m"))
+        .collect();
+    println!(
+        "mean max radius (mm) at {}; b: ensemble fit exponent (1/m)",
+        points.join(", ")
+    );
+    for (g, (group, r)) in plan.groups.iter().zip(res["groups"].as_array().into_iter().flatten()).enumerate() {
+        let mean: Vec<String> = r["max_radius_mm"]["mean"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|v| v.as_f64().map_or("n/a".into(), |x| format!("{x:.1}")))
+            .collect();
+        let b = r["fit"]["b_per_m"]
+            .as_f64()
+            .map_or("n/a".into(), |b| format!("{b:.4}"));
+        let diverged = r["diverged"].as_u64().unwrap_or(0);
         println!(
-            "f = {:<5} spacing {:<5} n = {:<5} max radius mean (mm) {}  b = {}",
-            g["hardness_f"],
-            g["spacing_m"]
-                .as_f64()
-                .map_or("none".into(), |s| s.to_string()),
-            g["instances"],
-            g["max_radius_mm"]["mean"],
-            g["fit"]["b_per_m"]
+            "  group {g} ({}): n = {}{}  radius {}  b = {b}",
+            results::group_label(group),
+            r["instances"],
+            if diverged > 0 { format!(" ({diverged} diverged)") } else { String::new() },
+            mean.join(" / ")
         );
     }
     for s in res["spacing_study"].as_array().into_iter().flatten() {
+        let spacings: Vec<String> = s["spacings_m"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|v| v.as_f64().map_or("none".into(), |x| format!("{x} m")))
+            .collect();
+        let probs: Vec<String> = s["exceedance_probability"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|v| format!("{:.2}", v.as_f64().unwrap_or(f64::NAN)))
+            .collect();
+        let grid: Vec<String> = s["grid"]
+            .as_object()
+            .into_iter()
+            .flatten()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
         println!(
-            "f = {}: spacings {} exceedance {} → recommended {} (jump rule {})",
-            s["hardness_f"],
-            s["spacings_m"],
-            s["exceedance_probability"],
-            s["recommended_spacing_m"],
+            "  spacing study ({}): P(radius > {} mm) at {} = {} -> recommended: {} (jump rule: {})",
+            if grid.is_empty() { "all".into() } else { grid.join(", ") },
+            s["radius_limit_mm"],
+            spacings.join(", "),
+            probs.join(", "),
+            s["recommendation"].as_str().unwrap_or("?"),
             s["jump_rule_spacing_m"]
+                .as_f64()
+                .map_or("no jump".into(), |x| format!("{x} m"))
         );
     }
 }

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use crate::analysis::fit::exponential_fit;
-use crate::analysis::stats::{summarise, wilson95, Summary};
+use crate::analysis::spacing::{study, SpacingCell, SpacingStudy};
+use crate::analysis::stats::{summarise, Summary};
 use crate::error::{Error, Result};
 use crate::report::{atomic, plot};
 use crate::sweep::plan::{Shard, SweepPlan};
@@ -24,6 +25,87 @@ pub struct ShardFile {
     pub first: u32,
     pub end: u32,
     pub records: Vec<InstanceRecord>,
+    /// SHA-256 of this file's content with this field empty: an edited or truncated shard
+    /// is refused by `auger merge`.
+    #[serde(default)]
+    pub checksum: String,
+}
+
+impl ShardFile {
+    /// The checksum of everything but the checksum itself.
+    pub fn content_checksum(&self) -> String {
+        use sha2::Digest;
+        let mut copy = self.clone();
+        copy.checksum.clear();
+        let bytes = serde_json::to_vec(&copy).expect("shard serialises");
+        let digest = sha2::Sha256::digest(&bytes);
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// Sets the checksum; call last before writing.
+    pub fn seal(mut self) -> Self {
+        self.checksum = self.content_checksum();
+        self
+    }
+
+    /// Every field checked against the sweep it names; the error names the problem.
+    fn validate(&self) -> std::result::Result<SweepPlan, String> {
+        if self.checksum != self.content_checksum() {
+            return Err("its content changed after it was written (checksum mismatch)".into());
+        }
+        let plan = SweepPlan::new(self.sweep.clone()).map_err(|e| format!("its sweep: {e}"))?;
+        if plan.fingerprint != self.fingerprint {
+            return Err(format!(
+                "its fingerprint {} is not its sweep's {}",
+                self.fingerprint, plan.fingerprint
+            ));
+        }
+        let total = plan.total_instances();
+        if self.total_instances != total {
+            return Err(format!(
+                "total_instances = {} but its sweep has {total}",
+                self.total_instances
+            ));
+        }
+        if self.shard.count == 0 || self.shard.index >= self.shard.count {
+            return Err(format!(
+                "shard = {}/{} is not i/n with i < n",
+                self.shard.index, self.shard.count
+            ));
+        }
+        let range = self.shard.range(total);
+        if (self.first, self.end) != (range.start, range.end) {
+            return Err(format!(
+                "instances {}..{} but shard {}/{} holds {}..{}",
+                self.first, self.end, self.shard.index, self.shard.count, range.start, range.end
+            ));
+        }
+        if self.records.len() != range.len() {
+            return Err(format!(
+                "{} records for {} instances",
+                self.records.len(),
+                range.len()
+            ));
+        }
+        let points = plan.base.measure_points_m.len();
+        for (r, index) in self.records.iter().zip(range) {
+            let bad = if r.index != index {
+                Some(format!("record index {} where {index} belongs", r.index))
+            } else if r.group != plan.group_of(index) {
+                Some(format!("group = {} (it is {})", r.group, plan.group_of(index)))
+            } else if r.drawn.len() != plan.random.len() {
+                Some(format!("{} drawn values", r.drawn.len()))
+            } else if r.observables.points.len() != points {
+                Some(format!("{} measure points", r.observables.points.len()))
+            } else {
+                None
+            };
+            if let Some(why) = bad {
+                return Err(format!("instance {index}: {why}"));
+            }
+        }
+        Ok(plan)
+    }
 }
 
 fn per_point(s: &[Summary]) -> Value {
@@ -35,29 +117,103 @@ fn per_point(s: &[Summary]) -> Value {
     })
 }
 
-/// `results.json` from the complete per-instance table (sorted by index).
+/// The spacing studies of `records`: one per combination of every grid axis other than
+/// `stabilizer_spacing_m` (hardness included), in the groups' order of first appearance.
+pub fn spacing_studies(plan: &SweepPlan, records: &[InstanceRecord]) -> Vec<SpacingStudy> {
+    let sp = &plan.spacing;
+    let spacing_axis = "stabilizer_spacing_m";
+    let mut keys: Vec<Vec<(String, Option<f64>)>> = vec![];
+    let mut members: Vec<Vec<usize>> = vec![];
+    for (g, group) in plan.groups.iter().enumerate() {
+        let key: Vec<(String, Option<f64>)> = group
+            .values
+            .iter()
+            .filter(|(k, _)| k != spacing_axis)
+            .cloned()
+            .collect();
+        match keys.iter().position(|k| *k == key) {
+            Some(i) => members[i].push(g),
+            None => {
+                keys.push(key);
+                members.push(vec![g]);
+            }
+        }
+    }
+    keys.into_iter()
+        .zip(members)
+        .map(|(key, groups)| {
+            let cells = groups
+                .iter()
+                .map(|&g| {
+                    let rec: Vec<&InstanceRecord> =
+                        records.iter().filter(|r| r.group == g).collect();
+                    let healthy: Vec<&&InstanceRecord> =
+                        rec.iter().filter(|r| !r.observables.diverged()).collect();
+                    // A diverged rod counts as exceeding: the conservative choice (only reached
+                    // with allow_diverged; otherwise no results are written).
+                    let exceeding = rec
+                        .iter()
+                        .filter(|r| {
+                            r.observables.diverged()
+                                || r.observables.max_radius_any_mm > sp.radius_limit_mm
+                        })
+                        .count() as u64;
+                    let mean = (0..plan.base.measure_points_m.len())
+                        .map(|k| {
+                            healthy
+                                .iter()
+                                .map(|r| r.observables.points[k].max_radius_mm)
+                                .sum::<f64>()
+                                / healthy.len().max(1) as f64
+                        })
+                        .collect();
+                    SpacingCell {
+                        spacing_m: plan.groups[g].params.stabilizer_spacing_m,
+                        exceeding,
+                        counted: rec.len() as u64,
+                        mean_max_radius_mm: mean,
+                    }
+                })
+                .collect();
+            let grid = key
+                .iter()
+                .map(|(k, v)| (k.clone(), json!(v)))
+                .collect::<serde_json::Map<_, _>>();
+            study(
+                plan.groups[groups[0]].params.hardness_f,
+                grid,
+                cells,
+                sp.radius_limit_mm,
+                sp.target_probability,
+                sp.jump_mm,
+                &plan.base.measure_points_m,
+            )
+        })
+        .collect()
+}
+
+/// `results.json` from the complete per-instance table (sorted by index). Diverged instances
+/// are counted per group (`diverged`) and left out of every statistic and fit.
 pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
     let points = &plan.base.measure_points_m;
     let mut groups = vec![];
-    let mut per_group_any: Vec<Vec<f64>> = vec![];
-    let mut per_group_mean_r: Vec<Vec<f64>> = vec![];
     for (g, group) in plan.groups.iter().enumerate() {
-        let rec: Vec<&InstanceRecord> = records.iter().filter(|r| r.group == g).collect();
+        let all: Vec<&InstanceRecord> = records.iter().filter(|r| r.group == g).collect();
+        let rec: Vec<&InstanceRecord> = all
+            .iter()
+            .copied()
+            .filter(|r| !r.observables.diverged())
+            .collect();
         let col = |k: usize, f: &dyn Fn(&crate::observe::PointObservables) -> f64| -> Vec<f64> {
             rec.iter().map(|r| f(&r.observables.points[k])).collect()
         };
-        let radius: Vec<Summary> = (0..points.len())
-            .map(|k| summarise(&col(k, &|o| o.max_radius_mm)))
-            .collect();
-        let velocity: Vec<Summary> = (0..points.len())
-            .map(|k| summarise(&col(k, &|o| o.peak_axial_velocity_mm_s)))
-            .collect();
-        let contact: Vec<Summary> = (0..points.len())
-            .map(|k| summarise(&col(k, &|o| o.contact_fraction)))
-            .collect();
-        let impacts: Vec<Summary> = (0..points.len())
-            .map(|k| summarise(&col(k, &|o| o.impacts)))
-            .collect();
+        let per = |f: &dyn Fn(&crate::observe::PointObservables) -> f64| -> Vec<Summary> {
+            (0..points.len()).map(|k| summarise(&col(k, f))).collect()
+        };
+        let radius = per(&|o| o.max_radius_mm);
+        let velocity = per(&|o| o.peak_axial_velocity_mm_s);
+        let contact = per(&|o| o.contact_fraction);
+        let impacts = per(&|o| o.impacts);
         // Ensemble fit over every (instance, point) pair.
         let (mut d, mut r) = (vec![], vec![]);
         for rr in &rec {
@@ -67,85 +223,75 @@ pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
             }
         }
         let fit = exponential_fit(&d, &r);
-        per_group_any.push(
-            rec.iter()
-                .map(|r| r.observables.max_radius_any_mm)
-                .collect(),
-        );
-        per_group_mean_r.push(radius.iter().map(|s| s.mean).collect());
+        let any: Vec<f64> = rec.iter().map(|r| r.observables.max_radius_any_mm).collect();
         groups.push(json!({
             "hardness_f": group.params.hardness_f,
             "spacing_m": group.params.stabilizer_spacing_m,
             "grid": group.values.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
-            "instances": rec.len(),
+            "instances": all.len(),
+            "diverged": all.len() - rec.len(),
             "measure_points_m": points,
             "max_radius_mm": per_point(&radius),
             "peak_axial_velocity_mm_s": per_point(&velocity),
             "contact_fraction": per_point(&contact),
             "impacts": per_point(&impacts),
-            "max_radius_any_mm": per_point(&[summarise(per_group_any.last().unwrap())]),
+            "max_radius_any_mm": per_point(&[summarise(&any)]),
             "fit": fit.map(|f| json!({"a_mm": f.a_mm, "b_per_m": f.b_per_m, "b_ci95": f.b_ci95, "r2": f.r2})),
-        }));
-    }
-    // Spacing study per hardness level.
-    let mut hardness: Vec<f64> = plan.groups.iter().map(|g| g.params.hardness_f).collect();
-    hardness.sort_by(|a, b| b.total_cmp(a));
-    hardness.dedup();
-    let sp = &plan.spacing;
-    let mut study = vec![];
-    for f in hardness {
-        let mut rows: Vec<(Option<f64>, usize)> = (0..plan.groups.len())
-            .filter(|&g| plan.groups[g].params.hardness_f == f)
-            .map(|g| (plan.groups[g].params.stabilizer_spacing_m, g))
-            .collect();
-        // Ascending spacing, "none" (no stabilizers) as the widest.
-        rows.sort_by(|a, b| {
-            a.0.unwrap_or(f64::INFINITY)
-                .total_cmp(&b.0.unwrap_or(f64::INFINITY))
-        });
-        let mut probs = vec![];
-        let mut cis = vec![];
-        let mut recommended: Option<Value> = None;
-        for &(s, g) in &rows {
-            let any = &per_group_any[g];
-            let k = any.iter().filter(|&&r| r > sp.radius_limit_mm).count() as u64;
-            let n = any.len() as u64;
-            let ci = wilson95(k, n);
-            let p_hat = k as f64 / n.max(1) as f64;
-            probs.push(p_hat);
-            cis.push(ci);
-            if p_hat <= sp.target_probability {
-                recommended = Some(json!(s));
-            }
-        }
-        // The paper's rule on the widest group: the first point whose mean maximum radius
-        // exceeds point 1's by the jump.
-        let widest = rows.last().map(|r| r.1);
-        let jump = widest.and_then(|g| {
-            let m = &per_group_mean_r[g];
-            (1..m.len())
-                .find(|&k| m[k] - m[0] >= sp.jump_mm)
-                .map(|k| plan.base.measure_points_m[k])
-        });
-        study.push(json!({
-            "hardness_f": f,
-            "spacings_m": rows.iter().map(|r| json!(r.0)).collect::<Vec<_>>(),
-            "exceedance_probability": probs,
-            "exceedance_ci95": cis,
-            "radius_limit_mm": sp.radius_limit_mm,
-            "target_probability": sp.target_probability,
-            "recommended_spacing_m": recommended.unwrap_or(Value::Null),
-            "jump_rule_spacing_m": jump,
         }));
     }
     json!({
         "fingerprint": plan.fingerprint,
         "seed": plan.seed,
         "instances": records.len(),
+        "diverged": records.iter().filter(|r| r.observables.diverged()).count(),
         "random": plan.random.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>(),
         "groups": groups,
-        "spacing_study": study,
+        "spacing_study": spacing_studies(plan, records),
     })
+}
+
+/// How many of `records` diverged, and a one-line account of them (per group, and the first).
+pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<String> {
+    let bad: Vec<&InstanceRecord> = records
+        .iter()
+        .filter(|r| r.observables.diverged())
+        .collect();
+    let first = bad.first()?;
+    let mut per_group = std::collections::BTreeMap::<usize, usize>::new();
+    for r in &bad {
+        *per_group.entry(r.group).or_default() += 1;
+    }
+    let groups: Vec<String> = per_group
+        .iter()
+        .map(|(g, n)| format!("{n} in group {g} ({})", group_label(&plan.groups[*g])))
+        .collect();
+    let drawn: Vec<String> = plan
+        .random
+        .iter()
+        .zip(&first.drawn)
+        .map(|((n, _), v)| format!("{n} = {v:.6}"))
+        .collect();
+    Some(format!(
+        "{} of {} instances diverged: {}; the first, instance {} ({}), at t = {:.4} s",
+        bad.len(),
+        records.len(),
+        groups.join(", "),
+        first.index,
+        if drawn.is_empty() { "no random draws".into() } else { drawn.join(", ") },
+        first.observables.diverged_at_s.unwrap_or(f64::NAN)
+    ))
+}
+
+/// A group's label: every grid axis with its value ("none" for no stabilizers).
+pub fn group_label(g: &crate::sweep::plan::Group) -> String {
+    if g.values.is_empty() {
+        return "all instances".into();
+    }
+    g.values
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", v.map_or("none".into(), |x| format!("{x}"))))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 pub fn write_instances_csv(
@@ -170,6 +316,7 @@ pub fn write_instances_csv(
         "max_radius_any_mm".into(),
         "max_penetration_mm".into(),
         "bit_speed_fluctuation".into(),
+        "diverged_at_s".into(),
     ]);
     let err = |e: csv::Error| Error::file(path.display(), e);
     w.write_record(&header).map_err(err)?;
@@ -185,20 +332,23 @@ pub fn write_instances_csv(
                 .map_or("none".into(), |s| s.to_string()),
         );
         row.extend(r.drawn.iter().map(|v| v.to_string()));
-        for p in &r.observables.points {
-            row.push(p.max_radius_mm.to_string());
-            row.push(p.peak_axial_velocity_mm_s.to_string());
-            row.push(p.contact_fraction.to_string());
-        }
         let o = &r.observables;
+        // A diverged instance has no observables: empty cells, never numbers that look real.
+        let cell = |v: f64| if o.diverged() { String::new() } else { v.to_string() };
+        for p in &o.points {
+            row.push(cell(p.max_radius_mm));
+            row.push(cell(p.peak_axial_velocity_mm_s));
+            row.push(cell(p.contact_fraction));
+        }
         row.extend(
             [
                 o.max_radius_any_mm,
                 o.max_penetration_mm,
                 o.bit_speed_fluctuation,
             ]
-            .map(|v| v.to_string()),
+            .map(cell),
         );
+        row.push(o.diverged_at_s.map_or(String::new(), |t| t.to_string()));
         w.write_record(&row).map_err(err)?;
     }
     atomic::write(
@@ -211,7 +361,12 @@ pub fn write_instances_csv(
 pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) -> Result<Value> {
     write_instances_csv(&dir.join("instances.csv"), plan, records)?;
     let results = results_json(plan, records);
-    for (g, group) in results["groups"].as_array().unwrap().iter().enumerate() {
+    for (g, group) in results["groups"]
+        .as_array()
+        .expect("results_json writes groups")
+        .iter()
+        .enumerate()
+    {
         let mean: Vec<f64> =
             serde_json::from_value(group["max_radius_mm"]["mean"].clone()).unwrap_or_default();
         let p5: Vec<f64> =
@@ -221,35 +376,40 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) 
         let fit = crate::analysis::fit::exponential_fit(&plan.base.measure_points_m, &mean);
         plot::radius_depth(
             &dir.join(format!("radius_depth_group{g}.svg")),
-            &format!(
-                "f = {}, spacing {}",
-                group["hardness_f"],
-                group["spacing_m"]
-                    .as_f64()
-                    .map_or("none".into(), |s| format!("{s} m"))
-            ),
+            &group_label(&plan.groups[g]),
             &plan.base.measure_points_m,
             &mean,
             Some((&p5, &p95)),
             fit.as_ref(),
         )?;
     }
-    let series: Vec<(String, Vec<(f64, f64)>)> = results["spacing_study"]
-        .as_array()
-        .unwrap()
+    let studies = spacing_studies(plan, records);
+    let series: Vec<(String, Vec<(f64, f64)>)> = studies
         .iter()
         .map(|s| {
-            let sp: Vec<Option<f64>> =
-                serde_json::from_value(s["spacings_m"].clone()).unwrap_or_default();
-            let pr: Vec<f64> =
-                serde_json::from_value(s["exceedance_probability"].clone()).unwrap_or_default();
-            let widest = sp.iter().flatten().cloned().fold(0.0, f64::max);
-            let pts = sp
+            let widest = s
+                .spacings_m
                 .iter()
-                .zip(pr)
-                .map(|(s, p)| (s.unwrap_or(widest * 1.25 + 1.0), p))
+                .filter_map(|v| v.as_f64())
+                .fold(0.0, f64::max);
+            let pts = s
+                .spacings_m
+                .iter()
+                .zip(&s.exceedance_probability)
+                .map(|(v, &p)| (v.as_f64().unwrap_or(widest * 1.25 + 1.0), p))
                 .collect();
-            (format!("f = {}", s["hardness_f"]), pts)
+            let other: Vec<String> = s
+                .grid
+                .iter()
+                .filter(|(k, _)| k.as_str() != "hardness_f")
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect();
+            let label = if other.is_empty() {
+                format!("f = {}", s.hardness_f)
+            } else {
+                format!("f = {}, {}", s.hardness_f, other.join(", "))
+            };
+            (label, pts)
         })
         .collect();
     plot::lines(
@@ -280,7 +440,8 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) 
     Ok(results)
 }
 
-/// Reads shard folders, checks they belong to one sweep and cover it, and returns the records.
+/// Reads shard folders, checks each shard (checksum, fingerprint, every field) and that they
+/// belong to one sweep and cover it, and returns the records.
 pub fn merge_shards(
     plan_fingerprint: Option<&str>,
     dirs: &[std::path::PathBuf],
@@ -302,6 +463,8 @@ pub fn merge_shards(
         let text = std::fs::read_to_string(&path).map_err(|e| Error::file(path.display(), e))?;
         let s: ShardFile =
             serde_json::from_str(&text).map_err(|e| Error::file(path.display(), e))?;
+        s.validate()
+            .map_err(|why| Error::file(path.display(), format!("refused: {why}")))?;
         shards.push(s);
         read_dirs.push(d);
     }
@@ -330,15 +493,25 @@ pub fn merge_shards(
     let count = first.shard.count;
     let total = first.total_instances;
     let mut have = vec![false; count as usize];
-    for s in &shards {
-        if s.shard.count != count || s.total_instances != total {
+    for (s, d) in shards.iter().zip(&dirs) {
+        if s.shard.count != count {
             return Err(Error::invalid(
                 "shard",
                 format!("{}/{}", s.shard.index, s.shard.count),
-                "shards were cut differently",
+                &format!(
+                    "{} was cut into {} shards, the others into {count} (a shard left from another submission?)",
+                    d.display(),
+                    s.shard.count
+                ),
             ));
         }
-        have[s.shard.index as usize] = true;
+        if std::mem::replace(&mut have[s.shard.index as usize], true) {
+            return Err(Error::invalid(
+                "shard",
+                format!("{}/{count}", s.shard.index),
+                &format!("given twice ({})", d.display()),
+            ));
+        }
     }
     let missing: Vec<String> = (0..count)
         .filter(|&i| !have[i as usize])
@@ -353,13 +526,6 @@ pub fn merge_shards(
     }
     let mut records: Vec<InstanceRecord> = shards.into_iter().flat_map(|s| s.records).collect();
     records.sort_by_key(|r| r.index);
-    records.dedup_by_key(|r| r.index);
-    if records.len() as u32 != total {
-        return Err(Error::invalid(
-            "records",
-            records.len(),
-            &format!("expected {total} instances"),
-        ));
-    }
+    debug_assert_eq!(records.len() as u32, total);
     Ok((sweep, records))
 }

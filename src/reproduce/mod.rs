@@ -281,18 +281,14 @@ fn spacing(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<Spa
         cfg,
     ))?;
     let records = run_range(&plan, 0..plan.total_instances(), engine, &|_| {})?;
-    let res = results_json(&plan, &records);
-    Ok(res["spacing_study"]
-        .as_array()
+    Ok(crate::report::results::spacing_studies(&plan, &records)
         .into_iter()
-        .flatten()
         .map(|s| SpacingResult {
-            hardness_f: s["hardness_f"].as_f64().unwrap_or(f64::NAN),
-            spacings_m: serde_json::from_value(s["spacings_m"].clone()).unwrap_or_default(),
-            exceedance_probability: serde_json::from_value(s["exceedance_probability"].clone())
-                .unwrap_or_default(),
-            recommended_spacing_m: s["recommended_spacing_m"].as_f64(),
-            jump_rule_spacing_m: s["jump_rule_spacing_m"].as_f64(),
+            hardness_f: s.hardness_f,
+            spacings_m: s.spacings_m.iter().map(|v| v.as_f64()).collect(),
+            exceedance_probability: s.exceedance_probability,
+            recommended_spacing_m: s.recommended_spacing_m.as_f64(),
+            jump_rule_spacing_m: s.jump_rule_spacing_m,
         })
         .collect())
 }

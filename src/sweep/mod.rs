@@ -1,5 +1,6 @@
 //! Monte Carlo sweeps: the sweep file, the validated plan and its sampling, and running it.
 
+pub mod estimate;
 pub mod plan;
 pub mod run;
 pub mod schema;

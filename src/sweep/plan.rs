@@ -84,6 +84,18 @@ impl SweepPlan {
                 .map_err(|e| prefix(e, "overrides."))?;
         }
         base.validate().map_err(|e| prefix(e, "overrides."))?;
+        // Refuse a grid too large to hold before building it (each group keeps its Params).
+        let points = file
+            .grid
+            .values()
+            .fold(1u128, |n, levels| n * levels.len().max(1) as u128);
+        if points > MAX_GROUPS as u128 {
+            return Err(Error::invalid(
+                "grid",
+                format!("{points} points"),
+                &format!("at most {MAX_GROUPS} grid points (split the sweep into several files)"),
+            ));
+        }
         // Grid: the cartesian product of the axes, in file order (BTreeMap: by name).
         let mut groups = vec![Group {
             values: vec![],
@@ -240,6 +252,64 @@ impl SweepPlan {
             )
         })?;
         Ok((p, drawn))
+    }
+}
+
+/// The largest grid a sweep file may describe.
+pub const MAX_GROUPS: usize = 100_000;
+
+/// What a preflight found: warnings to print (implausible values, counted per field).
+#[derive(Clone, Debug, Default)]
+pub struct Preflight {
+    pub warnings: Vec<String>,
+}
+
+impl SweepPlan {
+    /// Checks every instance of `range` before anything runs: the model's validity and the
+    /// step limit (errors naming the instance and its drawn values), and the plausible ranges
+    /// (one warning per field with the count and the first instance).
+    pub fn preflight(&self, range: std::ops::Range<u32>) -> Result<Preflight> {
+        use crate::model::limits;
+        let mut odd: std::collections::BTreeMap<&'static str, (u64, u32, f64, String)> =
+            Default::default();
+        for index in range.clone() {
+            let (p, drawn) = self.instance(index)?;
+            let name = |e: Error| {
+                let values: Vec<String> = self
+                    .random
+                    .iter()
+                    .zip(&drawn)
+                    .map(|((n, _), v)| format!("{n} = {v:.6}"))
+                    .collect();
+                let group = self.groups[self.group_of(index)]
+                    .values
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {}", v.map_or("none".into(), |x| x.to_string())));
+                let all: Vec<String> = group.chain(values).collect();
+                Error::invalid(
+                    "instance",
+                    format!("{index} ({})", all.join(", ")),
+                    &e.to_string(),
+                )
+            };
+            limits::validity(&p).map_err(name)?;
+            limits::check_step(&p, self.file.sweep.allow_coarse_dt).map_err(name)?;
+            for w in limits::implausible(&p) {
+                let e = odd
+                    .entry(w.field)
+                    .or_insert((0, index, w.value, w.to_string()));
+                e.0 += 1;
+            }
+        }
+        let n = range.len();
+        Ok(Preflight {
+            warnings: odd
+                .into_values()
+                .map(|(count, first, _, text)| {
+                    format!("{count} of {n} instances: {text} (first: instance {first})")
+                })
+                .collect(),
+        })
     }
 }
 

@@ -36,6 +36,18 @@ pub struct SweepSection {
     pub seed: u64,
     #[serde(default)]
     pub design: Design,
+    /// Accept instances whose state diverged: they are counted per group, left out of every
+    /// statistic and fit, and counted as exceeding in the spacing study. Without it a sweep
+    /// with a diverged instance writes no results.json and exits non-zero.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub allow_diverged: bool,
+    /// Run instances whose time step is above their step limit (experts only).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub allow_coarse_dt: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 fn default_preset() -> String {

@@ -1,0 +1,142 @@
+//! The stabilizer-spacing study: per combination of every grid axis other than the spacing,
+//! the exceedance probability of each spacing with its Wilson interval, the recommended
+//! spacing and the paper's jump rule.
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::stats::wilson95;
+
+/// One spacing level of one study: how many rods exceeded, of how many counted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpacingCell {
+    /// None: no stabilizers.
+    pub spacing_m: Option<f64>,
+    pub exceeding: u64,
+    pub counted: u64,
+    /// Mean maximum radius per measure point (healthy rods), for the jump rule.
+    pub mean_max_radius_mm: Vec<f64>,
+}
+
+/// The study of one combination of the other grid axes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpacingStudy {
+    pub hardness_f: f64,
+    /// The other grid axes' values (name → value) this study holds fixed.
+    pub grid: serde_json::Map<String, serde_json::Value>,
+    pub spacings_m: Vec<serde_json::Value>,
+    pub exceedance_probability: Vec<f64>,
+    pub exceedance_ci95: Vec<[f64; 2]>,
+    pub instances: Vec<u64>,
+    pub radius_limit_mm: f64,
+    pub target_probability: f64,
+    /// A spacing in m; "none" when no stabilizers are needed (the no-stabilizer level
+    /// qualifies); null when no spacing of the grid qualifies (see `recommendation`).
+    pub recommended_spacing_m: serde_json::Value,
+    /// The recommendation in words, e.g. "8 m", "no stabilizers needed", or why there is none.
+    pub recommendation: String,
+    pub jump_rule_spacing_m: Option<f64>,
+}
+
+/// Sorts the cells by spacing ("none" widest) and evaluates the study.
+pub fn study(
+    hardness_f: f64,
+    grid: serde_json::Map<String, serde_json::Value>,
+    mut cells: Vec<SpacingCell>,
+    radius_limit_mm: f64,
+    target_probability: f64,
+    jump_mm: f64,
+    measure_points_m: &[f64],
+) -> SpacingStudy {
+    cells.sort_by(|a, b| {
+        a.spacing_m
+            .unwrap_or(f64::INFINITY)
+            .total_cmp(&b.spacing_m.unwrap_or(f64::INFINITY))
+    });
+    let mut probability = vec![];
+    let mut ci = vec![];
+    let mut widest_ok: Option<Option<f64>> = None;
+    for c in &cells {
+        let p = c.exceeding as f64 / c.counted.max(1) as f64;
+        probability.push(p);
+        ci.push(wilson95(c.exceeding, c.counted));
+        if c.counted > 0 && p <= target_probability {
+            widest_ok = Some(c.spacing_m);
+        }
+    }
+    let (recommended, recommendation) = match widest_ok {
+        Some(Some(s)) => (serde_json::json!(s), format!("{s} m")),
+        Some(None) => ("none".into(), "no stabilizers needed".into()),
+        None => (
+            serde_json::Value::Null,
+            format!(
+                "no spacing in the grid keeps P(radius > {radius_limit_mm} mm) at most {target_probability}"
+            ),
+        ),
+    };
+    // The paper's rule on the widest level: the first point whose mean maximum radius exceeds
+    // point 1's by the jump.
+    let jump = cells.last().and_then(|c| {
+        let m = &c.mean_max_radius_mm;
+        (1..m.len())
+            .find(|&k| m[k] - m[0] >= jump_mm)
+            .map(|k| measure_points_m[k])
+    });
+    SpacingStudy {
+        hardness_f,
+        grid,
+        spacings_m: cells
+            .iter()
+            .map(|c| c.spacing_m.map_or("none".into(), |s| serde_json::json!(s)))
+            .collect(),
+        exceedance_probability: probability,
+        exceedance_ci95: ci,
+        instances: cells.iter().map(|c| c.counted).collect(),
+        radius_limit_mm,
+        target_probability,
+        recommended_spacing_m: recommended,
+        recommendation,
+        jump_rule_spacing_m: jump,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cell(s: Option<f64>, k: u64, n: u64) -> SpacingCell {
+        SpacingCell {
+            spacing_m: s,
+            exceeding: k,
+            counted: n,
+            mean_max_radius_mm: vec![1.0, 1.5, 3.0],
+        }
+    }
+
+    #[test]
+    fn none_needed_and_nothing_qualifies_are_distinct() {
+        let pts = [4.0, 8.0, 12.0];
+        let all_ok = study(
+            3.7,
+            Default::default(),
+            vec![cell(None, 0, 10), cell(Some(4.0), 0, 10)],
+            30.0,
+            0.1,
+            1.0,
+            &pts,
+        );
+        assert_eq!(all_ok.recommended_spacing_m, serde_json::json!("none"));
+        assert_eq!(all_ok.spacings_m[1], serde_json::json!("none"));
+        let none_ok = study(
+            3.7,
+            Default::default(),
+            vec![cell(Some(4.0), 5, 10), cell(None, 9, 10)],
+            30.0,
+            0.1,
+            1.0,
+            &pts,
+        );
+        assert!(none_ok.recommended_spacing_m.is_null());
+        assert!(none_ok.recommendation.starts_with("no spacing in the grid"));
+        assert_eq!(none_ok.jump_rule_spacing_m, Some(12.0));
+    }
+}

@@ -1,0 +1,98 @@
+//! What a sweep will cost before it starts: peak memory (the per-instance table is held until
+//! the run ends, as the merge's exactness needs today) and, on the CPU backend, time; a run that
+//! cannot fit this machine's memory is refused before it allocates anything.
+
+use crate::backend::Engine;
+use crate::error::{Error, Result};
+use crate::sweep::plan::SweepPlan;
+
+/// Peak bytes per instance: its record in memory (measured 5.5 KB at 5 measure points) plus its
+/// share of the shard.json text written at the end (2.5 KB), with margin.
+pub const BYTES_PER_INSTANCE: u64 = 9 * 1024;
+/// The process without instances (tables, batches in flight, the binary).
+pub const BASE_BYTES: u64 = 64 << 20;
+/// The CPU backend's measured throughput per thread at 40 cells (docs/PERFORMANCE.md: 2.2e6
+/// instance-steps/s on this project's 2 cores); it scales about as 1/cells.
+pub const CPU_STEPS_PER_THREAD_S: f64 = 1.1e6;
+
+#[derive(Clone, Debug)]
+pub struct Estimate {
+    pub instances: u64,
+    pub instance_steps: f64,
+    pub bytes: u64,
+    pub available_bytes: Option<u64>,
+    /// None where the backend's speed is not known in advance (a GPU).
+    pub seconds_known: bool,
+    pub seconds: f64,
+}
+
+/// The estimate for `instances` instances of `plan` on `engine`.
+pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
+    let instance_steps = instances as f64 * plan.base.steps() as f64;
+    let cells = plan.base.cells as f64;
+    let (seconds_known, seconds) = match engine {
+        Engine::Cpu { threads } => {
+            let n = if *threads == 0 {
+                rayon::current_num_threads()
+            } else {
+                *threads
+            };
+            let rate = CPU_STEPS_PER_THREAD_S * n as f64 * 40.0 / cells;
+            (true, instance_steps / rate)
+        }
+        Engine::Gpu(_) => (false, 0.0),
+    };
+    Estimate {
+        instances,
+        instance_steps,
+        bytes: BASE_BYTES + instances * BYTES_PER_INSTANCE,
+        available_bytes: available_memory(),
+        seconds_known,
+        seconds,
+    }
+}
+
+/// MemAvailable from /proc/meminfo (Linux); None elsewhere.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+impl Estimate {
+    /// Refuses a run whose memory estimate exceeds 90 % of what this machine has available.
+    pub fn check(&self) -> Result<()> {
+        if let Some(avail) = self.available_bytes {
+            if self.bytes as f64 > 0.9 * avail as f64 {
+                return Err(Error::invalid(
+                    "sweep.instances",
+                    format!("{} (in this run)", self.instances),
+                    &format!(
+                        "needs about {:.1} GB of memory, this machine has {:.1} GB available; split it into shards (--shard i/n) or run fewer instances",
+                        self.bytes as f64 / 1e9,
+                        avail as f64 / 1e9
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for Estimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "estimate: {} instances, {:.3e} instance-steps, peak memory about {:.0} MB",
+            self.instances,
+            self.instance_steps,
+            self.bytes as f64 / 1e6
+        )?;
+        if self.seconds_known {
+            write!(f, ", about {:.0} s on the CPU backend", self.seconds)
+        } else {
+            write!(f, " (GPU time is not estimated before it runs)")
+        }
+    }
+}
