@@ -474,9 +474,11 @@ fn observe(d: vec4<f32>, count: f32) {
         acc_add(base + SLOT_RADIUS_M2, delta * (radius - mean_new));
         let v = axial_vibration(d, node, wt);
         acc_max(base + SLOT_AXIAL_PEAK, abs(v));
-        if mean_crossing(base, v, count) {
+        let last = state[at(cfg.acc + base + SLOT_AXIAL_LAST)];
+        if count > 1.0 && v * last < 0.0 {
             acc_add(base + SLOT_AXIAL_CROSSINGS, 1.0);
         }
+        state[at(cfg.acc + base + SLOT_AXIAL_LAST)] = v;
         let normal_force = state[at(cfg.normal + u32(m.z))];
         let touching = normal_force > 0.0;
         let was = state[at(cfg.acc + base + SLOT_IN_CONTACT)] > 0.0;
@@ -516,17 +518,6 @@ fn observe(d: vec4<f32>, count: f32) {
     }
     acc_mean(g + SLOT_FRICTION_MEAN, friction, count);
     acc_mean(g + SLOT_NORMAL_SUM_MEAN, normal, count);
-}
-
-// observe::mean_crossing on measure point slots `base`.
-fn mean_crossing(base: u32, v: f32, count: f32) -> bool {
-    let mean = state[at(cfg.acc + base + SLOT_AXIAL_MEAN)];
-    let mean_new = mean + (v - mean) / count;
-    let deviation = v - mean_new;
-    let crossed = count > 1.0 && deviation * state[at(cfg.acc + base + SLOT_AXIAL_LAST)] < 0.0;
-    state[at(cfg.acc + base + SLOT_AXIAL_MEAN)] = mean_new;
-    state[at(cfg.acc + base + SLOT_AXIAL_LAST)] = deviation;
-    return crossed;
 }
 
 fn acc_mean(slot: u32, x: f32, count: f32) {

@@ -10,8 +10,10 @@ pub struct PointObservables {
     pub mean_radius_mm: f64,
     pub radius_variance_mm2: f64,
     pub peak_axial_velocity_mm_s: f64,
-    /// Crossings of the axial velocity through its running mean, over twice the observed
-    /// time: its dominant frequency (see `mean_crossing`).
+    /// Zero crossings of the axial vibration velocity (the physical velocity less the nominal
+    /// feed) over twice the observed time: its dominant frequency. The signal's mean is zero up
+    /// to the axial offset's change over the observed time divided by that time (the rod
+    /// advances at the feed), so zero crossings are its mean crossings.
     pub axial_frequency_hz: f64,
     /// Free→contact transitions at the nearest node after the settling time; a node already
     /// on the wall when observation starts has made no impact.
@@ -58,23 +60,6 @@ impl Observables {
     }
 }
 
-/// One step of the mean-crossing counter, on the value `v` at observed step `count` (1-based):
-/// updates the running mean and the last deviation from it and returns whether the signal
-/// crossed its mean. The WGSL `mean_crossing` is its twin.
-pub fn mean_crossing<R: crate::real::Real>(
-    v: R,
-    count: R,
-    mean: &mut R,
-    last_deviation: &mut R,
-) -> bool {
-    let mean_new = *mean + (v - *mean) / count;
-    let deviation = v - mean_new;
-    let crossed = count > R::one() && deviation * *last_deviation < R::zero();
-    *mean = mean_new;
-    *last_deviation = deviation;
-    crossed
-}
-
 /// Whether one lane's state has left its bounds: any probe non-finite (a NaN or ∞ anywhere in
 /// a system spreads through its banded solve to every DOF, so one DOF per system shows it), or
 /// the largest penetration past `bound` or NaN. The WGSL `state_diverged` is its twin.
@@ -94,9 +79,7 @@ pub mod slot {
     pub const CONTACT_STEPS: usize = 7;
     pub const IN_CONTACT: usize = 8;
     pub const NORMAL_PEAK: usize = 9;
-    /// Running mean of the axial velocity (the level `AXIAL_LAST`'s deviation is taken from).
-    pub const AXIAL_MEAN: usize = 10;
-    pub const PER_POINT: usize = 11;
+    pub const PER_POINT: usize = 10;
     // Global slots, after the points.
     pub const RADIUS_ANY_MAX: usize = 0;
     pub const PENETRATION_MAX: usize = 1;

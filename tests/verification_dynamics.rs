@@ -236,6 +236,8 @@ fn a_spin_up_starts_without_a_velocity_kick() {
     coarse.spin_up_s = 0.5;
     coarse.settle_s = 0.1;
     coarse.perturbation_std = 0.0;
+    // Friction resolved at this step (limits::friction_step), so that only the start differs.
+    coarse.friction_regularisation_m_s = 0.1;
     let mut fine = coarse.clone();
     fine.dt_s = coarse.dt_s / 2.0;
     let (a, b) = (bit_speed_series(&coarse), bit_speed_series(&fine));

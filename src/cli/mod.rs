@@ -78,6 +78,9 @@ impl RodArgs {
         for w in auger::model::limits::implausible(&p) {
             eprintln!("warning: {w}");
         }
+        if let Some(w) = auger::model::limits::friction_warning(&p) {
+            eprintln!("warning: {w}");
+        }
         Ok(p)
     }
 }

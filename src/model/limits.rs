@@ -7,7 +7,8 @@
 //! step must be a stated fraction of the shortest. The fractions come from the Δt-halving study
 //! in the README ("Time step"): on the paper's cases (f = 4.65, 3.7, 2.7, with and without
 //! stabilizers, 10 s) a step at the limit changes no observable by more than 1 % against Δt/2
-//! (`tests/step_limit.rs` keeps it so).
+//! (`tests/step_limit.rs` keeps it so), with the friction regularisation at 0.1 m/s: the
+//! regularised friction's own time scale is flagged, not refused (`friction_step`).
 
 use crate::error::{Error, Result};
 use crate::model::params::Params;
@@ -16,7 +17,7 @@ use crate::model::params::Params;
 pub const CONTACT_STEPS_PER_PERIOD: f64 = 25.0;
 /// Steps per friction time τ_f = J·v_reg/(μ·W·R²): the time in which the regularised
 /// friction's slope (μ·W/v_reg, explicit) changes a resting node's spin by v_reg/R.
-pub const FRICTION_STEPS_PER_TIME: f64 = 5.0;
+pub const FRICTION_STEPS_PER_TIME: f64 = 7.5;
 /// Steps per pick passage 2π/(n_picks·Ω), the bit's fastest forcing.
 pub const PICK_STEPS_PER_PERIOD: f64 = 200.0;
 /// Steps per knot interval of the pick-load perturbation (a fifth of its correlation time).
@@ -37,8 +38,6 @@ pub fn step_limit(p: &Params) -> StepLimit {
     use std::f64::consts::TAU;
     let dl = p.cell_length_m();
     let node_mass = p.mass_per_m() * dl;
-    let node_inertia = p.density_kg_m3 * p.polar_moment_m4 * dl;
-    let node_weight = node_mass * p.gravity_m_s2 * p.incline_deg.to_radians().cos();
     let fitted = p.stabilizer_spacing_m.is_some();
     let mut scales: Vec<(f64, String)> = vec![];
     let mut contact = |what: &str, k: f64| {
@@ -54,27 +53,6 @@ pub fn step_limit(p: &Params) -> StepLimit {
     contact("wall", p.wall_stiffness_n_per_m());
     if fitted {
         contact("stabilizer", p.stabilizer_stiffness_n_per_m);
-    }
-    let mut friction = |what: &str, mu: f64, radius: f64| {
-        if mu > 0.0 && node_weight > 0.0 {
-            let tau = node_inertia * p.friction_regularisation_m_s / (mu * node_weight * radius * radius);
-            scales.push((
-                tau / FRICTION_STEPS_PER_TIME,
-                format!(
-                    "the {what} friction's time {:.3} ms (μ = {mu}, v_reg = {} m/s) over {FRICTION_STEPS_PER_TIME}",
-                    1e3 * tau,
-                    p.friction_regularisation_m_s
-                ),
-            ));
-        }
-    };
-    friction("wall", p.wall_friction, p.rod_radius_m());
-    if fitted {
-        friction(
-            "stabilizer",
-            p.stabilizer_friction,
-            p.rod_radius_m() + 0.5 * p.stabilizer_oversize_m,
-        );
     }
     let pick_period = TAU / (p.picks as f64 * p.omega_rad_s());
     scales.push((
@@ -107,6 +85,52 @@ pub fn step_limit(p: &Params) -> StepLimit {
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .expect("the contact scale is always there");
     StepLimit { dt_max_s, reason }
+}
+
+/// The regularised friction's step: τ_f/`FRICTION_STEPS_PER_TIME` with τ_f = J·v_reg/(μ·W·R²)
+/// for the wall (and the stabilizers when fitted). Not part of `step_limit`: with the paper
+/// preset's v_reg = 0.01 m/s it is 2e-5 s, and at f ≈ 4.65 the stick–slip it governs is
+/// chaotic and does not converge in Δt at any practical step (README, "Time step"); a step
+/// above it is flagged (`friction_warning`), not refused. With v_reg = 0.1 m/s it is 2e-4 s
+/// and the paper's cases converge.
+pub fn friction_step(p: &Params) -> Option<StepLimit> {
+    let dl = p.cell_length_m();
+    let node_inertia = p.density_kg_m3 * p.polar_moment_m4 * dl;
+    let node_weight = p.mass_per_m() * dl * p.gravity_m_s2 * p.incline_deg.to_radians().cos();
+    let mut kinds = vec![("wall", p.wall_friction, p.rod_radius_m())];
+    if p.stabilizer_spacing_m.is_some() {
+        kinds.push((
+            "stabilizer",
+            p.stabilizer_friction,
+            p.rod_radius_m() + 0.5 * p.stabilizer_oversize_m,
+        ));
+    }
+    kinds
+        .into_iter()
+        .filter(|&(_, mu, _)| mu > 0.0 && node_weight > 0.0)
+        .map(|(what, mu, radius)| {
+            let tau = node_inertia * p.friction_regularisation_m_s / (mu * node_weight * radius * radius);
+            StepLimit {
+                dt_max_s: tau / FRICTION_STEPS_PER_TIME,
+                reason: format!(
+                    "the {what} friction's time {:.3} ms (μ = {mu}, v_reg = {} m/s) over {FRICTION_STEPS_PER_TIME}",
+                    1e3 * tau,
+                    p.friction_regularisation_m_s
+                ),
+            }
+        })
+        .min_by(|a, b| a.dt_max_s.total_cmp(&b.dt_max_s))
+}
+
+/// A flag when `p`'s step does not resolve the regularised friction (see `friction_step`).
+pub fn friction_warning(p: &Params) -> Option<String> {
+    let f = friction_step(p)?;
+    (p.dt_s > f.dt_max_s * (1.0 + 1e-9)).then(|| {
+        format!(
+            "dt_s = {} does not resolve the regularised wall friction (needs {:.2e} s: {}); stick–slip observables (peak axial velocity, bit speed, penetration) may change by 10 % or more with dt_s; friction_regularisation_m_s = 0.1 resolves it at the default step",
+            p.dt_s, f.dt_max_s, f.reason
+        )
+    })
 }
 
 /// Refuses a step above `p`'s limit unless `allow_coarse` (the expert override).
@@ -259,6 +283,14 @@ mod tests {
             assert!(implausible(&p).is_empty());
             validity(&p).unwrap();
         }
+    }
+
+    #[test]
+    fn the_papers_friction_is_flagged_and_a_wider_regularisation_is_not() {
+        let mut p = Params::paper();
+        assert!(friction_warning(&p).is_some());
+        p.friction_regularisation_m_s = 0.1;
+        assert!(friction_warning(&p).is_none(), "{:?}", friction_step(&p));
     }
 
     #[test]

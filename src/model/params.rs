@@ -145,7 +145,7 @@ impl Params {
             wall_yield_m: 0.002,
             wall_friction: 0.3,
             axial_friction: 0.3,
-            friction_regularisation_m_s: 0.1,
+            friction_regularisation_m_s: 0.01,
             stabilizer_spacing_m: None,
             stabilizer_oversize_m: 0.025,
             stabilizer_stiffness_n_per_m: 1.0e8,

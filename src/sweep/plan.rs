@@ -300,6 +300,10 @@ impl SweepPlan {
                     .or_insert((0, index, w.value, w.to_string()));
                 e.0 += 1;
             }
+            if let Some(w) = limits::friction_warning(&p) {
+                let e = odd.entry("dt_s").or_insert((0, index, p.dt_s, w));
+                e.0 += 1;
+            }
         }
         let n = range.len();
         Ok(Preflight {

@@ -500,14 +500,14 @@ impl<'t, R: Real> Batch<'t, R> {
                 let v1 = self.v_axial_new[j1] - s_dot * w0 * g1;
                 let v = v0 + wt * (v1 - v0);
                 acc[a(base + slot::AXIAL_PEAK)] = acc[a(base + slot::AXIAL_PEAK)].max(v.abs());
-                let (mut mean_v, mut last) =
-                    (acc[a(base + slot::AXIAL_MEAN)], acc[a(base + slot::AXIAL_LAST)]);
-                if observe::mean_crossing(v, count, &mut mean_v, &mut last) {
+                // Zero crossings of the vibration velocity (its mean is zero: see
+                // PointObservables::axial_frequency_hz).
+                let last = acc[a(base + slot::AXIAL_LAST)];
+                if count > R::one() && v * last < R::zero() {
                     acc[a(base + slot::AXIAL_CROSSINGS)] =
                         acc[a(base + slot::AXIAL_CROSSINGS)] + R::one();
                 }
-                acc[a(base + slot::AXIAL_MEAN)] = mean_v;
-                acc[a(base + slot::AXIAL_LAST)] = last;
+                acc[a(base + slot::AXIAL_LAST)] = v;
                 let fn_ = self.normal[m.nearest * lanes + l];
                 let touching = fn_ > R::zero();
                 let was = acc[a(base + slot::IN_CONTACT)] > R::zero();

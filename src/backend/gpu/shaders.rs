@@ -33,7 +33,6 @@ pub fn constants() -> String {
         ("SLOT_CONTACT_STEPS", slot::CONTACT_STEPS as u32),
         ("SLOT_IN_CONTACT", slot::IN_CONTACT as u32),
         ("SLOT_NORMAL_PEAK", slot::NORMAL_PEAK as u32),
-        ("SLOT_AXIAL_MEAN", slot::AXIAL_MEAN as u32),
         ("SLOT_PER_POINT", slot::PER_POINT as u32),
         ("SLOT_RADIUS_ANY_MAX", slot::RADIUS_ANY_MAX as u32),
         ("SLOT_PENETRATION_MAX", slot::PENETRATION_MAX as u32),
