@@ -64,7 +64,7 @@ impl Observables {
 /// a system spreads through its banded solve to every DOF, so one DOF per system shows it), or
 /// the largest penetration past `bound` or NaN. The WGSL `state_diverged` is its twin.
 pub fn state_diverged<R: crate::real::Real>(probes: [R; 4], max_penetration: R, bound: R) -> bool {
-    probes.iter().any(|p| !p.is_finite()) || !(max_penetration <= bound)
+    probes.iter().any(|p| !p.is_finite()) || max_penetration.is_nan() || max_penetration > bound
 }
 
 /// Accumulator slots per measure point, in order; the GPU's observables buffer uses the same.
@@ -134,6 +134,7 @@ pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Obser
         bit_bounce_fraction: acc[g + slot::BOUNCE_STEPS] / n,
         mean_feed_friction_n: acc[g + slot::FRICTION_MEAN],
         mean_total_normal_force_n: acc[g + slot::NORMAL_SUM_MEAN],
-        diverged_at_s: (acc[g + slot::DIVERGED_STEP] > 0.0).then(|| acc[g + slot::DIVERGED_STEP] * dt),
+        diverged_at_s: (acc[g + slot::DIVERGED_STEP] > 0.0)
+            .then(|| acc[g + slot::DIVERGED_STEP] * dt),
     }
 }

@@ -346,3 +346,35 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
         }
     }
 }
+
+#[test]
+fn gpu_and_cpu_flag_the_same_diverged_instances() {
+    let Some(gpu) = gpu_or_skip("gpu_and_cpu_flag_the_same_diverged_instances") else {
+        return;
+    };
+    let mut p = Params::paper();
+    p.duration_s = 0.6;
+    p.settle_s = 0.2;
+    let tables = Tables::<f32>::new(&p);
+    // Instances 1 and 3 on a wall 2500 times too stiff: their state leaves its bounds early.
+    let mut stiff = p.clone();
+    stiff.wall_stiffness_per_hardness_n_per_m = 1.0e10;
+    let params: Vec<InstanceParams> = (0..4)
+        .map(|i| InstanceParams::new(if i % 2 == 1 { &stiff } else { &p }, 3, i))
+        .collect();
+    let cpu = Engine::cpu(1).run(&tables, &params, &|_| {}).unwrap();
+    let run = gpu
+        .run(&tables, &params, &RunOptions::default(), &|_| {})
+        .unwrap();
+    for (i, (c, g)) in cpu.iter().zip(&run.observables).enumerate() {
+        println!(
+            "instance {i}: cpu diverged at {:?}, gpu at {:?}",
+            c.diverged_at_s, g.diverged_at_s
+        );
+        assert_eq!(c.diverged(), i % 2 == 1, "cpu, instance {i}");
+        assert_eq!(g.diverged(), i % 2 == 1, "gpu, instance {i}");
+    }
+    // The healthy lanes are untouched by their diverged neighbours.
+    let alone = Engine::cpu(1).run(&tables, &params[..1], &|_| {}).unwrap();
+    assert_eq!(alone[0], cpu[0]);
+}

@@ -16,7 +16,11 @@ use rayon::prelude::*;
 fn observables(o: &Observables, p: &Params) -> Vec<(String, f64, f64)> {
     let own = |v: f64| v.abs();
     let mut v = vec![
-        ("max_radius_any_mm".into(), o.max_radius_any_mm, own(o.max_radius_any_mm)),
+        (
+            "max_radius_any_mm".into(),
+            o.max_radius_any_mm,
+            own(o.max_radius_any_mm),
+        ),
         (
             "max_penetration_mm".into(),
             o.max_penetration_mm,
@@ -25,7 +29,11 @@ fn observables(o: &Observables, p: &Params) -> Vec<(String, f64, f64)> {
         ("bit_speed_fluctuation".into(), o.bit_speed_fluctuation, 1.0),
         ("min_bit_speed_ratio".into(), o.min_bit_speed_ratio, 1.0),
         ("bit_bounce_fraction".into(), o.bit_bounce_fraction, 1.0),
-        ("mean_feed_friction_n".into(), o.mean_feed_friction_n, own(o.mean_feed_friction_n)),
+        (
+            "mean_feed_friction_n".into(),
+            o.mean_feed_friction_n,
+            own(o.mean_feed_friction_n),
+        ),
         (
             "mean_total_normal_force_n".into(),
             o.mean_total_normal_force_n,
@@ -36,17 +44,29 @@ fn observables(o: &Observables, p: &Params) -> Vec<(String, f64, f64)> {
         let n = |s: &str| format!("p{}_{s}", k + 1);
         v.push((n("max_radius_mm"), x.max_radius_mm, own(x.max_radius_mm)));
         v.push((n("mean_radius_mm"), x.mean_radius_mm, own(x.mean_radius_mm)));
-        v.push((n("radius_variance_mm2"), x.radius_variance_mm2, own(x.radius_variance_mm2)));
+        v.push((
+            n("radius_variance_mm2"),
+            x.radius_variance_mm2,
+            own(x.radius_variance_mm2),
+        ));
         v.push((
             n("peak_axial_velocity_mm_s"),
             x.peak_axial_velocity_mm_s,
             own(x.peak_axial_velocity_mm_s),
         ));
-        v.push((n("axial_frequency_hz"), x.axial_frequency_hz, own(x.axial_frequency_hz)));
+        v.push((
+            n("axial_frequency_hz"),
+            x.axial_frequency_hz,
+            own(x.axial_frequency_hz),
+        ));
         // Impacts: a count; its 1 % is taken of at least 100, so one impact either way passes.
         v.push((n("impacts"), x.impacts, x.impacts.abs().max(100.0)));
         v.push((n("contact_fraction"), x.contact_fraction, 1.0));
-        v.push((n("peak_normal_force_n"), x.peak_normal_force_n, own(x.peak_normal_force_n).max(1.0)));
+        v.push((
+            n("peak_normal_force_n"),
+            x.peak_normal_force_n,
+            own(x.peak_normal_force_n).max(1.0),
+        ));
     }
     v
 }

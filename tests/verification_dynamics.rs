@@ -250,3 +250,16 @@ fn a_spin_up_starts_without_a_velocity_kick() {
     // Measured: 2.4e-4 started consistently, 1.8e-3 with the at-rest history.
     assert!(worst < 6e-4, "Δt and Δt/2 differ by {worst:.3e} in ω_bit/Ω");
 }
+
+#[test]
+fn a_node_resting_on_the_wall_makes_no_impacts() {
+    // Without stabilizers points 2–5 lie on the wall throughout (contact fraction 1): a node
+    // that never leaves the wall has hit it zero times.
+    let o = run_one::<f32>(&short_paper(2.0), 1);
+    for (k, pt) in o.points.iter().enumerate().skip(1) {
+        if pt.contact_fraction == 1.0 {
+            assert_eq!(pt.impacts, 0.0, "point {}", k + 1);
+        }
+    }
+    assert!(o.points[1..].iter().any(|pt| pt.contact_fraction == 1.0));
+}

@@ -78,8 +78,12 @@ impl RodArgs {
         for w in auger::model::limits::implausible(&p) {
             eprintln!("warning: {w}");
         }
-        if let Some(w) = auger::model::limits::friction_warning(&p) {
-            eprintln!("warning: {w}");
+        // Flagged when the user chose the step: the preset's own step is documented as not
+        // resolving the f ≈ 4.65 stick–slip (README, "Time step").
+        if self.dt.is_some() {
+            if let Some(w) = auger::model::limits::friction_warning(&p) {
+                eprintln!("warning: {w}");
+            }
         }
         Ok(p)
     }

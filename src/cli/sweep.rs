@@ -150,7 +150,12 @@ fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
         "mean max radius (mm) at {}; b: ensemble fit exponent (1/m)",
         points.join(", ")
     );
-    for (g, (group, r)) in plan.groups.iter().zip(res["groups"].as_array().into_iter().flatten()).enumerate() {
+    for (g, (group, r)) in plan
+        .groups
+        .iter()
+        .zip(res["groups"].as_array().into_iter().flatten())
+        .enumerate()
+    {
         let mean: Vec<String> = r["max_radius_mm"]["mean"]
             .as_array()
             .into_iter()
@@ -165,7 +170,11 @@ fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
             "  group {g} ({}): n = {}{}  radius {}  b = {b}",
             results::group_label(group),
             r["instances"],
-            if diverged > 0 { format!(" ({diverged} diverged)") } else { String::new() },
+            if diverged > 0 {
+                format!(" ({diverged} diverged)")
+            } else {
+                String::new()
+            },
             mean.join(" / ")
         );
     }
@@ -190,7 +199,11 @@ fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
             .collect();
         println!(
             "  spacing study ({}): P(radius > {} mm) at {} = {} -> recommended: {} (jump rule: {})",
-            if grid.is_empty() { "all".into() } else { grid.join(", ") },
+            if grid.is_empty() {
+                "all".into()
+            } else {
+                grid.join(", ")
+            },
             s["radius_limit_mm"],
             spacings.join(", "),
             probs.join(", "),

@@ -173,24 +173,69 @@ impl std::fmt::Display for Implausible {
 /// seen in auger drilling and in the open drill-string models MODEL.md cites. Outside them the
 /// run goes on with a warning; `validity` refuses what the model cannot represent at all.
 pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
-    ("hardness_f", 0.3, 8.0, "coal and soft rock, Protodyakonov f"),
-    ("clearance_m", 0.005, 0.2, "radial gap between flight and hole wall"),
-    ("rotary_speed_rpm", 10.0, 200.0, "auger drills turn at tens of rev/min"),
+    (
+        "hardness_f",
+        0.3,
+        8.0,
+        "coal and soft rock, Protodyakonov f",
+    ),
+    (
+        "clearance_m",
+        0.005,
+        0.2,
+        "radial gap between flight and hole wall",
+    ),
+    (
+        "rotary_speed_rpm",
+        10.0,
+        200.0,
+        "auger drills turn at tens of rev/min",
+    ),
     ("feed_speed_m_per_min", 0.05, 10.0, "auger feed rates"),
     ("wall_friction", 0.05, 0.8, "steel on coal"),
     ("axial_friction", 0.05, 0.8, "steel on coal"),
-    ("stabilizer_friction", 0.02, 0.5, "steel stabilizer frame on coal"),
-    ("wall_stiffness_per_hardness_n_per_m", 1e5, 1e8, "per node and per unit f"),
-    ("stabilizer_stiffness_n_per_m", 1e6, 1e9, "steel frame on coal"),
+    (
+        "stabilizer_friction",
+        0.02,
+        0.5,
+        "steel stabilizer frame on coal",
+    ),
+    (
+        "wall_stiffness_per_hardness_n_per_m",
+        1e5,
+        1e8,
+        "per node and per unit f",
+    ),
+    (
+        "stabilizer_stiffness_n_per_m",
+        1e6,
+        1e9,
+        "steel frame on coal",
+    ),
     ("wall_yield_m", 1e-4, 0.01, "the wall's elastic deformation"),
     ("wall_damping_ratio", 0.0, 1.0, "fraction of critical"),
     ("perturbation_std", 0.0, 0.5, "relative pick-load scatter"),
-    ("perturbation_correlation_s", 0.005, 1.0, "coal inhomogeneity time"),
-    ("specific_energy_ratio", 0.2, 3.0, "ε/σ_c of the cutting law"),
+    (
+        "perturbation_correlation_s",
+        0.005,
+        1.0,
+        "coal inhomogeneity time",
+    ),
+    (
+        "specific_energy_ratio",
+        0.2,
+        3.0,
+        "ε/σ_c of the cutting law",
+    ),
     ("cutting_force_ratio", 0.1, 2.0, "Detournay's ζ"),
     ("incline_deg", -30.0, 30.0, "coal seam dip"),
     ("length_m", 3.0, 200.0, "drill string length"),
-    ("friction_regularisation_m_s", 0.01, 0.3, "below the 1.4 m/s surface speed"),
+    (
+        "friction_regularisation_m_s",
+        0.01,
+        0.3,
+        "below the 1.4 m/s surface speed",
+    ),
 ];
 
 /// Every parameter of `p` outside its plausible range.
@@ -313,7 +358,10 @@ mod tests {
         let mut p = Params::paper();
         p.dt_s = 0.005;
         let e = check_step(&p, false).unwrap_err().to_string();
-        assert!(e.starts_with("invalid dt_s = 0.005: above the largest step"), "{e}");
+        assert!(
+            e.starts_with("invalid dt_s = 0.005: above the largest step"),
+            "{e}"
+        );
         check_step(&p, true).unwrap();
     }
 
@@ -325,6 +373,9 @@ mod tests {
         let found: Vec<&str> = implausible(&p).iter().map(|i| i.field).collect();
         assert_eq!(found, ["clearance_m", "rotary_speed_rpm"]);
         p.hardness_f = 100.0;
-        assert!(validity(&p).unwrap_err().to_string().contains("hardness_f = 100"));
+        assert!(validity(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("hardness_f = 100"));
     }
 }

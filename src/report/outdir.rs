@@ -105,7 +105,10 @@ mod tests {
 
     #[test]
     fn patterns_match_whole_names() {
-        assert!(matches("radius_depth_group*.svg", "radius_depth_group14.svg"));
+        assert!(matches(
+            "radius_depth_group*.svg",
+            "radius_depth_group14.svg"
+        ));
         assert!(!matches("radius_depth_group*.svg", "radius_depth.svg"));
         assert!(matches(".*.tmp", ".results.json.12-0.tmp"));
         assert!(!matches("results.json", "results.json.bak"));

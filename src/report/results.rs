@@ -92,7 +92,11 @@ impl ShardFile {
             let bad = if r.index != index {
                 Some(format!("record index {} where {index} belongs", r.index))
             } else if r.group != plan.group_of(index) {
-                Some(format!("group = {} (it is {})", r.group, plan.group_of(index)))
+                Some(format!(
+                    "group = {} (it is {})",
+                    r.group,
+                    plan.group_of(index)
+                ))
             } else if r.drawn.len() != plan.random.len() {
                 Some(format!("{} drawn values", r.drawn.len()))
             } else if r.observables.points.len() != points {
@@ -223,7 +227,10 @@ pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
             }
         }
         let fit = exponential_fit(&d, &r);
-        let any: Vec<f64> = rec.iter().map(|r| r.observables.max_radius_any_mm).collect();
+        let any: Vec<f64> = rec
+            .iter()
+            .map(|r| r.observables.max_radius_any_mm)
+            .collect();
         groups.push(json!({
             "hardness_f": group.params.hardness_f,
             "spacing_m": group.params.stabilizer_spacing_m,
@@ -277,7 +284,11 @@ pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<S
         records.len(),
         groups.join(", "),
         first.index,
-        if drawn.is_empty() { "no random draws".into() } else { drawn.join(", ") },
+        if drawn.is_empty() {
+            "no random draws".into()
+        } else {
+            drawn.join(", ")
+        },
         first.observables.diverged_at_s.unwrap_or(f64::NAN)
     ))
 }
@@ -334,7 +345,13 @@ pub fn write_instances_csv(
         row.extend(r.drawn.iter().map(|v| v.to_string()));
         let o = &r.observables;
         // A diverged instance has no observables: empty cells, never numbers that look real.
-        let cell = |v: f64| if o.diverged() { String::new() } else { v.to_string() };
+        let cell = |v: f64| {
+            if o.diverged() {
+                String::new()
+            } else {
+                v.to_string()
+            }
+        };
         for p in &o.points {
             row.push(cell(p.max_radius_mm));
             row.push(cell(p.peak_axial_velocity_mm_s));

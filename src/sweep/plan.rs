@@ -300,7 +300,8 @@ impl SweepPlan {
                     .or_insert((0, index, w.value, w.to_string()));
                 e.0 += 1;
             }
-            if let Some(w) = limits::friction_warning(&p) {
+            let step_chosen = self.file.overrides.contains_key("dt_s");
+            if let Some(w) = limits::friction_warning(&p).filter(|_| step_chosen) {
                 let e = odd.entry("dt_s").or_insert((0, index, p.dt_s, w));
                 e.0 += 1;
             }

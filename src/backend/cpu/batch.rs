@@ -11,9 +11,9 @@
 use crate::backend::cpu::system::{
     history_row, integrate_system, predict, predict_values, History, Scheme,
 };
-use crate::model::params::Integrator;
 use crate::backend::cpu::tables::{DriveState, Tables};
 use crate::model::instance::InstanceParams;
+use crate::model::params::Integrator;
 use crate::model::statics;
 use crate::observe::{self, slot, Observables};
 use crate::real::Real;
@@ -243,9 +243,10 @@ impl<'t, R: Real> Batch<'t, R> {
             if self.diverged[l] {
                 continue;
             }
-            let worst = (0..t.cells)
-                .map(|i| self.penetration[i * lanes + l])
-                .fold(R::neg_infinity(), |a, e| if e > a || e.is_nan() { e } else { a });
+            let worst = (0..t.cells).map(|i| self.penetration[i * lanes + l]).fold(
+                R::neg_infinity(),
+                |a, e| if e > a || e.is_nan() { e } else { a },
+            );
             let probes = [
                 self.torsion.h[0][bit * lanes + l],
                 self.axial.h[0][bit * lanes + l],

@@ -1,0 +1,291 @@
+//! Numbers right or refused (issue 10): diverged instances, the step limit, the spacing study's
+//! groups, tampered shards and output folders that belong to one run.
+
+mod common;
+
+use common::auger;
+use std::path::Path;
+
+/// A sweep whose second wall-stiffness level makes every rod diverge within its first steps.
+const DIVERGING: &str = r#"
+[sweep]
+instances = 3
+seed = 4
+allow_coarse_dt = true
+[overrides]
+duration_s = 1.2
+settle_s = 0.2
+[grid]
+wall_stiffness_per_hardness_n_per_m = [4.0e6, 1.0e10]
+[spacing_study]
+radius_limit_mm = 200.0
+target_probability = 0.5
+"#;
+
+fn run_sweep(text: &str, out: &Path) -> std::process::Output {
+    let file = out.with_extension("toml");
+    std::fs::write(&file, text).unwrap();
+    auger()
+        .args(["sweep", file.to_str().unwrap(), "--backend", "cpu", "--out"])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn a_diverged_sweep_fails_unless_allowed_and_then_counts_them_as_exceeding() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a");
+    let o = run_sweep(DIVERGING, &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("3 of 6 instances diverged"), "{err}");
+    assert!(
+        !out.join("results.json").exists(),
+        "no results for a diverged sweep"
+    );
+    let csv = std::fs::read_to_string(out.join("instances.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "diverged_at_s").unwrap();
+    let marked = csv
+        .lines()
+        .skip(1)
+        .filter(|l| !l.split(',').nth(col).unwrap().is_empty())
+        .count();
+    assert_eq!(marked, 3);
+
+    let allowed = DIVERGING.replace("seed = 4", "seed = 4\nallow_diverged = true");
+    let out = dir.path().join("b");
+    let o = run_sweep(&allowed, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = json(&out.join("results.json"));
+    assert_eq!(v["groups"][0]["diverged"], 0);
+    assert_eq!(v["groups"][1]["diverged"], 3);
+    // The diverged group's statistics are of no rod, never zeros passed off as quiet rods.
+    assert!(v["groups"][1]["max_radius_mm"]["mean"][0].is_null());
+    // With a 200 mm limit no healthy rod exceeds; the diverged ones all count as exceeding.
+    let study = &v["spacing_study"];
+    let probs: Vec<f64> = study
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["exceedance_probability"][0].as_f64().unwrap())
+        .collect();
+    assert_eq!(probs, [0.0, 1.0]);
+}
+
+#[test]
+fn a_step_above_the_limit_is_refused_with_the_instance_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let coarse = "[sweep]\ninstances = 2\n[overrides]\nduration_s = 1.5\ndt_s = 0.005\n";
+    let o = run_sweep(coarse, &dir.path().join("c"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("invalid instance = 0")
+            && err.contains("dt_s = 0.005: above the largest step"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
+
+#[test]
+fn the_spacing_study_is_per_combination_of_the_other_grid_axes() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"
+[sweep]
+instances = 2
+[overrides]
+duration_s = 0.6
+settle_s = 0.2
+[grid]
+hardness_f = [4.65]
+stabilizer_spacing_m = [8.0, "none"]
+wall_friction = [0.2, 0.3]
+[spacing_study]
+radius_limit_mm = 500.0
+target_probability = 0.5
+"#;
+    let out = dir.path().join("s");
+    let o = run_sweep(text, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = json(&out.join("results.json"));
+    let studies = v["spacing_study"].as_array().unwrap();
+    assert_eq!(studies.len(), 2, "one study per wall_friction level");
+    for (s, mu) in studies.iter().zip([0.2, 0.3]) {
+        assert_eq!(s["grid"]["wall_friction"], mu);
+        assert_eq!(s["spacings_m"], serde_json::json!([8.0, "none"]));
+        // Nothing exceeds 500 mm: no stabilizers needed, distinct from "nothing qualifies".
+        assert_eq!(s["recommended_spacing_m"], "none");
+        assert_eq!(s["recommendation"], "no stabilizers needed");
+    }
+}
+
+#[test]
+fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("sweep.toml");
+    std::fs::copy("sweeps/smoke.toml", &file).unwrap();
+    for i in 0..2 {
+        let o = auger()
+            .args(["sweep", file.to_str().unwrap(), "--backend", "cpu"])
+            .args(["--shard", &format!("{i}/2"), "--out"])
+            .arg(dir.path().join(format!("shard-{i}")))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let shard = dir.path().join("shard-1/shard.json");
+    let good = std::fs::read_to_string(&shard).unwrap();
+    let merge = |tag: &str| {
+        auger()
+            .args(["merge"])
+            .arg(dir.path().join("shard-0"))
+            .arg(dir.path().join("shard-1"))
+            .arg("--out")
+            .arg(dir.path().join(format!("merged-{tag}")))
+            .output()
+            .unwrap()
+    };
+    // An edited number.
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    v["records"][0]["observables"]["max_radius_any_mm"] = serde_json::json!(1256.0);
+    std::fs::write(&shard, serde_json::to_string(&v).unwrap()).unwrap();
+    let o = merge("edited");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("shard-1/shard.json: refused: its content changed"),
+        "{err}"
+    );
+    // An out-of-range shard index, resealed so only the field check can catch it.
+    let mut f: auger::report::results::ShardFile = serde_json::from_str(&good).unwrap();
+    f.shard.index = 7;
+    std::fs::write(&shard, serde_json::to_string(&f.seal()).unwrap()).unwrap();
+    let o = merge("index");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("shard = 7/2"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    std::fs::write(&shard, good).unwrap();
+    assert!(merge("good").status.success());
+}
+
+#[test]
+fn a_failed_run_leaves_no_earlier_result_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = run_sweep(&std::fs::read_to_string("sweeps/smoke.toml").unwrap(), &out);
+    assert!(o.status.success());
+    assert!(out.join("results.json").exists());
+    assert!(out.join("radius_depth_group3.svg").exists());
+    // The same folder, a run that fails after claiming it (every rod diverges).
+    let o = run_sweep(DIVERGING, &out);
+    assert!(!o.status.success());
+    assert!(
+        !out.join("results.json").exists(),
+        "the earlier results.json is gone"
+    );
+    assert!(!out.join("radius_depth_group3.svg").exists());
+}
+
+#[test]
+fn sigterm_stops_a_sweep_leaving_nothing_that_looks_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let file = dir.path().join("long.toml");
+    std::fs::write(
+        &file,
+        "[sweep]\ninstances = 400\n[overrides]\nduration_s = 6.0\n",
+    )
+    .unwrap();
+    let mut child = auger()
+        .args(["sweep", file.to_str().unwrap(), "--backend", "cpu", "--out"])
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let _ = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(128 + 15));
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != ".auger.lock")
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[test]
+fn a_sweep_that_cannot_fit_in_memory_is_refused_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = auger()
+        .args([
+            "sweep",
+            "sweeps/smoke.toml",
+            "--backend",
+            "cpu",
+            "--instances",
+            "100000000",
+        ])
+        .arg("--out")
+        .arg(dir.path().join("m"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("invalid sweep.instances") && err.contains("GB of memory"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn negative_numbers_reach_the_fields_own_check() {
+    let o = auger()
+        .args(["simulate", "--backend", "cpu", "--hardness", "-1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        err.trim(),
+        "error: invalid hardness_f = -1: must be a finite number > 0"
+    );
+}
+
+#[test]
+fn simulate_refuses_a_diverged_rod_in_one_line_and_writes_no_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = auger()
+        .args([
+            "simulate",
+            "--backend",
+            "cpu",
+            "--duration",
+            "1.5",
+            "--allow-coarse-dt",
+        ])
+        .args(["--set", "wall_stiffness_per_hardness_n_per_m=1e10", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    let last = err.trim().lines().last().unwrap();
+    assert!(
+        last.starts_with("error: the rod's state diverged at t = "),
+        "{err}"
+    );
+    assert!(
+        last.contains("wall_stiffness_per_hardness_n_per_m"),
+        "{err}"
+    );
+    assert!(!dir.path().join("summary.json").exists());
+}
