@@ -25,9 +25,6 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "radius_depth_group*.svg",
     "exceedance.svg",
     "peak_axial_velocity.svg",
-    "report.md",
-    "report.json",
-    "sweep.toml",
     ".*.tmp",
 ];
 
