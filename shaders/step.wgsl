@@ -19,8 +19,9 @@
 
 var<private> lane: u32;
 var<private> ip: InstanceParams;
-// The largest penetration of this step's contact pass (NaN-carrying, as the CPU's fold).
-var<private> max_penetration: f32;
+// The largest penetration of this step's contact pass (NaN-carrying), as the CPU's
+// `worst_penetration`.
+var<private> worst_penetration: f32;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -61,10 +62,18 @@ fn run_steps(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
+// Batch::diverged_slot and lane_diverged.
+fn diverged_slot() -> u32 {
+    return at(cfg.acc + cfg.points * SLOT_PER_POINT + SLOT_DIVERGED_STEP);
+}
+
+fn lane_diverged() -> bool {
+    return state[diverged_slot()] > 0.0;
+}
+
 // Batch::step: advances this lane from step next − 1 to step `next`; a diverged lane stops.
 fn step_to(next: u32) {
-    let g = cfg.points * SLOT_PER_POINT;
-    if state[at(cfg.acc + g + SLOT_DIVERGED_STEP)] > 0.0 {
+    if lane_diverged() {
         return;
     }
     let d = drive[next];
@@ -108,8 +117,9 @@ fn check_divergence(next: u32) -> bool {
         state[hist(SYS_LATERAL_X, 0u, 2u * bit)],
         state[hist(SYS_LATERAL_Z, 0u, 2u * bit)]
     );
-    if state_diverged(probes, max_penetration, DIVERGENCE_YIELD_MULTIPLE * ip.wall_yield_m) {
-        state[at(cfg.acc + cfg.points * SLOT_PER_POINT + SLOT_DIVERGED_STEP)] = f32(next);
+    let bound = DIVERGENCE_YIELD_MULTIPLE * ip.wall_yield_m;
+    if state_diverged(probes, worst_penetration, bound) {
+        state[diverged_slot()] = f32(next);
         return true;
     }
     return false;
@@ -179,7 +189,7 @@ fn contact_forces() {
     let f_a = cfg.systems[SYS_AXIAL].force;
     let f_x = cfg.systems[SYS_LATERAL_X].force;
     let f_z = cfg.systems[SYS_LATERAL_Z].force;
-    max_penetration = -3.4028235e38;
+    worst_penetration = -3.4028235e38;
     for (var i = 0u; i < cfg.cells; i++) {
         let w = 2u * i;
         let px = predict(SYS_LATERAL_X, w);
@@ -224,8 +234,9 @@ fn contact_forces() {
         state[at(cfg.normal + i)] = normal_force;
         state[at(cfg.axial_friction + i)] = fa;
         state[at(cfg.penetration + i)] = e;
-        if e > max_penetration || !is_finite_f32(e) {
-            max_penetration = e;
+        // The running maximum carries a NaN or ∞ once seen.
+        if e > worst_penetration || !is_finite_f32(e) {
+            worst_penetration = e;
         }
     }
 }

@@ -19,12 +19,11 @@ pub enum Error {
     #[error("{0}")]
     Io(#[from] std::io::Error),
     /// The state left its physical bounds; the run is refused, not reported.
-    #[error("the rod's state diverged at t = {at_s:.4} s (non-finite, or the wall penetrated past {multiple} yields): {cause}")]
-    Diverged {
-        at_s: f64,
-        multiple: f64,
-        cause: String,
-    },
+    #[error(
+        "the rod's state diverged at t = {at_s:.4} s (non-finite, or the wall penetrated past {} yields): {cause}",
+        crate::observe::DIVERGENCE_YIELD_MULTIPLE
+    )]
+    Diverged { at_s: f64, cause: String },
 }
 
 impl Error {

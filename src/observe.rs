@@ -62,9 +62,15 @@ impl Observables {
 
 /// Whether one lane's state has left its bounds: any probe non-finite (a NaN or ∞ anywhere in
 /// a system spreads through its banded solve to every DOF, so one DOF per system shows it), or
-/// the largest penetration past `bound` or NaN. The WGSL `state_diverged` is its twin.
-pub fn state_diverged<R: crate::real::Real>(probes: [R; 4], max_penetration: R, bound: R) -> bool {
-    probes.iter().any(|p| !p.is_finite()) || max_penetration.is_nan() || max_penetration > bound
+/// the largest penetration past `bound` or non-finite. The WGSL `state_diverged` is its twin.
+pub fn state_diverged<R: crate::real::Real>(
+    probes: [R; 4],
+    worst_penetration: R,
+    bound: R,
+) -> bool {
+    probes.iter().any(|p| !p.is_finite())
+        || !worst_penetration.is_finite()
+        || worst_penetration > bound
 }
 
 /// Accumulator slots per measure point, in order; the GPU's observables buffer uses the same.

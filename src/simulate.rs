@@ -60,7 +60,6 @@ pub fn simulate(p: &Params, seed: u64, sample_every: u32, engine: &Engine) -> Re
     if let Some(at_s) = observables.diverged_at_s {
         return Err(crate::Error::Diverged {
             at_s,
-            multiple: crate::observe::DIVERGENCE_YIELD_MULTIPLE,
             cause: crate::model::limits::likely_divergence_cause(p),
         });
     }

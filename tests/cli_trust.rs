@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::auger;
+use common::{assert_ok, auger, failure_text};
 use std::path::Path;
 
 /// A sweep whose second wall-stiffness level makes every rod diverge within its first steps.
@@ -41,8 +41,7 @@ fn a_diverged_sweep_fails_unless_allowed_and_then_counts_them_as_exceeding() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("a");
     let o = run_sweep(DIVERGING, &out);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = failure_text(&o);
     assert!(err.contains("3 of 6 instances diverged"), "{err}");
     assert!(
         !out.join("results.json").exists(),
@@ -61,7 +60,7 @@ fn a_diverged_sweep_fails_unless_allowed_and_then_counts_them_as_exceeding() {
     let allowed = DIVERGING.replace("seed = 4", "seed = 4\nallow_diverged = true");
     let out = dir.path().join("b");
     let o = run_sweep(&allowed, &out);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ok(&o);
     let v = json(&out.join("results.json"));
     assert_eq!(v["groups"][0]["diverged"], 0);
     assert_eq!(v["groups"][1]["diverged"], 3);
@@ -83,8 +82,7 @@ fn a_step_above_the_limit_is_refused_with_the_instance_named() {
     let dir = tempfile::tempdir().unwrap();
     let coarse = "[sweep]\ninstances = 2\n[overrides]\nduration_s = 1.5\ndt_s = 0.005\n";
     let o = run_sweep(coarse, &dir.path().join("c"));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = failure_text(&o);
     assert!(
         err.contains("invalid instance = 0")
             && err.contains("dt_s = 0.005: above the largest step"),
@@ -112,7 +110,7 @@ target_probability = 0.5
 "#;
     let out = dir.path().join("s");
     let o = run_sweep(text, &out);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ok(&o);
     let v = json(&out.join("results.json"));
     let studies = v["spacing_study"].as_array().unwrap();
     assert_eq!(studies.len(), 2, "one study per wall_friction level");
@@ -137,7 +135,7 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
             .arg(dir.path().join(format!("shard-{i}")))
             .output()
             .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_ok(&o);
     }
     let shard = dir.path().join("shard-1/shard.json");
     let good = std::fs::read_to_string(&shard).unwrap();
@@ -156,8 +154,7 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
     v["records"][0]["observables"]["max_radius_any_mm"] = serde_json::json!(1256.0);
     std::fs::write(&shard, serde_json::to_string(&v).unwrap()).unwrap();
     let o = merge("edited");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = failure_text(&o);
     assert!(
         err.contains("shard-1/shard.json: refused: its content changed"),
         "{err}"
@@ -167,8 +164,8 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
     f.shard.index = 7;
     std::fs::write(&shard, serde_json::to_string(&f.seal()).unwrap()).unwrap();
     let o = merge("index");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("shard = 7/2"), "{err}");
+    let err = failure_text(&o);
+    assert!(err.contains("shard = 7/2"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     std::fs::write(&shard, good).unwrap();
     assert!(merge("good").status.success());
@@ -238,8 +235,7 @@ fn a_sweep_that_cannot_fit_in_memory_is_refused_before_it_starts() {
         .arg(dir.path().join("m"))
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = failure_text(&o);
     assert!(
         err.contains("invalid sweep.instances") && err.contains("GB of memory"),
         "{err}"
@@ -276,8 +272,7 @@ fn simulate_refuses_a_diverged_rod_in_one_line_and_writes_no_summary() {
         .arg(dir.path())
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = failure_text(&o);
     let last = err.trim().lines().last().unwrap();
     assert!(
         last.starts_with("error: the rod's state diverged at t = "),

@@ -4,6 +4,7 @@
 
 mod common;
 
+use auger::model::instance::knot_interval_s;
 use auger::model::limits::{friction_step, step_limit};
 use auger::observe::Observables;
 use auger::Params;
@@ -90,7 +91,7 @@ fn at_the_step_limit_every_observable_is_within_one_percent_of_half_the_step() {
             // The largest step at most the limit that keeps the perturbation's knots at the
             // same times (a whole number of steps per knot), so that Δt and Δt/2 see the same
             // forcing and differ only by resolution.
-            let knot = p.perturbation_correlation_s / 5.0;
+            let knot = knot_interval_s(&p);
             p.dt_s = knot / (knot / limit.dt_max_s).ceil();
             let mut half = p.clone();
             half.dt_s = p.dt_s / 2.0;

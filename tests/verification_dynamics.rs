@@ -219,9 +219,17 @@ fn deterministic_case_shows_the_papers_trends() {
 }
 
 /// ω_bit/Ω of lane 0 at every step of `p`'s run.
-fn bit_speed_series(p: &Params) -> Vec<f64> {
+/// With `at_rest`, the torsion and axial histories start with zero acceleration (as before the
+/// consistent start), to show what the consistent start removes.
+fn bit_speed_series(p: &Params, at_rest: bool) -> Vec<f64> {
+    use auger::backend::cpu::system::History;
     let tables = Tables::<f32>::new(p);
     let mut batch = Batch::new(&tables, vec![InstanceParams::new(p, 2, 0)]);
+    if at_rest {
+        let n = batch.torsion.h[0].len();
+        batch.torsion = History::at_rest(vec![0.0; n], p.integrator);
+        batch.axial = History::at_rest(vec![0.0; n], p.integrator);
+    }
     let mut out = vec![];
     batch.run_with(p.steps(), |b| out.push(b.bit_speed_ratio(0)));
     out
@@ -240,13 +248,22 @@ fn a_spin_up_starts_without_a_velocity_kick() {
     coarse.friction_regularisation_m_s = 0.1;
     let mut fine = coarse.clone();
     fine.dt_s = coarse.dt_s / 2.0;
-    let (a, b) = (bit_speed_series(&coarse), bit_speed_series(&fine));
     // Compare on the coarse grid through the first 0.2 s (the kick would ring from t = 0).
     let steps = (0.2 / coarse.dt_s) as usize;
-    let worst = (0..steps)
-        .map(|k| (a[k] - b[2 * k + 1]).abs())
-        .fold(0.0f64, f64::max);
-    println!("largest |Δ(ω_bit/Ω)| between Δt and Δt/2 over 0.2 s of spin-up: {worst:.3e}");
+    let worst_of = |at_rest: bool| {
+        let (a, b) = (
+            bit_speed_series(&coarse, at_rest),
+            bit_speed_series(&fine, at_rest),
+        );
+        (0..steps)
+            .map(|k| (a[k] - b[2 * k + 1]).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let worst = worst_of(false);
+    println!(
+        "largest |Δ(ω_bit/Ω)| between Δt and Δt/2 over 0.2 s of spin-up: {worst:.3e} (with the history at rest: {:.3e})",
+        worst_of(true)
+    );
     // Measured: 2.4e-4 started consistently, 1.8e-3 with the at-rest history.
     assert!(worst < 6e-4, "Δt and Δt/2 differ by {worst:.3e} in ω_bit/Ω");
 }

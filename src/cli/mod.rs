@@ -73,17 +73,8 @@ impl RodArgs {
             p.set(k.trim(), v.trim())?;
         }
         p.validate()?;
-        auger::model::limits::validity(&p)?;
-        auger::model::limits::check_step(&p, self.allow_coarse_dt)?;
-        for w in auger::model::limits::implausible(&p) {
+        for (_, w) in auger::model::limits::check(&p, self.allow_coarse_dt, self.dt.is_some())? {
             eprintln!("warning: {w}");
-        }
-        // Flagged when the user chose the step: the preset's own step is documented as not
-        // resolving the f ≈ 4.65 stick–slip (README, "Time step").
-        if self.dt.is_some() {
-            if let Some(w) = auger::model::limits::friction_warning(&p) {
-                eprintln!("warning: {w}");
-            }
         }
         Ok(p)
     }

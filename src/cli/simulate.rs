@@ -14,7 +14,7 @@ pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &st
     let every = ((sample_interval / p.dt_s).round() as u32).max(1);
     // Claimed before computing: an unwritable or busy folder fails now, and an earlier run's
     // summary.json (the completion marker) is gone before this run can fail.
-    let _out = auger::report::outdir::OutDir::claim(out, &[])?;
+    let _out = auger::report::outdir::OutDir::claim(out)?;
     let engine = super::engine(backend, 1)?;
     let sim = auger::simulate::simulate(p, seed, every, &engine)?;
     summary::write_timeseries(&out.join("timeseries.csv"), &sim)?;

@@ -35,16 +35,16 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let total = plan.total_instances();
     let range = shard.range(total);
     let count = (range.end - range.start) as u64;
-    let out = OutDir::claim(&a.out, &[])?;
+    let out = OutDir::claim(&a.out)?;
     let engine = super::engine(&a.backend, a.threads)?;
-    // Memory first: it is refused before the preflight walks every instance.
+    // Memory first: it is refused before the instances are drawn and checked.
     let estimate = estimate::of_sweep(&plan, count, &engine);
     estimate.check()?;
-    if estimate.seconds > 3.0 || !estimate.seconds_known && estimate.instance_steps > 1e9 {
+    if estimate.worth_printing() {
         eprintln!("{estimate}");
     }
-    let preflight = plan.preflight(range.clone())?;
-    for w in &preflight.warnings {
+    let prepared = run::prepare(&plan, range.clone())?;
+    for w in &prepared.warnings {
         eprintln!("warning: {w}");
     }
     let start = std::time::Instant::now();
@@ -71,7 +71,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             }
         }
     };
-    let records = run::run_range(&plan, range.clone(), &engine, &progress)?;
+    let records = run::run_prepared(&plan, prepared, &engine, &progress)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -124,7 +124,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     let (file, records) = results::merge_shards(None, dirs)?;
     let plan = SweepPlan::new(file)?;
-    let out = OutDir::claim(out, &[])?;
+    let out = OutDir::claim(out)?;
     if let Some(report) = results::diverged_report(&plan, &records) {
         if !plan.file.sweep.allow_diverged {
             bail!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them");
@@ -168,7 +168,7 @@ fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
         let diverged = r["diverged"].as_u64().unwrap_or(0);
         println!(
             "  group {g} ({}): n = {}{}  radius {}  b = {b}",
-            results::group_label(group),
+            group.label(),
             r["instances"],
             if diverged > 0 {
                 format!(" ({diverged} diverged)")

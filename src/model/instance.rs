@@ -77,8 +77,13 @@ impl InstanceParams {
     }
 }
 
-/// Knots of the perturbation process every fifth of its correlation time, as a whole number of
-/// steps, so that halving Δt gives the same forcing (the knots do not move).
+/// The perturbation process's knot interval: a fifth of its correlation time.
+pub fn knot_interval_s(p: &Params) -> f64 {
+    p.perturbation_correlation_s / 5.0
+}
+
+/// Knots every `knot_interval_s`, as a whole number of steps, so that halving Δt gives the same
+/// forcing (the knots do not move) when the interval is a whole number of steps.
 pub fn perturbation_knot_steps(p: &Params) -> u32 {
-    ((p.perturbation_correlation_s / (5.0 * p.dt_s)).round() as u32).max(1)
+    ((knot_interval_s(p) / p.dt_s).round() as u32).max(1)
 }

@@ -65,7 +65,7 @@ pub fn step_limit(p: &Params) -> StepLimit {
         ),
     ));
     if p.perturbation_std > 0.0 {
-        let knot = p.perturbation_correlation_s / 5.0;
+        let knot = crate::model::instance::knot_interval_s(p);
         scales.push((
             knot / KNOT_STEPS_PER_INTERVAL,
             format!(
@@ -147,6 +147,27 @@ pub fn check_step(p: &Params, allow_coarse: bool) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// Everything a run checks of one instance before its first step: refuses what lies outside
+/// the model's validity or above the step limit (unless `allow_coarse_dt`), and returns the
+/// warnings, each with the field it names: implausible values, and an unresolved friction step
+/// when `step_chosen` (the user set `dt_s`; the preset's own step is documented instead).
+pub fn check(
+    p: &Params,
+    allow_coarse_dt: bool,
+    step_chosen: bool,
+) -> Result<Vec<(&'static str, String)>> {
+    validity(p)?;
+    check_step(p, allow_coarse_dt)?;
+    let mut warnings: Vec<(&'static str, String)> = implausible(p)
+        .into_iter()
+        .map(|w| (w.field, w.to_string()))
+        .collect();
+    if step_chosen {
+        warnings.extend(friction_warning(p).map(|w| ("dt_s", w)));
+    }
+    Ok(warnings)
 }
 
 /// A parameter outside its plausible range.

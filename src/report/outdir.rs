@@ -46,8 +46,8 @@ pub struct OutDir {
 
 impl OutDir {
     /// Creates `dir`, takes its lock, proves it writable and removes earlier outputs of the
-    /// names in `OUTPUT_NAMES` (and files `extra` matches, e.g. reproduce's figures).
-    pub fn claim(dir: &Path, extra: &[&str]) -> Result<Self> {
+    /// names in `OUTPUT_NAMES`.
+    pub fn claim(dir: &Path) -> Result<Self> {
         atomic::ensure_dir(dir)?;
         let lock_path = dir.join(LOCK_NAME);
         let lock = File::options()
@@ -76,10 +76,7 @@ impl OutDir {
         for entry in entries.flatten() {
             let name = entry.file_name();
             let Some(name) = name.to_str() else { continue };
-            let ours = OUTPUT_NAMES
-                .iter()
-                .chain(extra)
-                .any(|pat| matches(pat, name));
+            let ours = OUTPUT_NAMES.iter().any(|pat| matches(pat, name));
             if ours && entry.file_type().is_ok_and(|t| t.is_file()) {
                 std::fs::remove_file(entry.path())
                     .map_err(|e| Error::file(entry.path().display(), e))?;
@@ -117,13 +114,13 @@ mod tests {
         std::fs::write(dir.path().join("results.json"), "{}").unwrap();
         std::fs::write(dir.path().join("radius_depth_group9.svg"), "").unwrap();
         std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
-        let held = OutDir::claim(dir.path(), &[]).unwrap();
+        let held = OutDir::claim(dir.path()).unwrap();
         assert!(!dir.path().join("results.json").exists());
         assert!(!dir.path().join("radius_depth_group9.svg").exists());
         assert!(dir.path().join("notes.txt").exists());
-        let e = OutDir::claim(dir.path(), &[]).unwrap_err().to_string();
+        let e = OutDir::claim(dir.path()).unwrap_err().to_string();
         assert!(e.contains("another auger run"), "{e}");
         drop(held);
-        OutDir::claim(dir.path(), &[]).unwrap();
+        OutDir::claim(dir.path()).unwrap();
     }
 }

@@ -32,14 +32,31 @@ pub struct ShardFile {
 }
 
 impl ShardFile {
-    /// The checksum of everything but the checksum itself.
-    pub fn content_checksum(&self) -> String {
+    /// The checksum of everything but the checksum itself: the compact JSON with the field
+    /// empty, streamed into the hash (no copy of the records, no text of them in memory).
+    pub fn content_checksum(&mut self) -> String {
         use sha2::Digest;
-        let mut copy = self.clone();
-        copy.checksum.clear();
-        let bytes = serde_json::to_vec(&copy).expect("shard serialises");
-        let digest = sha2::Sha256::digest(&bytes);
-        digest.iter().map(|b| format!("{b:02x}")).collect()
+        /// `io::Write` into the hash.
+        struct Hashing(sha2::Sha256);
+        impl std::io::Write for Hashing {
+            fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+                self.0.update(bytes);
+                Ok(bytes.len())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
+        let kept = std::mem::take(&mut self.checksum);
+        let mut hashing = Hashing(sha2::Sha256::new());
+        serde_json::to_writer(&mut hashing, &*self).expect("shard serialises");
+        self.checksum = kept;
+        hashing
+            .0
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
     }
 
     /// Sets the checksum; call last before writing.
@@ -49,8 +66,9 @@ impl ShardFile {
     }
 
     /// Every field checked against the sweep it names; the error names the problem.
-    fn validate(&self) -> std::result::Result<SweepPlan, String> {
-        if self.checksum != self.content_checksum() {
+    fn validate(&mut self) -> std::result::Result<SweepPlan, String> {
+        let content = self.content_checksum();
+        if self.checksum != content {
             return Err("its content changed after it was written (checksum mismatch)".into());
         }
         let plan = SweepPlan::new(self.sweep.clone()).map_err(|e| format!("its sweep: {e}"))?;
@@ -121,88 +139,25 @@ fn per_point(s: &[Summary]) -> Value {
     })
 }
 
-/// The spacing studies of `records`: one per combination of every grid axis other than
-/// `stabilizer_spacing_m` (hardness included), in the groups' order of first appearance.
-pub fn spacing_studies(plan: &SweepPlan, records: &[InstanceRecord]) -> Vec<SpacingStudy> {
-    let sp = &plan.spacing;
-    let spacing_axis = "stabilizer_spacing_m";
-    let mut keys: Vec<Vec<(String, Option<f64>)>> = vec![];
-    let mut members: Vec<Vec<usize>> = vec![];
-    for (g, group) in plan.groups.iter().enumerate() {
-        let key: Vec<(String, Option<f64>)> = group
-            .values
-            .iter()
-            .filter(|(k, _)| k != spacing_axis)
-            .cloned()
-            .collect();
-        match keys.iter().position(|k| *k == key) {
-            Some(i) => members[i].push(g),
-            None => {
-                keys.push(key);
-                members.push(vec![g]);
-            }
-        }
-    }
-    keys.into_iter()
-        .zip(members)
-        .map(|(key, groups)| {
-            let cells = groups
-                .iter()
-                .map(|&g| {
-                    let rec: Vec<&InstanceRecord> =
-                        records.iter().filter(|r| r.group == g).collect();
-                    let healthy: Vec<&&InstanceRecord> =
-                        rec.iter().filter(|r| !r.observables.diverged()).collect();
-                    // A diverged rod counts as exceeding: the conservative choice (only reached
-                    // with allow_diverged; otherwise no results are written).
-                    let exceeding = rec
-                        .iter()
-                        .filter(|r| {
-                            r.observables.diverged()
-                                || r.observables.max_radius_any_mm > sp.radius_limit_mm
-                        })
-                        .count() as u64;
-                    let mean = (0..plan.base.measure_points_m.len())
-                        .map(|k| {
-                            healthy
-                                .iter()
-                                .map(|r| r.observables.points[k].max_radius_mm)
-                                .sum::<f64>()
-                                / healthy.len().max(1) as f64
-                        })
-                        .collect();
-                    SpacingCell {
-                        spacing_m: plan.groups[g].params.stabilizer_spacing_m,
-                        exceeding,
-                        counted: rec.len() as u64,
-                        mean_max_radius_mm: mean,
-                    }
-                })
-                .collect();
-            let grid = key
-                .iter()
-                .map(|(k, v)| (k.clone(), json!(v)))
-                .collect::<serde_json::Map<_, _>>();
-            study(
-                plan.groups[groups[0]].params.hardness_f,
-                grid,
-                cells,
-                sp.radius_limit_mm,
-                sp.target_probability,
-                sp.jump_mm,
-                &plan.base.measure_points_m,
-            )
-        })
-        .collect()
+/// What one complete table gives, computed once: `results.json` and the spacing studies in it.
+pub struct Analysis {
+    pub results: Value,
+    pub studies: Vec<SpacingStudy>,
 }
 
-/// `results.json` from the complete per-instance table (sorted by index). Diverged instances
-/// are counted per group (`diverged`) and left out of every statistic and fit.
-pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
+/// The per-group statistics and the spacing studies of the complete per-instance table (sorted
+/// by index). Diverged instances are counted per group (`diverged`) and left out of every
+/// statistic and fit; the spacing study counts them as exceeding.
+pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> Analysis {
     let points = &plan.base.measure_points_m;
+    let limit = plan.spacing.radius_limit_mm;
+    let mut by_group: Vec<Vec<&InstanceRecord>> = vec![vec![]; plan.groups.len()];
+    for r in records {
+        by_group[r.group].push(r);
+    }
     let mut groups = vec![];
-    for (g, group) in plan.groups.iter().enumerate() {
-        let all: Vec<&InstanceRecord> = records.iter().filter(|r| r.group == g).collect();
+    let mut cells = vec![];
+    for (group, all) in plan.groups.iter().zip(&by_group) {
         let rec: Vec<&InstanceRecord> = all
             .iter()
             .copied()
@@ -231,6 +186,19 @@ pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
             .iter()
             .map(|r| r.observables.max_radius_any_mm)
             .collect();
+        // A diverged rod counts as exceeding: the conservative choice (only reached with
+        // allow_diverged; otherwise no results are written).
+        let exceeding = all
+            .iter()
+            .filter(|r| r.observables.diverged() || r.observables.max_radius_any_mm > limit)
+            .count() as u64;
+        cells.push(SpacingCell {
+            spacing_m: group.params.stabilizer_spacing_m,
+            exceeding,
+            counted: all.len() as u64,
+            // NaN (null) where every rod diverged: the jump rule then finds no jump.
+            mean_max_radius_mm: radius.iter().map(|s| s.mean).collect(),
+        });
         groups.push(json!({
             "hardness_f": group.params.hardness_f,
             "spacing_m": group.params.stabilizer_spacing_m,
@@ -246,15 +214,71 @@ pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
             "fit": fit.map(|f| json!({"a_mm": f.a_mm, "b_per_m": f.b_per_m, "b_ci95": f.b_ci95, "r2": f.r2})),
         }));
     }
-    json!({
+    let studies = spacing_studies_of(plan, cells);
+    let results = json!({
         "fingerprint": plan.fingerprint,
         "seed": plan.seed,
         "instances": records.len(),
         "diverged": records.iter().filter(|r| r.observables.diverged()).count(),
         "random": plan.random.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>(),
         "groups": groups,
-        "spacing_study": spacing_studies(plan, records),
-    })
+        "spacing_study": studies,
+    });
+    Analysis { results, studies }
+}
+
+/// `results.json` of the complete per-instance table (see `analyse`).
+pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
+    analyse(plan, records).results
+}
+
+/// The spacing studies of the complete per-instance table (see `analyse`).
+pub fn spacing_studies(plan: &SweepPlan, records: &[InstanceRecord]) -> Vec<SpacingStudy> {
+    analyse(plan, records).studies
+}
+
+/// One study per combination of every grid axis other than `stabilizer_spacing_m` (hardness
+/// included), in the groups' order of first appearance; `cells` holds one cell per group.
+fn spacing_studies_of(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingStudy> {
+    let sp = &plan.spacing;
+    let mut keys: Vec<Vec<(String, Option<f64>)>> = vec![];
+    let mut members: Vec<Vec<SpacingCell>> = vec![];
+    let mut hardness = vec![];
+    for (group, cell) in plan.groups.iter().zip(cells) {
+        let key: Vec<(String, Option<f64>)> = group
+            .values
+            .iter()
+            .filter(|(k, _)| k != "stabilizer_spacing_m")
+            .cloned()
+            .collect();
+        match keys.iter().position(|k| *k == key) {
+            Some(i) => members[i].push(cell),
+            None => {
+                keys.push(key);
+                members.push(vec![cell]);
+                hardness.push(group.params.hardness_f);
+            }
+        }
+    }
+    keys.into_iter()
+        .zip(members)
+        .zip(hardness)
+        .map(|((key, cells), hardness_f)| {
+            let grid = key
+                .into_iter()
+                .map(|(k, v)| (k, json!(v)))
+                .collect::<serde_json::Map<_, _>>();
+            study(
+                hardness_f,
+                grid,
+                cells,
+                sp.radius_limit_mm,
+                sp.target_probability,
+                sp.jump_mm,
+                &plan.base.measure_points_m,
+            )
+        })
+        .collect()
 }
 
 /// How many of `records` diverged, and a one-line account of them (per group, and the first).
@@ -270,13 +294,7 @@ pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<S
     }
     let groups: Vec<String> = per_group
         .iter()
-        .map(|(g, n)| format!("{n} in group {g} ({})", group_label(&plan.groups[*g])))
-        .collect();
-    let drawn: Vec<String> = plan
-        .random
-        .iter()
-        .zip(&first.drawn)
-        .map(|((n, _), v)| format!("{n} = {v:.6}"))
+        .map(|(g, n)| format!("{n} in group {g} ({})", plan.groups[*g].label()))
         .collect();
     Some(format!(
         "{} of {} instances diverged: {}; the first, instance {} ({}), at t = {:.4} s",
@@ -284,25 +302,9 @@ pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<S
         records.len(),
         groups.join(", "),
         first.index,
-        if drawn.is_empty() {
-            "no random draws".into()
-        } else {
-            drawn.join(", ")
-        },
+        plan.describe(first.index, &first.drawn),
         first.observables.diverged_at_s.unwrap_or(f64::NAN)
     ))
-}
-
-/// A group's label: every grid axis with its value ("none" for no stabilizers).
-pub fn group_label(g: &crate::sweep::plan::Group) -> String {
-    if g.values.is_empty() {
-        return "all instances".into();
-    }
-    g.values
-        .iter()
-        .map(|(k, v)| format!("{k} = {}", v.map_or("none".into(), |x| format!("{x}"))))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 pub fn write_instances_csv(
@@ -377,7 +379,7 @@ pub fn write_instances_csv(
 /// All outputs of a complete set of records; `results.json` last, so it means "complete".
 pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) -> Result<Value> {
     write_instances_csv(&dir.join("instances.csv"), plan, records)?;
-    let results = results_json(plan, records);
+    let Analysis { results, studies } = analyse(plan, records);
     for (g, group) in results["groups"]
         .as_array()
         .expect("results_json writes groups")
@@ -393,14 +395,13 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) 
         let fit = crate::analysis::fit::exponential_fit(&plan.base.measure_points_m, &mean);
         plot::radius_depth(
             &dir.join(format!("radius_depth_group{g}.svg")),
-            &group_label(&plan.groups[g]),
+            &plan.groups[g].label(),
             &plan.base.measure_points_m,
             &mean,
             Some((&p5, &p95)),
             fit.as_ref(),
         )?;
     }
-    let studies = spacing_studies(plan, records);
     let series: Vec<(String, Vec<(f64, f64)>)> = studies
         .iter()
         .map(|s| {
@@ -478,8 +479,9 @@ pub fn merge_shards(
             continue;
         }
         let text = std::fs::read_to_string(&path).map_err(|e| Error::file(path.display(), e))?;
-        let s: ShardFile =
+        let mut s: ShardFile =
             serde_json::from_str(&text).map_err(|e| Error::file(path.display(), e))?;
+        drop(text);
         s.validate()
             .map_err(|why| Error::file(path.display(), format!("refused: {why}")))?;
         shards.push(s);

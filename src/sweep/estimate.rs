@@ -21,16 +21,15 @@ pub struct Estimate {
     pub instance_steps: f64,
     pub bytes: u64,
     pub available_bytes: Option<u64>,
-    /// None where the backend's speed is not known in advance (a GPU).
-    pub seconds_known: bool,
-    pub seconds: f64,
+    /// On the CPU backend; None where the speed is not known in advance (a GPU).
+    pub seconds: Option<f64>,
 }
 
 /// The estimate for `instances` instances of `plan` on `engine`.
 pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
     let instance_steps = instances as f64 * plan.base.steps() as f64;
     let cells = plan.base.cells as f64;
-    let (seconds_known, seconds) = match engine {
+    let seconds = match engine {
         Engine::Cpu { threads } => {
             let n = if *threads == 0 {
                 rayon::current_num_threads()
@@ -38,16 +37,15 @@ pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
                 *threads
             };
             let rate = CPU_STEPS_PER_THREAD_S * n as f64 * 40.0 / cells;
-            (true, instance_steps / rate)
+            Some(instance_steps / rate)
         }
-        Engine::Gpu(_) => (false, 0.0),
+        Engine::Gpu(_) => None,
     };
     Estimate {
         instances,
         instance_steps,
         bytes: BASE_BYTES + instances * BYTES_PER_INSTANCE,
         available_bytes: available_memory(),
-        seconds_known,
         seconds,
     }
 }
@@ -61,6 +59,11 @@ pub fn available_memory() -> Option<u64> {
 }
 
 impl Estimate {
+    /// Worth printing: over a few seconds on the CPU, or 10⁹ instance-steps on a GPU.
+    pub fn worth_printing(&self) -> bool {
+        self.seconds.map_or(self.instance_steps > 1e9, |s| s > 3.0)
+    }
+
     /// Refuses a run whose memory estimate exceeds 90 % of what this machine has available.
     pub fn check(&self) -> Result<()> {
         if let Some(avail) = self.available_bytes {
@@ -89,10 +92,9 @@ impl std::fmt::Display for Estimate {
             self.instance_steps,
             self.bytes as f64 / 1e6
         )?;
-        if self.seconds_known {
-            write!(f, ", about {:.0} s on the CPU backend", self.seconds)
-        } else {
-            write!(f, " (GPU time is not estimated before it runs)")
+        match self.seconds {
+            Some(s) => write!(f, ", about {s:.0} s on the CPU backend"),
+            None => write!(f, " (GPU time is not estimated before it runs)"),
         }
     }
 }

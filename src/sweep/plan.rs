@@ -258,63 +258,39 @@ impl SweepPlan {
 /// The largest grid a sweep file may describe.
 pub const MAX_GROUPS: usize = 100_000;
 
-/// What a preflight found: warnings to print (implausible values, counted per field).
-#[derive(Clone, Debug, Default)]
-pub struct Preflight {
-    pub warnings: Vec<String>,
+impl Group {
+    /// Each grid axis with its value, "name = value" ("none" for no stabilizers).
+    fn axes(&self) -> Vec<String> {
+        self.values
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", v.map_or("none".into(), |x| format!("{x}"))))
+            .collect()
+    }
+
+    /// Every grid axis with its value, for labels.
+    pub fn label(&self) -> String {
+        match self.axes() {
+            axes if axes.is_empty() => "all instances".into(),
+            axes => axes.join(", "),
+        }
+    }
 }
 
 impl SweepPlan {
-    /// Checks every instance of `range` before anything runs: the model's validity and the
-    /// step limit (errors naming the instance and its drawn values), and the plausible ranges
-    /// (one warning per field with the count and the first instance).
-    pub fn preflight(&self, range: std::ops::Range<u32>) -> Result<Preflight> {
-        use crate::model::limits;
-        let mut odd: std::collections::BTreeMap<&'static str, (u64, u32, f64, String)> =
-            Default::default();
-        for index in range.clone() {
-            let (p, drawn) = self.instance(index)?;
-            let name = |e: Error| {
-                let values: Vec<String> = self
-                    .random
-                    .iter()
-                    .zip(&drawn)
-                    .map(|((n, _), v)| format!("{n} = {v:.6}"))
-                    .collect();
-                let group = self.groups[self.group_of(index)]
-                    .values
-                    .iter()
-                    .map(|(k, v)| format!("{k} = {}", v.map_or("none".into(), |x| x.to_string())));
-                let all: Vec<String> = group.chain(values).collect();
-                Error::invalid(
-                    "instance",
-                    format!("{index} ({})", all.join(", ")),
-                    &e.to_string(),
-                )
-            };
-            limits::validity(&p).map_err(name)?;
-            limits::check_step(&p, self.file.sweep.allow_coarse_dt).map_err(name)?;
-            for w in limits::implausible(&p) {
-                let e = odd
-                    .entry(w.field)
-                    .or_insert((0, index, w.value, w.to_string()));
-                e.0 += 1;
-            }
-            let step_chosen = self.file.overrides.contains_key("dt_s");
-            if let Some(w) = limits::friction_warning(&p).filter(|_| step_chosen) {
-                let e = odd.entry("dt_s").or_insert((0, index, p.dt_s, w));
-                e.0 += 1;
-            }
+    /// Instance `index` in words: its group's axes and its drawn values (in `random` order).
+    pub fn describe(&self, index: u32, drawn: &[f64]) -> String {
+        let mut parts = self.groups[self.group_of(index)].axes();
+        parts.extend(
+            self.random
+                .iter()
+                .zip(drawn)
+                .map(|((n, _), v)| format!("{n} = {v:.6}")),
+        );
+        if parts.is_empty() {
+            "no grid axes or random draws".into()
+        } else {
+            parts.join(", ")
         }
-        let n = range.len();
-        Ok(Preflight {
-            warnings: odd
-                .into_values()
-                .map(|(count, first, _, text)| {
-                    format!("{count} of {n} instances: {text} (first: instance {first})")
-                })
-                .collect(),
-        })
     }
 }
 

@@ -6,8 +6,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::backend::cpu::Tables;
 use crate::backend::Engine;
-use crate::error::Result;
+use std::collections::BTreeMap;
+
+use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
+use crate::model::limits;
 use crate::observe::Observables;
 use crate::sweep::plan::SweepPlan;
 
@@ -20,24 +23,66 @@ pub struct InstanceRecord {
     pub observables: Observables,
 }
 
-/// Runs instances `range` on `engine`, calling `progress` with the number finished so far.
-pub fn run_range(
-    plan: &SweepPlan,
-    range: std::ops::Range<u32>,
-    engine: &Engine,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<Vec<InstanceRecord>> {
-    let tables = Tables::<f32>::new(&plan.base);
+/// A range of a sweep's instances, each drawn once and checked, ready to run.
+pub struct Prepared {
+    pub range: std::ops::Range<u32>,
+    pub params: Vec<InstanceParams>,
+    pub drawn: Vec<Vec<f64>>,
+    /// The checks' warnings, one line per field with its count and first instance.
+    pub warnings: Vec<String>,
+}
+
+/// Draws every instance of `range` and checks it before anything runs (`limits::check`: the
+/// model's validity and the step limit are errors naming the instance; implausible values are
+/// counted per field).
+pub fn prepare(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Prepared> {
+    let allow_coarse = plan.file.sweep.allow_coarse_dt;
+    let step_chosen = plan.file.overrides.contains_key("dt_s");
+    let mut warned: BTreeMap<&'static str, (u64, u32, String)> = BTreeMap::new();
     let mut drawn = Vec::with_capacity(range.len());
     let mut params = Vec::with_capacity(range.len());
     for index in range.clone() {
         let (p, d) = plan.instance(index)?;
+        let warnings = limits::check(&p, allow_coarse, step_chosen).map_err(|e| {
+            Error::invalid(
+                "instance",
+                format!("{index} ({})", plan.describe(index, &d)),
+                &e.to_string(),
+            )
+        })?;
+        for (field, text) in warnings {
+            warned.entry(field).or_insert((0, index, text)).0 += 1;
+        }
         params.push(InstanceParams::new(&p, plan.seed, index));
         drawn.push(d);
     }
-    let observables = engine.run(&tables, &params, progress)?;
-    Ok(range
-        .zip(drawn)
+    let n = range.len();
+    let warnings = warned
+        .into_values()
+        .map(|(count, first, text)| {
+            format!("{count} of {n} instances: {text} (first: instance {first})")
+        })
+        .collect();
+    Ok(Prepared {
+        range,
+        params,
+        drawn,
+        warnings,
+    })
+}
+
+/// Runs prepared instances on `engine`, calling `progress` with the number finished so far.
+pub fn run_prepared(
+    plan: &SweepPlan,
+    prepared: Prepared,
+    engine: &Engine,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<InstanceRecord>> {
+    let tables = Tables::<f32>::new(&plan.base);
+    let observables = engine.run(&tables, &prepared.params, progress)?;
+    Ok(prepared
+        .range
+        .zip(prepared.drawn)
         .zip(observables)
         .map(|((index, drawn), observables)| InstanceRecord {
             index,
@@ -46,4 +91,14 @@ pub fn run_range(
             observables,
         })
         .collect())
+}
+
+/// `prepare` then `run_prepared`: instances `range` checked and run on `engine`.
+pub fn run_range(
+    plan: &SweepPlan,
+    range: std::ops::Range<u32>,
+    engine: &Engine,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<InstanceRecord>> {
+    run_prepared(plan, prepare(plan, range)?, engine, progress)
 }

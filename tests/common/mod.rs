@@ -52,3 +52,15 @@ pub fn auger() -> std::process::Command {
     c.env("XDG_RUNTIME_DIR", "/tmp");
     c
 }
+
+/// The stderr of a run that must fail (a non-zero exit), to assert on its message.
+pub fn failure_text(o: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "expected a failure; stderr:\n{err}");
+    err
+}
+
+/// Asserts that a run succeeded, with its stderr as the context.
+pub fn assert_ok(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

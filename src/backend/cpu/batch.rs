@@ -37,10 +37,6 @@ pub struct Batch<'t, R> {
     pub xi_next: Vec<R>,
     pub acc: Vec<R>,
     pub step: u32,
-    /// Per lane: the state left its bounds (see `check_divergence`); its observables are frozen.
-    pub diverged: Vec<bool>,
-    /// Per lane: the penetration past which the state counts as diverged.
-    divergence_bound: Vec<R>,
     // Scratch, reused every step.
     f_torsion: Vec<R>,
     f_axial: Vec<R>,
@@ -54,6 +50,9 @@ pub struct Batch<'t, R> {
     /// Normal force and penetration per rod node from this step's contact pass.
     normal: Vec<R>,
     penetration: Vec<R>,
+    /// Per lane: the largest penetration of this step's contact pass (NaN-carrying), for
+    /// `check_divergence`.
+    worst_penetration: Vec<R>,
     bouncing: Vec<bool>,
     /// Axial friction force per rod node from this step's contact pass.
     axial_friction: Vec<R>,
@@ -100,10 +99,6 @@ impl<'t, R: Real> Batch<'t, R> {
         } = InitialState::new(tables, &params);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
         let contact = ContactRows::new(tables, &params);
-        let divergence_bound = params
-            .iter()
-            .map(|ip| R::of(observe::DIVERGENCE_YIELD_MULTIPLE * ip.wall_yield_m as f64))
-            .collect();
         let bit_torque = params
             .iter()
             .map(|ip| R::of(ip.bit_torque_n_m as f64))
@@ -126,8 +121,6 @@ impl<'t, R: Real> Batch<'t, R> {
             xi_next,
             acc,
             step: 0,
-            diverged: vec![false; lanes],
-            divergence_bound,
             f_torsion: zeros(n),
             f_axial: zeros(n),
             f_x: zeros(2 * n),
@@ -138,6 +131,7 @@ impl<'t, R: Real> Batch<'t, R> {
             axial_speed_pred: zeros(n),
             normal: zeros(n),
             penetration: zeros(n),
+            worst_penetration: vec![R::zero(); lanes],
             bouncing: vec![false; lanes],
             axial_friction: zeros(n),
             rod_sums: std::array::from_fn(|_| vec![R::zero(); lanes]),
@@ -225,10 +219,20 @@ impl<'t, R: Real> Batch<'t, R> {
         for _ in 0..steps {
             self.step();
             sample(self);
-            if self.diverged.iter().all(|&d| d) {
+            if (0..self.lanes).all(|l| self.lane_diverged(l)) {
                 break;
             }
         }
+    }
+
+    /// The accumulator slot that records the step lane `l` diverged at (0: healthy).
+    fn diverged_slot(&self, l: usize) -> usize {
+        (self.tables.measure.len() * slot::PER_POINT + slot::DIVERGED_STEP) * self.lanes + l
+    }
+
+    /// Whether lane `l`'s state has left its bounds; its observables are then frozen.
+    pub fn lane_diverged(&self, l: usize) -> bool {
+        self.acc[self.diverged_slot(l)] > R::zero()
     }
 
     /// Marks every lane whose state left its bounds at step `step` (`observe::state_diverged`
@@ -238,24 +242,21 @@ impl<'t, R: Real> Batch<'t, R> {
         let t = self.tables;
         let lanes = self.lanes;
         let bit = t.nodes - 1;
-        let g = t.measure.len() * slot::PER_POINT;
+        let multiple = R::of(observe::DIVERGENCE_YIELD_MULTIPLE);
         for l in 0..lanes {
-            if self.diverged[l] {
+            if self.lane_diverged(l) {
                 continue;
             }
-            let worst = (0..t.cells).map(|i| self.penetration[i * lanes + l]).fold(
-                R::neg_infinity(),
-                |a, e| if e > a || e.is_nan() { e } else { a },
-            );
             let probes = [
                 self.torsion.h[0][bit * lanes + l],
                 self.axial.h[0][bit * lanes + l],
                 self.lateral_x.h[0][2 * bit * lanes + l],
                 self.lateral_z.h[0][2 * bit * lanes + l],
             ];
-            if observe::state_diverged(probes, worst, self.divergence_bound[l]) {
-                self.diverged[l] = true;
-                self.acc[(g + slot::DIVERGED_STEP) * lanes + l] = R::of(step as f64);
+            let bound = multiple * self.contact.yield_m[l];
+            if observe::state_diverged(probes, self.worst_penetration[l], bound) {
+                let k = self.diverged_slot(l);
+                self.acc[k] = R::of(step as f64);
             }
         }
     }
@@ -331,6 +332,8 @@ impl<'t, R: Real> Batch<'t, R> {
         let tiny = R::min_positive_value();
         let c = &self.contact;
         let (integ, dt) = (t.integrator, t.dt);
+        // -f32::MAX as in the WGSL, not -∞: the same start on both sides.
+        self.worst_penetration.fill(-R::max_value());
         for i in 0..t.cells {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
@@ -365,6 +368,7 @@ impl<'t, R: Real> Batch<'t, R> {
                 &mut self.normal[row.clone()],
                 &mut self.axial_friction[row.clone()],
                 &mut self.penetration[row],
+                &mut self.worst_penetration,
             );
         }
     }
@@ -471,7 +475,7 @@ impl<'t, R: Real> Batch<'t, R> {
             }
         }
         for l in 0..lanes {
-            if self.diverged[l] {
+            if self.lane_diverged(l) {
                 continue;
             }
             let ip = &self.params[l];
@@ -693,6 +697,7 @@ fn contact_row<R: Real>(
     normal: &mut [R],
     friction_out: &mut [R],
     penetration: &mut [R],
+    worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
     let (integ, dt) = (c.integ, c.dt);
@@ -724,6 +729,9 @@ fn contact_row<R: Real>(
         normal[l] = fn_;
         friction_out[l] = fa;
         penetration[l] = e;
+        // The running maximum carries a NaN or ∞ once seen (as the WGSL's).
+        let w = worst_penetration[l];
+        worst_penetration[l] = if e > w || !e.is_finite() { e } else { w };
     }
 }
 
@@ -886,7 +894,7 @@ impl<R: Real> InitialState<R> {
         let a = &tables.axial;
         // The split state's acceleration at t = 0 (at rest, s = ṡ = 0): M⁻¹ of base_row's
         // s̈·T₀·J·g (torsion) and s̈·W₀·m·g (axial), i.e. s̈(0)·T₀·g and s̈(0)·W₀·g per node.
-        let s_ddot0 = crate::backend::cpu::tables::drive_state(p, 0).s_ddot;
+        let s_ddot0 = tables.drive(0).s_ddot;
         let mut a0_torsion = vec![0.0; n * lanes];
         let mut a0_axial = vec![0.0; n * lanes];
         for (l, ip) in params.iter().enumerate() {
