@@ -7,6 +7,7 @@ use clap::Parser;
 mod cli;
 
 fn main() -> ExitCode {
+    give_mesa_a_runtime_dir();
     stop_cleanly_on_signals();
     let args = cli::Cli::parse();
     match cli::run(args) {
@@ -17,6 +18,28 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Mesa's drivers print `error: XDG_RUNTIME_DIR is invalid or not set` on every adapter probe
+/// when the variable is missing (a batch job, a container, `sudo`), which reads as a failure of
+/// the run. They only need a private folder, so give them one. Set here, before any thread
+/// starts, because changing the environment is only safe while the process is single-threaded.
+fn give_mesa_a_runtime_dir() {
+    use std::os::unix::fs::DirBuilderExt;
+    let usable = std::env::var_os("XDG_RUNTIME_DIR")
+        .is_some_and(|d| std::path::Path::new(&d).is_dir());
+    if usable {
+        return;
+    }
+    // Per user (uid from the owner of /proc/self), mode 0700 as the XDG spec asks.
+    let uid = std::fs::metadata("/proc/self")
+        .map(|m| std::os::unix::fs::MetadataExt::uid(&m))
+        .unwrap_or(0);
+    let dir = std::env::temp_dir().join(format!("auger-runtime-{uid}"));
+    let made = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+    if made.is_ok() || dir.is_dir() {
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
     }
 }
 

@@ -23,6 +23,11 @@ pub struct Sample {
 
 pub struct Simulation {
     pub params: Params,
+    /// The seed the instance's draws came from: with `params`, what reruns this exact case.
+    pub seed: u64,
+    /// `cpu` or `gpu`, and the device in words.
+    pub backend: &'static str,
+    pub device: String,
     pub observables: Observables,
     pub fit: Option<ExpFit>,
     pub samples: Vec<Sample>,
@@ -66,6 +71,9 @@ pub fn simulate(p: &Params, seed: u64, sample_every: u32, engine: &Engine) -> Re
     let fit = fit_of(p, &observables);
     Ok(Simulation {
         params: p.clone(),
+        seed,
+        backend: engine.kind(),
+        device: engine.device(),
         observables,
         fit,
         samples,

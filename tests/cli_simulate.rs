@@ -16,6 +16,10 @@ fn simulate_writes_timeseries_summary_and_plots() {
             "2",
             "--spacing",
             "8",
+            "--seed",
+            "7",
+            "--backend",
+            "cpu",
             "--out",
         ])
         .arg(dir.path())
@@ -42,6 +46,10 @@ fn simulate_writes_timeseries_summary_and_plots() {
         assert_eq!(summary[key].as_array().unwrap().len(), 5, "{key}");
     }
     assert_eq!(summary["parameters"]["hardness_f"], 3.7);
+    // What reruns this case: the seed and the backend it ran on.
+    assert_eq!(summary["seed"], 7);
+    assert_eq!(summary["backend"], "cpu");
+    assert!(summary["device"].as_str().unwrap().starts_with("CPU"));
     assert_eq!(summary["parameters"]["stabilizer_spacing_m"], 8.0);
     for key in ["a_mm", "b_per_m", "r2"] {
         assert!(summary["fit"][key].is_number(), "fit.{key}");

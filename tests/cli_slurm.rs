@@ -45,11 +45,63 @@ fn dry_run_writes_an_array_script_and_an_afterok_merge() {
     let shard = std::fs::read_to_string(dir.path().join("slurm/shard.sbatch")).unwrap();
     assert!(shard.contains("--shard \"$i/4\""), "{shard}");
     assert!(shard.contains("/shards'/shard-\"$i\""), "{shard}");
+    assert!(shard.contains("/sweep.toml' --shard"), "{shard}");
+    assert!(shard.contains("--expect-fingerprint "), "{shard}");
     let merge = std::fs::read_to_string(dir.path().join("slurm/merge.sbatch")).unwrap();
     assert!(
-        merge.contains(" merge ") && merge.contains("/shards'/shard-*"),
+        merge.contains(" merge ") && merge.contains("/shards'/shard-{0..3}"),
         "{merge}"
     );
+}
+
+/// Runs a written sbatch script as Slurm would run array task `task` (the `#SBATCH` lines are
+/// comments to bash).
+fn run_script(script: &std::path::Path, task: u32) -> std::process::Output {
+    std::process::Command::new("bash")
+        .arg(script)
+        .env("SLURM_ARRAY_TASK_ID", task.to_string())
+        .env("XDG_RUNTIME_DIR", "/tmp")
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn tasks_run_the_submitted_copy_and_merge_only_this_submissions_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let original = dir.path().join("mine.toml");
+    std::fs::copy("sweeps/smoke.toml", &original).unwrap();
+    let out = dir.path().join("run");
+    let o = auger()
+        .args(["slurm"])
+        .arg(&original)
+        .args(["--shards", "2", "--backend", "cpu", "--dry-run", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    common::assert_ok(&o);
+    // Edited after submission: the tasks do not see it.
+    std::fs::write(&original, "[sweep]\ninstances = 1\n").unwrap();
+    // A shard left by an earlier submission with another shard count.
+    let stale = out.join("shards/shard-5");
+    std::fs::create_dir_all(&stale).unwrap();
+    std::fs::write(stale.join("shard.json"), "{}").unwrap();
+    for task in 0..2 {
+        common::assert_ok(&run_script(&out.join("slurm/shard.sbatch"), task));
+    }
+    common::assert_ok(&run_script(&out.join("slurm/merge.sbatch"), 0));
+    let res: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let smoke = auger::sweep::load(std::path::Path::new("sweeps/smoke.toml")).unwrap();
+    assert_eq!(res["fingerprint"], smoke.fingerprint.as_str());
+
+    // The copy itself edited: a task refuses to run a sweep other than the submitted one.
+    let copy = out.join("sweep.toml");
+    let text = std::fs::read_to_string(&copy).unwrap();
+    std::fs::write(&copy, text.replace("seed = ", "seed = 9")).unwrap();
+    let o = run_script(&out.join("slurm/shard.sbatch"), 0);
+    let err = common::failure_text(&o);
+    assert!(err.contains("fingerprint"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
 }
 
 #[test]

@@ -101,6 +101,7 @@ pub enum Command {
     },
     /// Run a Monte Carlo sweep file (or one shard of it).
     Sweep {
+        /// The sweep file (TOML: [sweep], [overrides], [grid], [random.*]; see sweeps/).
         file: PathBuf,
         /// Backend: auto (a hardware GPU if present, else the CPU), cpu or gpu.
         #[arg(long, default_value = "auto")]
@@ -114,15 +115,21 @@ pub enum Command {
         /// Run the i-th of n slices: --shard i/n.
         #[arg(long)]
         shard: Option<String>,
+        /// Output folder, owned by this run (earlier outputs in it are removed at start).
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
+        /// Refuse unless the file's fingerprint is this (what `auger slurm` submitted).
+        #[arg(long, hide = true)]
+        expect_fingerprint: Option<String>,
     },
     /// Submit a sweep to Slurm: one job array of shards and a merge job after it.
     Slurm(slurm::SlurmArgs),
     /// Merge shard folders into the result of one run.
     Merge {
+        /// Shard folders, each holding one shard.json of the same sweep.
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
+        /// Output folder for results.json, instances.csv and the plots.
         #[arg(long)]
         out: PathBuf,
     },
@@ -138,6 +145,7 @@ pub enum Command {
     /// Reproduce the paper: §3's cases and §4's field experiment, calibrated and predicted,
     /// written as report.md, report.json and SVG figures.
     Reproduce {
+        /// Output folder for report.md, report.json and the figures.
         #[arg(long, default_value = "out/reproduce")]
         out: PathBuf,
         #[command(flatten)]
@@ -145,6 +153,7 @@ pub enum Command {
     },
     /// Rerun the calibration alone (cutting-law scale, field constants) and write it as JSON.
     Calibrate {
+        /// Output JSON file.
         #[arg(long, default_value = "out/calibration.json")]
         out: PathBuf,
         #[command(flatten)]
@@ -193,6 +202,7 @@ pub fn run(cli: Cli) -> Result<()> {
             threads,
             shard,
             out,
+            expect_fingerprint,
         } => sweep::run(sweep::SweepArgs {
             file,
             backend,
@@ -200,6 +210,7 @@ pub fn run(cli: Cli) -> Result<()> {
             threads,
             shard,
             out,
+            expect_fingerprint,
         }),
         Command::Merge { dirs, out } => sweep::merge(&dirs, &out),
         Command::Slurm(args) => slurm::run(args),

@@ -12,6 +12,7 @@ use auger::sweep;
 
 #[derive(clap::Args, Debug)]
 pub struct SlurmArgs {
+    /// The sweep file; a copy in OUT is what the tasks run, so later edits cannot reach them.
     pub file: PathBuf,
     /// Number of shards (array tasks).
     #[arg(long)]
@@ -94,12 +95,14 @@ pub fn run(a: SlurmArgs) -> Result<()> {
     }
     let indices = shard_list(a.only.as_deref(), a.shards)?;
     let exe = std::env::current_exe().context("locating the auger binary")?;
-    let file = absolute(&a.file)?;
     let out = absolute(&a.out)?;
     let scripts = out.join("slurm");
     for d in [&out, &out.join("shards"), &out.join("logs"), &scripts] {
         atomic::ensure_dir(d)?;
     }
+    let file = submitted_copy(&a.file, &out, &plan.fingerprint, a.only.is_some())?;
+    // An earlier submission's merged result must not pass for this one's while it runs.
+    drop(auger::report::outdir::OutDir::claim(&out)?);
     let shard_script = format!(
         "#!/bin/bash\n\
          # One shard of {file} per array task (written by auger slurm).\n\
@@ -108,12 +111,13 @@ pub fn run(a: SlurmArgs) -> Result<()> {
          set -euo pipefail\n\
          i=$SLURM_ARRAY_TASK_ID\n\
          exec {exe} sweep {file_q} --shard \"$i/{n}\" --backend {backend} --threads {threads} \
-         --out {shards_q}/shard-\"$i\"\n",
+         --expect-fingerprint {fp} --out {shards_q}/shard-\"$i\"\n",
         file = file.display(),
         logs = out.join("logs").display(),
         exe = quote(&exe.to_string_lossy()),
         file_q = quote(&file.to_string_lossy()),
         n = a.shards,
+        fp = plan.fingerprint,
         backend = quote(&a.backend),
         threads = a.threads,
         shards_q = quote(&out.join("shards").to_string_lossy()),
@@ -121,14 +125,17 @@ pub fn run(a: SlurmArgs) -> Result<()> {
     let merge_script = format!(
         "#!/bin/bash\n\
          # Merges the shards of {file} (written by auger slurm); refuses if any is missing.\n\
+         # Exactly this submission's {n} shard folders: leftovers of another shard count stay out.\n\
          #SBATCH --job-name=auger-merge\n\
          #SBATCH --output={logs}/merge.out\n\
          set -euo pipefail\n\
-         exec {exe} merge {shards_q}/shard-* --out {out_q}\n",
+         exec {exe} merge {shards_q}/shard-{{0..{last}}} --out {out_q}\n",
         file = file.display(),
         logs = out.join("logs").display(),
         exe = quote(&exe.to_string_lossy()),
         shards_q = quote(&out.join("shards").to_string_lossy()),
+        n = a.shards,
+        last = a.shards - 1,
         out_q = quote(&out.to_string_lossy()),
     );
     let shard_path = scripts.join("shard.sbatch");
@@ -195,6 +202,28 @@ pub fn run(a: SlurmArgs) -> Result<()> {
         println!("an earlier merge job still waiting on failed shards never runs: scancel it");
     }
     Ok(())
+}
+
+/// The sweep file the tasks run: a copy in `out/sweep.toml`, written at submission, so an edit
+/// of the original after submission cannot reach the shards that have not started. A rerun of
+/// failed shards (`--only`) keeps the copy, and refuses if the file now differs from it.
+fn submitted_copy(file: &Path, out: &Path, fingerprint: &str, rerun: bool) -> Result<PathBuf> {
+    let copy = out.join("sweep.toml");
+    if rerun && copy.exists() {
+        let submitted = sweep::load(&copy)?;
+        if submitted.fingerprint != fingerprint {
+            bail!(
+                "invalid --only: {} differs from the sweep the other shards ran ({}, fingerprint {} against {fingerprint}); submit it whole into a fresh --out",
+                file.display(),
+                copy.display(),
+                submitted.fingerprint
+            );
+        }
+        return Ok(copy);
+    }
+    let text = std::fs::read(file).with_context(|| format!("reading {}", file.display()))?;
+    atomic::write(&copy, &text)?;
+    Ok(copy)
 }
 
 /// Runs sbatch and returns the job id it prints with --parsable ("id" or "id;cluster").

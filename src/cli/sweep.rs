@@ -17,6 +17,7 @@ pub struct SweepArgs {
     pub threads: usize,
     pub shard: Option<String>,
     pub out: PathBuf,
+    pub expect_fingerprint: Option<String>,
 }
 
 pub fn run(a: SweepArgs) -> Result<()> {
@@ -27,6 +28,15 @@ pub fn run(a: SweepArgs) -> Result<()> {
         .transpose()?
         .unwrap_or(Shard { index: 0, count: 1 });
     let mut plan = sweep::load(&a.file)?;
+    if let Some(expected) = a.expect_fingerprint.as_deref() {
+        if plan.fingerprint != expected {
+            bail!(
+                "invalid sweep file {}: its fingerprint is {}, the submitted sweep's {expected} (edited after submission?); no shard was run",
+                a.file.display(),
+                plan.fingerprint
+            );
+        }
+    }
     if let Some(n) = a.instances {
         let mut file = plan.file.clone();
         file.sweep.instances = n as i64;

@@ -17,6 +17,9 @@ pub fn summary_json(sim: &Simulation) -> Value {
         o.points.iter().map(f).collect()
     };
     json!({
+        "seed": sim.seed,
+        "backend": sim.backend,
+        "device": sim.device,
         "parameters": sim.params.to_json(),
         "measure_points_m": sim.params.measure_points_m,
         "max_radius_mm": per(&|p| p.max_radius_mm),

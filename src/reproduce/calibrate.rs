@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::reproduce::field::{FieldCurve, FieldModel};
-use crate::reproduce::paper;
+use crate::reproduce::{paper, Log};
 use crate::Params;
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -66,13 +66,24 @@ pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f
 }
 
 /// Fits `specific_energy_ratio` so that the f = 4.65 case peaks at 6.474 mm/s (to 0.5 %).
-pub fn fit_cutting_scale(engine: &Engine, duration_s: f64) -> Result<(f64, f64, usize)> {
+pub fn fit_cutting_scale(
+    engine: &Engine,
+    duration_s: f64,
+    log: &Log,
+) -> Result<(f64, f64, usize)> {
     let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
     let f = paper::HARDNESS[0];
     let mut x0 = Params::paper().specific_energy_ratio;
-    let mut y0 = peak_at(engine, f, duration_s, x0)?;
+    let run = |x: f64, k: usize| -> Result<f64> {
+        let y = peak_at(engine, f, duration_s, x)?;
+        log(&format!(
+            "  calibration run {k}: specific_energy_ratio {x:.4} -> {y:.3} mm/s (target {target})"
+        ));
+        Ok(y)
+    };
+    let mut y0 = run(x0, 1)?;
     let mut x1 = x0 * target / y0;
-    let mut y1 = peak_at(engine, f, duration_s, x1)?;
+    let mut y1 = run(x1, 2)?;
     for it in 2..12 {
         if (y1 / target - 1.0).abs() < 0.005 {
             return Ok((x1, y1, it));
@@ -86,7 +97,7 @@ pub fn fit_cutting_scale(engine: &Engine, duration_s: f64) -> Result<(f64, f64, 
         let x2 = (x1.ln() + (target.ln() - y1.ln()) / slope).exp();
         (x0, y0) = (x1, y1);
         x1 = x2.clamp(0.05, 20.0);
-        y1 = peak_at(engine, f, duration_s, x1)?;
+        y1 = run(x1, it + 1)?;
     }
     if (y1 / target - 1.0).abs() < 0.02 {
         return Ok((x1, y1, 12));
@@ -119,14 +130,14 @@ pub fn calibrate(
     engine: &Engine,
     model: &FieldModel,
     duration_s: f64,
-    log: &dyn Fn(&str),
+    log: &Log,
 ) -> Result<(Calibration, Vec<FieldCurve>)> {
     log("calibrating the cutting law on the f = 4.65 peak axial velocity");
-    let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s)?;
+    let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s, log)?;
     log(&format!(
         "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); field runs"
     ));
-    let curves = model.curves(engine, ratio)?;
+    let curves = model.curves(engine, ratio, log)?;
     let (limit, area) = fit_field(&curves[3])?;
     let calibration = Calibration {
         specific_energy_ratio: ratio,

@@ -17,7 +17,7 @@ use crate::backend::Engine;
 use crate::error::Result;
 use crate::model::bit::CuttingLaw;
 use crate::model::instance::InstanceParams;
-use crate::reproduce::paper;
+use crate::reproduce::{every_ten_seconds, paper, Log};
 use crate::Params;
 
 /// How the field runs are sized.
@@ -130,9 +130,16 @@ impl FieldModel {
     }
 
     /// The force curves of the four field groups (spacings 4, 6, 8 m and none), in that order.
-    pub fn curves(&self, engine: &Engine, specific_energy_ratio: f64) -> Result<Vec<FieldCurve>> {
+    pub fn curves(
+        &self,
+        engine: &Engine,
+        specific_energy_ratio: f64,
+        log: &Log,
+    ) -> Result<Vec<FieldCurve>> {
         let spacings = paper::FIELD_SPACINGS_M;
         // Lengths are independent: on the CPU they run side by side (each is one small batch).
+        let finished = std::sync::atomic::AtomicU32::new(0);
+        let progress = every_ten_seconds(log, "field rod lengths", self.max_sections as u64);
         let per_length = |k: u32| -> Result<Vec<LengthPoint>> {
             let length = k as f64 * paper::FIELD_SECTION_M;
             let p = field_params(length, specific_energy_ratio, self)?;
@@ -148,6 +155,7 @@ impl FieldModel {
                 }
             }
             let obs = engine.run(&tables, &params, &|_| {})?;
+            progress(1 + finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) as u64);
             let bit = CuttingLaw::new(&p).weight_on_bit_n;
             Ok(obs
                 .chunks(self.instances as usize)

@@ -21,6 +21,23 @@ use crate::sweep::schema::parse;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldCurve, FieldModel, FieldPrediction};
 
+/// Where a study's progress lines go (stderr in the CLI); called from worker threads too.
+pub type Log = dyn Fn(&str) + Sync;
+
+/// A run's progress callback: `label: n/total` at most every 10 s, and at the end.
+pub(crate) fn every_ten_seconds<'a>(log: &'a Log, label: &'a str, total: u64) -> impl Fn(u64) + Sync + 'a {
+    let start = std::time::Instant::now();
+    let last = std::sync::Mutex::new(0.0f64);
+    move |n| {
+        let now = start.elapsed().as_secs_f64();
+        let mut last = last.lock().expect("progress clock");
+        if now - *last >= 10.0 || n == total {
+            *last = now;
+            log(&format!("  {label}: {n}/{total}, {now:.0} s"));
+        }
+    }
+}
+
 /// How big the reproduction is. `full` is the paper's setup; `quick` is the test's.
 #[derive(Clone, Debug, Serialize)]
 pub struct ReproduceConfig {
@@ -155,9 +172,16 @@ fn row(quantity: String, paper: f64, auger: Option<f64>, role: &'static str) -> 
     }
 }
 
-fn deterministic(engine: &Engine, f: f64, cfg: &ReproduceConfig, ratio: f64) -> Result<Case> {
+fn deterministic(
+    engine: &Engine,
+    f: f64,
+    cfg: &ReproduceConfig,
+    ratio: f64,
+    log: &Log,
+) -> Result<Case> {
     let p = paper_case(f, cfg.duration_s, ratio)?;
     let sim = simulate(&p, 1, 25, engine)?;
+    log(&format!("  f = {f}: {:.1} s wall", sim.wall_s));
     let o = &sim.observables;
     let peak = peak_axial(o);
     let peak_point = peak_point(o);
@@ -223,7 +247,12 @@ fn plan_of(text: &str) -> Result<SweepPlan> {
     SweepPlan::new(parse(text, "reproduce")?)
 }
 
-fn ensembles(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<Ensemble>> {
+fn ensembles(
+    engine: &Engine,
+    cfg: &ReproduceConfig,
+    ratio: f64,
+    log: &Log,
+) -> Result<Vec<Ensemble>> {
     let plan = plan_of(&sweep_text(
         cfg.mc_instances,
         2024,
@@ -232,7 +261,9 @@ fn ensembles(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<E
         &[None],
         cfg,
     ))?;
-    let records = run_range(&plan, 0..plan.total_instances(), engine, &|_| {})?;
+    let total = plan.total_instances();
+    let progress = every_ten_seconds(log, "Monte Carlo", total as u64);
+    let records = run_range(&plan, 0..total, engine, &progress)?;
     let res = results_json(&plan, &records);
     let points = plan.base.measure_points_m.len();
     Ok(plan
@@ -271,7 +302,12 @@ fn ensembles(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<E
         .collect())
 }
 
-fn spacing(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<SpacingResult>> {
+fn spacing(
+    engine: &Engine,
+    cfg: &ReproduceConfig,
+    ratio: f64,
+    log: &Log,
+) -> Result<Vec<SpacingResult>> {
     let plan = plan_of(&sweep_text(
         cfg.spacing_instances,
         99,
@@ -280,7 +316,9 @@ fn spacing(engine: &Engine, cfg: &ReproduceConfig, ratio: f64) -> Result<Vec<Spa
         &cfg.spacings_m,
         cfg,
     ))?;
-    let records = run_range(&plan, 0..plan.total_instances(), engine, &|_| {})?;
+    let total = plan.total_instances();
+    let progress = every_ten_seconds(log, "spacing", total as u64);
+    let records = run_range(&plan, 0..total, engine, &progress)?;
     Ok(crate::report::results::spacing_studies(&plan, &records)
         .into_iter()
         .map(|s| SpacingResult {
@@ -378,7 +416,7 @@ fn claims(
 }
 
 /// Runs everything and returns the report (nothing written).
-pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &dyn Fn(&str)) -> Result<Report> {
+pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Report> {
     let start = std::time::Instant::now();
     let (calibration, curves) = calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log)?;
     let (ratio, limit, area) = (
@@ -390,17 +428,18 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &dyn Fn(&str)) -> 
     let det: Vec<Case> = match engine {
         Engine::Cpu { .. } => paper::HARDNESS
             .par_iter()
-            .map(|&f| deterministic(engine, f, cfg, ratio))
+            .map(|&f| deterministic(engine, f, cfg, ratio, log))
             .collect::<Result<_>>()?,
         Engine::Gpu(_) => paper::HARDNESS
             .iter()
-            .map(|&f| deterministic(engine, f, cfg, ratio))
+            .map(|&f| deterministic(engine, f, cfg, ratio, log))
             .collect::<Result<_>>()?,
     };
     log("§3 Monte Carlo ensembles");
-    let mc = ensembles(engine, cfg, ratio)?;
+    let mc = ensembles(engine, cfg, ratio, log)?;
     log("stabilizer spacing study");
-    let sp = spacing(engine, cfg, ratio)?;
+    let sp = spacing(engine, cfg, ratio, log)?;
+    log(&format!("done in {:.0} s", start.elapsed().as_secs_f64()));
     let max_m = cfg.field.max_length_m();
     let field: Vec<FieldPrediction> = curves
         .iter()
