@@ -27,8 +27,8 @@ fn main() -> ExitCode {
 /// starts, because changing the environment is only safe while the process is single-threaded.
 fn give_mesa_a_runtime_dir() {
     use std::os::unix::fs::DirBuilderExt;
-    let usable = std::env::var_os("XDG_RUNTIME_DIR")
-        .is_some_and(|d| std::path::Path::new(&d).is_dir());
+    let usable =
+        std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
     if usable {
         return;
     }

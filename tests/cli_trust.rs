@@ -331,3 +331,41 @@ fn help_describes_every_positional_argument_and_shows_defaults() {
     let help = String::from_utf8_lossy(&o.stdout);
     assert!(help.contains("[default: out/sweep]"), "{help}");
 }
+
+#[test]
+fn a_drawn_hardness_is_reported_per_rod_not_as_the_presets() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"
+[sweep]
+instances = 3
+[overrides]
+duration_s = 0.6
+settle_s = 0.2
+[grid]
+stabilizer_spacing_m = [8.0, "none"]
+[random.hardness_f]
+dist = "uniform"
+low = 2.5
+high = 3.0
+"#;
+    let out = dir.path().join("s");
+    assert_ok(&run_sweep(text, &out));
+    let v = json(&out.join("results.json"));
+    for g in v["groups"].as_array().unwrap() {
+        assert!(
+            g["hardness_f"].is_null(),
+            "the preset's 4.65 is not what ran: {g}"
+        );
+    }
+    assert!(v["spacing_study"][0]["hardness_f"].is_null());
+    let csv = std::fs::read_to_string(out.join("instances.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let columns: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i] == "hardness_f")
+        .collect();
+    assert_eq!(columns.len(), 1, "one hardness column: {header:?}");
+    for row in csv.lines().skip(1) {
+        let f: f64 = row.split(',').nth(columns[0]).unwrap().parse().unwrap();
+        assert!((2.5..=3.0).contains(&f), "drawn hardness {f}");
+    }
+}

@@ -20,7 +20,8 @@ pub struct SpacingCell {
 /// The study of one combination of the other grid axes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpacingStudy {
-    pub hardness_f: f64,
+    /// Null where the sweep draws the hardness per rod (the study then spans its range).
+    pub hardness_f: Option<f64>,
     /// The other grid axes' values (name → value) this study holds fixed.
     pub grid: serde_json::Map<String, serde_json::Value>,
     pub spacings_m: Vec<serde_json::Value>,
@@ -39,7 +40,7 @@ pub struct SpacingStudy {
 
 /// Sorts the cells by spacing ("none" widest) and evaluates the study.
 pub fn study(
-    hardness_f: f64,
+    hardness_f: Option<f64>,
     grid: serde_json::Map<String, serde_json::Value>,
     mut cells: Vec<SpacingCell>,
     radius_limit_mm: f64,
@@ -116,7 +117,7 @@ mod tests {
     fn none_needed_and_nothing_qualifies_are_distinct() {
         let pts = [4.0, 8.0, 12.0];
         let all_ok = study(
-            3.7,
+            Some(3.7),
             Default::default(),
             vec![cell(None, 0, 10), cell(Some(4.0), 0, 10)],
             30.0,
@@ -127,7 +128,7 @@ mod tests {
         assert_eq!(all_ok.recommended_spacing_m, serde_json::json!("none"));
         assert_eq!(all_ok.spacings_m[1], serde_json::json!("none"));
         let none_ok = study(
-            3.7,
+            Some(3.7),
             Default::default(),
             vec![cell(Some(4.0), 5, 10), cell(None, 9, 10)],
             30.0,

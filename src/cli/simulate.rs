@@ -37,7 +37,12 @@ pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &st
                 .collect()
         })
         .collect();
-    plot::trails(&out.join("trails.svg"), &labels, &trails)?;
+    plot::trails(
+        &out.join("trails.svg"),
+        &labels,
+        &trails,
+        1e3 * p.clearance_m,
+    )?;
     let radii: Vec<f64> = sim
         .observables
         .points
@@ -48,7 +53,7 @@ pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &st
         &out.join("radius_depth.svg"),
         &format!("max vibration radius, f = {}", p.hardness_f),
         &p.measure_points_m,
-        &radii,
+        ("max radius of this rod (mm)", &radii),
         None,
         sim.fit.as_ref(),
     )?;

@@ -11,31 +11,115 @@ fn plot_err(path: &Path) -> impl Fn(String) -> Error + '_ {
     move |e| Error::file(path.display(), e)
 }
 
-/// The measure points' trails on the x–z cross-section (like the paper's Fig. 6), in mm about
-/// each point's static position.
-pub fn trails(path: &Path, labels: &[String], trails: &[Vec<(f64, f64)>]) -> Result<()> {
+/// How a key entry is drawn.
+#[derive(Clone, Copy)]
+enum Mark {
+    Line,
+    Dot,
+    Band,
+    Whisker,
+}
+
+/// The key: one row per entry in a strip below the chart, so it never covers the data.
+fn draw_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[(String, RGBAColor, Mark)],
+) -> std::result::Result<(), String> {
+    let text = ("sans-serif", 12).into_font().color(&BLACK);
+    for (k, (label, color, mark)) in entries.iter().enumerate() {
+        let (x, y) = (60, 8 + 18 * k as i32);
+        let c = *color;
+        let r = match mark {
+            Mark::Line => area.draw(&PathElement::new(
+                vec![(x, y + 6), (x + 20, y + 6)],
+                c.stroke_width(2),
+            )),
+            Mark::Dot => area.draw(&Circle::new((x + 10, y + 6), 4, c.filled())),
+            Mark::Band => area.draw(&Rectangle::new([(x, y + 1), (x + 20, y + 11)], c.filled())),
+            Mark::Whisker => area
+                .draw(&PathElement::new(vec![(x + 10, y), (x + 10, y + 12)], c))
+                .and_then(|_| area.draw(&PathElement::new(vec![(x + 6, y), (x + 14, y)], c)))
+                .and_then(|_| {
+                    area.draw(&PathElement::new(
+                        vec![(x + 6, y + 12), (x + 14, y + 12)],
+                        c,
+                    ))
+                }),
+        };
+        r.map_err(|e| e.to_string())?;
+        area.draw(&Text::new(label.clone(), (x + 28, y), text.clone()))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The chart's area and the key strip under it, sized for `rows` entries.
+fn with_key<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    rows: usize,
+) -> (
+    DrawingArea<DB, plotters::coord::Shift>,
+    DrawingArea<DB, plotters::coord::Shift>,
+) {
+    let height = root.dim_in_pixel().1 as i32;
+    root.split_vertically(height - 12 - 18 * rows as i32)
+}
+
+/// The measure points' trails on the x–z cross-section (like the paper's Fig. 6), in mm from
+/// the hole's axis, each panel zoomed on its trail, with the hole wall (radius `wall_mm`)
+/// where it falls in view and the trail's smallest gap to it in the caption.
+pub fn trails(
+    path: &Path,
+    labels: &[String],
+    trails: &[Vec<(f64, f64)>],
+    wall_mm: f64,
+) -> Result<()> {
     let mut svg = String::new();
     {
         let n = trails.len().max(1);
-        let root = SVGBackend::with_string(&mut svg, (300 * n as u32, 320)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (330 * n as u32, 380)).into_drawing_area();
         root.fill(&WHITE)
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        let root = root
+            .titled(
+                &format!(
+                    "blue: trail after settling, x and z from the hole axis (mm); grey: hole wall, r = {wall_mm:.1} mm"
+                ),
+                ("sans-serif", 14),
+            )
             .map_err(|e| plot_err(path)(e.to_string()))?;
         let panels = root.split_evenly((1, n));
         for ((panel, trail), label) in panels.iter().zip(trails).zip(labels) {
-            let lim = trail
+            let (mut x0, mut x1, mut z0, mut z1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+            for &(x, z) in trail {
+                (x0, x1, z0, z1) = (x0.min(x), x1.max(x), z0.min(z), z1.max(z));
+            }
+            if trail.is_empty() {
+                (x0, x1, z0, z1) = (-wall_mm, wall_mm, -wall_mm, wall_mm);
+            }
+            // A square view (equal scales, so the trail's shape is true), at least 1 mm wide.
+            let half = ((x1 - x0).max(z1 - z0) * 0.6).max(0.5);
+            let (cx, cz) = ((x0 + x1) / 2.0, (z0 + z1) / 2.0);
+            let gap = trail
                 .iter()
-                .map(|(x, z)| x.abs().max(z.abs()))
-                .fold(1e-3, f64::max)
-                * 1.1;
+                .map(|(x, z)| wall_mm - x.hypot(*z))
+                .fold(f64::INFINITY, f64::min);
             let mut chart = ChartBuilder::on(panel)
-                .caption(label, ("sans-serif", 14))
-                .margin(8)
-                .x_label_area_size(28)
-                .y_label_area_size(36)
-                .build_cartesian_2d(-lim..lim, -lim..lim)
+                .caption(
+                    format!("{label}, smallest gap {gap:.2} mm"),
+                    ("sans-serif", 13),
+                )
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(52)
+                .build_cartesian_2d(cx - half..cx + half, cz - half..cz + half)
                 .map_err(|e| plot_err(path)(e.to_string()))?;
             chart
                 .configure_mesh()
+                .x_labels(4)
+                .y_labels(5)
+                .x_label_formatter(&|v| format!("{v:.1}"))
+                .y_label_formatter(&|v| format!("{v:.1}"))
                 .x_desc("x (mm)")
                 .y_desc("z (mm)")
                 .draw()
@@ -43,33 +127,77 @@ pub fn trails(path: &Path, labels: &[String], trails: &[Vec<(f64, f64)>]) -> Res
             chart
                 .draw_series(LineSeries::new(trail.iter().copied(), BLUE.stroke_width(1)))
                 .map_err(|e| plot_err(path)(e.to_string()))?;
+            // The wall: only the arcs inside the view (plotters does not clip lines).
+            let inside = |x: f64, z: f64| (x - cx).abs() <= half && (z - cz).abs() <= half;
+            let circle: Vec<(f64, f64)> = (0..=4000)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / 4000.0;
+                    (wall_mm * a.cos(), wall_mm * a.sin())
+                })
+                .collect();
+            for arc in circle
+                .split(|&(x, z)| !inside(x, z))
+                .filter(|a| a.len() > 1)
+            {
+                chart
+                    .draw_series(LineSeries::new(
+                        arc.iter().copied(),
+                        BLACK.mix(0.5).stroke_width(2),
+                    ))
+                    .map_err(|e| plot_err(path)(e.to_string()))?;
+            }
         }
         root.present().map_err(|e| plot_err(path)(e.to_string()))?;
     }
     crate::report::atomic::write(path, svg.as_bytes())
 }
 
-/// Maximum radius against depth with the exponential fit, and an optional P5–P95 band.
+/// Maximum radius against depth with the exponential fit, and an optional P5–P95 band;
+/// `dots` says what the dots are, for the key.
 pub fn radius_depth(
     path: &Path,
     title: &str,
     depth_m: &[f64],
-    radius_mm: &[f64],
+    (dots, radius_mm): (&str, &[f64]),
     band: Option<(&[f64], &[f64])>,
     fit: Option<&ExpFit>,
 ) -> Result<()> {
+    let band_color = BLUE.mix(0.2);
+    let mut key = vec![(dots.to_string(), BLUE.to_rgba(), Mark::Dot)];
+    if band.is_some() {
+        key.push((
+            "P5–P95 band of the rods' max radius (mm)".into(),
+            band_color,
+            Mark::Band,
+        ));
+    }
+    if let Some(f) = fit {
+        key.push((
+            format!(
+                "fit r = {:.3} mm · exp({:.4}/m · d), R² = {:.3}",
+                f.a_mm, f.b_per_m, f.r2
+            ),
+            RED.to_rgba(),
+            Mark::Line,
+        ));
+    }
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (560, 380)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (560, 400 + 18 * key.len() as u32))
+            .into_drawing_area();
         root.fill(&WHITE)
             .map_err(|e| plot_err(path)(e.to_string()))?;
+        let (plot_area, key_area) = with_key(&root, key.len());
+        let x_max = depth_m.iter().fold(1.0, |a: f64, &b| a.max(b)) * 1.1;
+        // The fit's whole drawn range fits under the top: never clipped into a plateau.
+        let fit_top = fit.map_or(0.0, |f| f.a_mm.max(f.a_mm * (f.b_per_m * x_max).exp()));
         let top = radius_mm
             .iter()
             .chain(band.map(|b| b.1).unwrap_or(&[]))
-            .fold(1e-3, |a: f64, &b| a.max(b))
+            .filter(|v| v.is_finite())
+            .fold(1e-3f64.max(fit_top), |a: f64, &b| a.max(b))
             * 1.15;
-        let x_max = depth_m.iter().fold(1.0, |a: f64, &b| a.max(b)) * 1.1;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(32)
@@ -78,7 +206,7 @@ pub fn radius_depth(
             .map_err(|e| plot_err(path)(e.to_string()))?;
         chart
             .configure_mesh()
-            .x_desc("distance from drive (m)")
+            .x_desc("distance from drive d (m)")
             .y_desc("max radius (mm)")
             .draw()
             .map_err(|e| plot_err(path)(e.to_string()))?;
@@ -88,9 +216,10 @@ pub fn radius_depth(
                 .zip(hi)
                 .map(|(&d, &h)| (d, h))
                 .chain(depth_m.iter().zip(lo).rev().map(|(&d, &l)| (d, l)))
+                .filter(|(_, v)| v.is_finite())
                 .collect();
             chart
-                .draw_series(std::iter::once(Polygon::new(poly, BLUE.mix(0.15).filled())))
+                .draw_series(std::iter::once(Polygon::new(poly, band_color.filled())))
                 .map_err(|e| plot_err(path)(e.to_string()))?;
         }
         chart
@@ -98,30 +227,146 @@ pub fn radius_depth(
                 depth_m
                     .iter()
                     .zip(radius_mm)
+                    .filter(|(_, r)| r.is_finite())
                     .map(|(&d, &r)| Circle::new((d, r), 4, BLUE.filled())),
             )
             .map_err(|e| plot_err(path)(e.to_string()))?;
         if let Some(f) = fit {
             let curve = (0..=100).map(|k| {
                 let d = x_max * k as f64 / 100.0;
-                (d, (f.a_mm * (f.b_per_m * d).exp()).min(top))
+                (d, f.a_mm * (f.b_per_m * d).exp())
             });
             chart
                 .draw_series(LineSeries::new(curve, RED.stroke_width(2)))
-                .map_err(|e| plot_err(path)(e.to_string()))?
-                .label(format!("{:.3}·exp({:.4}·d)", f.a_mm, f.b_per_m));
-            chart
-                .configure_series_labels()
-                .background_style(WHITE)
-                .draw()
                 .map_err(|e| plot_err(path)(e.to_string()))?;
         }
+        draw_key(&key_area, &key).map_err(plot_err(path))?;
         root.present().map_err(|e| plot_err(path)(e.to_string()))?;
     }
     crate::report::atomic::write(path, svg.as_bytes())
 }
 
-/// A line chart of several named series over a shared x (exceedance vs spacing, and so on).
+/// One curve of an exceedance plot: per spacing level (None: no stabilizers) the probability
+/// and its 95 % interval.
+pub struct ExceedanceSeries {
+    pub label: String,
+    pub levels: Vec<(Option<f64>, f64, [f64; 2])>,
+}
+
+/// Exceedance probability against stabilizer spacing: the spacings as categories in order,
+/// "none" as its own category at the right, not joined to the others by a line (it is not a
+/// spacing); markers with the Wilson 95 % interval as whiskers.
+pub fn exceedance(
+    path: &Path,
+    title: &str,
+    radius_limit_mm: f64,
+    series: &[ExceedanceSeries],
+) -> Result<()> {
+    let mut spacings: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.levels.iter().filter_map(|l| l.0))
+        .collect();
+    spacings.sort_by(f64::total_cmp);
+    spacings.dedup();
+    let has_none = series
+        .iter()
+        .any(|s| s.levels.iter().any(|l| l.0.is_none()));
+    let mut names: Vec<String> = spacings.iter().map(|s| format!("{s} m")).collect();
+    if has_none {
+        names.push("none".into());
+    }
+    let position = |s: Option<f64>| match s {
+        Some(v) => spacings.iter().position(|&w| w == v).unwrap_or(0) as f64,
+        None => spacings.len() as f64,
+    };
+    let mut key: Vec<(String, RGBAColor, Mark)> = series
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            (
+                format!("{}: fraction of rods exceeding", s.label),
+                Palette99::pick(k).to_rgba(),
+                Mark::Dot,
+            )
+        })
+        .collect();
+    key.push((
+        "whiskers: Wilson 95 % interval; \"none\" (no stabilizers) stands apart".into(),
+        BLACK.to_rgba(),
+        Mark::Whisker,
+    ));
+    let n = names.len().max(1) as f64;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (620, 400 + 18 * key.len() as u32))
+            .into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        let (plot_area, key_area) = with_key(&root, key.len());
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(title, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(52)
+            .build_cartesian_2d(-0.5..n - 0.5, 0.0..1.05)
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        // Ticks only at the categories (plotters picks its own key points on an f64 axis).
+        let label_of = |v: &f64| {
+            let k = v.round();
+            if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
+                names[k as usize].clone()
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .x_labels(names.len() * 2 + 1)
+            .x_label_formatter(&label_of)
+            .disable_x_mesh()
+            .x_desc("stabilizer spacing")
+            .y_desc(format!("P(max radius > {radius_limit_mm} mm)"))
+            .draw()
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        let m = series.len() as f64;
+        for (k, s) in series.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            // Side by side within a category, so that the curves' whiskers do not overlap.
+            let dx = if m > 1.0 {
+                0.3 * (k as f64 / (m - 1.0) - 0.5)
+            } else {
+                0.0
+            };
+            let at = |l: &(Option<f64>, f64, [f64; 2])| position(l.0) + dx;
+            let spaced: Vec<(f64, f64)> = s
+                .levels
+                .iter()
+                .filter(|l| l.0.is_some())
+                .map(|l| (at(l), l.1))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(spaced, color.stroke_width(2)))
+                .map_err(|e| plot_err(path)(e.to_string()))?;
+            chart
+                .draw_series(s.levels.iter().map(|l| {
+                    ErrorBar::new_vertical(at(l), l.2[0], l.1, l.2[1], color.stroke_width(1), 8)
+                }))
+                .map_err(|e| plot_err(path)(e.to_string()))?;
+            chart
+                .draw_series(
+                    s.levels
+                        .iter()
+                        .map(|l| Circle::new((at(l), l.1), 4, color.filled())),
+                )
+                .map_err(|e| plot_err(path)(e.to_string()))?;
+        }
+        draw_key(&key_area, &key).map_err(plot_err(path))?;
+        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
+    }
+    crate::report::atomic::write(path, svg.as_bytes())
+}
+
+/// A line chart of several named series over a shared x, the names (with units) in the key.
 pub fn lines(
     path: &Path,
     title: &str,
@@ -129,14 +374,21 @@ pub fn lines(
     y_desc: &str,
     series: &[(String, Vec<(f64, f64)>)],
 ) -> Result<()> {
+    let key: Vec<(String, RGBAColor, Mark)> = series
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _))| (name.clone(), Palette99::pick(k).to_rgba(), Mark::Line))
+        .collect();
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (560, 380)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (560, 400 + 18 * key.len() as u32))
+            .into_drawing_area();
         root.fill(&WHITE)
             .map_err(|e| plot_err(path)(e.to_string()))?;
+        let (plot_area, key_area) = with_key(&root, key.len());
         let pts = series.iter().flat_map(|s| s.1.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, 0.0f64, 1e-9f64);
-        for &(x, y) in pts {
+        for &(x, y) in pts.filter(|(x, y)| x.is_finite() && y.is_finite()) {
             x0 = x0.min(x);
             x1 = x1.max(x);
             y0 = y0.min(y);
@@ -146,11 +398,11 @@ pub fn lines(
             x0 -= 1.0;
             x1 += 1.0;
         }
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(32)
-            .y_label_area_size(48)
+            .y_label_area_size(52)
             .build_cartesian_2d(x0..x1, y0 * 1.1..y1 * 1.1)
             .map_err(|e| plot_err(path)(e.to_string()))?;
         chart
@@ -159,20 +411,13 @@ pub fn lines(
             .y_desc(y_desc)
             .draw()
             .map_err(|e| plot_err(path)(e.to_string()))?;
-        for (k, (name, pts)) in series.iter().enumerate() {
+        for (k, (_, pts)) in series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-                .map_err(|e| plot_err(path)(e.to_string()))?
-                .label(name.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+                .map_err(|e| plot_err(path)(e.to_string()))?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE)
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+        draw_key(&key_area, &key).map_err(plot_err(path))?;
         root.present().map_err(|e| plot_err(path)(e.to_string()))?;
     }
     crate::report::atomic::write(path, svg.as_bytes())
@@ -227,4 +472,160 @@ pub fn histogram(
         root.present().map_err(|e| plot_err(path)(e.to_string()))?;
     }
     crate::report::atomic::write(path, svg.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pixel points of every polyline drawn in `color` (SVG `#RRGGBB`).
+    fn polylines(svg: &str, color: &str) -> Vec<Vec<(f64, f64)>> {
+        svg.lines()
+            .filter(|l| l.starts_with("<polyline") && l.contains(&format!("stroke=\"{color}\"")))
+            .map(|l| {
+                let pts = l
+                    .split("points=\"")
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap();
+                pts.split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The texts written (plotters puts each on the line after its `<text>` tag).
+    fn texts(svg: &str) -> Vec<String> {
+        let lines: Vec<&str> = svg.lines().collect();
+        lines
+            .windows(2)
+            .filter(|w| w[0].starts_with("<text"))
+            .map(|w| w[1].trim().to_string())
+            .collect()
+    }
+
+    fn hex(c: RGBAColor) -> String {
+        format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+    }
+
+    #[test]
+    fn exceedance_draws_none_as_its_own_category_not_joined_by_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("e.svg");
+        let series = [ExceedanceSeries {
+            label: "f = 3.7".into(),
+            levels: vec![
+                (Some(4.0), 0.1, [0.02, 0.4]),
+                (Some(8.0), 0.5, [0.2, 0.8]),
+                (None, 0.9, [0.6, 0.98]),
+            ],
+        }];
+        exceedance(&path, "t", 25.0, &series).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let color = hex(Palette99::pick(0).to_rgba());
+        let lines = polylines(&svg, &color);
+        // Whiskers are <line>s; the curve is the one polyline in the series' colour.
+        assert_eq!(lines.len(), 1, "one curve: {lines:?}");
+        assert_eq!(
+            lines[0].len(),
+            2,
+            "the curve joins 4 m and 8 m only, not none"
+        );
+        // Three filled markers, in category order left to right, and one in the key.
+        let markers: Vec<f64> = svg
+            .lines()
+            .filter(|l| l.starts_with("<circle") && l.contains(&format!("fill=\"{color}\"")))
+            .map(|l| {
+                l.split("cx=\"")
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap()
+                    .parse()
+                    .unwrap()
+            })
+            .collect();
+        assert_eq!(markers.len(), 4, "{markers:?}");
+        assert!(
+            markers[0] < markers[1] && markers[1] < markers[2],
+            "{markers:?}"
+        );
+        for label in ["4 m", "8 m", "none"] {
+            assert!(
+                texts(&svg).iter().any(|t| t == label),
+                "category label {label}"
+            );
+        }
+        // Whiskers: a vertical stroke per level spanning its interval.
+        let attr = |l: &str, name: &str| -> f64 {
+            let v = l.split(&format!(" {name}=\"")).nth(1).unwrap();
+            v.split('"').next().unwrap().parse().unwrap()
+        };
+        let vertical = svg
+            .lines()
+            .filter(|l| l.starts_with("<line") && l.contains(&format!("stroke=\"{color}\"")))
+            .filter(|l| {
+                attr(l, "x1") == attr(l, "x2") && (attr(l, "y1") - attr(l, "y2")).abs() > 10.0
+            })
+            .count();
+        assert_eq!(vertical, 3, "one whisker per level");
+    }
+
+    #[test]
+    fn the_fit_is_drawn_whole_not_clipped_into_a_plateau() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.svg");
+        // The fit climbs well past the largest dot by the plot's right edge.
+        let fit = ExpFit {
+            a_mm: 1.0,
+            b_per_m: 0.2,
+            r2: 0.9,
+            b_ci95: None,
+        };
+        let d = [4.0, 8.0, 12.0, 16.0, 20.0];
+        let r = [2.0, 5.0, 11.0, 24.0, 54.0];
+        radius_depth(&path, "t", &d, ("dots", &r), None, Some(&fit)).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let curve = polylines(&svg, "#FF0000")
+            .into_iter()
+            .max_by_key(|l| l.len())
+            .unwrap();
+        let tail = &curve[curve.len() - 10..];
+        assert!(
+            tail.windows(2).all(|w| w[1].1 < w[0].1),
+            "the fit still rises at the right edge: {tail:?}"
+        );
+    }
+
+    #[test]
+    fn trails_show_the_wall_near_the_trail_and_the_gap_to_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.svg");
+        // A trail 1 mm inside a 50 mm wall, at the bottom of the hole.
+        let trail: Vec<(f64, f64)> = (0..50)
+            .map(|k| (k as f64 * 0.1 - 2.5, -49.0 + 0.2 * (k as f64 * 0.3).sin()))
+            .collect();
+        let trail_gap: Vec<f64> = trail.iter().map(|(x, z)| 50.0 - x.hypot(*z)).collect();
+        trails(&path, &["p1".into()], &[trail], 50.0).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let gap = trail_gap.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let caption = format!("p1, smallest gap {gap:.2} mm");
+        assert!(
+            texts(&svg).iter().any(|t| *t == caption),
+            "caption with the gap: {:?}",
+            texts(&svg)
+        );
+        let wall = polylines(&svg, "#000000")
+            .into_iter()
+            .filter(|l| l.len() > 10)
+            .count();
+        assert!(wall >= 1, "the wall arc is drawn");
+    }
 }

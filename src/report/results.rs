@@ -157,7 +157,7 @@ pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> Analysis {
     }
     let mut groups = vec![];
     let mut cells = vec![];
-    for (group, all) in plan.groups.iter().zip(&by_group) {
+    for (g, (group, all)) in plan.groups.iter().zip(&by_group).enumerate() {
         let rec: Vec<&InstanceRecord> = all
             .iter()
             .copied()
@@ -200,7 +200,8 @@ pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> Analysis {
             mean_max_radius_mm: radius.iter().map(|s| s.mean).collect(),
         });
         groups.push(json!({
-            "hardness_f": group.params.hardness_f,
+            // Null where the rods draw their own (instances.csv has each one's).
+            "hardness_f": plan.group_hardness(g),
             "spacing_m": group.params.stabilizer_spacing_m,
             "grid": group.values.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
             "instances": all.len(),
@@ -244,7 +245,7 @@ fn spacing_studies_of(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingS
     let mut keys: Vec<Vec<(String, Option<f64>)>> = vec![];
     let mut members: Vec<Vec<SpacingCell>> = vec![];
     let mut hardness = vec![];
-    for (group, cell) in plan.groups.iter().zip(cells) {
+    for (group_index, (group, cell)) in plan.groups.iter().zip(cells).enumerate() {
         let key: Vec<(String, Option<f64>)> = group
             .values
             .iter()
@@ -256,7 +257,7 @@ fn spacing_studies_of(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingS
             None => {
                 keys.push(key);
                 members.push(vec![cell]);
-                hardness.push(group.params.hardness_f);
+                hardness.push(plan.group_hardness(group_index));
             }
         }
     }
@@ -313,12 +314,13 @@ pub fn write_instances_csv(
     records: &[InstanceRecord],
 ) -> Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec![
-        "index".to_string(),
-        "group".into(),
-        "hardness_f".into(),
-        "spacing_m".into(),
-    ];
+    // A drawn hardness is in its own column among the draws; the group's would be the preset's.
+    let group_hardness = !plan.is_drawn("hardness_f");
+    let mut header = vec!["index".to_string(), "group".into()];
+    if group_hardness {
+        header.push("hardness_f".into());
+    }
+    header.push("spacing_m".into());
     header.extend(plan.random.iter().map(|(n, _)| n.clone()));
     for k in 1..=plan.base.measure_points_m.len() {
         header.push(format!("p{k}_max_radius_mm"));
@@ -335,11 +337,10 @@ pub fn write_instances_csv(
     w.write_record(&header).map_err(err)?;
     for r in records {
         let gp = &plan.groups[r.group].params;
-        let mut row = vec![
-            r.index.to_string(),
-            r.group.to_string(),
-            gp.hardness_f.to_string(),
-        ];
+        let mut row = vec![r.index.to_string(), r.group.to_string()];
+        if group_hardness {
+            row.push(gp.hardness_f.to_string());
+        }
         row.push(
             gp.stabilizer_spacing_m
                 .map_or("none".into(), |s| s.to_string()),
@@ -397,44 +398,42 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) 
             &dir.join(format!("radius_depth_group{g}.svg")),
             &plan.groups[g].label(),
             &plan.base.measure_points_m,
-            &mean,
+            ("ensemble mean of the max radius (mm)", &mean),
             Some((&p5, &p95)),
             fit.as_ref(),
         )?;
     }
-    let series: Vec<(String, Vec<(f64, f64)>)> = studies
+    let series: Vec<plot::ExceedanceSeries> = studies
         .iter()
         .map(|s| {
-            let widest = s
-                .spacings_m
-                .iter()
-                .filter_map(|v| v.as_f64())
-                .fold(0.0, f64::max);
-            let pts = s
-                .spacings_m
-                .iter()
-                .zip(&s.exceedance_probability)
-                .map(|(v, &p)| (v.as_f64().unwrap_or(widest * 1.25 + 1.0), p))
-                .collect();
             let other: Vec<String> = s
                 .grid
                 .iter()
                 .filter(|(k, _)| k.as_str() != "hardness_f")
                 .map(|(k, v)| format!("{k} = {v}"))
                 .collect();
+            let f = s
+                .hardness_f
+                .map_or("f drawn per rod".into(), |f| format!("f = {f}"));
             let label = if other.is_empty() {
-                format!("f = {}", s.hardness_f)
+                f
             } else {
-                format!("f = {}, {}", s.hardness_f, other.join(", "))
+                format!("{f}, {}", other.join(", "))
             };
-            (label, pts)
+            let levels = s
+                .spacings_m
+                .iter()
+                .zip(&s.exceedance_probability)
+                .zip(&s.exceedance_ci95)
+                .map(|((v, &p), &ci)| (v.as_f64(), p, ci))
+                .collect();
+            plot::ExceedanceSeries { label, levels }
         })
         .collect();
-    plot::lines(
+    plot::exceedance(
         &dir.join("exceedance.svg"),
-        "exceedance probability (none plotted past the widest)",
-        "stabilizer spacing (m)",
-        "P(radius > limit)",
+        "exceedance probability by stabilizer spacing",
+        plan.spacing.radius_limit_mm,
         &series,
     )?;
     let peaks: Vec<f64> = records

@@ -66,11 +66,7 @@ pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f
 }
 
 /// Fits `specific_energy_ratio` so that the f = 4.65 case peaks at 6.474 mm/s (to 0.5 %).
-pub fn fit_cutting_scale(
-    engine: &Engine,
-    duration_s: f64,
-    log: &Log,
-) -> Result<(f64, f64, usize)> {
+pub fn fit_cutting_scale(engine: &Engine, duration_s: f64, log: &Log) -> Result<(f64, f64, usize)> {
     let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
     let f = paper::HARDNESS[0];
     let mut x0 = Params::paper().specific_energy_ratio;

@@ -25,7 +25,11 @@ use field::{FieldCurve, FieldModel, FieldPrediction};
 pub type Log = dyn Fn(&str) + Sync;
 
 /// A run's progress callback: `label: n/total` at most every 10 s, and at the end.
-pub(crate) fn every_ten_seconds<'a>(log: &'a Log, label: &'a str, total: u64) -> impl Fn(u64) + Sync + 'a {
+pub(crate) fn every_ten_seconds<'a>(
+    log: &'a Log,
+    label: &'a str,
+    total: u64,
+) -> impl Fn(u64) + Sync + 'a {
     let start = std::time::Instant::now();
     let last = std::sync::Mutex::new(0.0f64);
     move |n| {
@@ -143,6 +147,8 @@ pub struct SpacingResult {
     pub hardness_f: f64,
     pub spacings_m: Vec<Option<f64>>,
     pub exceedance_probability: Vec<f64>,
+    /// Wilson 95 % interval of each exceedance.
+    pub exceedance_ci95: Vec<[f64; 2]>,
     pub recommended_spacing_m: Option<f64>,
     pub jump_rule_spacing_m: Option<f64>,
 }
@@ -322,9 +328,11 @@ fn spacing(
     Ok(crate::report::results::spacing_studies(&plan, &records)
         .into_iter()
         .map(|s| SpacingResult {
-            hardness_f: s.hardness_f,
+            // The reproduction's spacing sweep puts hardness on its grid, never draws it.
+            hardness_f: s.hardness_f.unwrap_or(f64::NAN),
             spacings_m: s.spacings_m.iter().map(|v| v.as_f64()).collect(),
             exceedance_probability: s.exceedance_probability,
+            exceedance_ci95: s.exceedance_ci95,
             recommended_spacing_m: s.recommended_spacing_m.as_f64(),
             jump_rule_spacing_m: s.jump_rule_spacing_m,
         })

@@ -196,7 +196,7 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
             &dir.join(format!("radius_depth_f{}.svg", d.hardness_f)),
             &format!("max vibration radius, f = {} (deterministic)", d.hardness_f),
             &depths,
-            &d.max_radius_mm,
+            ("max radius of this rod (mm)", &d.max_radius_mm),
             None,
             d.fit.as_ref(),
         )?;
@@ -213,7 +213,10 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
             ),
             "time (s)",
             "mm/s",
-            &[("velocity".into(), trace)],
+            &[(
+                "axial vibration velocity, this rod (mm/s), one sample every 25 steps".into(),
+                trace,
+            )],
         )?;
     }
     let series: Vec<(String, Vec<(f64, f64)>)> = r
@@ -221,7 +224,10 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
         .iter()
         .map(|c| {
             (
-                format!("stabilizers {}", spacing_label(c.spacing_m)),
+                format!(
+                    "stabilizers {}: mean wall friction against the feed (N)",
+                    spacing_label(c.spacing_m)
+                ),
                 c.points
                     .iter()
                     .map(|p| (p.length_m, p.friction_n))
@@ -236,26 +242,24 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
         "N",
         &series,
     )?;
-    let exceed: Vec<(String, Vec<(f64, f64)>)> = r
+    let exceed: Vec<plot::ExceedanceSeries> = r
         .spacing
         .iter()
-        .map(|s| {
-            let widest = s.spacings_m.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
-            (
-                format!("f = {}", s.hardness_f),
-                s.spacings_m
-                    .iter()
-                    .zip(&s.exceedance_probability)
-                    .map(|(sp, p)| (sp.unwrap_or(widest + 4.0), *p))
-                    .collect(),
-            )
+        .map(|s| plot::ExceedanceSeries {
+            label: format!("f = {}", s.hardness_f),
+            levels: s
+                .spacings_m
+                .iter()
+                .zip(&s.exceedance_probability)
+                .zip(&s.exceedance_ci95)
+                .map(|((&sp, &p), &ci)| (sp, p, ci))
+                .collect(),
         })
         .collect();
-    plot::lines(
+    plot::exceedance(
         &dir.join("spacing_exceedance.svg"),
-        "exceedance probability against spacing (rightmost: none)",
-        "spacing (m)",
-        "probability",
+        "exceedance probability by stabilizer spacing",
+        r.config.radius_limit_mm,
         &exceed,
     )?;
     atomic::write(&dir.join("report.md"), markdown(r).as_bytes())?;

@@ -67,6 +67,17 @@ fn value_text(field: &str, v: &toml::Value) -> Result<String> {
 }
 
 impl SweepPlan {
+    /// Whether each instance draws its own `name` (a `[random.name]` table), so that the
+    /// group's value of it is only the preset's, not what its rods ran with.
+    pub fn is_drawn(&self, name: &str) -> bool {
+        self.random.iter().any(|(n, _)| n == name)
+    }
+
+    /// The group's hardness, or None where every rod draws its own.
+    pub fn group_hardness(&self, group: usize) -> Option<f64> {
+        (!self.is_drawn("hardness_f")).then(|| self.groups[group].params.hardness_f)
+    }
+
     pub fn new(file: SweepFile) -> Result<Self> {
         let s = &file.sweep;
         if s.instances < 1 || s.instances > u32::MAX as i64 {
