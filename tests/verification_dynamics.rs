@@ -280,3 +280,43 @@ fn a_node_resting_on_the_wall_makes_no_impacts() {
     }
     assert!(o.points[1..].iter().any(|pt| pt.contact_fraction == 1.0));
 }
+
+/// `axial_frequency_hz` is documented as the mean-crossing rate / 2 of the axial vibration
+/// velocity, counted as zero crossings because that signal's mean is zero. Checked on the
+/// paper's cases against the every-step series: the premise (mean ≪ RMS), and the count of
+/// crossings of the series' own mean against the observable.
+#[test]
+fn axial_frequency_is_the_mean_crossing_rate_of_the_vibration_velocity() {
+    for f in [4.65, 2.7] {
+        let mut p = short_paper(5.0);
+        p.hardness_f = f;
+        let sim = auger::simulate::simulate(&p, 1, 1, &auger::backend::Engine::cpu(1)).unwrap();
+        for (k, obs) in sim.observables.points.iter().enumerate() {
+            let v: Vec<f64> = sim
+                .samples
+                .iter()
+                .filter(|s| s.time_s >= p.settle_s - 1e-9)
+                .map(|s| s.points[k][3])
+                .collect();
+            let n = v.len() as f64;
+            let mean = v.iter().sum::<f64>() / n;
+            let rms = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+            assert!(
+                mean.abs() < 0.05 * rms,
+                "f = {f}, point {k}: mean {mean:e}, rms {rms:e}"
+            );
+            let crossings = v
+                .windows(2)
+                .filter(|w| (w[0] - mean) * (w[1] - mean) < 0.0)
+                .count() as f64;
+            let observed_s = p.duration_s - p.settle_s;
+            let reference = crossings / (2.0 * observed_s);
+            // The small mean moves a crossing or two; two crossings are 1/(observed time) Hz.
+            assert!(
+                (obs.axial_frequency_hz - reference).abs() <= 1.0 / observed_s + 1e-9,
+                "f = {f}, point {k}: {} Hz against the mean-crossing rate {reference} Hz",
+                obs.axial_frequency_hz
+            );
+        }
+    }
+}

@@ -618,7 +618,7 @@ mod tests {
         let gap = trail_gap.iter().fold(f64::INFINITY, |a, &b| a.min(b));
         let caption = format!("p1, smallest gap {gap:.2} mm");
         assert!(
-            texts(&svg).iter().any(|t| *t == caption),
+            texts(&svg).contains(&caption),
             "caption with the gap: {:?}",
             texts(&svg)
         );
