@@ -39,6 +39,8 @@ pub mod stream {
     pub const SAMPLE_BASE: u32 = 0x1000;
     /// Latin-hypercube permutations of dimension k use stream LHS_BASE + k.
     pub const LHS_BASE: u32 = 0x2000;
+    /// Bootstrap resamples of the sensitivity indices (instance slot: the resample).
+    pub const BOOTSTRAP: u32 = 0x3000;
 }
 
 /// Four words for (seed, instance, stream, counter).

@@ -64,3 +64,30 @@ pub fn failure_text(o: &std::process::Output) -> String {
 pub fn assert_ok(o: &std::process::Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// Runs `tests/python/<script>` with `args` and parses its JSON, when Python has SALib (and
+/// pyarrow, ...) installed. Without it the test skips with the reason printed, unless
+/// AUGER_REQUIRE_PYTHON=1 (set by .ci/run, which installs them), where it fails.
+pub fn python_reference(test: &str, script: &str, args: &[&str]) -> Option<serde_json::Value> {
+    let out = std::process::Command::new("python3")
+        .arg(format!("tests/python/{script}"))
+        .args(args)
+        .output();
+    let required = std::env::var("AUGER_REQUIRE_PYTHON").as_deref() == Ok("1");
+    match out {
+        Ok(o) if o.status.success() => {
+            Some(serde_json::from_slice(&o.stdout).expect("the reference script prints JSON"))
+        }
+        other => {
+            let why = match other {
+                Ok(o) => String::from_utf8_lossy(&o.stderr).trim().to_string(),
+                Err(e) => e.to_string(),
+            };
+            if required {
+                panic!("{test}: AUGER_REQUIRE_PYTHON=1 but {script} failed: {why}");
+            }
+            eprintln!("skipping {test}: {script} failed ({why}); set AUGER_REQUIRE_PYTHON=1 to make this a failure");
+            None
+        }
+    }
+}
