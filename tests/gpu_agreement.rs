@@ -378,3 +378,61 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
     let alone = Engine::cpu(1).run(&tables, &params[..1], &|_| {}).unwrap();
     assert_eq!(alone[0], cpu[0]);
 }
+
+/// A sensitivity sweep's indices on the GPU are the CPU's within f32 tolerance: the same design
+/// points (drawn on the host) and outputs within the f32 agreement give indices within 0.01
+/// (seen on lavapipe: within 1e-4).
+#[test]
+fn sobol_indices_on_the_gpu_match_the_cpu() {
+    use auger::report::sensitivity::sensitivity_json;
+    use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
+    let Some(gpu) = gpu_or_skip("sobol_indices_on_the_gpu_match_the_cpu") else {
+        return;
+    };
+    let text = r#"
+[sweep]
+seed = 5
+[overrides]
+duration_s = 0.6
+settle_s = 0.2
+[random.wall_friction]
+dist = "uniform"
+low = 0.2
+high = 0.4
+[random.clearance_m]
+dist = "uniform"
+low = 0.045
+high = 0.055
+[sensitivity]
+base_samples = 16
+bootstrap = 100
+outputs = ["max_radius_any_mm", "p3_max_radius_mm"]
+"#;
+    let plan = SweepPlan::new(parse(text, "sensitivity").unwrap()).unwrap();
+    let all = 0..plan.total_instances();
+    let cpu = run_range(&plan, all.clone(), &Engine::cpu(0), &|_| {}).unwrap();
+    let gpu_records = run_range(&plan, all, &Engine::Gpu(Box::new(gpu)), &|_| {}).unwrap();
+    let (a, b) = (
+        sensitivity_json(&plan, &cpu).unwrap(),
+        sensitivity_json(&plan, &gpu_records).unwrap(),
+    );
+    let outputs =
+        |v: &serde_json::Value| v["grid_points"][0]["outputs"].as_array().unwrap().clone();
+    for (x, y) in outputs(&a).iter().zip(outputs(&b)) {
+        for (fx, fy) in x["factors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(y["factors"].as_array().unwrap())
+        {
+            for k in ["S1", "ST"] {
+                let (p, q) = (fx[k].as_f64().unwrap(), fy[k].as_f64().unwrap());
+                println!(
+                    "{} {} {k}: cpu {p:.4} gpu {q:.4}",
+                    x["output"], fx["factor"]
+                );
+                assert!((p - q).abs() < 0.01, "{} {} {k}", x["output"], fx["factor"]);
+            }
+        }
+    }
+}

@@ -44,14 +44,23 @@ fn ishigami_indices_are_within_their_intervals_and_0_02_of_the_analytic_values()
     let y = run(&d, &ishigami);
     let a = analyse(&y, 3, true, BOOT).unwrap();
     for i in 0..3 {
-        for (name, e, truth) in [("S1", a.s1[i], ISHIGAMI_S1[i]), ("ST", a.st[i], ISHIGAMI_ST[i])] {
+        for (name, e, truth) in [
+            ("S1", a.s1[i], ISHIGAMI_S1[i]),
+            ("ST", a.st[i], ISHIGAMI_ST[i]),
+        ] {
             println!(
                 "{name}[{i}] = {:.4} [{:.4}, {:.4}], analytic {truth}",
                 e.value, e.ci[0], e.ci[1]
             );
             assert!((e.value - truth).abs() < 0.02, "{name}[{i}]");
-            assert!(e.ci[0] <= e.value && e.value <= e.ci[1], "{name}[{i}] in its interval");
-            assert!(e.ci[0] <= truth + 0.005 && truth - 0.005 <= e.ci[1], "{name}[{i}] covers");
+            assert!(
+                e.ci[0] <= e.value && e.value <= e.ci[1],
+                "{name}[{i}] in its interval"
+            );
+            assert!(
+                e.ci[0] <= truth + 0.005 && truth - 0.005 <= e.ci[1],
+                "{name}[{i}] covers"
+            );
         }
     }
     // x3 acts only through its interaction with x1: S13 = ST3, S12 = S23 = 0.
@@ -73,7 +82,10 @@ fn sobol_g_function_indices_match_the_analytic_ones() {
             .map(|(x, ai)| ((4.0 * x - 2.0).abs() + ai) / (1.0 + ai))
             .product()
     };
-    let vi: Vec<f64> = a.iter().map(|ai| 1.0 / (3.0 * (1.0 + ai) * (1.0 + ai))).collect();
+    let vi: Vec<f64> = a
+        .iter()
+        .map(|ai| 1.0 / (3.0 * (1.0 + ai) * (1.0 + ai)))
+        .collect();
     let v = vi.iter().map(|x| 1.0 + x).product::<f64>() - 1.0;
     let d = design(1 << 13, a.len(), false, 3);
     let est = indices(&run(&d, &g), a.len(), false).unwrap();
@@ -97,7 +109,10 @@ fn sobol_g_function_indices_match_the_analytic_ones() {
 fn a_linear_model_of_independent_normals_has_s1_equal_st_equal_its_variance_share() {
     let coef = [1.0, 2.0, 0.5, 3.0];
     let sigma = [1.0, 0.5, 2.0, 0.2];
-    let normals: Vec<Normal> = sigma.iter().map(|&s| Normal::new(0.0, s).unwrap()).collect();
+    let normals: Vec<Normal> = sigma
+        .iter()
+        .map(|&s| Normal::new(0.0, s).unwrap())
+        .collect();
     let model = |u: &[f64]| -> f64 {
         u.iter()
             .zip(&normals)
@@ -110,7 +125,10 @@ fn a_linear_model_of_independent_normals_has_s1_equal_st_equal_its_variance_shar
     let est = indices(&run(&d, &model), 4, false).unwrap();
     for i in 0..4 {
         let share = (coef[i] * sigma[i]).powi(2) / total;
-        println!("linear x{i}: S1 {:.4}, ST {:.4}, share {share:.4}", est.s1[i], est.st[i]);
+        println!(
+            "linear x{i}: S1 {:.4}, ST {:.4}, share {share:.4}",
+            est.s1[i], est.st[i]
+        );
         assert!((est.s1[i] - share).abs() < 0.02);
         assert!((est.st[i] - share).abs() < 0.02);
     }
@@ -141,7 +159,10 @@ fn bootstrap_intervals_cover_near_their_nominal_rate() {
             }
         }
     }
-    println!("coverage of S1 {:?}, ST {:?} out of {reps}", covered[0], covered[1]);
+    println!(
+        "coverage of S1 {:?}, ST {:?} out of {reps}",
+        covered[0], covered[1]
+    );
     for row in covered {
         for c in row {
             let rate = c as f64 / reps as f64;
@@ -159,7 +180,10 @@ fn the_same_seed_gives_the_same_intervals_and_estimates_are_not_clipped() {
     // With 64 rows the estimate of x3's zero first-order index is noisy: it may be negative,
     // and is then reported so, with an interval that straddles zero.
     let s3 = a.s1[2];
-    println!("S1[2] at N = 64: {:.4} [{:.4}, {:.4}]", s3.value, s3.ci[0], s3.ci[1]);
+    println!(
+        "S1[2] at N = 64: {:.4} [{:.4}, {:.4}]",
+        s3.value, s3.ci[0], s3.ci[1]
+    );
     assert!(s3.ci[0] < 0.0, "the interval reaches below zero, unclipped");
 }
 
@@ -192,7 +216,10 @@ fn the_estimators_agree_with_salib_to_1e_9() {
                 .map(|v| v.as_f64().unwrap())
                 .collect()
         };
-        for (name, a, b) in [("S1", &ours.s1, theirs("S1")), ("ST", &ours.st, theirs("ST"))] {
+        for (name, a, b) in [
+            ("S1", &ours.s1, theirs("S1")),
+            ("ST", &ours.st, theirs("ST")),
+        ] {
             for (x, y) in a.iter().zip(&b) {
                 assert!((x - y).abs() < 1e-9, "{name}: auger {x} SALib {y}");
             }

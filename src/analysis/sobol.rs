@@ -177,11 +177,10 @@ fn estimate(s: &Split, rows: &[usize], second_order: bool) -> Indices {
     let (a, b) = (&s.a, &s.b);
     let first = |ab: &[f64]| mean_over(rows, |r| b[r] * (ab[r] - a[r])) / v;
     let s1: Vec<f64> = s.ab.iter().map(|ab| first(ab)).collect();
-    let st: Vec<f64> = s
-        .ab
-        .iter()
-        .map(|ab| 0.5 * mean_over(rows, |r| (a[r] - ab[r]).powi(2)) / v)
-        .collect();
+    let st: Vec<f64> =
+        s.ab.iter()
+            .map(|ab| 0.5 * mean_over(rows, |r| (a[r] - ab[r]).powi(2)) / v)
+            .collect();
     let s2 = second_order.then(|| {
         let mut m = vec![vec![f64::NAN; d]; d];
         for j in 0..d {

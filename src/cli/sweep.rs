@@ -117,8 +117,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
     }
     if shard.count == 1 {
-        let res = results::write_complete(&out.path, &plan, &shard_file.records)?;
-        print_summary(&plan, &res, &out.path);
+        let done = results::write_complete(&out.path, &plan, &shard_file.records)?;
+        print_summary(&plan, &done, &out.path);
     } else {
         results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
         println!(
@@ -141,14 +141,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
         }
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
     }
-    let res = results::write_complete(&out.path, &plan, &records)?;
-    print_summary(&plan, &res, &out.path);
+    let done = results::write_complete(&out.path, &plan, &records)?;
+    print_summary(&plan, &done, &out.path);
     Ok(())
 }
 
 /// The console's summary: one labelled, rounded row per group (every grid axis in its label)
 /// and one line per spacing study.
-fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
+fn print_summary(plan: &SweepPlan, done: &results::Complete, out: &Path) {
+    let res = &done.results;
     println!("wrote {}", out.join("results.json").display());
     let points: Vec<String> = plan
         .base
@@ -222,5 +223,55 @@ fn print_summary(plan: &SweepPlan, res: &serde_json::Value, out: &Path) {
                 .as_f64()
                 .map_or("no jump".into(), |x| format!("{x} m"))
         );
+    }
+    if let Some(sens) = &done.sensitivity {
+        print_sensitivity(sens, out);
+    }
+}
+
+/// Per grid point and output, the factors by total index, rounded, with their intervals.
+fn print_sensitivity(sens: &serde_json::Value, out: &Path) {
+    println!(
+        "Sobol' indices (N = {}, {} runs per grid point, {:.0} % bootstrap intervals; all in {}):",
+        sens["N"],
+        sens["runs"],
+        100.0 * sens["confidence"].as_f64().unwrap_or(0.95),
+        out.join("sensitivity.json").display()
+    );
+    for gp in sens["grid_points"].as_array().into_iter().flatten() {
+        let label = gp["label"].as_str().unwrap_or("");
+        for o in gp["outputs"].as_array().into_iter().flatten() {
+            let name = o["output"].as_str().unwrap_or("?");
+            let head = if label.is_empty() {
+                format!("  {name}")
+            } else {
+                format!("  {name} ({label})")
+            };
+            if let Some(e) = o["error"].as_str() {
+                println!("{head}: {e}");
+                continue;
+            }
+            let mut f: Vec<&serde_json::Value> =
+                o["factors"].as_array().into_iter().flatten().collect();
+            f.sort_by(|a, b| {
+                let st = |v: &serde_json::Value| v["ST"].as_f64().unwrap_or(f64::NAN);
+                st(b).total_cmp(&st(a))
+            });
+            let text: Vec<String> = f
+                .iter()
+                .map(|x| {
+                    let v = |k: &str| x[k].as_f64().unwrap_or(f64::NAN);
+                    format!(
+                        "{} ST {:.2} [{:.2}, {:.2}] S1 {:.2}",
+                        x["factor"].as_str().unwrap_or("?"),
+                        v("ST"),
+                        x["ST_ci"][0].as_f64().unwrap_or(f64::NAN),
+                        x["ST_ci"][1].as_f64().unwrap_or(f64::NAN),
+                        v("S1")
+                    )
+                })
+                .collect();
+            println!("{head}: {}", text.join("; "));
+        }
     }
 }

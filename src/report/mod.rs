@@ -4,4 +4,5 @@ pub mod atomic;
 pub mod outdir;
 pub mod plot;
 pub mod results;
+pub mod sensitivity;
 pub mod summary;

@@ -25,6 +25,9 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "radius_depth_group*.svg",
     "exceedance.svg",
     "peak_axial_velocity.svg",
+    "sensitivity.json",
+    "sensitivity.csv",
+    "sensitivity_*.svg",
     ".*.tmp",
 ];
 

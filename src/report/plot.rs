@@ -366,6 +366,116 @@ pub fn exceedance(
     crate::report::atomic::write(path, svg.as_bytes())
 }
 
+/// Sobol' indices of one output as bars: per factor S1 and ST side by side with their
+/// intervals as whiskers, the factors sorted by ST (largest first).
+pub fn sensitivity_bars(
+    path: &Path,
+    title: &str,
+    confidence: f64,
+    bars: &mut [(
+        String,
+        crate::analysis::sobol::Estimate,
+        crate::analysis::sobol::Estimate,
+    )],
+) -> Result<()> {
+    bars.sort_by(|a, b| b.2.value.total_cmp(&a.2.value));
+    let s1_color = BLUE.mix(0.6);
+    let st_color = RED.mix(0.6);
+    let key = vec![
+        (
+            "S1: first-order index (the factor alone)".to_string(),
+            s1_color,
+            Mark::Band,
+        ),
+        (
+            "ST: total index (with all its interactions)".to_string(),
+            st_color,
+            Mark::Band,
+        ),
+        (
+            format!("whiskers: {:.0} % bootstrap interval", 100.0 * confidence),
+            BLACK.to_rgba(),
+            Mark::Whisker,
+        ),
+    ];
+    let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let lo = bars
+        .iter()
+        .flat_map(|(_, a, b)| [a.ci[0], b.ci[0], a.value, b.value])
+        .map(finite)
+        .fold(0.0f64, f64::min);
+    let hi = bars
+        .iter()
+        .flat_map(|(_, a, b)| [a.ci[1], b.ci[1], a.value, b.value])
+        .map(finite)
+        .fold(1.0f64, f64::max);
+    let n = bars.len().max(1) as f64;
+    let names: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
+    let mut svg = String::new();
+    {
+        let width = (160 + 90 * bars.len() as u32).max(560);
+        let root = SVGBackend::with_string(&mut svg, (width, 420 + 18 * key.len() as u32))
+            .into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        let (plot_area, key_area) = with_key(&root, key.len());
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(title, ("sans-serif", 15))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(52)
+            .build_cartesian_2d(-0.5..n - 0.5, lo - 0.05..hi + 0.05)
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        let label_of = |v: &f64| {
+            let k = v.round();
+            if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
+                names[k as usize].clone()
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .x_labels(names.len() * 2 + 1)
+            .x_label_formatter(&label_of)
+            .disable_x_mesh()
+            .x_desc("factor (sorted by ST)")
+            .y_desc("share of the output's variance")
+            .draw()
+            .map_err(|e| plot_err(path)(e.to_string()))?;
+        for (k, (_, s1, st)) in bars.iter().enumerate() {
+            let x = k as f64;
+            for (e, dx, color) in [(s1, -0.2, s1_color), (st, 0.2, st_color)] {
+                if !e.value.is_finite() {
+                    continue;
+                }
+                let (a, b) = (x + dx - 0.17, x + dx + 0.17);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(a, 0.0), (b, e.value)],
+                        color.filled(),
+                    )))
+                    .map_err(|e| plot_err(path)(e.to_string()))?;
+                if e.ci.iter().all(|v| v.is_finite()) {
+                    chart
+                        .draw_series(std::iter::once(ErrorBar::new_vertical(
+                            x + dx,
+                            e.ci[0],
+                            e.value,
+                            e.ci[1],
+                            BLACK.stroke_width(1),
+                            8,
+                        )))
+                        .map_err(|e| plot_err(path)(e.to_string()))?;
+                }
+            }
+        }
+        draw_key(&key_area, &key).map_err(plot_err(path))?;
+        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
+    }
+    crate::report::atomic::write(path, svg.as_bytes())
+}
+
 /// A line chart of several named series over a shared x, the names (with units) in the key.
 pub fn lines(
     path: &Path,

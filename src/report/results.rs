@@ -377,9 +377,17 @@ pub fn write_instances_csv(
     )
 }
 
-/// All outputs of a complete set of records; `results.json` last, so it means "complete".
-pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) -> Result<Value> {
+/// All outputs of a complete set of records (`sensitivity.*` too, with `[sensitivity]`); `results.json` last, so it means "complete".
+pub fn write_complete(
+    dir: &Path,
+    plan: &SweepPlan,
+    records: &[InstanceRecord],
+) -> Result<Complete> {
     write_instances_csv(&dir.join("instances.csv"), plan, records)?;
+    let sensitivity = crate::report::sensitivity::sensitivity_json(plan, records);
+    if let Some(s) = &sensitivity {
+        crate::report::sensitivity::write(dir, s)?;
+    }
     let Analysis { results, studies } = analyse(plan, records);
     for (g, group) in results["groups"]
         .as_array()
@@ -454,7 +462,17 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) 
         30,
     )?;
     atomic::write_json(&dir.join("results.json"), &results)?;
-    Ok(results)
+    Ok(Complete {
+        results,
+        sensitivity,
+    })
+}
+
+/// What a complete run wrote, for the console.
+pub struct Complete {
+    pub results: Value,
+    /// `sensitivity.json`, with `[sensitivity]`.
+    pub sensitivity: Option<Value>,
 }
 
 /// Reads shard folders, checks each shard (checksum, fingerprint, every field) and that they

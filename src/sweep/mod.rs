@@ -1,9 +1,12 @@
-//! Monte Carlo sweeps: the sweep file, the validated plan and its sampling, and running it.
+//! Monte Carlo and sensitivity sweeps: the sweep file, the validated plan and its sampling,
+//! the outputs studies analyse, and running it.
 
 pub mod estimate;
+pub mod outputs;
 pub mod plan;
 pub mod run;
 pub mod schema;
+pub mod sensitivity;
 
 pub use plan::{Shard, SweepPlan};
 

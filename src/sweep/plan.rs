@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::model::params::Params;
 use crate::rng;
 use crate::sweep::schema::{Design, Distribution, SpacingStudy, SweepFile};
+use crate::sweep::sensitivity::Sensitivity;
 
 /// Parameters that may change from instance to instance of one rod (they enter only the
 /// per-instance constants, not the shared factored matrices).
@@ -47,6 +48,8 @@ pub struct SweepPlan {
     pub seed: u64,
     pub design: Design,
     pub spacing: SpacingStudy,
+    /// The Saltelli design and what it analyses, with `[sensitivity]`.
+    pub sensitivity: Option<Sensitivity>,
     /// FNV-1a of the canonical plan: shards of different sweeps never merge.
     pub fingerprint: String,
     lhs_cache: Mutex<LhsCache>,
@@ -80,7 +83,7 @@ impl SweepPlan {
 
     pub fn new(file: SweepFile) -> Result<Self> {
         let s = &file.sweep;
-        if s.instances < 1 || s.instances > u32::MAX as i64 {
+        if file.sensitivity.is_none() && (s.instances < 1 || s.instances > u32::MAX as i64) {
             return Err(Error::invalid(
                 "sweep.instances",
                 s.instances,
@@ -170,12 +173,47 @@ impl SweepPlan {
                 "must be > 0",
             ));
         }
-        let total = groups.len() as u64 * s.instances as u64;
-        let instances_per_group = s.instances as u32;
+        let sensitivity = match &file.sensitivity {
+            None => None,
+            Some(section) => {
+                if s.design == Design::LatinHypercube {
+                    return Err(Error::invalid(
+                        "sweep.design",
+                        "latin-hypercube",
+                        "a [sensitivity] sweep draws its own Saltelli design: leave design out",
+                    ));
+                }
+                let names: Vec<String> = random.iter().map(|(n, _)| n.clone()).collect();
+                let perturbed = names.iter().any(|n| n == "perturbation_std")
+                    || groups.iter().any(|g| g.params.perturbation_std > 0.0);
+                let sens = Sensitivity::new(
+                    section,
+                    &names,
+                    perturbed,
+                    base.measure_points_m.len(),
+                    s.seed,
+                )?;
+                if s.instances != 0 && s.instances != sens.runs() as i64 {
+                    return Err(Error::invalid(
+                        "sweep.instances",
+                        s.instances,
+                        &format!(
+                            "[sensitivity] sets it to N·(d + 2) = {} here: leave it out",
+                            sens.runs()
+                        ),
+                    ));
+                }
+                Some(sens)
+            }
+        };
+        let instances_per_group = sensitivity
+            .as_ref()
+            .map_or(s.instances as u32, Sensitivity::runs);
+        let total = groups.len() as u64 * instances_per_group as u64;
         if total > u32::MAX as u64 {
             return Err(Error::invalid(
                 "sweep.instances",
-                s.instances,
+                instances_per_group,
                 "too many instances in all",
             ));
         }
@@ -189,6 +227,7 @@ impl SweepPlan {
             seed: s.seed,
             design: s.design,
             spacing: file.spacing_study.clone(),
+            sensitivity,
             fingerprint,
             file,
             lhs_cache: Mutex::new(HashMap::new()),
@@ -205,6 +244,9 @@ impl SweepPlan {
 
     /// The uniform u ∈ (0, 1) of dimension `dim` for instance `index`.
     pub fn unit(&self, index: u32, dim: usize) -> f64 {
+        if let Some(s) = &self.sensitivity {
+            return s.design.unit(index % self.instances_per_group, dim);
+        }
         let w = rng::block(self.seed, index, rng::stream::SAMPLE_BASE + dim as u32, 0);
         let jitter = rng::unit_f64(w);
         let u = match self.design {
@@ -242,6 +284,15 @@ impl SweepPlan {
                 std::sync::Arc::new(keyed.into_iter().map(|(_, j)| j).collect())
             })
             .clone()
+    }
+
+    /// The pick-load perturbation stream of instance `index`: its own index, except in a
+    /// sensitivity design, where the stream is a factor (`Sensitivity::noise_index`).
+    pub fn noise_index(&self, index: u32) -> u32 {
+        match &self.sensitivity {
+            Some(s) => s.noise_index(self.group_of(index), index % self.instances_per_group),
+            None => index,
+        }
     }
 
     /// Instance `index`'s parameters and its drawn values (in `random` order).

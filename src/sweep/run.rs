@@ -53,7 +53,7 @@ pub fn prepare(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Prepared
         for (field, text) in warnings {
             warned.entry(field).or_insert((0, index, text)).0 += 1;
         }
-        params.push(InstanceParams::new(&p, plan.seed, index));
+        params.push(InstanceParams::new(&p, plan.seed, plan.noise_index(index)));
         drawn.push(d);
     }
     let n = range.len();

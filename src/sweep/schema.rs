@@ -23,6 +23,39 @@ pub struct SweepFile {
     pub grid: BTreeMap<String, Vec<toml::Value>>,
     #[serde(default)]
     pub spacing_study: SpacingStudy,
+    /// Variance-based sensitivity indices over the `[random.*]` factors (a Saltelli design in
+    /// place of independent draws).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<SensitivitySection>,
+}
+
+/// `[sensitivity]`: Sobol' indices of named outputs over the sweep's `[random.*]` factors.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivitySection {
+    #[serde(default = "default_method")]
+    pub method: String,
+    /// N, a power of two: N·(d + 2) rods per grid point (N·(2d + 2) with second order).
+    pub base_samples: i64,
+    /// Bootstrap resamples of the base rows for the intervals.
+    #[serde(default = "default_bootstrap")]
+    pub bootstrap: i64,
+    #[serde(default = "default_confidence")]
+    pub confidence: f64,
+    #[serde(default)]
+    pub second_order: bool,
+    /// Output names (see `sweep::outputs`).
+    pub outputs: Vec<String>,
+}
+
+fn default_method() -> String {
+    "sobol".into()
+}
+fn default_bootstrap() -> i64 {
+    1000
+}
+fn default_confidence() -> f64 {
+    0.95
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -30,7 +63,9 @@ pub struct SweepFile {
 pub struct SweepSection {
     #[serde(default = "default_preset")]
     pub preset: String,
-    /// Instances per grid point (signed so that a negative count gets this crate's message).
+    /// Instances per grid point (signed so that a negative count gets this crate's message);
+    /// with `[sensitivity]` the design sets it (leave it out or give the same number).
+    #[serde(default)]
     pub instances: i64,
     #[serde(default = "default_seed")]
     pub seed: u64,
