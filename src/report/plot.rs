@@ -413,7 +413,9 @@ pub fn sensitivity_bars(
     let names: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
     let mut svg = String::new();
     {
-        let width = (160 + 90 * bars.len() as u32).max(560);
+        // Room for the longest factor name under each pair of bars (about 6 px a character).
+        let longest = names.iter().map(|n| n.chars().count()).max().unwrap_or(0) as u32;
+        let width = (160 + (6 * longest + 12).max(90) * bars.len() as u32).max(560);
         let root = SVGBackend::with_string(&mut svg, (width, 420 + 18 * key.len() as u32))
             .into_drawing_area();
         root.fill(&WHITE)
