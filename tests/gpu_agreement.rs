@@ -240,7 +240,7 @@ target_probability = 0.25
 
 #[test]
 fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
-    use auger::report::results::results_json;
+    use auger::analysis::ensemble::analyse;
     use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
     let Some(gpu) = gpu_or_skip("a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu")
     else {
@@ -250,7 +250,8 @@ fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     let all = 0..plan.total_instances();
     let cpu = run_range(&plan, all.clone(), &Engine::cpu(0), &|_| {}).unwrap();
     let gpu_records = run_range(&plan, all, &Engine::Gpu(Box::new(gpu)), &|_| {}).unwrap();
-    let (a, b) = (results_json(&plan, &cpu), results_json(&plan, &gpu_records));
+    let json = |r| serde_json::to_value(analyse(&plan, r)).unwrap();
+    let (a, b) = (json(&cpu), json(&gpu_records));
     for (x, y) in cpu.iter().zip(&gpu_records) {
         assert_eq!(x.drawn, y.drawn);
         let (rx, ry) = (

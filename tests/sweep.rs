@@ -191,6 +191,15 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
     );
     let a = std::fs::read(whole.join("results.json")).unwrap();
     let b = std::fs::read(merged.join("results.json")).unwrap();
+    // results.json is the typed SweepResults: it reads back into the struct, which writes the
+    // same JSON again.
+    let typed: auger::analysis::ensemble::SweepResults = serde_json::from_slice(&a).unwrap();
+    let again = serde_json::to_value(&typed).unwrap();
+    assert_eq!(
+        again,
+        serde_json::from_slice::<serde_json::Value>(&a).unwrap()
+    );
+    assert_eq!(typed.groups.len(), 2);
     if a != b {
         let (ta, tb) = (String::from_utf8_lossy(&a), String::from_utf8_lossy(&b));
         let first = ta.lines().zip(tb.lines()).find(|(x, y)| x != y);

@@ -38,6 +38,23 @@ pub struct SpacingStudy {
     pub jump_rule_spacing_m: Option<f64>,
 }
 
+impl SpacingStudy {
+    /// "f = 3.7, wall_friction = 0.3": the hardness ("f drawn per rod" where it is drawn) and
+    /// the other grid axes the study holds fixed.
+    pub fn label(&self) -> String {
+        let mut parts = vec![self
+            .hardness_f
+            .map_or("f drawn per rod".into(), |f| format!("f = {f}"))];
+        parts.extend(
+            self.grid
+                .iter()
+                .filter(|(k, _)| k.as_str() != "hardness_f")
+                .map(|(k, v)| format!("{k} = {v}")),
+        );
+        parts.join(", ")
+    }
+}
+
 /// Sorts the cells by spacing ("none" widest) and evaluates the study.
 pub fn study(
     hardness_f: Option<f64>,

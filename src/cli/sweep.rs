@@ -161,66 +161,59 @@ fn print_summary(plan: &SweepPlan, done: &results::Complete, out: &Path) {
         "mean max radius (mm) at {}; b: ensemble fit exponent (1/m)",
         points.join(", ")
     );
-    for (g, (group, r)) in plan
-        .groups
-        .iter()
-        .zip(res["groups"].as_array().into_iter().flatten())
-        .enumerate()
-    {
-        let mean: Vec<String> = r["max_radius_mm"]["mean"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .map(|v| v.as_f64().map_or("n/a".into(), |x| format!("{x:.1}")))
+    for (g, (group, r)) in plan.groups.iter().zip(&res.groups).enumerate() {
+        let mean: Vec<String> = r
+            .max_radius_mm
+            .mean
+            .iter()
+            .map(|x| {
+                if x.is_finite() {
+                    format!("{x:.1}")
+                } else {
+                    "n/a".into()
+                }
+            })
             .collect();
-        let b = r["fit"]["b_per_m"]
-            .as_f64()
-            .map_or("n/a".into(), |b| format!("{b:.4}"));
-        let diverged = r["diverged"].as_u64().unwrap_or(0);
+        let b = r
+            .fit
+            .as_ref()
+            .map_or("n/a".into(), |f| format!("{:.4}", f.b_per_m));
         println!(
             "  group {g} ({}): n = {}{}  radius {}  b = {b}",
             group.label(),
-            r["instances"],
-            if diverged > 0 {
-                format!(" ({diverged} diverged)")
+            r.instances,
+            if r.diverged > 0 {
+                format!(" ({} diverged)", r.diverged)
             } else {
                 String::new()
             },
             mean.join(" / ")
         );
     }
-    for s in res["spacing_study"].as_array().into_iter().flatten() {
-        let spacings: Vec<String> = s["spacings_m"]
-            .as_array()
-            .into_iter()
-            .flatten()
+    for s in &res.spacing_study {
+        let spacings: Vec<String> = s
+            .spacings_m
+            .iter()
             .map(|v| v.as_f64().map_or("none".into(), |x| format!("{x} m")))
             .collect();
-        let probs: Vec<String> = s["exceedance_probability"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .map(|v| format!("{:.2}", v.as_f64().unwrap_or(f64::NAN)))
+        let probs: Vec<String> = s
+            .exceedance_probability
+            .iter()
+            .map(|p| format!("{p:.2}"))
             .collect();
-        let grid: Vec<String> = s["grid"]
-            .as_object()
-            .into_iter()
-            .flatten()
-            .map(|(k, v)| format!("{k} = {v}"))
-            .collect();
+        let grid: Vec<String> = s.grid.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         println!(
-            "  spacing study ({}): P(radius > {} mm) at {} = {} -> recommended: {} (jump rule: {})",
+            "  spacing study ({}): P(radius > {:?} mm) at {} = {} -> recommended: {} (jump rule: {})",
             if grid.is_empty() {
                 "all".into()
             } else {
                 grid.join(", ")
             },
-            s["radius_limit_mm"],
+            s.radius_limit_mm,
             spacings.join(", "),
             probs.join(", "),
-            s["recommendation"].as_str().unwrap_or("?"),
-            s["jump_rule_spacing_m"]
-                .as_f64()
+            s.recommendation,
+            s.jump_rule_spacing_m
                 .map_or("no jump".into(), |x| format!("{x} m"))
         );
     }

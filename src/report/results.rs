@@ -4,11 +4,9 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
-use crate::analysis::fit::exponential_fit;
-use crate::analysis::spacing::{study, SpacingCell, SpacingStudy};
-use crate::analysis::stats::{summarise, Summary};
+use crate::analysis::ensemble::{analyse, SweepResults};
 use crate::error::{Error, Result};
 use crate::report::{atomic, plot};
 use crate::sweep::plan::{Shard, SweepPlan};
@@ -130,158 +128,6 @@ impl ShardFile {
     }
 }
 
-fn per_point(s: &[Summary]) -> Value {
-    let f = |g: &dyn Fn(&Summary) -> f64| s.iter().map(g).collect::<Vec<f64>>();
-    json!({
-        "mean": f(&|x| x.mean), "std": f(&|x| x.std), "p5": f(&|x| x.p5), "p50": f(&|x| x.p50),
-        "p95": f(&|x| x.p95), "mean_se": f(&|x| x.mean_se), "p5_se": f(&|x| x.p5_se),
-        "p50_se": f(&|x| x.p50_se), "p95_se": f(&|x| x.p95_se),
-    })
-}
-
-/// What one complete table gives, computed once: `results.json` and the spacing studies in it.
-pub struct Analysis {
-    pub results: Value,
-    pub studies: Vec<SpacingStudy>,
-}
-
-/// The per-group statistics and the spacing studies of the complete per-instance table (sorted
-/// by index). Diverged instances are counted per group (`diverged`) and left out of every
-/// statistic and fit; the spacing study counts them as exceeding.
-pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> Analysis {
-    let points = &plan.base.measure_points_m;
-    let limit = plan.spacing.radius_limit_mm;
-    let mut by_group: Vec<Vec<&InstanceRecord>> = vec![vec![]; plan.groups.len()];
-    for r in records {
-        by_group[r.group].push(r);
-    }
-    let mut groups = vec![];
-    let mut cells = vec![];
-    for (g, (group, all)) in plan.groups.iter().zip(&by_group).enumerate() {
-        let rec: Vec<&InstanceRecord> = all
-            .iter()
-            .copied()
-            .filter(|r| !r.observables.diverged())
-            .collect();
-        let col = |k: usize, f: &dyn Fn(&crate::observe::PointObservables) -> f64| -> Vec<f64> {
-            rec.iter().map(|r| f(&r.observables.points[k])).collect()
-        };
-        let per = |f: &dyn Fn(&crate::observe::PointObservables) -> f64| -> Vec<Summary> {
-            (0..points.len()).map(|k| summarise(&col(k, f))).collect()
-        };
-        let radius = per(&|o| o.max_radius_mm);
-        let velocity = per(&|o| o.peak_axial_velocity_mm_s);
-        let contact = per(&|o| o.contact_fraction);
-        let impacts = per(&|o| o.impacts);
-        // Ensemble fit over every (instance, point) pair.
-        let (mut d, mut r) = (vec![], vec![]);
-        for rr in &rec {
-            for (k, y) in points.iter().enumerate() {
-                d.push(*y);
-                r.push(rr.observables.points[k].max_radius_mm);
-            }
-        }
-        let fit = exponential_fit(&d, &r);
-        let any: Vec<f64> = rec
-            .iter()
-            .map(|r| r.observables.max_radius_any_mm)
-            .collect();
-        // A diverged rod counts as exceeding: the conservative choice (only reached with
-        // allow_diverged; otherwise no results are written).
-        let exceeding = all
-            .iter()
-            .filter(|r| r.observables.diverged() || r.observables.max_radius_any_mm > limit)
-            .count() as u64;
-        cells.push(SpacingCell {
-            spacing_m: group.params.stabilizer_spacing_m,
-            exceeding,
-            counted: all.len() as u64,
-            // NaN (null) where every rod diverged: the jump rule then finds no jump.
-            mean_max_radius_mm: radius.iter().map(|s| s.mean).collect(),
-        });
-        groups.push(json!({
-            // Null where the rods draw their own (instances.csv has each one's).
-            "hardness_f": plan.group_hardness(g),
-            "spacing_m": group.params.stabilizer_spacing_m,
-            "grid": group.values.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
-            "instances": all.len(),
-            "diverged": all.len() - rec.len(),
-            "measure_points_m": points,
-            "max_radius_mm": per_point(&radius),
-            "peak_axial_velocity_mm_s": per_point(&velocity),
-            "contact_fraction": per_point(&contact),
-            "impacts": per_point(&impacts),
-            "max_radius_any_mm": per_point(&[summarise(&any)]),
-            "fit": fit.map(|f| json!({"a_mm": f.a_mm, "b_per_m": f.b_per_m, "b_ci95": f.b_ci95, "r2": f.r2})),
-        }));
-    }
-    let studies = spacing_studies_of(plan, cells);
-    let results = json!({
-        "fingerprint": plan.fingerprint,
-        "seed": plan.seed,
-        "instances": records.len(),
-        "diverged": records.iter().filter(|r| r.observables.diverged()).count(),
-        "random": plan.random.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>(),
-        "groups": groups,
-        "spacing_study": studies,
-    });
-    Analysis { results, studies }
-}
-
-/// `results.json` of the complete per-instance table (see `analyse`).
-pub fn results_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Value {
-    analyse(plan, records).results
-}
-
-/// The spacing studies of the complete per-instance table (see `analyse`).
-pub fn spacing_studies(plan: &SweepPlan, records: &[InstanceRecord]) -> Vec<SpacingStudy> {
-    analyse(plan, records).studies
-}
-
-/// One study per combination of every grid axis other than `stabilizer_spacing_m` (hardness
-/// included), in the groups' order of first appearance; `cells` holds one cell per group.
-fn spacing_studies_of(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingStudy> {
-    let sp = &plan.spacing;
-    let mut keys: Vec<Vec<(String, Option<f64>)>> = vec![];
-    let mut members: Vec<Vec<SpacingCell>> = vec![];
-    let mut hardness = vec![];
-    for (group_index, (group, cell)) in plan.groups.iter().zip(cells).enumerate() {
-        let key: Vec<(String, Option<f64>)> = group
-            .values
-            .iter()
-            .filter(|(k, _)| k != "stabilizer_spacing_m")
-            .cloned()
-            .collect();
-        match keys.iter().position(|k| *k == key) {
-            Some(i) => members[i].push(cell),
-            None => {
-                keys.push(key);
-                members.push(vec![cell]);
-                hardness.push(plan.group_hardness(group_index));
-            }
-        }
-    }
-    keys.into_iter()
-        .zip(members)
-        .zip(hardness)
-        .map(|((key, cells), hardness_f)| {
-            let grid = key
-                .into_iter()
-                .map(|(k, v)| (k, json!(v)))
-                .collect::<serde_json::Map<_, _>>();
-            study(
-                hardness_f,
-                grid,
-                cells,
-                sp.radius_limit_mm,
-                sp.target_probability,
-                sp.jump_mm,
-                &plan.base.measure_points_m,
-            )
-        })
-        .collect()
-}
-
 /// How many of `records` diverged, and a one-line account of them (per group, and the first).
 pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<String> {
     let bad: Vec<&InstanceRecord> = records
@@ -388,54 +234,31 @@ pub fn write_complete(
     if let Some(s) = &sensitivity {
         crate::report::sensitivity::write(dir, s)?;
     }
-    let Analysis { results, studies } = analyse(plan, records);
-    for (g, group) in results["groups"]
-        .as_array()
-        .expect("results_json writes groups")
-        .iter()
-        .enumerate()
-    {
-        let mean: Vec<f64> =
-            serde_json::from_value(group["max_radius_mm"]["mean"].clone()).unwrap_or_default();
-        let p5: Vec<f64> =
-            serde_json::from_value(group["max_radius_mm"]["p5"].clone()).unwrap_or_default();
-        let p95: Vec<f64> =
-            serde_json::from_value(group["max_radius_mm"]["p95"].clone()).unwrap_or_default();
-        let fit = crate::analysis::fit::exponential_fit(&plan.base.measure_points_m, &mean);
+    let results = analyse(plan, records);
+    for (g, group) in results.groups.iter().enumerate() {
+        let r = &group.max_radius_mm;
+        let fit = crate::analysis::fit::exponential_fit(&plan.base.measure_points_m, &r.mean);
         plot::radius_depth(
             &dir.join(format!("radius_depth_group{g}.svg")),
             &plan.groups[g].label(),
             &plan.base.measure_points_m,
-            ("ensemble mean of the max radius (mm)", &mean),
-            Some((&p5, &p95)),
+            ("ensemble mean of the max radius (mm)", &r.mean),
+            Some((&r.p5, &r.p95)),
             fit.as_ref(),
         )?;
     }
-    let series: Vec<plot::ExceedanceSeries> = studies
+    let series: Vec<plot::ExceedanceSeries> = results
+        .spacing_study
         .iter()
-        .map(|s| {
-            let other: Vec<String> = s
-                .grid
-                .iter()
-                .filter(|(k, _)| k.as_str() != "hardness_f")
-                .map(|(k, v)| format!("{k} = {v}"))
-                .collect();
-            let f = s
-                .hardness_f
-                .map_or("f drawn per rod".into(), |f| format!("f = {f}"));
-            let label = if other.is_empty() {
-                f
-            } else {
-                format!("{f}, {}", other.join(", "))
-            };
-            let levels = s
+        .map(|s| plot::ExceedanceSeries {
+            label: s.label(),
+            levels: s
                 .spacings_m
                 .iter()
                 .zip(&s.exceedance_probability)
                 .zip(&s.exceedance_ci95)
                 .map(|((v, &p), &ci)| (v.as_f64(), p, ci))
-                .collect();
-            plot::ExceedanceSeries { label, levels }
+                .collect(),
         })
         .collect();
     plot::exceedance(
@@ -461,7 +284,9 @@ pub fn write_complete(
         &peaks,
         30,
     )?;
-    atomic::write_json(&dir.join("results.json"), &results)?;
+    // Through a Value: its keys are sorted, as results.json has always had them.
+    let value = serde_json::to_value(&results).expect("results serialise");
+    atomic::write_json(&dir.join("results.json"), &value)?;
     Ok(Complete {
         results,
         sensitivity,
@@ -470,7 +295,7 @@ pub fn write_complete(
 
 /// What a complete run wrote, for the console.
 pub struct Complete {
-    pub results: Value,
+    pub results: SweepResults,
     /// `sensitivity.json`, with `[sensitivity]`.
     pub sensitivity: Option<Value>,
 }

@@ -9,11 +9,11 @@ pub mod report;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::analysis::ensemble::analyse;
 use crate::analysis::fit::ExpFit;
 use crate::analysis::stats::{summarise, Summary};
 use crate::backend::Engine;
 use crate::error::Result;
-use crate::report::results::results_json;
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::run_range;
@@ -270,7 +270,7 @@ fn ensembles(
     let total = plan.total_instances();
     let progress = every_ten_seconds(log, "Monte Carlo", total as u64);
     let records = run_range(&plan, 0..total, engine, &progress)?;
-    let res = results_json(&plan, &records);
+    let res = analyse(&plan, &records);
     let points = plan.base.measure_points_m.len();
     Ok(plan
         .groups
@@ -286,7 +286,7 @@ fn ensembles(
                     o.points[peak_point(o)].axial_frequency_hz
                 })
                 .collect();
-            let fit = &res["groups"][g]["fit"];
+            let fit = res.groups[g].fit.as_ref();
             Ensemble {
                 hardness_f: group.params.hardness_f,
                 instances: rec.len(),
@@ -301,8 +301,8 @@ fn ensembles(
                         )
                     })
                     .collect(),
-                fit_b_per_m: fit["b_per_m"].as_f64(),
-                fit_b_ci95: serde_json::from_value(fit["b_ci95"].clone()).ok().flatten(),
+                fit_b_per_m: fit.map(|f| f.b_per_m),
+                fit_b_ci95: fit.and_then(|f| f.b_ci95),
             }
         })
         .collect())
@@ -325,7 +325,8 @@ fn spacing(
     let total = plan.total_instances();
     let progress = every_ten_seconds(log, "spacing", total as u64);
     let records = run_range(&plan, 0..total, engine, &progress)?;
-    Ok(crate::report::results::spacing_studies(&plan, &records)
+    Ok(analyse(&plan, &records)
+        .spacing_study
         .into_iter()
         .map(|s| SpacingResult {
             // The reproduction's spacing sweep puts hardness on its grid, never draws it.
