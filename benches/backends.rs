@@ -3,9 +3,9 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
-use auger::backend::cpu::Tables;
 use auger::backend::{BackendChoice, Engine};
 use auger::bench::{bench_instances, bench_params};
+use auger::setup::Tables;
 
 fn backends(c: &mut Criterion) {
     let steps = 50;

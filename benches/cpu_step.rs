@@ -2,8 +2,9 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
-use auger::backend::cpu::{Batch, Tables};
+use auger::backend::cpu::Batch;
 use auger::model::instance::InstanceParams;
+use auger::setup::Tables;
 use auger::Params;
 
 fn cpu_step(c: &mut Criterion) {

@@ -53,7 +53,7 @@ fn main() {
                     let mut p = Params::paper();
                     (p.hardness_f, p.stabilizer_spacing_m) = (f, spacing);
                     (p.friction_regularisation_m_s, p.dt_s) = (v_reg, dt);
-                    let tables = auger::backend::cpu::Tables::<f32>::new(&p);
+                    let tables = auger::setup::Tables::<f32>::new(&p);
                     let o = Engine::cpu(1)
                         .run(&tables, &[InstanceParams::new(&p, 1, 0)], &|_| {})
                         .expect("runs");

@@ -15,6 +15,7 @@ pub mod real;
 pub mod report;
 pub mod reproduce;
 pub mod rng;
+pub mod setup;
 pub mod simulate;
 pub mod sweep;
 

@@ -3,13 +3,14 @@
 use serde::Serialize;
 
 use crate::analysis::fit::{exponential_fit, ExpFit};
-use crate::backend::cpu::{Batch, Tables};
+use crate::backend::cpu::Batch;
 use crate::backend::gpu::RunOptions;
 use crate::backend::Engine;
 use crate::error::Result;
 use crate::model::instance::InstanceParams;
 use crate::model::params::Params;
 use crate::observe::Observables;
+use crate::setup::Tables;
 
 /// One row of `timeseries.csv`.
 #[derive(Clone, Debug, Serialize)]

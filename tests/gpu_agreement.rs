@@ -4,11 +4,11 @@
 
 mod common;
 
-use auger::backend::cpu::Tables;
 use auger::backend::gpu::{rng_check, RunOptions};
 use auger::backend::Engine;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
+use auger::setup::Tables;
 use auger::{rng, Params};
 use common::gpu_or_skip;
 

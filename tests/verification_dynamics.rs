@@ -3,11 +3,12 @@
 
 mod common;
 
-use auger::backend::cpu::{Batch, Tables};
+use auger::backend::cpu::Batch;
+use auger::integrate::scheme::Integrator;
 use auger::model::instance::InstanceParams;
-use auger::model::params::Integrator;
 use auger::model::rod::RodMatrices;
 use auger::model::statics;
+use auger::setup::Tables;
 use auger::Params;
 use common::{rel, run_one, short_paper};
 
@@ -222,7 +223,7 @@ fn deterministic_case_shows_the_papers_trends() {
 /// With `at_rest`, the torsion and axial histories start with zero acceleration (as before the
 /// consistent start), to show what the consistent start removes.
 fn bit_speed_series(p: &Params, at_rest: bool) -> Vec<f64> {
-    use auger::backend::cpu::system::History;
+    use auger::integrate::system::History;
     let tables = Tables::<f32>::new(p);
     let mut batch = Batch::new(&tables, vec![InstanceParams::new(p, 2, 0)]);
     if at_rest {

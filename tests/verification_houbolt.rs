@@ -3,10 +3,10 @@
 //! (2 + Ω²)λ³ − 5λ² + 4λ − 1 = 0 (Ω = ωΔt); Newmark's average acceleration has no decay and
 //! ω̄Δt = 2·atan(Ω/2).
 
-use auger::backend::cpu::system::{integrate_system, History, Scheme};
-use auger::backend::cpu::tables::SystemTables;
 use auger::integrate::banded::BandedMatrix;
-use auger::model::params::Integrator;
+use auger::integrate::effective::SystemTables;
+use auger::integrate::scheme::Integrator;
+use auger::integrate::system::{integrate_system, History, Scheme};
 use auger::model::rod::LinearSystem;
 
 /// Simulates x'' + ω²x = 0 from x = cos(ωt) and returns the samples x[0..steps].
@@ -17,7 +17,7 @@ fn oscillate(integrator: Integrator, omega: f64, dt: f64, steps: usize) -> Vec<f
         mass: vec![1.0],
         stiffness: k,
     };
-    let tables = SystemTables::<f64>::new(&sys, integrator, dt, 0.0);
+    let tables = SystemTables::<f64>::new(&sys.mass, &sys.stiffness, integrator, dt, 0.0);
     let exact = |t: f64| (omega * t).cos();
     let mut hist = History {
         h: match integrator {

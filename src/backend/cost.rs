@@ -3,8 +3,8 @@
 //! and sin/cos each count one; min, max and comparisons count none. Contact is counted as if
 //! every node touched the wall (the rod mostly rests on it) and the bit as cutting.
 
-use crate::backend::cpu::Tables;
-use crate::model::params::Integrator;
+use crate::integrate::scheme::Integrator;
+use crate::setup::Tables;
 
 /// Per-step operation counts of the step's phases.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -38,7 +38,7 @@ impl StepCost {
         // Per DOF of a system with half-bandwidth b: right-hand side 10, K·x 3(1+2b), LDLᵀ solve
         // 4b+1, update 6.
         let system = |dofs: u64, b: u64| dofs * (10 + 3 * (1 + 2 * b) + 4 * b + 1 + 6);
-        let bw = |s: &crate::backend::cpu::tables::SystemTables<R>| s.factor.bandwidth as u64;
+        let bw = |s: &crate::integrate::effective::SystemTables<R>| s.factor.bandwidth as u64;
         let integrate = system(nodes, bw(&t.torsion))
             + system(nodes, bw(&t.axial))
             + 2 * system(2 * nodes, bw(&t.lateral));

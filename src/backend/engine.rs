@@ -4,11 +4,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use crate::backend::cpu::{Batch, Tables};
+use crate::backend::cpu::Batch;
 use crate::backend::gpu::{GpuContext, GpuStepper, RunOptions};
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
 use crate::observe::Observables;
+use crate::setup::Tables;
 
 /// Lanes per CPU batch at most: wider batches amortise each DOF loop's overhead over more
 /// instances (measured on the 2-core Xeon, 4096 instances: 16 lanes 1.15e6, 32 lanes 1.83e6,

@@ -7,10 +7,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::backend::cost::StepCost;
-use crate::backend::cpu::Tables;
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
+use crate::setup::Tables;
 use crate::Params;
 
 /// One measured configuration.

@@ -7,18 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// Which implicit scheme integrates the linear part of the rod.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Integrator {
-    /// Houbolt's third-order backward scheme (the paper's choice; damps high modes).
-    Houbolt,
-    /// Newmark average acceleration (trapezoidal; conserves energy of the linear part).
-    Newmark,
-}
+pub use crate::integrate::scheme::Integrator;
 
-/// All inputs of one rod instance. Defaults are the `paper` preset; see `docs/ASSUMPTIONS` in
-/// the README for the values the paper does not give.
+/// All inputs of one rod instance. Defaults are the `paper` preset; the README's "The model and
+/// its assumptions" gives the values the paper does not.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Params {

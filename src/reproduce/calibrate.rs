@@ -59,7 +59,7 @@ pub fn peak_point(o: &crate::observe::Observables) -> usize {
 /// Runs instances of one rod that differ only in instance parameters (one engine call).
 pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f64> {
     let p = paper_case(f, duration_s, ratio)?;
-    let tables = crate::backend::cpu::Tables::<f32>::new(&p);
+    let tables = crate::setup::Tables::<f32>::new(&p);
     let ip = crate::model::instance::InstanceParams::new(&p, 1, 0);
     let obs = engine.run(&tables, &[ip], &|_| {})?;
     Ok(peak_axial(&obs[0]))

@@ -12,12 +12,12 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::backend::cpu::Tables;
 use crate::backend::Engine;
 use crate::error::Result;
 use crate::model::bit::CuttingLaw;
 use crate::model::instance::InstanceParams;
 use crate::reproduce::{every_ten_seconds, paper, Log};
+use crate::setup::Tables;
 use crate::Params;
 
 /// How the field runs are sized.

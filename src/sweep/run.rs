@@ -4,8 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::backend::cpu::Tables;
 use crate::backend::Engine;
+use crate::setup::Tables;
 use std::collections::BTreeMap;
 
 use crate::error::{Error, Result};

@@ -1,10 +1,11 @@
 //! Helpers shared by the verification tests.
 #![allow(dead_code)]
 
-use auger::backend::cpu::{Batch, Tables};
+use auger::backend::cpu::Batch;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
 use auger::real::Real;
+use auger::setup::Tables;
 use auger::Params;
 
 /// Runs one instance of `p` for its full duration in precision R.

@@ -3,11 +3,11 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::backend::cpu::Tables;
 use crate::integrate::banded::{BandedFactor, BandedOperator};
+use crate::integrate::scheme::Integrator;
 use crate::model::instance::InstanceParams;
-use crate::model::params::Integrator;
 use crate::observe;
+use crate::setup::Tables;
 
 /// Systems in `StepConfig::systems`, in this order (the WGSL's SYS_* constants).
 pub const SYS_TORSION: u32 = 0;

@@ -7,14 +7,14 @@ use std::time::Instant;
 
 use bytemuck::cast_slice;
 
-use crate::backend::cpu::batch::InitialState;
-use crate::backend::cpu::Tables;
 use crate::backend::gpu::context::GpuContext;
 use crate::backend::gpu::layout::{self, DeviceLayout, DispatchRange, StepConfig};
 use crate::backend::gpu::shaders::{self, WORKGROUP_SIZE};
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, Observables};
+use crate::setup::InitialState;
+use crate::setup::Tables;
 
 /// The state buffer's ceiling, below the adapter's own limits, so a batch never asks a small
 /// GPU (or a shared one) for most of its memory.

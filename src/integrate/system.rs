@@ -1,8 +1,8 @@
 //! One implicit step of one linear system (chain or beam plane) for every lane, in increment
 //! form, and the scheme's predictor. Shared by the batch step and the integrator's own tests.
 
-use crate::backend::cpu::tables::SystemTables;
-use crate::model::params::Integrator;
+use crate::integrate::effective::SystemTables;
+use crate::integrate::scheme::Integrator;
 use crate::real::Real;
 
 #[inline(always)]

@@ -2,42 +2,12 @@
 //! their factors in the step's precision, gravity, pick layout, measure points and the drive
 //! schedule. Built once per rod and shared by every batch (and, on the GPU, uploaded once).
 
-use crate::integrate::banded::{BandedFactor, BandedOperator};
-use crate::integrate::scheme::EffectiveCoefficients;
+use crate::integrate::effective::SystemTables;
+use crate::integrate::scheme::Integrator;
 use crate::model::bit::PickLayout;
-use crate::model::params::{Integrator, Params};
+use crate::model::params::Params;
 use crate::model::rod::{LinearSystem, RodMatrices};
 use crate::real::Real;
-
-/// One linear system in the step's precision: M, K (for C·x = c·K·x) and the effective factor.
-#[derive(Clone, Debug)]
-pub struct SystemTables<R> {
-    pub mass: Vec<R>,
-    pub stiffness: BandedOperator<R>,
-    pub factor: BandedFactor<R>,
-    /// The effective matrix's last pivot D[n−1] in f64, for per-instance bit terms.
-    pub last_pivot: f64,
-    /// What multiplies a damper in the effective matrix (Houbolt 11/(6Δt), Newmark 2/Δt).
-    pub damper_coefficient: f64,
-}
-
-impl<R: Real> SystemTables<R> {
-    pub fn new(sys: &LinearSystem, integrator: Integrator, dt: f64, damping: f64) -> Self {
-        let co = EffectiveCoefficients::of(integrator, dt);
-        let mut a = sys
-            .stiffness
-            .combine(1.0 + co.damping * damping, &sys.stiffness, 0.0);
-        a.add_diagonal(&sys.mass.iter().map(|m| co.mass * m).collect::<Vec<_>>());
-        let factor = a.factor().expect("effective matrix is positive definite");
-        SystemTables {
-            mass: sys.mass.iter().map(|&m| R::of(m)).collect(),
-            stiffness: sys.stiffness.cast(),
-            last_pivot: 1.0 / factor.inv_d[factor.n - 1],
-            damper_coefficient: co.damping,
-            factor: factor.cast(),
-        }
-    }
-}
 
 /// A measure point: linear interpolation between rod nodes `node` and `node + 1`.
 #[derive(Clone, Copy, Debug)]
@@ -114,15 +84,17 @@ impl<R: Real> Tables<R> {
                 }
             })
             .collect();
+        let system =
+            |sys: &LinearSystem| SystemTables::new(&sys.mass, &sys.stiffness, p.integrator, dt, c);
         Tables {
             cells,
             nodes: rod.nodes,
             integrator: p.integrator,
             dt: R::of(dt),
             damping: R::of(c),
-            torsion: SystemTables::new(&rod.torsion, p.integrator, dt, c),
-            axial: SystemTables::new(&rod.axial, p.integrator, dt, c),
-            lateral: SystemTables::new(&rod.lateral, p.integrator, dt, c),
+            torsion: system(&rod.torsion),
+            axial: system(&rod.axial),
+            lateral: system(&rod.lateral),
             torsion_green: cast(&rod.torsion.green(cells)),
             axial_green: cast(&rod.axial.green(cells)),
             omega: R::of(p.omega_rad_s()),

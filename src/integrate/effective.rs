@@ -1,0 +1,41 @@
+//! One linear system's effective matrix in the step's precision: M, K (for C·x = c·K·x) and the
+//! factor of m·M + c·C + K that every implicit step solves with.
+
+use crate::integrate::banded::{BandedFactor, BandedMatrix, BandedOperator};
+use crate::integrate::scheme::{EffectiveCoefficients, Integrator};
+use crate::real::Real;
+
+/// One linear system in the step's precision: M, K (for C·x = c·K·x) and the effective factor.
+#[derive(Clone, Debug)]
+pub struct SystemTables<R> {
+    pub mass: Vec<R>,
+    pub stiffness: BandedOperator<R>,
+    pub factor: BandedFactor<R>,
+    /// The effective matrix's last pivot D[n−1] in f64, for per-instance bit terms.
+    pub last_pivot: f64,
+    /// What multiplies a damper in the effective matrix (Houbolt 11/(6Δt), Newmark 2/Δt).
+    pub damper_coefficient: f64,
+}
+
+impl<R: Real> SystemTables<R> {
+    /// From M (a diagonal) and K, with stiffness-proportional damping C = `damping`·K.
+    pub fn new(
+        mass: &[f64],
+        stiffness: &BandedMatrix,
+        integrator: Integrator,
+        dt: f64,
+        damping: f64,
+    ) -> Self {
+        let co = EffectiveCoefficients::of(integrator, dt);
+        let mut a = stiffness.combine(1.0 + co.damping * damping, stiffness, 0.0);
+        a.add_diagonal(&mass.iter().map(|m| co.mass * m).collect::<Vec<_>>());
+        let factor = a.factor().expect("effective matrix is positive definite");
+        SystemTables {
+            mass: mass.iter().map(|&m| R::of(m)).collect(),
+            stiffness: stiffness.cast(),
+            last_pivot: 1.0 / factor.inv_d[factor.n - 1],
+            damper_coefficient: co.damping,
+            factor: factor.cast(),
+        }
+    }
+}

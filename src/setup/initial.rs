@@ -1,0 +1,146 @@
+//! A batch's initial state, the same for both backends: the static equilibrium, the
+//! perturbations' first knots, the accumulators' start values, the bit's damper terms and the
+//! schemes' history at rest. The CPU batch starts from it; the GPU backend uploads it.
+
+use rayon::prelude::*;
+
+use crate::integrate::scheme::Integrator;
+use crate::model::instance::InstanceParams;
+use crate::model::statics;
+use crate::observe;
+use crate::real::Real;
+use crate::setup::perturbation::{knot_normal, ou_step};
+use crate::setup::tables::Tables;
+
+/// Everything of a batch's initial state that is not zero, lane-major: the static equilibrium,
+/// the perturbations' first knots, the accumulators' start values and the bit's damper terms.
+/// The GPU backend uploads the same vectors.
+pub struct InitialState<R> {
+    pub static_lateral: Vec<R>,
+    pub static_reaction: Vec<R>,
+    pub xi_prev: Vec<R>,
+    pub xi_next: Vec<R>,
+    pub acc: Vec<R>,
+    pub bit_damping: Vec<R>,
+    pub axial_last_inv: Vec<R>,
+    /// The torsion and axial history slots (n rows each): at rest, with the acceleration that
+    /// the spin-up's forcing gives at t = 0 (see `consistent_history`).
+    pub torsion_history: [Vec<R>; 3],
+    pub axial_history: [Vec<R>; 3],
+}
+
+/// History slots of a system at rest at t = 0 with acceleration `a0` (lane-major): Houbolt's
+/// (u, Δ[0], Δ[−1]) from the parabola u(t) = ½·a0·t² through t = −Δt and −2Δt, Newmark's
+/// (u, v, a) = (0, 0, a0). Starting the split state this way, rather than with zero past
+/// increments, keeps a spin-up's jump in s̈ at t = 0 from giving Houbolt a forcing step and
+/// the chains a lasting velocity kick of about a0·Δt/2.
+fn consistent_history<R: Real>(a0: &[f64], integrator: Integrator, dt: f64) -> [Vec<R>; 3] {
+    let of = |k: f64| a0.iter().map(|&a| R::of(k * a)).collect::<Vec<R>>();
+    match integrator {
+        Integrator::Houbolt => [of(0.0), of(-0.5 * dt * dt), of(-1.5 * dt * dt)],
+        Integrator::Newmark => [of(0.0), of(0.0), of(1.0)],
+    }
+}
+
+impl<R: Real> InitialState<R> {
+    pub fn new(tables: &Tables<R>, params: &[InstanceParams]) -> Self {
+        let lanes = params.len();
+        let n = tables.nodes;
+        let p = &tables.params;
+        let lane_major = |cols: &[Vec<f64>], len: usize| {
+            let mut out = vec![R::zero(); len * lanes];
+            for (l, col) in cols.iter().enumerate() {
+                for (i, &v) in col.iter().enumerate() {
+                    out[i * lanes + l] = R::of(v);
+                }
+            }
+            out
+        };
+        // The equilibrium depends on the wall and stabilizers, not on the seed: solve it once
+        // per distinct instance (grid sweeps and benchmarks repeat them).
+        let key = |ip: &InstanceParams| {
+            let mut k = *ip;
+            (k.seed_lo, k.seed_hi, k.instance) = (0, 0, 0);
+            bytemuck::bytes_of(&k).to_vec()
+        };
+        let mut distinct: std::collections::HashMap<Vec<u8>, usize> = Default::default();
+        let mut firsts = vec![];
+        let which: Vec<usize> = params
+            .iter()
+            .map(|ip| {
+                *distinct.entry(key(ip)).or_insert_with(|| {
+                    firsts.push(*ip);
+                    firsts.len() - 1
+                })
+            })
+            .collect();
+        let solved: Vec<Vec<f64>> = firsts
+            .par_iter()
+            .map(|ip| statics::lateral_equilibrium(p, &tables.rod, ip))
+            .collect();
+        let statics: Vec<Vec<f64>> = which.iter().map(|&k| solved[k].clone()).collect();
+        let reactions: Vec<Vec<f64>> = params
+            .iter()
+            .zip(&statics)
+            .map(|(ip, z)| {
+                (0..n - 1)
+                    .map(|i| statics::wall_reaction(ip, i, z[2 * i]))
+                    .collect()
+            })
+            .collect();
+        let picks = tables.pick_radius.len();
+        let mut xi_prev = vec![R::zero(); picks * lanes];
+        let mut xi_next = vec![R::zero(); picks * lanes];
+        for (l, ip) in params.iter().enumerate() {
+            for j in 0..picks {
+                // Stationary start: ξ(0) ~ N(0, σ²), then one OU step to the first knot.
+                let x0 = ip.perturbation_std * knot_normal(ip, j, 0);
+                xi_prev[j * lanes + l] = R::of(x0 as f64);
+                xi_next[j * lanes + l] = R::of(ou_step(ip, x0, knot_normal(ip, j, 1)) as f64);
+            }
+        }
+        let init = observe::initial_slots(tables.measure.len());
+        let mut acc = vec![R::zero(); init.len() * lanes];
+        for (s, &v) in init.iter().enumerate() {
+            for l in 0..lanes {
+                acc[s * lanes + l] = R::of(v);
+            }
+        }
+        let a = &tables.axial;
+        // The split state's acceleration at t = 0 (at rest, s = ṡ = 0): M⁻¹ of base_row's
+        // s̈·T₀·J·g (torsion) and s̈·W₀·m·g (axial), i.e. s̈(0)·T₀·g and s̈(0)·W₀·g per node.
+        let s_ddot0 = tables.drive(0).s_ddot;
+        let mut a0_torsion = vec![0.0; n * lanes];
+        let mut a0_axial = vec![0.0; n * lanes];
+        for (l, ip) in params.iter().enumerate() {
+            for i in 0..n {
+                a0_torsion[i * lanes + l] =
+                    s_ddot0 * ip.bit_torque_n_m as f64 * tables.torsion_green[i].f64();
+                a0_axial[i * lanes + l] =
+                    s_ddot0 * ip.bit_weight_n as f64 * tables.axial_green[i].f64();
+            }
+        }
+        InitialState {
+            torsion_history: consistent_history(&a0_torsion, tables.integrator, p.dt_s),
+            axial_history: consistent_history(&a0_axial, tables.integrator, p.dt_s),
+            static_lateral: lane_major(&statics, 2 * n),
+            static_reaction: lane_major(&reactions, n - 1),
+            xi_prev,
+            xi_next,
+            acc,
+            bit_damping: params
+                .iter()
+                .map(|ip| R::of(ip.bit_damping_n_s_per_m as f64))
+                .collect(),
+            axial_last_inv: params
+                .iter()
+                .map(|ip| {
+                    R::of(
+                        1.0 / (a.last_pivot
+                            + a.damper_coefficient * ip.bit_damping_n_s_per_m as f64),
+                    )
+                })
+                .collect(),
+        }
+    }
+}
