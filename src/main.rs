@@ -9,7 +9,10 @@ mod cli;
 fn main() -> ExitCode {
     give_mesa_a_runtime_dir();
     stop_cleanly_on_signals();
-    let args = cli::Cli::parse();
+    let args = match cli::Cli::try_parse() {
+        Ok(args) => args,
+        Err(e) => return flag_error(e),
+    };
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         // `auger ... | head`: the reader left; nothing is wrong with the run.
@@ -41,6 +44,32 @@ fn give_mesa_a_runtime_dir() {
     if made.is_ok() || dir.is_dir() {
         std::env::set_var("XDG_RUNTIME_DIR", &dir);
     }
+}
+
+/// A flag's value that does not parse (`--backend tpu`, `--threads x`) in one line naming the
+/// flag and the value, exit 1, as every other bad input; clap's own output for the rest
+/// (help, version, unknown flags with their usage).
+fn flag_error(e: clap::Error) -> ExitCode {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let text = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    if e.kind() == ErrorKind::ValueValidation {
+        if let (Some(arg), Some(value)) = (
+            text(ContextKind::InvalidArg),
+            text(ContextKind::InvalidValue),
+        ) {
+            // "--backend <BACKEND>" names the flag by its first word.
+            let flag = arg.split_whitespace().next().unwrap_or(&arg);
+            let why = std::error::Error::source(&e)
+                .map(|s| s.to_string())
+                .unwrap_or_else(|| "not a valid value".into());
+            eprintln!("error: invalid {flag} = {value}: {why}");
+            return ExitCode::FAILURE;
+        }
+    }
+    e.exit()
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {

@@ -3,6 +3,16 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Lane 0's state at one sampled step: one row of `timeseries.csv`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    pub time_s: f64,
+    /// Per measure point: x, z (absolute, m), radius about the static position (m), axial
+    /// vibration velocity (m/s).
+    pub points: Vec<[f64; 4]>,
+    pub bit_speed_ratio: f64,
+}
+
 /// What one measure point reports after the settling time.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PointObservables {

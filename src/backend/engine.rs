@@ -1,4 +1,5 @@
-//! Choosing a backend (`--backend auto|cpu|gpu`) and running a set of instances of one rod on it.
+//! Choosing a backend (auto, cpu or gpu) and running instances of one rod on it: the one place
+//! that knows the backends apart.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -8,7 +9,7 @@ use crate::backend::cpu::Batch;
 use crate::backend::gpu::{GpuContext, GpuStepper, RunOptions};
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
-use crate::observe::Observables;
+use crate::observe::{Observables, Sample};
 use crate::setup::Tables;
 
 /// Lanes per CPU batch at most: wider batches amortise each DOF loop's overhead over more
@@ -39,18 +40,26 @@ pub enum BackendChoice {
     Gpu,
 }
 
-impl BackendChoice {
-    pub fn parse(text: &str) -> Result<Self> {
+impl std::str::FromStr for BackendChoice {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<Self, String> {
         match text {
             "auto" => Ok(BackendChoice::Auto),
             "cpu" => Ok(BackendChoice::Cpu),
             "gpu" => Ok(BackendChoice::Gpu),
-            _ => Err(Error::invalid(
-                "--backend",
-                text,
-                "expected auto, cpu or gpu",
-            )),
+            _ => Err("expected auto, cpu or gpu".into()),
         }
+    }
+}
+
+impl std::fmt::Display for BackendChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            BackendChoice::Auto => "auto",
+            BackendChoice::Cpu => "cpu",
+            BackendChoice::Gpu => "gpu",
+        })
     }
 }
 
@@ -72,22 +81,15 @@ impl Engine {
     pub fn select(choice: BackendChoice, threads: usize, note: &dyn Fn(&str)) -> Result<Self> {
         match choice {
             BackendChoice::Cpu => Ok(Engine::cpu(threads)),
-            BackendChoice::Gpu => {
-                let ctx = GpuContext::new().map_err(|e| match e {
-                    Error::NoAdapter(why) => {
-                        Error::invalid("--backend", "gpu", &format!("no GPU adapter ({why})"))
-                    }
-                    other => other,
-                })?;
-                Ok(Engine::Gpu(Box::new(GpuStepper::new(ctx)?)))
-            }
+            // Without an adapter: Error::NoAdapter, for the caller to word.
+            BackendChoice::Gpu => Ok(Engine::Gpu(Box::new(GpuStepper::new(GpuContext::new()?)?))),
             BackendChoice::Auto => match GpuContext::new() {
                 Ok(ctx) if !ctx.adapter.software => {
                     Ok(Engine::Gpu(Box::new(GpuStepper::new(ctx)?)))
                 }
                 Ok(ctx) => {
                     note(&format!(
-                        "only a software adapter ({}); using the CPU backend (--backend gpu uses it)",
+                        "only a software adapter ({}); using the CPU backend (the gpu backend uses it)",
                         ctx.adapter.name
                     ));
                     Ok(Engine::cpu(threads))
@@ -120,6 +122,52 @@ impl Engine {
                 format!("CPU, {n} threads")
             }
             Engine::Gpu(g) => g.ctx.adapter.label(),
+        }
+    }
+
+    /// Runs one instance for the rod's full duration, sampling lane 0's state every `every`
+    /// steps (`simulate`'s time series).
+    pub fn run_sampled(
+        &self,
+        tables: &Tables<f32>,
+        instance: InstanceParams,
+        every: u32,
+    ) -> Result<(Observables, Vec<Sample>)> {
+        let every = every.max(1);
+        match self {
+            Engine::Cpu { .. } => {
+                let mut batch = Batch::new(tables, vec![instance]);
+                let mut samples = Vec::new();
+                batch.run_with(tables.steps, |b| {
+                    if b.step % every == 0 {
+                        samples.push(b.sample());
+                    }
+                });
+                Ok((batch.observables().remove(0), samples))
+            }
+            Engine::Gpu(gpu) => {
+                let opts = RunOptions {
+                    series_every: every,
+                    ..Default::default()
+                };
+                let mut run = gpu.run(tables, &[instance], &opts, &|_| {})?;
+                let samples = run.samples(tables, every);
+                Ok((run.observables.remove(0), samples))
+            }
+        }
+    }
+
+    /// Runs independent jobs that each call this engine: side by side on the CPU, where each is
+    /// one small batch that alone would leave cores idle; one after another on the GPU, where
+    /// each already fills the device. Results in the order of `items`.
+    pub fn run_jobs<I: Sync, T: Send>(
+        &self,
+        items: &[I],
+        job: impl Fn(&I) -> Result<T> + Sync + Send,
+    ) -> Result<Vec<T>> {
+        match self {
+            Engine::Cpu { .. } => items.par_iter().map(job).collect(),
+            Engine::Gpu(_) => items.iter().map(job).collect(),
         }
     }
 
@@ -168,7 +216,7 @@ fn run_cpu(
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| Error::invalid("--threads", threads, &e.to_string()))?
+            .map_err(|e| Error::invalid("threads", threads, &e.to_string()))?
             .install(run)
     };
     Ok(chunks.into_iter().flatten().collect())

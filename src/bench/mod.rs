@@ -40,7 +40,7 @@ pub struct Ratio {
 /// from the first step so that the observables' work is included.
 pub fn bench_params(cells: u32, steps: u32) -> Result<Params> {
     if steps < 2 {
-        return Err(Error::invalid("--steps", steps, "must be at least 2"));
+        return Err(Error::invalid("steps", steps, "must be at least 2"));
     }
     let mut p = Params::paper();
     p.cells = cells;
@@ -60,7 +60,7 @@ pub fn bench_instances(p: &Params, instances: u32) -> Vec<InstanceParams> {
 /// Runs `engine` once on `instances` instances of a `cells`-cell rod for `steps` steps.
 pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Result<BenchRow> {
     if instances == 0 {
-        return Err(Error::invalid("--instances", 0, "must be at least 1"));
+        return Err(Error::invalid("instances", 0, "must be at least 1"));
     }
     let p = bench_params(cells, steps)?;
     let tables = Tables::<f32>::new(&p);

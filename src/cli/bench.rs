@@ -28,9 +28,19 @@ pub struct BenchArgs {
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
+    // Phase two: the flags checked here, by the names the user typed.
+    if a.steps < 2 {
+        bail!("invalid --steps = {}: must be at least 2", a.steps);
+    }
+    if let Some(n) = a.instances.iter().find(|&&n| n == 0) {
+        bail!("invalid --instances = {n}: must be at least 1");
+    }
     let mut engines = vec![];
     for name in a.backends.split(',').map(str::trim) {
-        match BackendChoice::parse(name)? {
+        let choice: BackendChoice = name
+            .parse()
+            .map_err(|why| anyhow::anyhow!("invalid --backend = {name}: {why}"))?;
+        match choice {
             BackendChoice::Cpu => engines.push(Engine::cpu(a.threads)),
             BackendChoice::Gpu => match Engine::select(BackendChoice::Gpu, a.threads, &|_| {}) {
                 Ok(e) => engines.push(e),

@@ -4,7 +4,15 @@ use anyhow::Result;
 
 use auger::backend::gpu::{list_adapters, GpuContext};
 
-pub fn run(json: bool) -> Result<()> {
+#[derive(clap::Args, Debug)]
+pub struct InfoArgs {
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: InfoArgs) -> Result<()> {
+    let json = a.json;
     let adapters = list_adapters();
     let chosen = GpuContext::new();
     let auto = match &chosen {

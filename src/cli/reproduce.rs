@@ -1,8 +1,10 @@
 //! `auger reproduce` and `auger calibrate`.
 
-use std::path::Path;
+use std::path::PathBuf;
 
 use anyhow::Result;
+
+use auger::backend::BackendChoice;
 
 use auger::reproduce::{self, calibrate, report, ReproduceConfig};
 
@@ -11,10 +13,28 @@ use auger::reproduce::{self, calibrate, report, ReproduceConfig};
 pub struct StudyArgs {
     /// Backend: auto, cpu or gpu.
     #[arg(long, default_value = "auto")]
-    pub backend: String,
+    pub backend: BackendChoice,
     /// A reduced run (shorter cases, fewer rods), as the test runs it.
     #[arg(long)]
     pub quick: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ReproduceArgs {
+    /// Output folder for report.md, report.json and the figures.
+    #[arg(long, default_value = "out/reproduce")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub study: StudyArgs,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CalibrateArgs {
+    /// Output JSON file.
+    #[arg(long, default_value = "out/calibration.json")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub study: StudyArgs,
 }
 
 fn config(quick: bool) -> ReproduceConfig {
@@ -25,8 +45,9 @@ fn config(quick: bool) -> ReproduceConfig {
     }
 }
 
-pub fn run(out: &Path, study: &StudyArgs) -> Result<()> {
-    let engine = super::engine(&study.backend, 0)?;
+pub fn run(a: ReproduceArgs) -> Result<()> {
+    let (out, study) = (a.out.as_path(), &a.study);
+    let engine = super::engine(study.backend, 0)?;
     let cfg = config(study.quick);
     let r = reproduce::reproduce(&engine, &cfg, &|s| eprintln!("{s}"))?;
     report::write(out, &r)?;
@@ -35,8 +56,9 @@ pub fn run(out: &Path, study: &StudyArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn calibrate(out: &Path, study: &StudyArgs) -> Result<()> {
-    let engine = super::engine(&study.backend, 0)?;
+pub fn calibrate(a: CalibrateArgs) -> Result<()> {
+    let (out, study) = (a.out.as_path(), &a.study);
+    let engine = super::engine(study.backend, 0)?;
     let cfg = config(study.quick);
     let (c, _) = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s, &|s| eprintln!("{s}"))?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {

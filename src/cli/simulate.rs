@@ -1,13 +1,47 @@
 //! `auger simulate` and `auger modes`.
 
-use std::path::Path;
+use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
+use auger::backend::BackendChoice;
 use auger::report::{atomic, plot, summary};
-use auger::Params;
 
-pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &str) -> Result<()> {
+use super::RodArgs;
+
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub rod: RodArgs,
+    /// Seed of the pick-load perturbations.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "out/simulate")]
+    pub out: PathBuf,
+    /// Time-series sampling interval in s.
+    #[arg(long, default_value_t = 0.005)]
+    pub sample_interval: f64,
+    /// Backend: auto (a hardware GPU if present, else the CPU), cpu or gpu.
+    #[arg(long, default_value = "auto")]
+    pub backend: BackendChoice,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    pub rod: RodArgs,
+    /// How many of each to print.
+    #[arg(long, default_value_t = 5)]
+    pub count: usize,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: SimulateArgs) -> Result<()> {
+    let p = &a.rod.params()?;
+    let (seed, out, sample_interval) = (a.seed, a.out.as_path(), a.sample_interval);
     if !(sample_interval.is_finite() && sample_interval > 0.0) {
         bail!("invalid --sample-interval = {sample_interval}: must be > 0");
     }
@@ -15,7 +49,7 @@ pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &st
     // Claimed before computing: an unwritable or busy folder fails now, and an earlier run's
     // summary.json (the completion marker) is gone before this run can fail.
     let _out = auger::report::outdir::OutDir::claim(out)?;
-    let engine = super::engine(backend, 1)?;
+    let engine = super::engine(a.backend, 1)?;
     let sim = auger::simulate::simulate(p, seed, every, &engine)?;
     summary::write_timeseries(&out.join("timeseries.csv"), &sim)?;
     let labels: Vec<String> = p
@@ -99,7 +133,8 @@ pub fn run(p: &Params, seed: u64, out: &Path, sample_interval: f64, backend: &st
     Ok(())
 }
 
-pub fn modes(p: &Params, count: usize, json: bool) -> Result<()> {
+pub fn modes(a: ModesArgs) -> Result<()> {
+    let (p, count, json) = (&a.rod.params()?, a.count, a.json);
     let m = summary::modes(p);
     if json {
         println!(

@@ -38,7 +38,7 @@ pub struct SlurmArgs {
     pub only: Option<String>,
     /// Backend of the shard tasks.
     #[arg(long, default_value = "auto")]
-    pub backend: String,
+    pub backend: auger::backend::BackendChoice,
     /// Threads per shard task (0: all the task's cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -85,7 +85,6 @@ pub fn run(a: SlurmArgs) -> Result<()> {
     }
     // Fail here, not in N array tasks, on a bad sweep file or backend.
     let plan = sweep::load(&a.file)?;
-    auger::backend::BackendChoice::parse(&a.backend)?;
     if a.shards > plan.total_instances() {
         bail!(
             "invalid --shards = {}: the sweep has only {} instances",
@@ -118,7 +117,7 @@ pub fn run(a: SlurmArgs) -> Result<()> {
         file_q = quote(&file.to_string_lossy()),
         n = a.shards,
         fp = plan.fingerprint,
-        backend = quote(&a.backend),
+        backend = a.backend,
         threads = a.threads,
         shards_q = quote(&out.join("shards").to_string_lossy()),
     );

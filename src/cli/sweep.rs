@@ -5,19 +5,44 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Result};
 
+use auger::backend::BackendChoice;
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, results};
 use auger::sweep::estimate;
 use auger::sweep::{self, run, Shard, SweepPlan};
 
+#[derive(clap::Args, Debug)]
 pub struct SweepArgs {
+    /// The sweep file (TOML: [sweep], [overrides], [grid], [random.*]; see sweeps/).
     pub file: PathBuf,
-    pub backend: String,
+    /// Backend: auto (a hardware GPU if present, else the CPU), cpu or gpu.
+    #[arg(long, default_value = "auto")]
+    pub backend: BackendChoice,
+    /// Instances per grid point (overrides the file).
+    #[arg(long)]
     pub instances: Option<u32>,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Run the i-th of n slices: --shard i/n.
+    #[arg(long)]
     pub shard: Option<String>,
+    /// Output folder, owned by this run (earlier outputs in it are removed at start).
+    #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
+    /// Refuse unless the file's fingerprint is this (what `auger slurm` submitted).
+    #[arg(long, hide = true)]
     pub expect_fingerprint: Option<String>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Shard folders, each holding one shard.json of the same sweep.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder for results.json, instances.csv and the plots.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 pub fn run(a: SweepArgs) -> Result<()> {
@@ -46,7 +71,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let range = shard.range(total);
     let count = (range.end - range.start) as u64;
     let out = OutDir::claim(&a.out)?;
-    let engine = super::engine(&a.backend, a.threads)?;
+    let engine = super::engine(a.backend, a.threads)?;
     // Memory first: it is refused before the instances are drawn and checked.
     let estimate = estimate::of_sweep(&plan, count, &engine);
     estimate.check()?;
@@ -131,7 +156,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
+pub fn merge(a: MergeArgs) -> Result<()> {
+    let (dirs, out) = (&a.dirs, a.out.as_path());
     let (file, records) = results::merge_shards(None, dirs)?;
     let plan = SweepPlan::new(file)?;
     let out = OutDir::claim(out)?;

@@ -9,7 +9,6 @@
 //! depths of groups 1–3 are predictions. By construction every group stops at about the limit's
 //! increment, so the model cannot give Table 3's different increments: see docs/VALIDATION.md.
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::backend::Engine;
@@ -176,16 +175,7 @@ impl FieldModel {
                 .collect())
         };
         let lengths: Vec<u32> = (1..=self.max_sections).collect();
-        let by_length: Vec<Vec<LengthPoint>> = match engine {
-            Engine::Cpu { .. } => lengths
-                .par_iter()
-                .map(|&k| per_length(k))
-                .collect::<Result<_>>()?,
-            Engine::Gpu(_) => lengths
-                .iter()
-                .map(|&k| per_length(k))
-                .collect::<Result<_>>()?,
-        };
+        let by_length = engine.run_jobs(&lengths, |&k| per_length(k))?;
         let mut points: Vec<Vec<LengthPoint>> = vec![vec![]; spacings.len()];
         for row in by_length {
             for (g, pt) in row.into_iter().enumerate() {

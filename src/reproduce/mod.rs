@@ -6,7 +6,6 @@ pub mod field;
 pub mod paper;
 pub mod report;
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::ensemble::analyse;
@@ -434,16 +433,9 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         calibration.field_cylinder_area_m2,
     );
     log("§3 deterministic cases");
-    let det: Vec<Case> = match engine {
-        Engine::Cpu { .. } => paper::HARDNESS
-            .par_iter()
-            .map(|&f| deterministic(engine, f, cfg, ratio, log))
-            .collect::<Result<_>>()?,
-        Engine::Gpu(_) => paper::HARDNESS
-            .iter()
-            .map(|&f| deterministic(engine, f, cfg, ratio, log))
-            .collect::<Result<_>>()?,
-    };
+    let det = engine.run_jobs(&paper::HARDNESS, |&f| {
+        deterministic(engine, f, cfg, ratio, log)
+    })?;
     log("§3 Monte Carlo ensembles");
     let mc = ensembles(engine, cfg, ratio, log)?;
     log("stabilizer spacing study");

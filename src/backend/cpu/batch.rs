@@ -12,7 +12,7 @@ use crate::integrate::system::{
     history_row, integrate_system, predict, predict_values, History, Scheme,
 };
 use crate::model::instance::InstanceParams;
-use crate::observe::{self, slot, Observables};
+use crate::observe::{self, slot, Observables, Sample};
 use crate::real::Real;
 use crate::setup::perturbation::{knot_normal, ou_step};
 use crate::setup::tables::{DriveState, Tables};
@@ -585,6 +585,36 @@ impl<'t, R: Real> Batch<'t, R> {
             self.lateral_x.h[0][k].f64(),
             (self.static_lateral[k] + self.lateral_z.h[0][k]).f64(),
         )
+    }
+
+    /// Lane 0's state now, as `timeseries.csv` samples it (the WGSL `record_sample`).
+    pub fn sample(&self) -> Sample {
+        let t = self.tables;
+        let points = t
+            .measure
+            .iter()
+            .map(|m| {
+                let w = m.weight;
+                let lerp =
+                    |a: (f64, f64), c: (f64, f64)| (a.0 + w * (c.0 - a.0), a.1 + w * (c.1 - a.1));
+                let (x, z) = lerp(
+                    self.lateral_position(0, m.node),
+                    self.lateral_position(0, m.node + 1),
+                );
+                let (dx, dz) = lerp(
+                    self.lateral_offset(0, m.node),
+                    self.lateral_offset(0, m.node + 1),
+                );
+                let v0 = self.axial_velocity(0, m.node);
+                let v1 = self.axial_velocity(0, m.node + 1);
+                [x, z, (dx * dx + dz * dz).sqrt(), v0 + w * (v1 - v0)]
+            })
+            .collect();
+        Sample {
+            time_s: self.step as f64 * t.params.dt_s,
+            points,
+            bit_speed_ratio: self.bit_speed_ratio(0),
+        }
     }
 
     /// Axial vibration velocity (physical less nominal feed) at node i, at the last step.

@@ -12,7 +12,7 @@ use crate::backend::gpu::layout::{self, DeviceLayout, DispatchRange, StepConfig}
 use crate::backend::gpu::shaders::{self, WORKGROUP_SIZE};
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
-use crate::observe::{self, Observables};
+use crate::observe::{self, Observables, Sample};
 use crate::setup::InitialState;
 use crate::setup::Tables;
 
@@ -43,6 +43,26 @@ pub struct GpuRun {
     pub batches: usize,
     pub lanes_per_batch: u32,
     pub dispatches: usize,
+}
+
+impl GpuRun {
+    /// Lane 0's series as samples, the `every`-th step's first (`record_sample`'s layout: 4
+    /// values per measure point, then the bit speed ratio).
+    pub fn samples(&self, tables: &Tables<f32>, every: u32) -> Vec<Sample> {
+        let points = tables.measure.len();
+        let dt = tables.params.dt_s;
+        self.series
+            .chunks_exact(4 * points + 1)
+            .enumerate()
+            .map(|(k, s)| Sample {
+                time_s: ((k as u32 + 1) * every) as f64 * dt,
+                points: (0..points)
+                    .map(|j| std::array::from_fn(|c| s[4 * j + c] as f64))
+                    .collect(),
+                bit_speed_ratio: s[4 * points] as f64,
+            })
+            .collect()
+    }
 }
 
 pub struct GpuStepper {
