@@ -5,7 +5,7 @@
 @group(0) @binding(1) var<storage, read_write> blocks: array<vec4<u32>>;
 @group(0) @binding(2) var<storage, read_write> normals: array<f32>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn rng_check(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if i >= arrayLength(&blocks) {

@@ -1,5 +1,5 @@
 // The structs the host uploads, twins of the #[repr(C)] Pod structs in src/model/instance.rs and
-// src/backend/gpu/layout.rs; tests/gpu_layout.rs checks every offset with naga.
+// src/backend/gpu/layout.rs; tests/gpu_shaders.rs checks every name, offset and type with naga.
 
 struct InstanceParams {
     bit_weight_n: f32,

@@ -20,7 +20,7 @@ fn auto_falls_back_to_the_cpu_in_one_line() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success());
+    common::assert_ok(&out);
     let stderr = String::from_utf8_lossy(&out.stderr);
     let notes: Vec<&str> = stderr
         .lines()
@@ -74,7 +74,7 @@ fn an_unknown_backend_is_refused() {
 #[test]
 fn info_lists_no_adapters_and_says_auto_uses_the_cpu() {
     let out = auger_without_adapters().arg("info").output().unwrap();
-    assert!(out.status.success());
+    common::assert_ok(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("wgpu adapters (0)"), "{text}");
     assert!(text.contains("--backend auto uses: cpu"), "{text}");

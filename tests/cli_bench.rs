@@ -21,11 +21,7 @@ fn bench_json_has_rows_and_ratios() {
         ])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let rows = v["rows"].as_array().unwrap();
     let cpu: Vec<_> = rows.iter().filter(|r| r["backend"] == "cpu").collect();

@@ -168,7 +168,7 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
     assert!(err.contains("shard = 7/2"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     std::fs::write(&shard, good).unwrap();
-    assert!(merge("good").status.success());
+    assert_ok(&merge("good"));
 }
 
 #[test]
@@ -176,7 +176,7 @@ fn a_failed_run_leaves_no_earlier_result_behind() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let o = run_sweep(&std::fs::read_to_string("sweeps/smoke.toml").unwrap(), &out);
-    assert!(o.status.success());
+    assert_ok(&o);
     assert!(out.join("results.json").exists());
     assert!(out.join("radius_depth_group3.svg").exists());
     // The same folder, a run that fails after claiming it (every rod diverges).

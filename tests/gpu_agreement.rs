@@ -1,4 +1,4 @@
-//! The WGSL step against the Rust step (`compare_gpu_cpu`): the generator's bits, every
+//! The WGSL step against the Rust step (as vello's compare_gpu_cpu tests do): the generator's bits, every
 //! observable of the same instances, the time series, and a sweep's recommendation. On lavapipe
 //! in CI; skipped with a reason where no adapter exists (failed when AUGER_REQUIRE_GPU=1).
 
@@ -70,7 +70,6 @@ fn cases(base: &Params) -> Vec<InstanceParams> {
     out
 }
 
-#[test]
 fn generator_gives_the_same_bits_on_both_sides() {
     let Some(gpu) = gpu_or_skip("generator_gives_the_same_bits_on_both_sides") else {
         return;
@@ -111,7 +110,6 @@ fn generator_gives_the_same_bits_on_both_sides() {
 /// near zero and for counts) leaves a margin of four over that.
 const RELATIVE_TOLERANCE: f64 = 0.01;
 
-#[test]
 fn gpu_and_cpu_agree_on_every_observable() {
     let Some(gpu) = gpu_or_skip("gpu_and_cpu_agree_on_every_observable") else {
         return;
@@ -148,7 +146,6 @@ fn gpu_and_cpu_agree_on_every_observable() {
     );
 }
 
-#[test]
 fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     let Some(gpu) = gpu_or_skip("dispatch_chunking_and_batch_size_do_not_change_gpu_results")
     else {
@@ -175,7 +172,6 @@ fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     assert_eq!(adaptive.observables, small.observables);
 }
 
-#[test]
 fn gpu_time_series_follows_the_cpu_one() {
     let Some(gpu) = gpu_or_skip("gpu_time_series_follows_the_cpu_one") else {
         return;
@@ -238,7 +234,6 @@ radius_limit_mm = 25.0
 target_probability = 0.25
 "#;
 
-#[test]
 fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     use auger::analysis::ensemble::analyse;
     use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
@@ -286,7 +281,6 @@ fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     assert_eq!(sa, sb, "recommended spacings, cpu vs gpu");
 }
 
-#[test]
 fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
     if gpu_or_skip("the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend").is_none() {
         return;
@@ -299,11 +293,7 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
             .arg(&out_dir)
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        common::assert_ok(&out);
         let stdout = String::from_utf8_lossy(&out.stdout).to_string();
         let text = std::fs::read_to_string(out_dir.join("results.json")).unwrap();
         (
@@ -348,7 +338,6 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
     }
 }
 
-#[test]
 fn gpu_and_cpu_flag_the_same_diverged_instances() {
     let Some(gpu) = gpu_or_skip("gpu_and_cpu_flag_the_same_diverged_instances") else {
         return;
@@ -383,7 +372,6 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
 /// A sensitivity sweep's indices on the GPU are the CPU's within f32 tolerance: the same design
 /// points (drawn on the host) and outputs within the f32 agreement give indices within 0.01
 /// (seen on lavapipe: within 1e-4).
-#[test]
 fn sobol_indices_on_the_gpu_match_the_cpu() {
     use auger::report::sensitivity::sensitivity_json;
     use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
@@ -436,4 +424,64 @@ outputs = ["max_radius_any_mm", "p3_max_radius_mm"]
             }
         }
     }
+}
+
+/// A custom harness (libtest-mimic), so that without an adapter every test here reports as
+/// *ignored*, with the reason printed once, instead of passing vacuously. With
+/// AUGER_REQUIRE_GPU=1 (CI) they run anyway and fail in `gpu_or_skip`.
+fn main() {
+    use libtest_mimic::{Arguments, Trial};
+    let args = Arguments::from_args();
+    let required = std::env::var("AUGER_REQUIRE_GPU").as_deref() == Ok("1");
+    let missing = auger::backend::gpu::GpuContext::new().err();
+    if let (Some(why), false) = (&missing, required) {
+        eprintln!(
+            "gpu_agreement: every test ignored: no GPU adapter ({why}); set AUGER_REQUIRE_GPU=1 to make this a failure"
+        );
+    }
+    let tests: &[(&str, fn())] = &[
+        (
+            "generator_gives_the_same_bits_on_both_sides",
+            generator_gives_the_same_bits_on_both_sides,
+        ),
+        (
+            "gpu_and_cpu_agree_on_every_observable",
+            gpu_and_cpu_agree_on_every_observable,
+        ),
+        (
+            "dispatch_chunking_and_batch_size_do_not_change_gpu_results",
+            dispatch_chunking_and_batch_size_do_not_change_gpu_results,
+        ),
+        (
+            "gpu_time_series_follows_the_cpu_one",
+            gpu_time_series_follows_the_cpu_one,
+        ),
+        (
+            "a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu",
+            a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu,
+        ),
+        (
+            "the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend",
+            the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend,
+        ),
+        (
+            "gpu_and_cpu_flag_the_same_diverged_instances",
+            gpu_and_cpu_flag_the_same_diverged_instances,
+        ),
+        (
+            "sobol_indices_on_the_gpu_match_the_cpu",
+            sobol_indices_on_the_gpu_match_the_cpu,
+        ),
+    ];
+    let trials = tests
+        .iter()
+        .map(|&(name, test)| {
+            Trial::test(name, move || {
+                test();
+                Ok(())
+            })
+            .with_ignored_flag(missing.is_some() && !required)
+        })
+        .collect();
+    libtest_mimic::run(&args, trials).exit();
 }

@@ -154,11 +154,7 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
         .arg(&whole)
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::assert_ok(&st);
     let mut shard_dirs = vec![];
     for i in 0..3 {
         let d = dir.path().join(format!("shard{i}"));
@@ -169,7 +165,7 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
             .arg(&d)
             .output()
             .unwrap();
-        assert!(st.status.success());
+        common::assert_ok(&st);
         assert!(
             !d.join("results.json").exists(),
             "a shard alone is not a complete result"
@@ -184,11 +180,7 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
         .arg(&merged)
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::assert_ok(&st);
     let a = std::fs::read(whole.join("results.json")).unwrap();
     let b = std::fs::read(merged.join("results.json")).unwrap();
     // results.json is the typed SweepResults: it reads back into the struct, which writes the

@@ -61,9 +61,15 @@ pub fn failure_text(o: &std::process::Output) -> String {
     err
 }
 
-/// Asserts that a run succeeded, with its stderr as the context.
+/// Asserts that a run succeeded; on failure it shows the exit status, stdout and stderr.
 pub fn assert_ok(o: &std::process::Output) {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "the command failed ({}).\n--- stdout:\n{}\n--- stderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// Runs `tests/python/<script>` with `args` and parses its JSON, when Python has SALib (and

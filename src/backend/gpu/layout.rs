@@ -113,12 +113,26 @@ pub struct DispatchRange {
 /// (field, byte offset) of a `#[repr(C)]` struct, for the layout test against naga.
 macro_rules! field_offsets {
     ($t:ty; $($f:ident),* $(,)?) => {
-        vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+        vec![$((
+            stringify!($f),
+            std::mem::offset_of!($t, $f),
+            field_type(|s: &$t| &s.$f),
+        )),*]
     };
 }
 
-/// A Pod struct as the layout test sees it: WGSL name, size, (field, offset) in order.
-pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+/// The Rust type of a field ("f32", "[u32; 4]"), from an accessor of it.
+fn field_type<S, T>(_: fn(&S) -> &T) -> &'static str {
+    std::any::type_name::<T>()
+}
+
+/// A Pod struct as the layout test sees it: WGSL name, size, and per field in order its name,
+/// offset and Rust type.
+pub type StructLayout = (
+    &'static str,
+    usize,
+    Vec<(&'static str, usize, &'static str)>,
+);
 
 /// Every Pod struct the device reads, with its WGSL name, size and field offsets.
 pub fn device_structs() -> Vec<StructLayout> {

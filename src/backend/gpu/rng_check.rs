@@ -4,7 +4,7 @@
 use bytemuck::cast_slice;
 
 use crate::backend::gpu::context::GpuContext;
-use crate::backend::gpu::shaders;
+use crate::backend::gpu::shaders::{self, WORKGROUP_SIZE};
 use crate::error::Result;
 
 /// (seed, instance, stream, counter) → (the four words, the normal of the first two).
@@ -42,7 +42,7 @@ pub fn device_blocks(
         let mut pass = enc.begin_compute_pass(&Default::default());
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
+        pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
     }
     ctx.queue.submit([enc.finish()]);
     let words = ctx.read_back(&blocks, 0, 16 * n)?;

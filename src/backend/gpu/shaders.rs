@@ -1,7 +1,10 @@
 //! The WGSL sources: the files in shaders/ with the constants generated from the Rust side
 //! prepended, so slot numbers, system indices and stream bases have one source.
 
-use crate::backend::gpu::layout::{SYS_AXIAL, SYS_LATERAL_X, SYS_LATERAL_Z, SYS_TORSION};
+use crate::backend::gpu::layout::{
+    integrator_code, SYS_AXIAL, SYS_LATERAL_X, SYS_LATERAL_Z, SYS_TORSION,
+};
+use crate::integrate::scheme::Integrator;
 use crate::observe::slot;
 use crate::rng::stream;
 
@@ -21,7 +24,7 @@ pub fn constants() -> String {
         ("SYS_AXIAL", SYS_AXIAL),
         ("SYS_LATERAL_X", SYS_LATERAL_X),
         ("SYS_LATERAL_Z", SYS_LATERAL_Z),
-        ("INTEGRATOR_HOUBOLT", 0),
+        ("INTEGRATOR_HOUBOLT", integrator_code(Integrator::Houbolt)),
         ("STREAM_PICK_BASE", stream::PICK_BASE),
         ("SLOT_RADIUS_MAX", slot::RADIUS_MAX as u32),
         ("SLOT_RADIUS_MEAN", slot::RADIUS_MEAN as u32),
@@ -62,9 +65,10 @@ pub fn step_source() -> String {
     format!("{}\n{TYPES}\n{RNG}\n{STEP}", constants())
 }
 
-/// The generator check kernel's full source (entry point `rng_check`).
+/// The generator check kernel's full source (entry point `rng_check`), with the workgroup
+/// size its host dispatches by.
 pub fn rng_check_source() -> String {
-    format!("{RNG}\n{RNG_CHECK}")
+    format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;\n{RNG}\n{RNG_CHECK}")
 }
 
 /// Every module the engine compiles, by name, for validation.
