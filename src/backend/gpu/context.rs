@@ -97,7 +97,8 @@ impl GpuContext {
             .map_err(|e| Error::Gpu(format!("poll: {e}")))
     }
 
-    /// Copies `bytes` bytes of `src` from `offset` into host memory.
+    /// Copies `bytes` bytes of `src` from `offset` into host memory through a staging buffer
+    /// made for this one read (for one-off reads; a run reuses its own, `read_back_via`).
     pub fn read_back(&self, src: &wgpu::Buffer, offset: u64, bytes: u64) -> Result<Vec<u8>> {
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -105,10 +106,22 @@ impl GpuContext {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        self.read_back_via(src, offset, bytes, &staging)
+    }
+
+    /// Copies `bytes` bytes of `src` from `offset` into host memory through `staging` (a
+    /// MAP_READ buffer at least that large), and unmaps it for the next read.
+    pub fn read_back_via(
+        &self,
+        src: &wgpu::Buffer,
+        offset: u64,
+        bytes: u64,
+        staging: &wgpu::Buffer,
+    ) -> Result<Vec<u8>> {
         let mut enc = self.device.create_command_encoder(&Default::default());
-        enc.copy_buffer_to_buffer(src, offset, &staging, 0, bytes);
+        enc.copy_buffer_to_buffer(src, offset, staging, 0, bytes);
         self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
+        let slice = staging.slice(..bytes);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);

@@ -70,6 +70,75 @@ pub struct GpuStepper {
     pipeline: wgpu::ComputePipeline,
 }
 
+/// A run's device buffers, made once and reused by every batch and dispatch.
+struct RunBuffers {
+    // Bound, never touched again by the host.
+    _table: wgpu::Buffer,
+    _drive: wgpu::Buffer,
+    instances: wgpu::Buffer,
+    state: wgpu::Buffer,
+    series: wgpu::Buffer,
+    uniform: wgpu::Buffer,
+    range: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+/// Steps per dispatch: doubled or halved after each dispatch towards `DISPATCH_TARGET_S`
+/// (unless fixed by the options), within the adapter's loop budget.
+struct DispatchPlan {
+    chunk: u32,
+    max_chunk: u32,
+    fixed: bool,
+}
+
+impl DispatchPlan {
+    fn new(stepper: &GpuStepper, cfg: &StepConfig, opts: &RunOptions) -> Self {
+        // On llvmpipe a dispatch must stay under its loop limiter (see `loop_headers_per_step`).
+        let max_chunk = if stepper.ctx.adapter.software {
+            let per_step = layout::loop_headers_per_step(cfg);
+            ((layout::SOFTWARE_LOOP_BUDGET / per_step) as u32).clamp(1, MAX_STEPS_PER_DISPATCH)
+        } else {
+            MAX_STEPS_PER_DISPATCH
+        };
+        DispatchPlan {
+            chunk: opts.steps_per_dispatch.unwrap_or(1).clamp(1, max_chunk),
+            max_chunk,
+            fixed: opts.steps_per_dispatch.is_some(),
+        }
+    }
+
+    fn adapt(&mut self, elapsed_s: f64) {
+        if self.fixed {
+            return;
+        }
+        if elapsed_s < 0.5 * DISPATCH_TARGET_S {
+            self.chunk = (self.chunk * 2).min(self.max_chunk);
+        } else if elapsed_s > 2.0 * DISPATCH_TARGET_S {
+            self.chunk = (self.chunk / 2).max(1);
+        }
+    }
+}
+
+/// The drive's (s, ṡ, s̈, phase) per step, computed in f64 on the host, as the device reads it.
+fn drive_table(tables: &Tables<f32>, limits: &wgpu::Limits) -> Result<Vec<[f32; 4]>> {
+    let steps = tables.steps;
+    let drive: Vec<[f32; 4]> = (0..=steps)
+        .map(|s| {
+            let d = tables.drive(s);
+            [d.s as f32, d.s_dot as f32, d.s_ddot as f32, d.phase as f32]
+        })
+        .collect();
+    if std::mem::size_of_val(drive.as_slice()) as u64 > limits.max_storage_buffer_binding_size {
+        return Err(Error::invalid(
+            "duration_s",
+            tables.params.duration_s,
+            &format!("{steps} steps exceed this adapter's storage limit for the drive table"),
+        ));
+    }
+    Ok(drive)
+}
+
 /// Bytes of a lane-major region of `rows` rows, `lanes` wide.
 fn row_bytes(rows: u32, lanes: u32) -> u64 {
     rows as u64 * lanes as u64 * 4
@@ -110,6 +179,10 @@ impl GpuStepper {
 
     /// Runs every instance of `params` (one rod, `tables`) for the rod's full step count.
     /// `progress` gets the number of instance-equivalents finished (fractional batches count).
+    ///
+    /// The phases: size the batches to the adapter, make the buffers once, then per batch
+    /// upload its instances and initial state, step it in dispatches sized to a target time
+    /// (reading lane 0's series after each), and read back its accumulators.
     pub fn run(
         &self,
         tables: &Tables<f32>,
@@ -117,10 +190,48 @@ impl GpuStepper {
         opts: &RunOptions,
         progress: &dyn Fn(u64),
     ) -> Result<GpuRun> {
-        let ctx = &self.ctx;
         let layout = DeviceLayout::new(tables);
-        let steps = tables.steps;
-        let total = params.len() as u32;
+        let lanes = self.lanes_per_batch(&layout, params.len() as u32, opts)?;
+        let drive = drive_table(tables, &self.ctx.limits)?;
+        let bufs = self.buffers(tables, &layout, &drive, lanes, opts.series_every);
+        let mut cfg = layout.config;
+        cfg.lanes = lanes;
+        cfg.series_every = opts.series_every;
+        let mut dispatch = DispatchPlan::new(self, &cfg, opts);
+        let mut run = GpuRun {
+            observables: Vec::with_capacity(params.len()),
+            series: Vec::new(),
+            batches: 0,
+            lanes_per_batch: lanes,
+            dispatches: 0,
+        };
+        for (b, batch) in params.chunks(lanes as usize).enumerate() {
+            run.batches += 1;
+            cfg.active_lanes = batch.len() as u32;
+            self.ctx
+                .queue
+                .write_buffer(&bufs.uniform, 0, bytemuck::bytes_of(&cfg));
+            self.upload(&cfg, &bufs.state, &bufs.instances, tables, batch)?;
+            let batch_progress = |done: u32| {
+                let steps = tables.steps.max(1) as u64;
+                progress(b as u64 * lanes as u64 + batch.len() as u64 * done as u64 / steps);
+            };
+            self.step_batch(
+                &bufs,
+                &cfg,
+                tables,
+                &mut dispatch,
+                &mut run,
+                &batch_progress,
+            )?;
+            self.read_observables(&bufs, &cfg, tables, &mut run.observables)?;
+        }
+        Ok(run)
+    }
+
+    /// Lanes per batch: a whole number of workgroups, within the adapter's capacity for this
+    /// rod's state, no wider than the instances need (or `opts.max_lanes`).
+    fn lanes_per_batch(&self, layout: &DeviceLayout, total: u32, opts: &RunOptions) -> Result<u32> {
         let capacity = self.capacity(layout.rows);
         if capacity == 0 {
             return Err(Error::Gpu(format!(
@@ -129,173 +240,178 @@ impl GpuStepper {
             )));
         }
         let wanted = total.div_ceil(WORKGROUP_SIZE) * WORKGROUP_SIZE;
-        let lanes = capacity
+        Ok(capacity
             .min(wanted.max(WORKGROUP_SIZE))
-            .min(opts.max_lanes.map_or(u32::MAX, |m| m.max(1)));
-        let drive: Vec<[f32; 4]> = (0..=steps)
-            .map(|s| {
-                let d = tables.drive(s);
-                [d.s as f32, d.s_dot as f32, d.s_ddot as f32, d.phase as f32]
-            })
-            .collect();
-        let drive_bytes = std::mem::size_of_val(drive.as_slice()) as u64;
-        if drive_bytes > ctx.limits.max_storage_buffer_binding_size {
-            return Err(Error::invalid(
-                "duration_s",
-                tables.params.duration_s,
-                &format!("{steps} steps exceed this adapter's storage limit for the drive table"),
-            ));
-        }
+            .min(opts.max_lanes.map_or(u32::MAX, |m| m.max(1))))
+    }
+
+    /// The run's buffers and bind group, made once and reused by every batch.
+    fn buffers(
+        &self,
+        tables: &Tables<f32>,
+        layout: &DeviceLayout,
+        drive: &[[f32; 4]],
+        lanes: u32,
+        every: u32,
+    ) -> RunBuffers {
+        let ctx = &self.ctx;
         let dev = &ctx.device;
         let none = wgpu::BufferUsages::empty();
         let copy_dst = wgpu::BufferUsages::COPY_DST;
-        let table_buf = ctx.storage_with("tables", cast_slice(&layout.tables), none);
-        let drive_buf = ctx.storage_with("drive", cast_slice(&drive), none);
-        let instance_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("instances"),
-            size: (lanes as usize * std::mem::size_of::<InstanceParams>()) as u64,
-            usage: wgpu::BufferUsages::STORAGE | copy_dst,
-            mapped_at_creation: false,
-        });
-        let state_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("state"),
-            size: row_bytes(layout.rows, lanes),
-            usage: wgpu::BufferUsages::STORAGE | copy_dst | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let points = tables.measure.len() as u32;
-        let stride = 4 * points + 1;
-        let every = opts.series_every;
+        let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let table = ctx.storage_with("tables", cast_slice(&layout.tables), none);
+        let drive = ctx.storage_with("drive", cast_slice(drive), none);
+        let instances = buffer(
+            "instances",
+            (lanes as usize * std::mem::size_of::<InstanceParams>()) as u64,
+            wgpu::BufferUsages::STORAGE | copy_dst,
+        );
+        let state = buffer(
+            "state",
+            row_bytes(layout.rows, lanes),
+            wgpu::BufferUsages::STORAGE | copy_dst | wgpu::BufferUsages::COPY_SRC,
+        );
+        let stride = 4 * tables.measure.len() as u32 + 1;
         let max_samples = MAX_STEPS_PER_DISPATCH
             .checked_div(every)
             .map_or(0, |k| k + 1);
-        let series_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("series"),
-            size: 4 * (max_samples * stride).max(1) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let uniform_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("config"),
-            size: std::mem::size_of::<StepConfig>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | copy_dst,
-            mapped_at_creation: false,
-        });
-        let range_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("range"),
-            size: std::mem::size_of::<DispatchRange>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | copy_dst,
-            mapped_at_creation: false,
-        });
+        let series_bytes = 4 * (max_samples * stride).max(1) as u64;
+        let series = buffer(
+            "series",
+            series_bytes,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
+        let uniform = buffer(
+            "config",
+            std::mem::size_of::<StepConfig>() as u64,
+            wgpu::BufferUsages::UNIFORM | copy_dst,
+        );
+        let range = buffer(
+            "range",
+            std::mem::size_of::<DispatchRange>() as u64,
+            wgpu::BufferUsages::STORAGE | copy_dst,
+        );
+        // One staging buffer for every read-back of the run: the series after each dispatch
+        // and the accumulators after each batch (wgpu's repeated_compute reuses its the same way).
+        let acc_bytes = row_bytes(observe::slots(tables.measure.len()) as u32, lanes);
+        let staging = buffer(
+            "readback",
+            series_bytes.max(acc_bytes),
+            wgpu::BufferUsages::MAP_READ | copy_dst,
+        );
         let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("step"),
             layout: &self.pipeline.get_bind_group_layout(0),
             entries: &[
-                (0, &uniform_buf),
-                (1, &table_buf),
-                (2, &drive_buf),
-                (3, &instance_buf),
-                (4, &state_buf),
-                (5, &series_buf),
-                (6, &range_buf),
+                (0, &uniform),
+                (1, &table),
+                (2, &drive),
+                (3, &instances),
+                (4, &state),
+                (5, &series),
+                (6, &range),
             ]
             .map(|(binding, buf)| wgpu::BindGroupEntry {
                 binding,
                 resource: buf.as_entire_binding(),
             }),
         });
-        let mut cfg = layout.config;
-        cfg.lanes = lanes;
-        cfg.series_every = every;
-        let slots = observe::slots(points as usize);
-        let mut observables = Vec::with_capacity(params.len());
-        let mut series = Vec::new();
-        // On llvmpipe a dispatch must stay under its loop limiter (see `loop_headers_per_step`).
-        let max_chunk = if ctx.adapter.software {
-            let per_step = layout::loop_headers_per_step(&cfg);
-            ((layout::SOFTWARE_LOOP_BUDGET / per_step) as u32).clamp(1, MAX_STEPS_PER_DISPATCH)
-        } else {
-            MAX_STEPS_PER_DISPATCH
-        };
-        let mut chunk = opts.steps_per_dispatch.unwrap_or(1).clamp(1, max_chunk);
-        let mut dispatches = 0;
-        let mut batches = 0;
-        for (b, batch) in params.chunks(lanes as usize).enumerate() {
-            batches += 1;
-            let active = batch.len() as u32;
-            cfg.active_lanes = active;
-            ctx.queue
-                .write_buffer(&uniform_buf, 0, bytemuck::bytes_of(&cfg));
-            self.upload(&cfg, &state_buf, &instance_buf, tables, batch)?;
-            let mut done = 0u32;
-            while done < steps {
-                let count = chunk.min(steps - done);
-                let range = DispatchRange {
-                    step_begin: done,
-                    step_count: count,
-                    series_base: done.checked_div(every).unwrap_or(0),
-                    pad0: 0,
-                };
-                ctx.queue
-                    .write_buffer(&range_buf, 0, bytemuck::bytes_of(&range));
-                let started = Instant::now();
-                let mut enc = dev.create_command_encoder(&Default::default());
-                {
-                    let mut pass = enc.begin_compute_pass(&Default::default());
-                    pass.set_pipeline(&self.pipeline);
-                    pass.set_bind_group(0, &bind, &[]);
-                    pass.dispatch_workgroups(active.div_ceil(WORKGROUP_SIZE), 1, 1);
-                }
-                ctx.queue.submit([enc.finish()]);
-                ctx.wait()?;
-                dispatches += 1;
-                let elapsed = started.elapsed().as_secs_f64();
-                if let Some(after) = (done + count).checked_div(every) {
-                    let samples = after - done / every;
-                    if samples > 0 {
-                        let bytes = ctx.read_back(&series_buf, 0, 4 * (samples * stride) as u64)?;
-                        series.extend_from_slice(cast_slice::<u8, f32>(&bytes));
-                    }
-                }
-                done += count;
-                // A fixed chunk stays fixed; otherwise aim each dispatch at the target time.
-                if opts.steps_per_dispatch.is_none() {
-                    if elapsed < 0.5 * DISPATCH_TARGET_S {
-                        chunk = (chunk * 2).min(max_chunk);
-                    } else if elapsed > 2.0 * DISPATCH_TARGET_S {
-                        chunk = (chunk / 2).max(1);
-                    }
-                }
-                let finished =
-                    b as u64 * lanes as u64 + active as u64 * done as u64 / steps.max(1) as u64;
-                progress(finished);
-            }
-            let bytes = ctx.read_back(
-                &state_buf,
-                row_bytes(cfg.acc, lanes),
-                row_bytes(slots as u32, lanes),
-            )?;
-            let acc: &[f32] = cast_slice(&bytes);
-            let observed = steps.saturating_sub(tables.settle_steps);
-            for l in 0..active as usize {
-                let lane: Vec<f64> = (0..slots)
-                    .map(|s| acc[s * lanes as usize + l] as f64)
-                    .collect();
-                observables.push(observe::finish(
-                    &lane,
-                    points as usize,
-                    observed,
-                    tables.params.dt_s,
-                ));
-            }
-        }
-        Ok(GpuRun {
-            observables,
+        RunBuffers {
+            _table: table,
+            _drive: drive,
+            instances,
+            state,
             series,
-            batches,
-            lanes_per_batch: lanes,
-            dispatches,
-        })
+            uniform,
+            range,
+            staging,
+            bind,
+        }
+    }
+
+    /// Steps one uploaded batch through the rod's steps, a dispatch at a time; lane 0's series
+    /// is read after every dispatch that recorded samples.
+    fn step_batch(
+        &self,
+        bufs: &RunBuffers,
+        cfg: &StepConfig,
+        tables: &Tables<f32>,
+        plan: &mut DispatchPlan,
+        run: &mut GpuRun,
+        progress: &dyn Fn(u32),
+    ) -> Result<()> {
+        let ctx = &self.ctx;
+        let steps = tables.steps;
+        let every = cfg.series_every;
+        let stride = 4 * cfg.points + 1;
+        let mut done = 0u32;
+        while done < steps {
+            let count = plan.chunk.min(steps - done);
+            let range = DispatchRange {
+                step_begin: done,
+                step_count: count,
+                series_base: done.checked_div(every).unwrap_or(0),
+                pad0: 0,
+            };
+            ctx.queue
+                .write_buffer(&bufs.range, 0, bytemuck::bytes_of(&range));
+            let started = Instant::now();
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bufs.bind, &[]);
+                pass.dispatch_workgroups(cfg.active_lanes.div_ceil(WORKGROUP_SIZE), 1, 1);
+            }
+            ctx.queue.submit([enc.finish()]);
+            ctx.wait()?;
+            run.dispatches += 1;
+            plan.adapt(started.elapsed().as_secs_f64());
+            if let Some(after) = (done + count).checked_div(every) {
+                let samples = after - done / every;
+                if samples > 0 {
+                    let bytes = 4 * (samples * stride) as u64;
+                    let data = ctx.read_back_via(&bufs.series, 0, bytes, &bufs.staging)?;
+                    run.series.extend_from_slice(cast_slice::<u8, f32>(&data));
+                }
+            }
+            done += count;
+            progress(done);
+        }
+        Ok(())
+    }
+
+    /// The batch's accumulators, read back and finished into each active lane's observables.
+    fn read_observables(
+        &self,
+        bufs: &RunBuffers,
+        cfg: &StepConfig,
+        tables: &Tables<f32>,
+        out: &mut Vec<Observables>,
+    ) -> Result<()> {
+        let points = cfg.points as usize;
+        let slots = observe::slots(points);
+        let lanes = cfg.lanes as usize;
+        let bytes = self.ctx.read_back_via(
+            &bufs.state,
+            row_bytes(cfg.acc, cfg.lanes),
+            row_bytes(slots as u32, cfg.lanes),
+            &bufs.staging,
+        )?;
+        let acc: &[f32] = cast_slice(&bytes);
+        let observed = tables.steps.saturating_sub(tables.settle_steps);
+        for l in 0..cfg.active_lanes as usize {
+            let lane: Vec<f64> = (0..slots).map(|s| acc[s * lanes + l] as f64).collect();
+            out.push(observe::finish(&lane, points, observed, tables.params.dt_s));
+        }
+        Ok(())
     }
 
     /// Zeroes the state and writes one batch's instances and initial state, the same vectors
