@@ -1,7 +1,28 @@
-// The step kernel: one invocation integrates one instance for `range.step_count` steps. It mirrors
-// src/backend/cpu/batch.rs (and system.rs) function for function and line for line; the host
+// The step kernel: one invocation integrates one instance for `range.step_count` steps. The host
 // prepends types.wgsl, rng.wgsl and the constants generated from the Rust side (slots, systems,
 // integrator codes, streams, workgroup size).
+//
+// Its Rust twin, the reference step, runs the same functions over lane-major batches; each WGSL
+// function below has the Rust function of the same name (or the one given):
+//
+//   WGSL                                  Rust
+//   run_steps, step_to                    backend/cpu/batch/mod.rs       Batch::run_with, Batch::step
+//   check_divergence, state_diverged      backend/cpu/batch/mod.rs       Batch::check_divergence; observe.rs
+//   knot_normal, ou_step,                 setup/perturbation.rs;         knot_normal, ou_step;
+//     advance_perturbations               backend/cpu/batch/mod.rs       Batch::advance_perturbations
+//   base_forces                           backend/cpu/batch/forces.rs    Batch::base_forces, base_row
+//   contact_surface                       backend/cpu/batch/contact.rs   contact_surface (per batch, in ContactRows)
+//   contact_forces                        backend/cpu/batch/forces.rs    Batch::contact_forces, contact_row
+//   bit_forces                            backend/cpu/batch/forces.rs    Batch::bit_forces
+//   predict, integrate_system, solve,     integrate/system.rs            predict, integrate_system;
+//     mul_add                             integrate/banded.rs            BandedFactor, BandedOperator
+//   observe, lateral_offset,              backend/cpu/batch/observation.rs  Batch::observe, lateral_offset,
+//     axial_vibration, bit_speed_ratio                                   axial_vibration, speed_ratio
+//   record_sample                         backend/cpu/batch/observation.rs  Batch::sample
+//
+// The twins compute the same operations in the same order per instance, so the two backends
+// agree to f32 rounding (tests/gpu_agreement.rs); where the CPU hoists work out of the step for
+// vectorisation (the contact surface per node and lane, the rod-wide sums over lanes), it says so.
 //
 // Memory: `state` holds every per-instance vector lane-major, row r of lane l at r·lanes + l, as
 // on the CPU, so neighbouring invocations touch neighbouring words.
@@ -183,6 +204,38 @@ fn base_forces(d: vec4<f32>) {
     }
 }
 
+// What rod node `node` meets, the wall or its stabilizer (contact.rs `contact_surface`; the CPU
+// lays it out per node and lane once per batch, the same choice).
+struct Surface {
+    clearance_m: f32,
+    stiffness_n_per_m: f32,
+    damping_n_s_per_m: f32,
+    friction: f32,
+    axial_friction: f32,
+    radius_m: f32,
+}
+
+fn contact_surface(node: u32) -> Surface {
+    if is_stabilizer(node) {
+        return Surface(
+            ip.stabilizer_clearance_m,
+            ip.stabilizer_stiffness_n_per_m,
+            ip.stabilizer_damping_n_s_per_m,
+            ip.stabilizer_friction,
+            ip.stabilizer_friction,
+            cfg.stabilizer_radius
+        );
+    }
+    return Surface(
+        ip.wall_clearance_m,
+        ip.wall_stiffness_n_per_m,
+        ip.wall_damping_n_s_per_m,
+        ip.wall_friction,
+        ip.axial_friction,
+        cfg.rod_radius
+    );
+}
+
 fn contact_forces() {
     let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
     let f_t = cfg.systems[SYS_TORSION].force;
@@ -199,20 +252,13 @@ fn contact_forces() {
         let vz = pz.y;
         let z = state[at(cfg.static_lateral + w)] + pz.x;
         let fz_static = state[at(cfg.static_reaction + i)];
-        var clr = ip.wall_clearance_m;
-        var kw = ip.wall_stiffness_n_per_m;
-        var cw = ip.wall_damping_n_s_per_m;
-        var mu = ip.wall_friction;
-        var mu_axial = ip.axial_friction;
-        var radius = cfg.rod_radius;
-        if is_stabilizer(i) {
-            clr = ip.stabilizer_clearance_m;
-            kw = ip.stabilizer_stiffness_n_per_m;
-            cw = ip.stabilizer_damping_n_s_per_m;
-            mu = ip.stabilizer_friction;
-            mu_axial = ip.stabilizer_friction;
-            radius = cfg.stabilizer_radius;
-        }
+        let surface = contact_surface(i);
+        let clr = surface.clearance_m;
+        let kw = surface.stiffness_n_per_m;
+        let cw = surface.damping_n_s_per_m;
+        let mu = surface.friction;
+        let mu_axial = surface.axial_friction;
+        let radius = surface.radius_m;
         // Branch-free, as `contact_row`: off the wall the normal force is zero, which zeroes
         // every force term; the direction of max(r, tiny) keeps a centred rod at 0, not NaN.
         let rr = sqrt(x * x + z * z);
@@ -470,6 +516,21 @@ fn bit_speed_ratio(d: vec4<f32>) -> f32 {
 
 fn observe(d: vec4<f32>, count: f32) {
     let g = cfg.points * SLOT_PER_POINT;
+    // Anywhere on the rod first, then each measure point, then the bit: the CPU's order.
+    var any = state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)];
+    var pen = state[at(cfg.acc + g + SLOT_PENETRATION_MAX)];
+    var friction = 0.0;
+    var normal = 0.0;
+    for (var i = 0u; i < cfg.cells; i++) {
+        let x = state[hist(SYS_LATERAL_X, 0u, 2u * i)];
+        let dz = state[hist(SYS_LATERAL_Z, 0u, 2u * i)];
+        any = max(any, sqrt(x * x + dz * dz));
+        pen = max(pen, state[at(cfg.penetration + i)]);
+        friction = friction - state[at(cfg.axial_friction + i)];
+        normal = normal + state[at(cfg.normal + i)];
+    }
+    state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)] = any;
+    state[at(cfg.acc + g + SLOT_PENETRATION_MAX)] = pen;
     for (var p = 0u; p < cfg.points; p++) {
         let m = measure_point(p);
         let node = u32(m.x);
@@ -503,20 +564,6 @@ fn observe(d: vec4<f32>, count: f32) {
         state[at(cfg.acc + base + SLOT_IN_CONTACT)] = select(0.0, 1.0, touching);
         acc_max(base + SLOT_NORMAL_PEAK, normal_force);
     }
-    var any = state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)];
-    var pen = state[at(cfg.acc + g + SLOT_PENETRATION_MAX)];
-    var friction = 0.0;
-    var normal = 0.0;
-    for (var i = 0u; i < cfg.cells; i++) {
-        let x = state[hist(SYS_LATERAL_X, 0u, 2u * i)];
-        let dz = state[hist(SYS_LATERAL_Z, 0u, 2u * i)];
-        any = max(any, sqrt(x * x + dz * dz));
-        pen = max(pen, state[at(cfg.penetration + i)]);
-        friction = friction - state[at(cfg.axial_friction + i)];
-        normal = normal + state[at(cfg.normal + i)];
-    }
-    state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)] = any;
-    state[at(cfg.acc + g + SLOT_PENETRATION_MAX)] = pen;
     let ratio = bit_speed_ratio(d);
     let mean = state[at(cfg.acc + g + SLOT_SPEED_MEAN)];
     let delta = ratio - mean;

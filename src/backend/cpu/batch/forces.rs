@@ -1,0 +1,299 @@
+//! The force passes of the step, the twins of step.wgsl's `base_forces`, `contact_forces`
+//! (the gap element) and `bit_forces`. Each pass is a loop over rod nodes that hands one
+//! node's rows of every lane to a branch-free row function (`base_row`, `contact_row`), so the
+//! inner loop runs over lanes and vectorises: the rows' structs and `&mut` slices keep LLVM's
+//! no-alias facts (one struct of `&mut`s lost a third of the throughput when measured).
+
+use super::{r, Batch};
+use crate::integrate::scheme::Integrator;
+use crate::integrate::system::{history_row, predict, predict_values};
+use crate::real::Real;
+use crate::setup::tables::DriveState;
+
+impl<R: Real> Batch<'_, R> {
+    /// Gravity, the nominal motion's inertia and the quasi-static split's correction terms.
+    pub(super) fn base_forces(&mut self, d: &DriveState) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let n = t.nodes;
+        let (s, s_dot, s_ddot) = (r::<R>(d.s), r::<R>(d.s_dot), r::<R>(d.s_ddot));
+        let (integ, dt) = (t.integrator, t.dt);
+        let bit = n - 1;
+        let t0s = &self.bit_torque[..lanes];
+        let w0s = &self.bit_weight[..lanes];
+        for i in 0..n {
+            let row = i * lanes..(i + 1) * lanes;
+            let inputs = BaseInputs {
+                jt: t.torsion.mass[i],
+                ma: t.axial.mass[i],
+                gt: t.torsion_green[i],
+                ga: t.axial_green[i],
+                torsion: history_row(&self.torsion, i, lanes),
+                axial: history_row(&self.axial, i, lanes),
+                t0s,
+                w0s,
+                at_bit: i == bit,
+                drive: [s, s_dot, s_ddot],
+                omega: t.omega,
+                feed: t.feed,
+                damping: t.damping,
+                integ,
+                dt,
+            };
+            base_row(
+                &inputs,
+                &mut self.f_torsion[row.clone()],
+                &mut self.f_axial[row.clone()],
+                &mut self.omega_pred[row.clone()],
+                &mut self.axial_speed_pred[row],
+            );
+        }
+        self.f_x[..2 * n * lanes].fill(R::zero());
+        self.f_z[..2 * n * lanes].fill(R::zero());
+    }
+
+    /// The dynamic gap element at every rod node: normal force with yield, regularised Coulomb
+    /// friction around the circumference (lateral force and torque) and along the axis.
+    ///
+    /// Branch-free over lanes so that it vectorises: a node off the wall gets a zero normal
+    /// force, which zeroes every force term (the same sums as skipping them), and the normal
+    /// direction is taken of max(r, tiny) so that a centred rod gives 0, not NaN.
+    pub(super) fn contact_forces(&mut self) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let vreg2 = t.friction_regularisation * t.friction_regularisation;
+        let tiny = R::min_positive_value();
+        let c = &self.contact;
+        let (integ, dt) = (t.integrator, t.dt);
+        // -f32::MAX as in the WGSL, not -∞: the same start on both sides.
+        self.worst_penetration.fill(-R::max_value());
+        for i in 0..t.cells {
+            let w = 2 * i;
+            let row = i * lanes..(i + 1) * lanes;
+            let wrow = w * lanes..(w + 1) * lanes;
+            let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
+            let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
+            let inputs = ContactInputs {
+                x: [xa, xb, xc],
+                z: [za, zb, zc],
+                z_static: &self.static_lateral[wrow.clone()],
+                reaction: &self.static_reaction[row.clone()],
+                clearance: &c.clearance[row.clone()],
+                stiffness: &c.stiffness[row.clone()],
+                damping: &c.damping[row.clone()],
+                friction: &c.friction[row.clone()],
+                axial_friction: &c.axial_friction[row.clone()],
+                radius: &c.radius[row.clone()],
+                yields: &c.yield_m[..lanes],
+                omega: &self.omega_pred[row.clone()],
+                speed: &self.axial_speed_pred[row.clone()],
+                integ,
+                dt,
+                vreg2,
+                tiny,
+            };
+            contact_row(
+                &inputs,
+                &mut self.f_x[wrow.clone()],
+                &mut self.f_z[wrow],
+                &mut self.f_torsion[row.clone()],
+                &mut self.f_axial[row.clone()],
+                &mut self.normal[row.clone()],
+                &mut self.axial_friction[row.clone()],
+                &mut self.penetration[row],
+                &mut self.worst_penetration,
+            );
+        }
+    }
+
+    /// Eqs. 8–10: the cutting law at the depth of cut δ = 2π·v_bit/Ω with each pick's share
+    /// perturbed by ξ_j, the resisting torque, the weight on bit and the lateral bit force;
+    /// nothing while the bit is off the face (δ ≤ 0, bit bounce).
+    ///
+    /// Axial: W = c_bit·v_bit + s·W₀·ξ̄. The damper's part c_bit·q̂̇ is in the effective matrix,
+    /// so only the rest is explicit here; during bounce the implicit damper is cancelled.
+    pub(super) fn bit_forces(&mut self, d: &DriveState) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let bit = t.nodes - 1;
+        let wb = 2 * bit;
+        let picks = t.pick_radius.len();
+        let (s, s_dot) = (r::<R>(d.s), r::<R>(d.s_dot));
+        let inv_picks = R::one() / R::of(picks as f64);
+        for l in 0..lanes {
+            let ip = &self.params[l];
+            let k = bit * lanes + l;
+            let c_bit = self.bit_damping[l];
+            let v_bit = self.axial_speed_pred[k];
+            let cutting = v_bit > R::zero();
+            self.bouncing[l] = !cutting;
+            let t0 = R::of(ip.bit_torque_n_m as f64);
+            let w0 = R::of(ip.bit_weight_n as f64);
+            if !cutting {
+                let (_, q_dot) = predict(&self.axial, bit, l, lanes, t.integrator, t.dt);
+                // No load on the bit: the split's nominal terms stay, the implicit damper goes.
+                self.f_axial[k] = self.f_axial[k] + c_bit * q_dot;
+                continue;
+            }
+            let knot_steps = ip.perturbation_knot_steps;
+            let frac = R::of(((self.step + 1) % knot_steps) as f64 / knot_steps as f64);
+            let depth_ratio = v_bit / t.feed;
+            let (q_bit, _) = predict(&self.torsion, bit, l, lanes, t.integrator, t.dt);
+            let angle = r::<R>(d.phase) - s * t0 * t.torsion_green[bit] + q_bit;
+            let (sin_a, cos_a) = (angle.sin(), angle.cos());
+            let tangential_unit = t0 * t.inv_radius_sum;
+            let mut torque = R::zero();
+            let mut xi_sum = R::zero();
+            let mut fx = R::zero();
+            let mut fz = R::zero();
+            for j in 0..picks {
+                let xa = self.xi_prev[j * lanes + l];
+                let xb = self.xi_next[j * lanes + l];
+                let xi = xa + frac * (xb - xa);
+                let tangential = tangential_unit * (depth_ratio + s * xi);
+                torque = torque + t.pick_radius[j] * tangential;
+                xi_sum = xi_sum + xi;
+                // α_j = α_j0 + θ_bit; eq. 9's direction π + α_j.
+                let ca = t.pick_cos0[j] * cos_a - t.pick_sin0[j] * sin_a;
+                let sa = t.pick_sin0[j] * cos_a + t.pick_cos0[j] * sin_a;
+                let radial = t.radial_ratio * tangential;
+                fx = fx - radial * ca;
+                fz = fz - radial * sa;
+            }
+            // −W's explicit part: −c_bit·(s·V − ṡ·W₀·g) − s·W₀·ξ̄; with the split's +s·W₀ the
+            // nominal cancels (c_bit·V = W₀).
+            let explicit_weight = c_bit * (s * t.feed - s_dot * w0 * t.axial_green[bit])
+                + s * w0 * xi_sum * inv_picks;
+            self.f_axial[k] = self.f_axial[k] - explicit_weight;
+            self.f_torsion[k] = self.f_torsion[k] - torque;
+            self.f_x[wb * lanes + l] = self.f_x[wb * lanes + l] + fx;
+            self.f_z[wb * lanes + l] = self.f_z[wb * lanes + l] + fz;
+        }
+    }
+}
+
+/// One node's row of what `base_forces` reads, all lanes.
+struct BaseInputs<'a, R> {
+    jt: R,
+    ma: R,
+    gt: R,
+    ga: R,
+    torsion: (&'a [R], &'a [R], &'a [R]),
+    axial: (&'a [R], &'a [R], &'a [R]),
+    t0s: &'a [R],
+    w0s: &'a [R],
+    at_bit: bool,
+    /// s, ṡ, s̈.
+    drive: [R; 3],
+    omega: R,
+    feed: R,
+    damping: R,
+    integ: Integrator,
+    dt: R,
+}
+
+/// `base_forces` on one node's row; its own function for the reason `contact_row` gives.
+#[inline(never)]
+fn base_row<R: Real>(
+    c: &BaseInputs<R>,
+    f_t: &mut [R],
+    f_a: &mut [R],
+    omega_pred: &mut [R],
+    speed_pred: &mut [R],
+) {
+    let [s, s_dot, s_ddot] = c.drive;
+    let (jt, ma, gt, ga) = (c.jt, c.ma, c.gt, c.ga);
+    let (ta, tb, tc) = c.torsion;
+    let (aa, ab, ac) = c.axial;
+    for l in 0..f_t.len() {
+        let (t0, w0) = (c.t0s[l], c.w0s[l]);
+        let mut ft = -jt * c.omega * s_dot + s_ddot * t0 * jt * gt;
+        let mut fa = -ma * c.feed * s_dot + s_ddot * w0 * ma * ga;
+        if c.at_bit {
+            ft = ft + (s + s_dot * c.damping) * t0;
+            fa = fa + (s + s_dot * c.damping) * w0;
+        }
+        f_t[l] = ft;
+        f_a[l] = fa;
+        // Physical speeds at the predicted state, for friction and the bit law.
+        let (_, qt) = predict_values(ta[l], tb[l], tc[l], c.integ, c.dt);
+        let (_, qa) = predict_values(aa[l], ab[l], ac[l], c.integ, c.dt);
+        omega_pred[l] = s * c.omega - s_dot * t0 * gt + qt;
+        speed_pred[l] = s * c.feed - s_dot * w0 * ga + qa;
+    }
+}
+
+/// One node's row of everything the contact pass reads, all lanes.
+struct ContactInputs<'a, R> {
+    /// The lateral x and z history rows of the node's w DOF.
+    x: [&'a [R]; 3],
+    z: [&'a [R]; 3],
+    z_static: &'a [R],
+    reaction: &'a [R],
+    clearance: &'a [R],
+    stiffness: &'a [R],
+    damping: &'a [R],
+    friction: &'a [R],
+    axial_friction: &'a [R],
+    radius: &'a [R],
+    yields: &'a [R],
+    omega: &'a [R],
+    speed: &'a [R],
+    integ: Integrator,
+    dt: R,
+    vreg2: R,
+    tiny: R,
+}
+
+/// The gap element on one node's row, every lane. A function of its own so that each output is
+/// a `&mut` parameter: LLVM then knows they alias nothing and vectorises the loop without runtime
+/// overlap checks (inline, with seven output streams, it gave up: 1.5e6 against 2.2e6
+/// instance-steps/s).
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn contact_row<R: Real>(
+    c: &ContactInputs<R>,
+    f_x: &mut [R],
+    f_z: &mut [R],
+    f_t: &mut [R],
+    f_a: &mut [R],
+    normal: &mut [R],
+    friction_out: &mut [R],
+    penetration: &mut [R],
+    worst_penetration: &mut [R],
+) {
+    let lanes = f_x.len();
+    let (integ, dt) = (c.integ, c.dt);
+    for l in 0..lanes {
+        let (x, vx) = predict_values(c.x[0][l], c.x[1][l], c.x[2][l], integ, dt);
+        let (dz, vz) = predict_values(c.z[0][l], c.z[1][l], c.z[2][l], integ, dt);
+        let z = c.z_static[l] + dz;
+        let (clr, kw, cw) = (c.clearance[l], c.stiffness[l], c.damping[l]);
+        let (mu, mu_axial, radius) = (c.friction[l], c.axial_friction[l], c.radius[l]);
+        let rr = (x * x + z * z).sqrt();
+        let e = rr - clr;
+        let nx = x / rr.max(c.tiny);
+        let nz = z / rr.max(c.tiny);
+        let e_dot = vx * nx + vz * nz;
+        let pushed = (kw * e.min(c.yields[l]) + cw * e_dot).max(R::zero());
+        let fn_ = if e > R::zero() { pushed } else { R::zero() };
+        // One slip velocity (circumferential and axial) sets the friction's direction, so a
+        // turning rod's axial friction is small.
+        let slip = c.omega[l] * radius + (vx * nz - vz * nx);
+        let va = c.speed[l];
+        let inv_slip = R::one() / (slip * slip + va * va + c.vreg2).sqrt();
+        let ft = -mu * fn_ * slip * inv_slip;
+        let fa = -mu_axial * fn_ * va * inv_slip;
+        // The static reaction balanced gravity; only the change acts on the offset.
+        f_x[l] = f_x[l] - fn_ * nx + ft * nz;
+        f_z[l] = f_z[l] - c.reaction[l] - fn_ * nz - ft * nx;
+        f_t[l] = f_t[l] + ft * radius;
+        f_a[l] = f_a[l] + fa;
+        normal[l] = fn_;
+        friction_out[l] = fa;
+        penetration[l] = e;
+        // The running maximum carries a NaN or ∞ once seen (as the WGSL's).
+        let w = worst_penetration[l];
+        worst_penetration[l] = if e > w || !e.is_finite() { e } else { w };
+    }
+}

@@ -1,0 +1,283 @@
+//! The step: one time step of a batch of instances of one rod, lane-major (structure of arrays)
+//! so that every inner loop runs over instances and vectorises. `shaders/step.wgsl` mirrors it
+//! function for function with one invocation per instance.
+//!
+//! State kept relative to the nominal motion: torsion φ = θ − Ω∫s, axial u = y − V∫s, and both
+//! further split as s(t)·q_qs + q̂ where q_qs = K⁻¹·F_nominal is the quasi-static response to the
+//! nominal bit load; the state holds q̂, which stays small, so f32 keeps its digits. Lateral and
+//! axial states are likewise offsets from the static equilibrium under gravity, whose forces
+//! (gravity against the static wall reaction) cancel exactly and so never enter the step.
+
+mod contact;
+mod forces;
+mod observation;
+
+pub use contact::{contact_surface, Surface};
+
+use crate::integrate::system::{integrate_system, History, Scheme};
+use crate::model::instance::InstanceParams;
+use crate::observe::{self, slot};
+use crate::real::Real;
+use crate::setup::perturbation::{knot_normal, ou_step};
+use crate::setup::tables::Tables;
+use crate::setup::InitialState;
+use contact::ContactRows;
+
+/// A batch of `lanes` instances of one rod.
+pub struct Batch<'t, R> {
+    pub tables: &'t Tables<R>,
+    pub lanes: usize,
+    pub params: Vec<InstanceParams>,
+    /// Static lateral z-plane state per lane (all lateral DOFs), the vibration radius's origin.
+    pub static_lateral: Vec<R>,
+    /// The wall's static reaction (z) at each rod node per lane, which balanced gravity there.
+    pub static_reaction: Vec<R>,
+    pub torsion: History<R>,
+    pub axial: History<R>,
+    pub lateral_x: History<R>,
+    pub lateral_z: History<R>,
+    pub xi_prev: Vec<R>,
+    pub xi_next: Vec<R>,
+    pub acc: Vec<R>,
+    pub step: u32,
+    // Scratch, reused every step.
+    f_torsion: Vec<R>,
+    f_axial: Vec<R>,
+    f_x: Vec<R>,
+    f_z: Vec<R>,
+    combo: Vec<R>,
+    solved: Vec<R>,
+    /// Physical angular and axial speeds at the predicted state, per node.
+    omega_pred: Vec<R>,
+    axial_speed_pred: Vec<R>,
+    /// Normal force and penetration per rod node from this step's contact pass.
+    normal: Vec<R>,
+    penetration: Vec<R>,
+    /// Per lane: the largest penetration of this step's contact pass (NaN-carrying), for
+    /// `check_divergence`.
+    worst_penetration: Vec<R>,
+    bouncing: Vec<bool>,
+    /// Axial friction force per rod node from this step's contact pass.
+    axial_friction: Vec<R>,
+    /// Per lane, for observation: the largest radius and penetration anywhere, and the rod's
+    /// friction and normal-force sums.
+    rod_sums: [Vec<R>; 4],
+    /// Per lane: the face's damper c_bit, and the axial effective matrix's last inverse pivot
+    /// with c_bit added to the bit's diagonal.
+    bit_damping: Vec<R>,
+    axial_last_inv: Vec<R>,
+    /// The wall (or stabilizer) each rod node meets, per node and lane, so that the contact
+    /// loop reads unit-stride rows instead of branching per lane: clearance, stiffness,
+    /// damping, circumferential and axial friction, contact radius, yield.
+    contact: ContactRows<R>,
+    /// Per lane: the nominal bit torque T₀ and weight W₀.
+    bit_torque: Vec<R>,
+    bit_weight: Vec<R>,
+    /// Velocities at n+1 (for observation), per node.
+    v_axial_new: Vec<R>,
+    v_torsion_new: Vec<R>,
+    v_lateral: Vec<R>,
+}
+
+#[inline(always)]
+fn r<R: Real>(x: f64) -> R {
+    R::of(x)
+}
+
+impl<'t, R: Real> Batch<'t, R> {
+    /// A batch at rest in static equilibrium under gravity.
+    pub fn new(tables: &'t Tables<R>, params: Vec<InstanceParams>) -> Self {
+        let lanes = params.len();
+        let n = tables.nodes;
+        let InitialState {
+            static_lateral,
+            static_reaction,
+            xi_prev,
+            xi_next,
+            acc,
+            bit_damping,
+            axial_last_inv,
+            torsion_history,
+            axial_history,
+        } = InitialState::new(tables, &params);
+        let zeros = |k: usize| vec![R::zero(); k * lanes];
+        let contact = ContactRows::new(tables, &params);
+        let bit_torque = params
+            .iter()
+            .map(|ip| R::of(ip.bit_torque_n_m as f64))
+            .collect();
+        let bit_weight = params
+            .iter()
+            .map(|ip| R::of(ip.bit_weight_n as f64))
+            .collect();
+        Batch {
+            tables,
+            lanes,
+            torsion: History { h: torsion_history },
+            axial: History { h: axial_history },
+            lateral_x: History::at_rest(zeros(2 * n), tables.integrator),
+            lateral_z: History::at_rest(zeros(2 * n), tables.integrator),
+            static_lateral,
+            static_reaction,
+            params,
+            xi_prev,
+            xi_next,
+            acc,
+            step: 0,
+            f_torsion: zeros(n),
+            f_axial: zeros(n),
+            f_x: zeros(2 * n),
+            f_z: zeros(2 * n),
+            combo: zeros(2 * n),
+            solved: zeros(2 * n),
+            omega_pred: zeros(n),
+            axial_speed_pred: zeros(n),
+            normal: zeros(n),
+            penetration: zeros(n),
+            worst_penetration: vec![R::zero(); lanes],
+            bouncing: vec![false; lanes],
+            axial_friction: zeros(n),
+            rod_sums: std::array::from_fn(|_| vec![R::zero(); lanes]),
+            bit_damping,
+            axial_last_inv,
+            contact,
+            bit_torque,
+            bit_weight,
+            v_axial_new: zeros(n),
+            v_torsion_new: zeros(n),
+            v_lateral: zeros(2 * n),
+        }
+    }
+
+    /// Advances every lane by one step, t[n] → t[n+1].
+    pub fn step(&mut self) {
+        let target = self.step + 1;
+        let drive = self.tables.drive(target);
+        self.advance_perturbations(target);
+        self.base_forces(&drive);
+        self.contact_forces();
+        self.bit_forces(&drive);
+        let t = self.tables;
+        let lanes = self.lanes;
+        let scheme = Scheme {
+            integrator: t.integrator,
+            dt: t.dt,
+            damping: t.damping,
+        };
+        let face = Some((&self.bit_damping[..], &self.axial_last_inv[..]));
+        integrate_system(
+            &mut self.torsion,
+            &t.torsion,
+            &self.f_torsion,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_torsion_new,
+            None,
+            scheme,
+            lanes,
+        );
+        integrate_system(
+            &mut self.axial,
+            &t.axial,
+            &self.f_axial,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_axial_new,
+            face,
+            scheme,
+            lanes,
+        );
+        integrate_system(
+            &mut self.lateral_x,
+            &t.lateral,
+            &self.f_x,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_lateral,
+            None,
+            scheme,
+            lanes,
+        );
+        integrate_system(
+            &mut self.lateral_z,
+            &t.lateral,
+            &self.f_z,
+            &mut self.combo,
+            &mut self.solved,
+            &mut self.v_lateral,
+            None,
+            scheme,
+            lanes,
+        );
+        self.step = target;
+        self.check_divergence(target);
+        if target > t.settle_steps {
+            self.observe(&drive, (target - t.settle_steps) as f64);
+        }
+    }
+
+    /// Runs `steps` steps, calling `sample` after each one; stops early once every lane has
+    /// diverged (nothing is left to observe).
+    pub fn run_with(&mut self, steps: u32, mut sample: impl FnMut(&Self)) {
+        for _ in 0..steps {
+            self.step();
+            sample(self);
+            if (0..self.lanes).all(|l| self.lane_diverged(l)) {
+                break;
+            }
+        }
+    }
+
+    /// The accumulator slot that records the step lane `l` diverged at (0: healthy).
+    fn diverged_slot(&self, l: usize) -> usize {
+        (self.tables.measure.len() * slot::PER_POINT + slot::DIVERGED_STEP) * self.lanes + l
+    }
+
+    /// Whether lane `l`'s state has left its bounds; its observables are then frozen.
+    pub fn lane_diverged(&self, l: usize) -> bool {
+        self.acc[self.diverged_slot(l)] > R::zero()
+    }
+
+    /// Marks every lane whose state left its bounds at step `step` (`observe::state_diverged`
+    /// on the bit DOF of each system and the largest penetration of this step's contact pass)
+    /// and records the step; such a lane is observed no more.
+    fn check_divergence(&mut self, step: u32) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let bit = t.nodes - 1;
+        let multiple = R::of(observe::DIVERGENCE_YIELD_MULTIPLE);
+        for l in 0..lanes {
+            if self.lane_diverged(l) {
+                continue;
+            }
+            let probes = [
+                self.torsion.h[0][bit * lanes + l],
+                self.axial.h[0][bit * lanes + l],
+                self.lateral_x.h[0][2 * bit * lanes + l],
+                self.lateral_z.h[0][2 * bit * lanes + l],
+            ];
+            let bound = multiple * self.contact.yield_m[l];
+            if observe::state_diverged(probes, self.worst_penetration[l], bound) {
+                let k = self.diverged_slot(l);
+                self.acc[k] = R::of(step as f64);
+            }
+        }
+    }
+
+    /// Perturbation knots: on a knot boundary the next knot is drawn (OU exact discretisation).
+    fn advance_perturbations(&mut self, target: u32) {
+        let lanes = self.lanes;
+        for (l, ip) in self.params.iter().enumerate() {
+            let k = ip.perturbation_knot_steps;
+            if target.is_multiple_of(k) {
+                let knot = target / k;
+                for j in 0..self.tables.pick_radius.len() {
+                    let prev = self.xi_next[j * lanes + l];
+                    self.xi_prev[j * lanes + l] = prev;
+                    let next = ou_step(ip, prev.f64() as f32, knot_normal(ip, j, knot + 1));
+                    self.xi_next[j * lanes + l] = R::of(next as f64);
+                }
+            }
+        }
+    }
+}

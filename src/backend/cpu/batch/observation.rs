@@ -1,0 +1,193 @@
+//! Observation, the twin of step.wgsl's `observe` and `record_sample`, in the same order: the
+//! rod-wide maxima and sums over every node, then each measure point, then the bit. The
+//! derived quantities (a measure point's lateral offset, its axial vibration velocity, the bit
+//! speed ratio) are small functions named as their WGSL twins and computed once, in the step's
+//! precision, for the accumulators and the time series alike.
+
+use super::{r, Batch};
+use crate::observe::{self, slot, Observables, Sample};
+use crate::real::Real;
+use crate::setup::tables::{DriveState, MeasurePoint};
+
+impl<R: Real> Batch<'_, R> {
+    /// Lane `l`'s lateral (x, z) offset from its static position at measure point `m`
+    /// (WGSL `lateral_offset`).
+    fn lateral_offset(&self, l: usize, m: &MeasurePoint) -> (R, R) {
+        let (i0, i1) = (
+            2 * m.node * self.lanes + l,
+            2 * (m.node + 1) * self.lanes + l,
+        );
+        let wt = R::of(m.weight);
+        let lerp = |v: &[R]| v[i0] + wt * (v[i1] - v[i0]);
+        (lerp(&self.lateral_x.h[0]), lerp(&self.lateral_z.h[0]))
+    }
+
+    /// Lane `l`'s axial vibration velocity at measure point `m`: the physical speed less the
+    /// nominal feed (WGSL `axial_vibration`).
+    fn axial_vibration(&self, l: usize, s_dot: R, m: &MeasurePoint) -> R {
+        let t = self.tables;
+        let w0 = self.bit_weight[l];
+        let (j0, j1) = (m.node * self.lanes + l, (m.node + 1) * self.lanes + l);
+        let v0 = self.v_axial_new[j0] - s_dot * w0 * t.axial_green[m.node];
+        let v1 = self.v_axial_new[j1] - s_dot * w0 * t.axial_green[m.node + 1];
+        v0 + R::of(m.weight) * (v1 - v0)
+    }
+
+    /// Lane `l`'s bit angular speed over Ω (WGSL `bit_speed_ratio`).
+    fn speed_ratio(&self, l: usize, d: &DriveState) -> R {
+        let t = self.tables;
+        let bit = t.nodes - 1;
+        let omega_bit = r::<R>(d.s) * t.omega
+            - r::<R>(d.s_dot) * self.bit_torque[l] * t.torsion_green[bit]
+            + self.v_torsion_new[bit * self.lanes + l];
+        omega_bit / t.omega
+    }
+
+    /// Accumulates the observables of step n+1 (`count` = steps observed so far, this one too).
+    pub(super) fn observe(&mut self, d: &DriveState, count: f64) {
+        let t = self.tables;
+        let lanes = self.lanes;
+        let g = t.measure.len() * slot::PER_POINT;
+        let count = R::of(count);
+        let s_dot = r::<R>(d.s_dot);
+        // Anywhere on the rod, node by node over all lanes (unit stride; per lane the same
+        // order as the WGSL's loop): the largest radius and penetration, and the sums of the
+        // axial friction against the feed and of the normal forces.
+        {
+            let x_now = &self.lateral_x.h[0];
+            let z_now = &self.lateral_z.h[0];
+            let [any, pen, friction, normal] = &mut self.rod_sums;
+            for l in 0..lanes {
+                any[l] = self.acc[(g + slot::RADIUS_ANY_MAX) * lanes + l];
+                pen[l] = self.acc[(g + slot::PENETRATION_MAX) * lanes + l];
+                friction[l] = R::zero();
+                normal[l] = R::zero();
+            }
+            for i in 0..t.cells {
+                let (w, row) = (2 * i * lanes, i * lanes);
+                let x = &x_now[w..w + lanes];
+                let z = &z_now[w..w + lanes];
+                let p = &self.penetration[row..row + lanes];
+                let fa = &self.axial_friction[row..row + lanes];
+                let fn_ = &self.normal[row..row + lanes];
+                for l in 0..lanes {
+                    any[l] = any[l].max((x[l] * x[l] + z[l] * z[l]).sqrt());
+                    pen[l] = pen[l].max(p[l]);
+                    friction[l] = friction[l] - fa[l];
+                    normal[l] = normal[l] + fn_[l];
+                }
+            }
+        }
+        for l in 0..lanes {
+            if self.lane_diverged(l) {
+                continue;
+            }
+            let a = |slot: usize| slot * lanes + l;
+            let [any, pen, friction, normal] = [0, 1, 2, 3].map(|k| self.rod_sums[k][l]);
+            self.acc[a(g + slot::RADIUS_ANY_MAX)] = any;
+            self.acc[a(g + slot::PENETRATION_MAX)] = pen;
+            for (p, m) in t.measure.iter().enumerate() {
+                let (x, dz) = self.lateral_offset(l, m);
+                let radius = (x * x + dz * dz).sqrt();
+                let v = self.axial_vibration(l, s_dot, m);
+                let fn_ = self.normal[m.nearest * lanes + l];
+                let base = p * slot::PER_POINT;
+                let acc = &mut self.acc;
+                acc[a(base + slot::RADIUS_MAX)] = acc[a(base + slot::RADIUS_MAX)].max(radius);
+                let mean = acc[a(base + slot::RADIUS_MEAN)];
+                let delta = radius - mean;
+                let mean_new = mean + delta / count;
+                acc[a(base + slot::RADIUS_MEAN)] = mean_new;
+                acc[a(base + slot::RADIUS_M2)] =
+                    acc[a(base + slot::RADIUS_M2)] + delta * (radius - mean_new);
+                acc[a(base + slot::AXIAL_PEAK)] = acc[a(base + slot::AXIAL_PEAK)].max(v.abs());
+                // Zero crossings of the vibration velocity (its mean is zero: see
+                // PointObservables::axial_frequency_hz).
+                let last = acc[a(base + slot::AXIAL_LAST)];
+                if count > R::one() && v * last < R::zero() {
+                    acc[a(base + slot::AXIAL_CROSSINGS)] =
+                        acc[a(base + slot::AXIAL_CROSSINGS)] + R::one();
+                }
+                acc[a(base + slot::AXIAL_LAST)] = v;
+                let touching = fn_ > R::zero();
+                let was = acc[a(base + slot::IN_CONTACT)] > R::zero();
+                // The first observed step sets the contact state without counting: a node
+                // resting on the wall when observation starts has not hit it.
+                if touching && !was && count > R::one() {
+                    acc[a(base + slot::IMPACTS)] = acc[a(base + slot::IMPACTS)] + R::one();
+                }
+                if touching {
+                    acc[a(base + slot::CONTACT_STEPS)] =
+                        acc[a(base + slot::CONTACT_STEPS)] + R::one();
+                }
+                acc[a(base + slot::IN_CONTACT)] = if touching { R::one() } else { R::zero() };
+                acc[a(base + slot::NORMAL_PEAK)] = acc[a(base + slot::NORMAL_PEAK)].max(fn_);
+            }
+            let ratio = self.speed_ratio(l, d);
+            let acc = &mut self.acc;
+            let mean = acc[a(g + slot::SPEED_MEAN)];
+            let delta = ratio - mean;
+            let mean_new = mean + delta / count;
+            acc[a(g + slot::SPEED_MEAN)] = mean_new;
+            acc[a(g + slot::SPEED_M2)] = acc[a(g + slot::SPEED_M2)] + delta * (ratio - mean_new);
+            acc[a(g + slot::SPEED_MIN)] = acc[a(g + slot::SPEED_MIN)].min(ratio);
+            if self.bouncing[l] {
+                acc[a(g + slot::BOUNCE_STEPS)] = acc[a(g + slot::BOUNCE_STEPS)] + R::one();
+            }
+            for (slot, x) in [
+                (g + slot::FRICTION_MEAN, friction),
+                (g + slot::NORMAL_SUM_MEAN, normal),
+            ] {
+                let mean = acc[a(slot)];
+                acc[a(slot)] = mean + (x - mean) / count;
+            }
+        }
+    }
+
+    /// The observables of every lane so far.
+    pub fn observables(&self) -> Vec<Observables> {
+        let t = self.tables;
+        let points = t.measure.len();
+        let observed = self.step.saturating_sub(t.settle_steps);
+        let n_slots = observe::slots(points);
+        (0..self.lanes)
+            .map(|l| {
+                let acc: Vec<f64> = (0..n_slots)
+                    .map(|s| self.acc[s * self.lanes + l].f64())
+                    .collect();
+                observe::finish(&acc, points, observed, t.params.dt_s)
+            })
+            .collect()
+    }
+
+    /// Lane 0's state now, as `timeseries.csv` samples it (WGSL `record_sample`): each measure
+    /// point's absolute (x, z), its radius about the static position and its axial vibration
+    /// velocity, and the bit speed ratio.
+    pub fn sample(&self) -> Sample {
+        let t = self.tables;
+        let d = t.drive(self.step);
+        let s_dot = r::<R>(d.s_dot);
+        let points = t
+            .measure
+            .iter()
+            .map(|m| {
+                let (x, dz) = self.lateral_offset(0, m);
+                let (i0, i1) = (2 * m.node * self.lanes, 2 * (m.node + 1) * self.lanes);
+                let (z0, z1) = (self.static_lateral[i0], self.static_lateral[i1]);
+                let z = z0 + R::of(m.weight) * (z1 - z0) + dz;
+                let radius = (x * x + dz * dz).sqrt();
+                [x, z, radius, self.axial_vibration(0, s_dot, m)].map(Real::f64)
+            })
+            .collect();
+        Sample {
+            time_s: self.step as f64 * t.params.dt_s,
+            points,
+            bit_speed_ratio: self.bit_speed_ratio(0),
+        }
+    }
+
+    /// Lane `l`'s bit angular speed over Ω at the last step.
+    pub fn bit_speed_ratio(&self, l: usize) -> f64 {
+        self.speed_ratio(l, &self.tables.drive(self.step)).f64()
+    }
+}
