@@ -1,6 +1,8 @@
 //! Both backends on the same instances: instance-steps per second of the 40-cell paper rod, the
 //! CPU on every core and the GPU on the adapter wgpu finds (skipped, with the reason, if none).
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
 use auger::backend::{BackendChoice, Engine};
@@ -34,9 +36,5 @@ fn backends(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(5));
-    targets = backends
-}
+criterion_group!(name = benches; config = common::quick(5); targets = backends);
 criterion_main!(benches);

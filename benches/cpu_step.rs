@@ -1,5 +1,7 @@
 //! Throughput of the CPU step: instance-steps per second for one lane-major batch on one core.
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
 use auger::backend::cpu::Batch;
@@ -29,9 +31,5 @@ fn cpu_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(3));
-    targets = cpu_step
-}
+criterion_group!(name = benches; config = common::quick(3); targets = cpu_step);
 criterion_main!(benches);

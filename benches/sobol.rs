@@ -1,6 +1,8 @@
 //! The sensitivity analysis's own cost (not the rods'): the Saltelli design's points and the
 //! estimators with B = 1000 bootstrap resamples, at N = 4096 base rows and d = 8 factors.
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 
 use auger::analysis::sobol::{analyse, Bootstrap, Design};
@@ -43,9 +45,5 @@ fn sobol(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(5));
-    targets = sobol
-}
+criterion_group!(name = benches; config = common::quick(5); targets = sobol);
 criterion_main!(benches);

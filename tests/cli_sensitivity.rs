@@ -3,32 +3,8 @@
 
 mod common;
 
-use common::{assert_ok, auger, failure_text, python_reference};
+use common::{assert_ok, auger, failure_text, python_reference, SMALL_SENSITIVITY_SWEEP};
 use std::path::Path;
-
-/// Two factors and the pick-load noise: 16 · 5 = 80 short rods per grid point.
-const SENSITIVITY: &str = r#"
-[sweep]
-seed = 5
-[overrides]
-duration_s = 0.6
-settle_s = 0.2
-[random.wall_friction]
-dist = "uniform"
-low = 0.2
-high = 0.4
-[random.clearance_m]
-dist = "uniform"
-low = 0.045
-high = 0.055
-[spacing_study]
-radius_limit_mm = 20.0
-target_probability = 0.5
-[sensitivity]
-base_samples = 16
-bootstrap = 200
-outputs = ["max_radius_any_mm", "p2_max_radius_mm", "exceedance"]
-"#;
 
 fn write_sweep(dir: &Path, text: &str) -> std::path::PathBuf {
     let file = dir.join("s.toml");
@@ -55,7 +31,7 @@ fn read(path: &Path) -> String {
 #[test]
 fn a_sensitivity_sweep_writes_indices_that_salib_reproduces_from_the_rods_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    let file = write_sweep(dir.path(), SENSITIVITY);
+    let file = write_sweep(dir.path(), SMALL_SENSITIVITY_SWEEP);
     let out = dir.path().join("out");
     let o = sweep(&file, &out, &[]);
     assert_ok(&o);
@@ -113,7 +89,7 @@ fn a_sensitivity_sweep_writes_indices_that_salib_reproduces_from_the_rods_output
 #[test]
 fn threads_and_shards_give_the_same_sensitivity_json() {
     let dir = tempfile::tempdir().unwrap();
-    let file = write_sweep(dir.path(), SENSITIVITY);
+    let file = write_sweep(dir.path(), SMALL_SENSITIVITY_SWEEP);
     let one = dir.path().join("one");
     assert_ok(&sweep(&file, &one, &["--threads", "1"]));
     let two = dir.path().join("two");
@@ -182,7 +158,7 @@ fn bad_sensitivity_input_is_one_line_naming_the_field_and_writes_nothing() {
     ];
     for (from, to, field) in cases {
         let dir = tempfile::tempdir().unwrap();
-        let file = write_sweep(dir.path(), &SENSITIVITY.replace(from, to));
+        let file = write_sweep(dir.path(), &SMALL_SENSITIVITY_SWEEP.replace(from, to));
         let out = dir.path().join("out");
         let err = failure_text(&sweep(&file, &out, &[]));
         assert_eq!(err.trim().lines().count(), 1, "one line: {err}");

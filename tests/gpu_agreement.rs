@@ -114,9 +114,7 @@ fn gpu_and_cpu_agree_on_every_observable() {
     let Some(gpu) = gpu_or_skip("gpu_and_cpu_agree_on_every_observable") else {
         return;
     };
-    let mut base = Params::paper();
-    base.duration_s = 1.5;
-    base.settle_s = 1.0;
+    let base = common::short_rod(1.5, 1.0);
     let tables = Tables::<f32>::new(&base);
     let params = cases(&base);
     let cpu = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
@@ -151,9 +149,7 @@ fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     else {
         return;
     };
-    let mut base = Params::paper();
-    base.duration_s = 0.3;
-    base.settle_s = 0.1;
+    let base = common::short_rod(0.3, 0.1);
     let tables = Tables::<f32>::new(&base);
     let params: Vec<InstanceParams> = cases(&base).into_iter().cycle().take(70).collect();
     let adaptive = gpu
@@ -342,9 +338,7 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
     let Some(gpu) = gpu_or_skip("gpu_and_cpu_flag_the_same_diverged_instances") else {
         return;
     };
-    let mut p = Params::paper();
-    p.duration_s = 0.6;
-    p.settle_s = 0.2;
+    let p = common::short_rod(0.6, 0.2);
     let tables = Tables::<f32>::new(&p);
     // Instances 1 and 3 on a wall 2500 times too stiff: their state leaves its bounds early.
     let mut stiff = p.clone();
@@ -378,25 +372,7 @@ fn sobol_indices_on_the_gpu_match_the_cpu() {
     let Some(gpu) = gpu_or_skip("sobol_indices_on_the_gpu_match_the_cpu") else {
         return;
     };
-    let text = r#"
-[sweep]
-seed = 5
-[overrides]
-duration_s = 0.6
-settle_s = 0.2
-[random.wall_friction]
-dist = "uniform"
-low = 0.2
-high = 0.4
-[random.clearance_m]
-dist = "uniform"
-low = 0.045
-high = 0.055
-[sensitivity]
-base_samples = 16
-bootstrap = 100
-outputs = ["max_radius_any_mm", "p3_max_radius_mm"]
-"#;
+    let text = common::SMALL_SENSITIVITY_SWEEP;
     let plan = SweepPlan::new(parse(text, "sensitivity").unwrap()).unwrap();
     let all = 0..plan.total_instances();
     let cpu = run_range(&plan, all.clone(), &Engine::cpu(0), &|_| {}).unwrap();

@@ -7,8 +7,44 @@ use plotters::prelude::*;
 use crate::analysis::fit::ExpFit;
 use crate::error::{Error, Result};
 
-fn plot_err(path: &Path) -> impl Fn(String) -> Error + '_ {
-    move |e| Error::file(path.display(), e)
+/// plotters' errors (and the key's) as this crate's, naming the plot's file.
+trait Drawn<T> {
+    fn drawn(self, path: &Path) -> Result<T>;
+}
+
+impl<T, E: std::fmt::Display> Drawn<T> for std::result::Result<T, E> {
+    fn drawn(self, path: &Path) -> Result<T> {
+        self.map_err(|e| Error::file(path.display(), e.to_string()))
+    }
+}
+
+/// Draws into a white SVG of `size` pixels and writes it to `path` atomically.
+fn svg_file(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).drawn(path)?;
+        draw(&root)?;
+        root.present().drawn(path)?;
+    }
+    crate::report::atomic::write(path, svg.as_bytes())
+}
+
+/// Tick labels of a categorical x axis with category k at x = k: its name there, nothing at
+/// the ticks plotters puts in between.
+fn category_label(names: &[String]) -> impl Fn(&f64) -> String + '_ {
+    move |v| {
+        let k = v.round();
+        if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
+            names[k as usize].clone()
+        } else {
+            String::new()
+        }
+    }
 }
 
 /// How a key entry is drawn.
@@ -74,12 +110,8 @@ pub fn trails(
     trails: &[Vec<(f64, f64)>],
     wall_mm: f64,
 ) -> Result<()> {
-    let mut svg = String::new();
-    {
-        let n = trails.len().max(1);
-        let root = SVGBackend::with_string(&mut svg, (330 * n as u32, 380)).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+    let n = trails.len().max(1);
+    svg_file(path, (330 * n as u32, 380), |root| {
         let root = root
             .titled(
                 &format!(
@@ -87,7 +119,7 @@ pub fn trails(
                 ),
                 ("sans-serif", 14),
             )
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         let panels = root.split_evenly((1, n));
         for ((panel, trail), label) in panels.iter().zip(trails).zip(labels) {
             let (mut x0, mut x1, mut z0, mut z1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
@@ -113,7 +145,7 @@ pub fn trails(
                 .x_label_area_size(30)
                 .y_label_area_size(52)
                 .build_cartesian_2d(cx - half..cx + half, cz - half..cz + half)
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
             chart
                 .configure_mesh()
                 .x_labels(4)
@@ -123,10 +155,10 @@ pub fn trails(
                 .x_desc("x (mm)")
                 .y_desc("z (mm)")
                 .draw()
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
             chart
                 .draw_series(LineSeries::new(trail.iter().copied(), BLUE.stroke_width(1)))
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
             // The wall: only the arcs inside the view (plotters does not clip lines).
             let inside = |x: f64, z: f64| (x - cx).abs() <= half && (z - cz).abs() <= half;
             let circle: Vec<(f64, f64)> = (0..=4000)
@@ -144,12 +176,11 @@ pub fn trails(
                         arc.iter().copied(),
                         BLACK.mix(0.5).stroke_width(2),
                     ))
-                    .map_err(|e| plot_err(path)(e.to_string()))?;
+                    .drawn(path)?;
             }
         }
-        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
-    }
-    crate::report::atomic::write(path, svg.as_bytes())
+        Ok(())
+    })
 }
 
 /// Maximum radius against depth with the exponential fit, and an optional P5–P95 band;
@@ -181,13 +212,8 @@ pub fn radius_depth(
             Mark::Line,
         ));
     }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (560, 400 + 18 * key.len() as u32))
-            .into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
-        let (plot_area, key_area) = with_key(&root, key.len());
+    svg_file(path, (560, 400 + 18 * key.len() as u32), |root| {
+        let (plot_area, key_area) = with_key(root, key.len());
         let x_max = depth_m.iter().fold(1.0, |a: f64, &b| a.max(b)) * 1.1;
         // The fit's whole drawn range fits under the top: never clipped into a plateau.
         let fit_top = fit.map_or(0.0, |f| f.a_mm.max(f.a_mm * (f.b_per_m * x_max).exp()));
@@ -203,13 +229,13 @@ pub fn radius_depth(
             .x_label_area_size(32)
             .y_label_area_size(48)
             .build_cartesian_2d(0.0..x_max, 0.0..top)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         chart
             .configure_mesh()
             .x_desc("distance from drive d (m)")
             .y_desc("max radius (mm)")
             .draw()
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         if let Some((lo, hi)) = band {
             let poly: Vec<(f64, f64)> = depth_m
                 .iter()
@@ -220,7 +246,7 @@ pub fn radius_depth(
                 .collect();
             chart
                 .draw_series(std::iter::once(Polygon::new(poly, band_color.filled())))
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
         }
         chart
             .draw_series(
@@ -230,7 +256,7 @@ pub fn radius_depth(
                     .filter(|(_, r)| r.is_finite())
                     .map(|(&d, &r)| Circle::new((d, r), 4, BLUE.filled())),
             )
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         if let Some(f) = fit {
             let curve = (0..=100).map(|k| {
                 let d = x_max * k as f64 / 100.0;
@@ -238,12 +264,11 @@ pub fn radius_depth(
             });
             chart
                 .draw_series(LineSeries::new(curve, RED.stroke_width(2)))
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
         }
-        draw_key(&key_area, &key).map_err(plot_err(path))?;
-        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
-    }
-    crate::report::atomic::write(path, svg.as_bytes())
+        draw_key(&key_area, &key).drawn(path)?;
+        Ok(())
+    })
 }
 
 /// One curve of an exceedance plot: per spacing level (None: no stabilizers) the probability
@@ -296,29 +321,17 @@ pub fn exceedance(
         Mark::Whisker,
     ));
     let n = names.len().max(1) as f64;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (620, 400 + 18 * key.len() as u32))
-            .into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
-        let (plot_area, key_area) = with_key(&root, key.len());
+    svg_file(path, (620, 400 + 18 * key.len() as u32), |root| {
+        let (plot_area, key_area) = with_key(root, key.len());
         let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(52)
             .build_cartesian_2d(-0.5..n - 0.5, 0.0..1.05)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         // Ticks only at the categories (plotters picks its own key points on an f64 axis).
-        let label_of = |v: &f64| {
-            let k = v.round();
-            if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
-                names[k as usize].clone()
-            } else {
-                String::new()
-            }
-        };
+        let label_of = category_label(&names);
         chart
             .configure_mesh()
             .x_labels(names.len() * 2 + 1)
@@ -327,7 +340,7 @@ pub fn exceedance(
             .x_desc("stabilizer spacing")
             .y_desc(format!("P(max radius > {radius_limit_mm} mm)"))
             .draw()
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         let m = series.len() as f64;
         for (k, s) in series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
@@ -346,24 +359,23 @@ pub fn exceedance(
                 .collect();
             chart
                 .draw_series(LineSeries::new(spaced, color.stroke_width(2)))
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
             chart
                 .draw_series(s.levels.iter().map(|l| {
                     ErrorBar::new_vertical(at(l), l.2[0], l.1, l.2[1], color.stroke_width(1), 8)
                 }))
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
             chart
                 .draw_series(
                     s.levels
                         .iter()
                         .map(|l| Circle::new((at(l), l.1), 4, color.filled())),
                 )
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
         }
-        draw_key(&key_area, &key).map_err(plot_err(path))?;
-        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
-    }
-    crate::report::atomic::write(path, svg.as_bytes())
+        draw_key(&key_area, &key).drawn(path)?;
+        Ok(())
+    })
 }
 
 /// Sobol' indices of one output as bars: per factor S1 and ST side by side with their
@@ -411,31 +423,19 @@ pub fn sensitivity_bars(
         .fold(1.0f64, f64::max);
     let n = bars.len().max(1) as f64;
     let names: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
-    let mut svg = String::new();
-    {
-        // Room for the longest factor name under each pair of bars (about 6 px a character).
-        let longest = names.iter().map(|n| n.chars().count()).max().unwrap_or(0) as u32;
-        let width = (160 + (6 * longest + 12).max(90) * bars.len() as u32).max(560);
-        let root = SVGBackend::with_string(&mut svg, (width, 420 + 18 * key.len() as u32))
-            .into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
-        let (plot_area, key_area) = with_key(&root, key.len());
+    // Room for the longest factor name under each pair of bars (about 6 px a character).
+    let longest = names.iter().map(|n| n.chars().count()).max().unwrap_or(0) as u32;
+    let width = (160 + (6 * longest + 12).max(90) * bars.len() as u32).max(560);
+    svg_file(path, (width, 420 + 18 * key.len() as u32), |root| {
+        let (plot_area, key_area) = with_key(root, key.len());
         let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, ("sans-serif", 15))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(52)
             .build_cartesian_2d(-0.5..n - 0.5, lo - 0.05..hi + 0.05)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
-        let label_of = |v: &f64| {
-            let k = v.round();
-            if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
-                names[k as usize].clone()
-            } else {
-                String::new()
-            }
-        };
+            .drawn(path)?;
+        let label_of = category_label(&names);
         chart
             .configure_mesh()
             .x_labels(names.len() * 2 + 1)
@@ -444,7 +444,7 @@ pub fn sensitivity_bars(
             .x_desc("factor (sorted by ST)")
             .y_desc("share of the output's variance")
             .draw()
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         for (k, (_, s1, st)) in bars.iter().enumerate() {
             let x = k as f64;
             for (e, dx, color) in [(s1, -0.2, s1_color), (st, 0.2, st_color)] {
@@ -457,7 +457,7 @@ pub fn sensitivity_bars(
                         [(a, 0.0), (b, e.value)],
                         color.filled(),
                     )))
-                    .map_err(|e| plot_err(path)(e.to_string()))?;
+                    .drawn(path)?;
                 if e.ci.iter().all(|v| v.is_finite()) {
                     chart
                         .draw_series(std::iter::once(ErrorBar::new_vertical(
@@ -468,14 +468,13 @@ pub fn sensitivity_bars(
                             BLACK.stroke_width(1),
                             8,
                         )))
-                        .map_err(|e| plot_err(path)(e.to_string()))?;
+                        .drawn(path)?;
                 }
             }
         }
-        draw_key(&key_area, &key).map_err(plot_err(path))?;
-        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
-    }
-    crate::report::atomic::write(path, svg.as_bytes())
+        draw_key(&key_area, &key).drawn(path)?;
+        Ok(())
+    })
 }
 
 /// A line chart of several named series over a shared x, the names (with units) in the key.
@@ -491,13 +490,8 @@ pub fn lines(
         .enumerate()
         .map(|(k, (name, _))| (name.clone(), Palette99::pick(k).to_rgba(), Mark::Line))
         .collect();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (560, 400 + 18 * key.len() as u32))
-            .into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
-        let (plot_area, key_area) = with_key(&root, key.len());
+    svg_file(path, (560, 400 + 18 * key.len() as u32), |root| {
+        let (plot_area, key_area) = with_key(root, key.len());
         let pts = series.iter().flat_map(|s| s.1.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, 0.0f64, 1e-9f64);
         for &(x, y) in pts.filter(|(x, y)| x.is_finite() && y.is_finite()) {
@@ -516,23 +510,22 @@ pub fn lines(
             .x_label_area_size(32)
             .y_label_area_size(52)
             .build_cartesian_2d(x0..x1, y0 * 1.1..y1 * 1.1)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         chart
             .configure_mesh()
             .x_desc(x_desc)
             .y_desc(y_desc)
             .draw()
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         for (k, (_, pts)) in series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-                .map_err(|e| plot_err(path)(e.to_string()))?;
+                .drawn(path)?;
         }
-        draw_key(&key_area, &key).map_err(plot_err(path))?;
-        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
-    }
-    crate::report::atomic::write(path, svg.as_bytes())
+        draw_key(&key_area, &key).drawn(path)?;
+        Ok(())
+    })
 }
 
 /// A histogram of `values` in `bins` bins.
@@ -543,11 +536,7 @@ pub fn histogram(
     values: &[f64],
     bins: usize,
 ) -> Result<()> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (560, 380)).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+    svg_file(path, (560, 380), |root| {
         let lo = values.iter().copied().fold(f64::MAX, f64::min);
         let hi = values.iter().copied().fold(f64::MIN, f64::max);
         let (lo, hi) = if values.is_empty() || lo >= hi {
@@ -568,22 +557,21 @@ pub fn histogram(
             .x_label_area_size(32)
             .y_label_area_size(48)
             .build_cartesian_2d(lo..hi, 0.0..top * 1.1)
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         chart
             .configure_mesh()
             .x_desc(x_desc)
             .y_desc("instances")
             .draw()
-            .map_err(|e| plot_err(path)(e.to_string()))?;
+            .drawn(path)?;
         chart
             .draw_series(counts.iter().enumerate().map(|(k, &c)| {
                 let x0 = lo + k as f64 * w;
                 Rectangle::new([(x0, 0.0), (x0 + w, c as f64)], BLUE.mix(0.6).filled())
             }))
-            .map_err(|e| plot_err(path)(e.to_string()))?;
-        root.present().map_err(|e| plot_err(path)(e.to_string()))?;
-    }
-    crate::report::atomic::write(path, svg.as_bytes())
+            .drawn(path)?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -24,6 +24,13 @@ pub fn short_paper(duration: f64) -> Params {
     p
 }
 
+/// The paper preset over `duration` s, observed after `settle` s.
+pub fn short_rod(duration: f64, settle: f64) -> Params {
+    let mut p = short_paper(duration);
+    p.settle_s = settle;
+    p
+}
+
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-12)
 }
@@ -98,3 +105,27 @@ pub fn python_reference(test: &str, script: &str, args: &[&str]) -> Option<serde
         }
     }
 }
+
+/// Two factors and the pick-load noise: 16 · 5 = 80 short rods per grid point.
+pub const SMALL_SENSITIVITY_SWEEP: &str = r#"
+[sweep]
+seed = 5
+[overrides]
+duration_s = 0.6
+settle_s = 0.2
+[random.wall_friction]
+dist = "uniform"
+low = 0.2
+high = 0.4
+[random.clearance_m]
+dist = "uniform"
+low = 0.045
+high = 0.055
+[spacing_study]
+radius_limit_mm = 20.0
+target_probability = 0.5
+[sensitivity]
+base_samples = 16
+bootstrap = 200
+outputs = ["max_radius_any_mm", "p2_max_radius_mm", "exceedance"]
+"#;

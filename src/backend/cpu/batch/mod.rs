@@ -187,28 +187,23 @@ impl<'t, R: Real> Batch<'t, R> {
             scheme,
             lanes,
         );
-        integrate_system(
-            &mut self.lateral_x,
-            &t.lateral,
-            &self.f_x,
-            &mut self.combo,
-            &mut self.solved,
-            &mut self.v_lateral,
-            None,
-            scheme,
-            lanes,
-        );
-        integrate_system(
-            &mut self.lateral_z,
-            &t.lateral,
-            &self.f_z,
-            &mut self.combo,
-            &mut self.solved,
-            &mut self.v_lateral,
-            None,
-            scheme,
-            lanes,
-        );
+        // The two lateral planes share the beam's tables.
+        for (plane, force) in [
+            (&mut self.lateral_x, &self.f_x),
+            (&mut self.lateral_z, &self.f_z),
+        ] {
+            integrate_system(
+                plane,
+                &t.lateral,
+                force,
+                &mut self.combo,
+                &mut self.solved,
+                &mut self.v_lateral,
+                None,
+                scheme,
+                lanes,
+            );
+        }
         self.step = target;
         self.check_divergence(target);
         if target > t.settle_steps {
