@@ -551,7 +551,7 @@ pub fn histogram(
             counts[k] += 1;
         }
         let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(32)
