@@ -75,3 +75,30 @@ pub fn wilson95(k: u64, n: u64) -> [f64; 2] {
     let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
     [(centre - half).max(0.0), (centre + half).min(1.0)]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile_sorted(&v, 0.5), 3.0);
+        assert_eq!(quantile_sorted(&v, 0.25), 2.0);
+        assert!((quantile_sorted(&v, 0.1) - 1.4).abs() < 1e-12);
+        assert!(quantile_sorted(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn wilson_intervals_match_published_values() {
+        // Newcombe (1998), Table I: 0/10 → [0, 0.2775], 1/10 → [0.0179, 0.4042].
+        let [lo, hi] = wilson95(0, 10);
+        assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-4, "{hi}");
+        let [lo, hi] = wilson95(1, 10);
+        assert!(
+            (lo - 0.0179).abs() < 1e-4 && (hi - 0.4042).abs() < 1e-4,
+            "{lo} {hi}"
+        );
+        assert_eq!(wilson95(0, 0), [0.0, 1.0]);
+    }
+}

@@ -221,3 +221,28 @@ fn run_cpu(
     };
     Ok(chunks.into_iter().flatten().collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cpu_batches_are_whole_vectors_and_leave_every_thread_two() {
+        assert_eq!(cpu_lanes(1, 2), CPU_MIN_LANES);
+        assert_eq!(cpu_lanes(100_000, 2), CPU_LANES);
+        // 200 instances on 2 threads: 50 per batch, rounded up to whole vectors of 16.
+        assert_eq!(cpu_lanes(200, 2), 64);
+        for n in [1, 17, 200, 5000] {
+            assert_eq!(cpu_lanes(n, 4) % CPU_MIN_LANES, 0);
+        }
+    }
+
+    #[test]
+    fn backend_choices_parse_and_print_the_same_names() {
+        for name in ["auto", "cpu", "gpu"] {
+            let c: BackendChoice = name.parse().unwrap();
+            assert_eq!(c.to_string(), name);
+        }
+        assert!("tpu".parse::<BackendChoice>().is_err());
+    }
+}

@@ -49,7 +49,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let shard = a
         .shard
         .as_deref()
-        .map(Shard::parse)
+        .map(|text| {
+            Shard::parse(text).map_err(|_| {
+                anyhow::anyhow!("invalid --shard = {text}: expected i/n with 0 <= i < n")
+            })
+        })
         .transpose()?
         .unwrap_or(Shard { index: 0, count: 1 });
     let mut plan = sweep::load(&a.file)?;

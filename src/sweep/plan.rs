@@ -405,7 +405,7 @@ pub struct Shard {
 
 impl Shard {
     pub fn parse(text: &str) -> Result<Self> {
-        let bad = || Error::invalid("--shard", text, "expected i/n with 0 <= i < n");
+        let bad = || Error::invalid("shard", text, "expected i/n with 0 <= i < n");
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
         let (index, count): (u32, u32) = (
             i.trim().parse().map_err(|_| bad())?,
@@ -422,5 +422,31 @@ impl Shard {
         let lo = t * self.index as u64 / self.count as u64;
         let hi = t * (self.index as u64 + 1) / self.count as u64;
         lo as u32..hi as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_parse_and_cover_every_instance_once() {
+        assert_eq!(Shard::parse("2/5").unwrap(), Shard { index: 2, count: 5 });
+        for bad in ["5/5", "1/0", "a/2", "3", "-1/2"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        // Contiguous, disjoint and complete for any total, sizes within one of each other.
+        for total in [0u32, 1, 7, 100, 101] {
+            let ranges: Vec<_> = (0..4)
+                .map(|i| Shard { index: i, count: 4 }.range(total))
+                .collect();
+            assert_eq!(ranges[0].start, 0);
+            assert_eq!(ranges[3].end, total);
+            for w in ranges.windows(2) {
+                assert_eq!(w[0].end, w[1].start);
+            }
+            let sizes: Vec<u32> = ranges.iter().map(|r| r.end - r.start).collect();
+            assert!(sizes.iter().max().unwrap() - sizes.iter().min().unwrap() <= 1);
+        }
     }
 }
