@@ -2,6 +2,7 @@
 
 pub mod ensemble;
 pub mod fit;
+pub mod sequential;
 pub mod sobol;
 pub mod spacing;
 pub mod stats;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod info;
+mod optimize;
 mod reproduce;
 mod simulate;
 mod slurm;
@@ -89,6 +90,9 @@ pub enum Command {
     Slurm(slurm::SlurmArgs),
     /// Merge shard folders into the result of one run.
     Merge(sweep::MergeArgs),
+    /// Find the widest stabilizer spacing whose exceedance probability is at most the target,
+    /// per grid point, deciding each spacing tried sequentially at a stated confidence.
+    OptimizeSpacing(optimize::OptimizeArgs),
     /// List the GPU adapters and backends wgpu sees, and which one `--backend auto` picks.
     Info(info::InfoArgs),
     /// Throughput of the backends on the same instances: a table (or JSON) with the GPU/CPU
@@ -119,6 +123,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Slurm(a) => slurm::run(a),
         Command::Merge(a) => sweep::merge(a),
+        Command::OptimizeSpacing(a) => optimize::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Reproduce(a) => reproduce::run(a),

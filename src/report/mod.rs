@@ -1,6 +1,7 @@
 //! Output files: JSON summaries, CSV tables and SVG plots, each written atomically.
 
 pub mod atomic;
+pub mod optimize;
 pub mod outdir;
 pub mod plot;
 pub mod results;

@@ -26,6 +26,8 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "exceedance.svg",
     "peak_axial_velocity.svg",
     "sensitivity.json",
+    "spacing.json",
+    "spacing.svg",
     "sensitivity.csv",
     "sensitivity_*.svg",
     ".*.tmp",

@@ -285,6 +285,7 @@ pub fn exceedance(
     path: &Path,
     title: &str,
     radius_limit_mm: f64,
+    target: Option<f64>,
     series: &[ExceedanceSeries],
 ) -> Result<()> {
     let mut spacings: Vec<f64> = series
@@ -316,10 +317,17 @@ pub fn exceedance(
         })
         .collect();
     key.push((
-        "whiskers: Wilson 95 % interval; \"none\" (no stabilizers) stands apart".into(),
+        "whiskers: Wilson interval; \"none\" (no stabilizers) stands apart".into(),
         BLACK.to_rgba(),
         Mark::Whisker,
     ));
+    if let Some(t) = target {
+        key.push((
+            format!("dashed: the target probability {t}"),
+            BLACK.to_rgba(),
+            Mark::Line,
+        ));
+    }
     let n = names.len().max(1) as f64;
     svg_file(path, (620, 400 + 18 * key.len() as u32), |root| {
         let (plot_area, key_area) = with_key(root, key.len());
@@ -371,6 +379,16 @@ pub fn exceedance(
                         .iter()
                         .map(|l| Circle::new((at(l), l.1), 4, color.filled())),
                 )
+                .drawn(path)?;
+        }
+        if let Some(t) = target {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(-0.5, t), (n - 0.5, t)],
+                    6,
+                    4,
+                    BLACK.stroke_width(1).into(),
+                ))
                 .drawn(path)?;
         }
         draw_key(&key_area, &key).drawn(path)?;
@@ -626,7 +644,7 @@ mod tests {
                 (None, 0.9, [0.6, 0.98]),
             ],
         }];
-        exceedance(&path, "t", 25.0, &series).unwrap();
+        exceedance(&path, "t", 25.0, None, &series).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         let color = hex(Palette99::pick(0).to_rgba());
         let lines = polylines(&svg, &color);

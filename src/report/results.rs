@@ -265,6 +265,7 @@ pub fn write_complete(
         &dir.join("exceedance.svg"),
         "exceedance probability by stabilizer spacing",
         plan.spacing.radius_limit_mm,
+        Some(plan.spacing.target_probability),
         &series,
     )?;
     let peaks: Vec<f64> = records

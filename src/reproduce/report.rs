@@ -260,6 +260,7 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
         &dir.join("spacing_exceedance.svg"),
         "exceedance probability by stabilizer spacing",
         r.config.radius_limit_mm,
+        Some(r.config.target_probability),
         &exceed,
     )?;
     atomic::write(&dir.join("report.md"), markdown(r).as_bytes())?;

@@ -2,6 +2,7 @@
 //! the outputs studies analyse, and running it.
 
 pub mod estimate;
+pub mod optimize;
 pub mod outputs;
 pub mod plan;
 pub mod run;

@@ -83,7 +83,9 @@ impl SweepPlan {
 
     pub fn new(file: SweepFile) -> Result<Self> {
         let s = &file.sweep;
-        if file.sensitivity.is_none() && (s.instances < 1 || s.instances > u32::MAX as i64) {
+        // A sensitivity design sets the count; an optimisation adds rods as it decides.
+        let counted = file.sensitivity.is_none() && file.optimize.is_none();
+        if counted && (s.instances < 1 || s.instances > u32::MAX as i64) {
             return Err(Error::invalid(
                 "sweep.instances",
                 s.instances,

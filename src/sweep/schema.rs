@@ -27,6 +27,41 @@ pub struct SweepFile {
     /// place of independent draws).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensitivity: Option<SensitivitySection>,
+    /// `auger optimize-spacing`: the search range and the sequential decisions' settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimize: Option<OptimizeSection>,
+}
+
+/// `[optimize]`: the widest uniform stabilizer spacing in [min, max] at `resolution_m` whose
+/// exceedance probability (`[spacing_study]`'s limit and target) is at most the target.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizeSection {
+    pub min_spacing_m: f64,
+    pub max_spacing_m: f64,
+    pub resolution_m: f64,
+    /// Of each candidate's decision (Bonferroni-corrected over its looks).
+    #[serde(default = "default_confidence")]
+    pub confidence: f64,
+    /// Rods added to a candidate per look.
+    #[serde(default = "default_round")]
+    pub round: i64,
+    /// Rods at most per candidate.
+    #[serde(default = "default_max_rods")]
+    pub max_rods: i64,
+    /// Candidates scanned past the narrowest one decided above the target.
+    #[serde(default = "default_lookahead")]
+    pub lookahead: i64,
+}
+
+fn default_round() -> i64 {
+    32
+}
+fn default_max_rods() -> i64 {
+    512
+}
+fn default_lookahead() -> i64 {
+    2
 }
 
 /// `[sensitivity]`: Sobol' indices of named outputs over the sweep's `[random.*]` factors.

@@ -1,0 +1,64 @@
+//! `auger optimize-spacing`.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use auger::backend::BackendChoice;
+use auger::report::outdir::OutDir;
+use auger::sweep::optimize::{self, Optimize};
+
+#[derive(clap::Args, Debug)]
+pub struct OptimizeArgs {
+    /// The sweep file with an [optimize] section (min_spacing_m, max_spacing_m, resolution_m)
+    /// and [spacing_study]'s radius limit and target; its grid (without the spacing) gives the
+    /// grid points, its [random.*] the rods' draws.
+    pub file: PathBuf,
+    /// Backend: auto (a hardware GPU if present, else the CPU), cpu or gpu.
+    #[arg(long, default_value = "auto")]
+    pub backend: BackendChoice,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Output folder for spacing.json and spacing.svg.
+    #[arg(long, default_value = "out/optimize")]
+    pub out: PathBuf,
+}
+
+pub fn run(a: OptimizeArgs) -> Result<()> {
+    let plan = auger::sweep::load(&a.file)?;
+    let opt = Optimize::of(&plan)?;
+    let out = OutDir::claim(&a.out)?;
+    let engine = super::engine(a.backend, a.threads)?;
+    let start = std::time::Instant::now();
+    let points = optimize::optimize(&plan, &opt, &engine, &|line| eprintln!("{line}"))?;
+    auger::report::optimize::write(&out.path, &plan, &opt, &points)?;
+    let wall = start.elapsed().as_secs_f64();
+    println!(
+        "wrote {} ({wall:.1} s on the {} backend: {})",
+        out.join("spacing.json").display(),
+        engine.kind(),
+        engine.device()
+    );
+    for p in &points {
+        let at = p
+            .trials
+            .iter()
+            .find(|t| Some(t.spacing_m) == p.recommended_spacing_m)
+            .map_or(String::new(), |t| {
+                format!(
+                    ", P = {:.3} [{:.3}, {:.3}] on {} rods",
+                    t.probability, t.ci[0], t.ci[1], t.rods
+                )
+            });
+        println!(
+            "  {}: recommended {}{at}; {} spacings tried, {} rods (a fixed grid: {})",
+            p.label,
+            p.recommendation,
+            p.trials.len(),
+            p.rods,
+            p.fixed_grid_rods
+        );
+    }
+    Ok(())
+}
