@@ -387,7 +387,7 @@ pub fn exceedance(
                     [(-0.5, t), (n - 0.5, t)],
                     6,
                     4,
-                    BLACK.stroke_width(1).into(),
+                    BLACK.stroke_width(1),
                 ))
                 .drawn(path)?;
         }
