@@ -63,7 +63,7 @@ fn the_search_finds_the_true_spacing_within_one_step_at_the_stated_confidence() 
             assert_eq!(t.decision, Decision::Below);
         }
     }
-    let fixed = seeds as u64 * candidates.len() as u64 * seq.max_rods as u64;
+    let fixed = seeds * candidates.len() as u64 * seq.max_rods as u64;
     println!(
         "within one step in {hits} of {seeds} seeds; {trials} spacings tried and {rods} rods in all, against {fixed} for fixed grids"
     );
