@@ -59,6 +59,17 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
             p.rods,
             p.fixed_grid_rods
         );
+        if !p.narrower_above_m.is_empty() {
+            let list: Vec<String> = p
+                .narrower_above_m
+                .iter()
+                .map(|s| format!("{s} m"))
+                .collect();
+            println!(
+                "    warning: narrower spacings exceed the target: {} (the exceedance is not monotone in the spacing)",
+                list.join(", ")
+            );
+        }
     }
     Ok(())
 }

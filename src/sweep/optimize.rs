@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::sequential::{search, Sequential, Trial};
+use crate::analysis::sequential::{search, Decision, Sequential, Trial};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
@@ -102,6 +102,10 @@ pub struct PointResult {
     /// The widest spacing decided below the target; None when even the narrowest was not.
     pub recommended_spacing_m: Option<f64>,
     pub recommendation: String,
+    /// Narrower spacings than the recommended one that were decided above the target: the
+    /// exceedance is not monotone in the spacing, so a layout that misses the recommended
+    /// spacing is not safe for being narrower.
+    pub narrower_above_m: Vec<f64>,
     /// Every spacing tried, in the order tried.
     pub trials: Vec<Trial>,
     /// Rods run over all spacings tried.
@@ -185,8 +189,18 @@ pub fn optimize(
                     opt.candidates_m[0], plan.spacing.radius_limit_mm, opt.sequential.target
                 ),
             };
+            let mut narrower_above_m: Vec<f64> = found
+                .trials
+                .iter()
+                .filter(|t| {
+                    t.decision == Decision::Above && recommended.is_some_and(|r| t.spacing_m < r)
+                })
+                .map(|t| t.spacing_m)
+                .collect();
+            narrower_above_m.sort_by(f64::total_cmp);
             Ok(PointResult {
                 group: g,
+                narrower_above_m,
                 label,
                 grid: plan.groups[g].values.iter().cloned().collect(),
                 recommended_spacing_m: recommended,
