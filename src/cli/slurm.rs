@@ -85,6 +85,12 @@ pub fn run(a: SlurmArgs) -> Result<()> {
     }
     // Fail here, not in N array tasks, on a bad sweep file or backend.
     let plan = sweep::load(&a.file)?;
+    if plan.file.stopping.is_some() {
+        bail!(
+            "invalid sweep file {}: a [stopping] sweep decides its size as it runs and cannot be cut into shards; run it with auger sweep",
+            a.file.display()
+        );
+    }
     if a.shards > plan.total_instances() {
         bail!(
             "invalid --shards = {}: the sweep has only {} instances",

@@ -9,6 +9,7 @@ use auger::backend::BackendChoice;
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, results};
 use auger::sweep::estimate;
+use auger::sweep::stopping::{self, Stopping};
 use auger::sweep::{self, run, Shard, SweepPlan};
 
 #[derive(clap::Args, Debug)]
@@ -71,50 +72,65 @@ pub fn run(a: SweepArgs) -> Result<()> {
         file.sweep.instances = n as i64;
         plan = SweepPlan::new(file)?;
     }
-    let total = plan.total_instances();
-    let range = shard.range(total);
-    let count = (range.end - range.start) as u64;
+    let stopping = Stopping::of(&plan.file, plan.base.measure_points_m.len())?;
+    if stopping.is_some() && shard.count > 1 {
+        bail!(
+            "invalid --shard = {}/{}: a [stopping] sweep decides its size as it runs and cannot be cut into shards",
+            shard.index,
+            shard.count
+        );
+    }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
-    // Memory first: it is refused before the instances are drawn and checked.
-    let estimate = estimate::of_sweep(&plan, count, &engine);
-    estimate.check()?;
-    if estimate.worth_printing() {
-        eprintln!("{estimate}");
-    }
-    let prepared = run::prepare(&plan, range.clone())?;
-    for w in &prepared.warnings {
-        eprintln!("warning: {w}");
-    }
-    let start = std::time::Instant::now();
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(count);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} instances  {per_sec}  ETA {eta}",
+    let (plan, records, range, wall, stop_report) = match &stopping {
+        Some(stop) => {
+            // Memory for the cap, before anything runs.
+            let mut at_cap = plan.file.clone();
+            at_cap.sweep.instances = stop.max_instances as i64;
+            let capped = SweepPlan::new(at_cap)?;
+            let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, &engine);
+            estimate.check()?;
+            let start = std::time::Instant::now();
+            let (plan, records, report) = stopping::run(
+                &plan.file,
+                stop,
+                &engine,
+                &mut |plan, records, report| {
+                    let r = report.rounds.last().expect("a round");
+                    eprintln!(
+                        "round {}: {} rods per grid point, worst SE/mean {}, worst half width {}: running on",
+                        report.rounds.len(),
+                        r.instances_per_group,
+                        r.worst_mean_relative_se.map_or("-".into(), |v| format!("{v:.4}")),
+                        r.worst_probability_ci_half_width.map_or("-".into(), |v| format!("{v:.4}"))
+                    );
+                    // The last complete round, labelled as partial: not results.json.
+                    let partial = serde_json::json!({
+                        "final": false,
+                        "stopping": report,
+                        "results": auger::analysis::ensemble::analyse(plan, records),
+                    });
+                    atomic::write_json(&out.join("round.json"), &partial)
+                },
+            )?;
+            let range = 0..plan.total_instances();
+            (
+                plan,
+                records,
+                range,
+                start.elapsed().as_secs_f64(),
+                Some(report),
             )
-            .expect("template"),
-        );
-        b
-    });
-    // Without a terminal (logs, Slurm): a line every 10 s, and at the end.
-    let last = std::sync::Mutex::new(0.0f64);
-    let progress = |n: u64| match &bar {
-        Some(b) => b.set_position(n),
+        }
         None => {
-            let now = start.elapsed().as_secs_f64();
-            let mut last = last.lock().expect("progress clock");
-            if now - *last >= 10.0 || n == count {
-                *last = now;
-                eprintln!("{n}/{count} instances, {now:.1} s");
-            }
+            let total = plan.total_instances();
+            let range = shard.range(total);
+            let (records, wall) = run_fixed(&plan, range.clone(), &engine)?;
+            (plan, records, range, wall, None)
         }
     };
-    let records = run::run_prepared(&plan, prepared, &engine, &progress)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let wall = start.elapsed().as_secs_f64();
+    let count = (range.end - range.start) as u64;
+    let total = plan.total_instances();
     let shard_file = results::ShardFile {
         fingerprint: plan.fingerprint.clone(),
         sweep: plan.file.clone(),
@@ -146,8 +162,23 @@ pub fn run(a: SweepArgs) -> Result<()> {
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
     }
     if shard.count == 1 {
+        if let Some(report) = &stop_report {
+            atomic::write_json(&out.join("stopping.json"), report)?;
+            let _ = std::fs::remove_file(out.join("round.json"));
+        }
         let done = results::write_complete(&out.path, &plan, &shard_file.records)?;
         print_summary(&plan, &done, &out.path);
+        if let Some(report) = &stop_report {
+            let last = report.rounds.last().expect("a round");
+            println!(
+                "stopped by {} after {} rounds at {} rods per grid point (worst SE/mean {}, worst half width {}; see stopping.json)",
+                report.stopped_by,
+                report.rounds.len(),
+                last.instances_per_group,
+                last.worst_mean_relative_se.map_or("-".into(), |v| format!("{v:.4}")),
+                last.worst_probability_ci_half_width.map_or("-".into(), |v| format!("{v:.4}"))
+            );
+        }
     } else {
         results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
         println!(
@@ -158,6 +189,54 @@ pub fn run(a: SweepArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A fixed-size sweep (or shard): the estimate, the checks, then one run with progress.
+fn run_fixed(
+    plan: &SweepPlan,
+    range: std::ops::Range<u32>,
+    engine: &auger::backend::Engine,
+) -> Result<(Vec<run::InstanceRecord>, f64)> {
+    let count = (range.end - range.start) as u64;
+    // Memory first: it is refused before the instances are drawn and checked.
+    let estimate = estimate::of_sweep(plan, count, engine);
+    estimate.check()?;
+    if estimate.worth_printing() {
+        eprintln!("{estimate}");
+    }
+    let prepared = run::prepare(plan, range.clone())?;
+    for w in &prepared.warnings {
+        eprintln!("warning: {w}");
+    }
+    let start = std::time::Instant::now();
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(count);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} instances  {per_sec}  ETA {eta}",
+            )
+            .expect("template"),
+        );
+        b
+    });
+    // Without a terminal (logs, Slurm): a line every 10 s, and at the end.
+    let last = std::sync::Mutex::new(0.0f64);
+    let progress = |n: u64| match &bar {
+        Some(b) => b.set_position(n),
+        None => {
+            let now = start.elapsed().as_secs_f64();
+            let mut last = last.lock().expect("progress clock");
+            if now - *last >= 10.0 || n == count {
+                *last = now;
+                eprintln!("{n}/{count} instances, {now:.1} s");
+            }
+        }
+    };
+    let records = run::run_prepared(plan, prepared, engine, &progress)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok((records, start.elapsed().as_secs_f64()))
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {

@@ -27,6 +27,8 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "peak_axial_velocity.svg",
     "sensitivity.json",
     "spacing.json",
+    "stopping.json",
+    "round.json",
     "spacing.svg",
     "sensitivity.csv",
     "sensitivity_*.svg",

@@ -8,6 +8,7 @@ pub mod plan;
 pub mod run;
 pub mod schema;
 pub mod sensitivity;
+pub mod stopping;
 
 pub use plan::{Shard, SweepPlan};
 

@@ -50,6 +50,8 @@ pub struct SweepPlan {
     pub spacing: SpacingStudy,
     /// The Saltelli design and what it analyses, with `[sensitivity]`.
     pub sensitivity: Option<Sensitivity>,
+    /// Draws keyed per grid point (a `[stopping]` sweep; see `noise_key`).
+    pub per_group_keys: bool,
     /// FNV-1a of the canonical plan: shards of different sweeps never merge.
     pub fingerprint: String,
     lhs_cache: Mutex<LhsCache>,
@@ -230,6 +232,7 @@ impl SweepPlan {
             design: s.design,
             spacing: file.spacing_study.clone(),
             sensitivity,
+            per_group_keys: file.stopping.is_some(),
             fingerprint,
             file,
             lhs_cache: Mutex::new(HashMap::new()),
@@ -249,7 +252,8 @@ impl SweepPlan {
         if let Some(s) = &self.sensitivity {
             return s.design.unit(index % self.instances_per_group, dim);
         }
-        let w = rng::block(self.seed, index, rng::stream::SAMPLE_BASE + dim as u32, 0);
+        let (seed, key) = self.noise_key(index);
+        let w = rng::block(seed, key, rng::stream::SAMPLE_BASE + dim as u32, 0);
         let jitter = rng::unit_f64(w);
         let u = match self.design {
             Design::MonteCarlo => jitter,
@@ -288,12 +292,20 @@ impl SweepPlan {
             .clone()
     }
 
-    /// The pick-load perturbation stream of instance `index`: its own index, except in a
-    /// sensitivity design, where the stream is a factor (`Sensitivity::noise_index`).
-    pub fn noise_index(&self, index: u32) -> u32 {
+    /// The generator key (seed, instance) of instance `index`'s draws and pick-load
+    /// perturbation: (seed, index), except in a sensitivity design, where the perturbation's
+    /// stream is a factor (`Sensitivity::noise_index`), and in a stopping sweep, where rod k of
+    /// grid point g is keyed by (seed ⊕ g·2³², k), so that a round adding rods leaves the
+    /// earlier ones as they were.
+    pub fn noise_key(&self, index: u32) -> (u64, u32) {
+        let (g, k) = (
+            self.group_of(index),
+            index % self.instances_per_group.max(1),
+        );
         match &self.sensitivity {
-            Some(s) => s.noise_index(self.group_of(index), index % self.instances_per_group),
-            None => index,
+            Some(s) => (self.seed, s.noise_index(g, k)),
+            None if self.per_group_keys => (self.seed ^ ((g as u64) << 32), k),
+            None => (self.seed, index),
         }
     }
 

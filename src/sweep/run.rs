@@ -25,7 +25,8 @@ pub struct InstanceRecord {
 
 /// A range of a sweep's instances, each drawn once and checked, ready to run.
 pub struct Prepared {
-    pub range: std::ops::Range<u32>,
+    /// The instances' indices, in the order of `params`.
+    pub indices: Vec<u32>,
     pub params: Vec<InstanceParams>,
     pub drawn: Vec<Vec<f64>>,
     /// The checks' warnings, one line per field with its count and first instance.
@@ -36,12 +37,17 @@ pub struct Prepared {
 /// model's validity and the step limit are errors naming the instance; implausible values are
 /// counted per field).
 pub fn prepare(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Prepared> {
+    prepare_indices(plan, range.collect())
+}
+
+/// `prepare` for any list of instances (a stopping round adds rods to every grid point).
+pub fn prepare_indices(plan: &SweepPlan, indices: Vec<u32>) -> Result<Prepared> {
     let allow_coarse = plan.file.sweep.allow_coarse_dt;
     let step_chosen = plan.file.overrides.contains_key("dt_s");
     let mut warned: BTreeMap<&'static str, (u64, u32, String)> = BTreeMap::new();
-    let mut drawn = Vec::with_capacity(range.len());
-    let mut params = Vec::with_capacity(range.len());
-    for index in range.clone() {
+    let mut drawn = Vec::with_capacity(indices.len());
+    let mut params = Vec::with_capacity(indices.len());
+    for &index in &indices {
         let (p, d) = plan.instance(index)?;
         let warnings = limits::check(&p, allow_coarse, step_chosen).map_err(|e| {
             Error::invalid(
@@ -53,10 +59,11 @@ pub fn prepare(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Prepared
         for (field, text) in warnings {
             warned.entry(field).or_insert((0, index, text)).0 += 1;
         }
-        params.push(InstanceParams::new(&p, plan.seed, plan.noise_index(index)));
+        let (seed, key) = plan.noise_key(index);
+        params.push(InstanceParams::new(&p, seed, key));
         drawn.push(d);
     }
-    let n = range.len();
+    let n = indices.len();
     let warnings = warned
         .into_values()
         .map(|(count, first, text)| {
@@ -64,7 +71,7 @@ pub fn prepare(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Prepared
         })
         .collect();
     Ok(Prepared {
-        range,
+        indices,
         params,
         drawn,
         warnings,
@@ -81,7 +88,8 @@ pub fn run_prepared(
     let tables = Tables::<f32>::new(&plan.base);
     let observables = engine.run(&tables, &prepared.params, progress)?;
     Ok(prepared
-        .range
+        .indices
+        .into_iter()
         .zip(prepared.drawn)
         .zip(observables)
         .map(|((index, drawn), observables)| InstanceRecord {

@@ -27,9 +27,37 @@ pub struct SweepFile {
     /// place of independent draws).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensitivity: Option<SensitivitySection>,
+    /// Run until a stated precision: rounds add rods to every grid point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopping: Option<StoppingSection>,
     /// `auger optimize-spacing`: the search range and the sequential decisions' settings.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimize: Option<OptimizeSection>,
+}
+
+/// `[stopping]`: targets on the precision of every grid point's statistics; rounds add rods
+/// (`sweep.instances` first, then doubling, or `batch` more each) until every target is met or
+/// `max_instances` per grid point is reached.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StoppingSection {
+    /// The standard error of each `outputs` mean over the mean, at most this.
+    #[serde(default)]
+    pub mean_relative_se: Option<f64>,
+    /// Half the width of the exceedance probability's Wilson 95 % interval, at most this.
+    #[serde(default)]
+    pub probability_ci_half_width: Option<f64>,
+    /// The outputs `mean_relative_se` applies to (see `sweep::outputs`).
+    #[serde(default = "default_stopping_outputs")]
+    pub outputs: Vec<String>,
+    pub max_instances: i64,
+    /// Rods added per grid point per round; absent: doubling.
+    #[serde(default)]
+    pub batch: Option<i64>,
+}
+
+fn default_stopping_outputs() -> Vec<String> {
+    vec!["max_radius_any_mm".into()]
 }
 
 /// `[optimize]`: the widest uniform stabilizer spacing in [min, max] at `resolution_m` whose

@@ -1,0 +1,249 @@
+//! A sweep that runs until a stated precision (`[stopping]`): rounds add the next rods to every
+//! grid point until each grid point's means and exceedance probability are as precise as the
+//! file asks, or the cap is reached.
+//!
+//! A stopping sweep keys rod k of grid point g by (seed ⊕ g·2³², k) (`SweepPlan::noise_key`), so
+//! a round leaves the earlier rods exactly as they were: a run that stops at N rods per grid
+//! point has the records, and so the `results.json`, of the same file run with `instances = N`
+//! in one round (tested). Round sizes: `sweep.instances` first, then doubling, or `batch` more
+//! each round; on the GPU a first round narrower than one device batch would leave it idle, so
+//! there the first round is at least `GPU_FIRST_ROUND` rods over all grid points.
+
+use serde::Serialize;
+
+use crate::analysis::stats::wilson95;
+use crate::backend::Engine;
+use crate::error::{Error, Result};
+use crate::sweep::outputs::{self, Output};
+use crate::sweep::run::{prepare_indices, run_prepared, InstanceRecord};
+use crate::sweep::schema::SweepFile;
+use crate::sweep::SweepPlan;
+
+/// Rods in a GPU sweep's first round, over all grid points, at least.
+pub const GPU_FIRST_ROUND: u32 = 8192;
+
+/// The validated `[stopping]` section.
+#[derive(Clone, Debug)]
+pub struct Stopping {
+    pub mean_relative_se: Option<f64>,
+    pub probability_ci_half_width: Option<f64>,
+    pub outputs: Vec<Output>,
+    pub max_instances: u32,
+    pub batch: Option<u32>,
+}
+
+impl Stopping {
+    pub fn of(file: &SweepFile, points: usize) -> Result<Option<Self>> {
+        let Some(s) = &file.stopping else {
+            return Ok(None);
+        };
+        let positive = |field: &str, v: Option<f64>| -> Result<Option<f64>> {
+            match v {
+                Some(x) if !(x.is_finite() && x > 0.0) => {
+                    Err(Error::invalid(field, x, "must be > 0"))
+                }
+                other => Ok(other),
+            }
+        };
+        let mean_relative_se = positive("stopping.mean_relative_se", s.mean_relative_se)?;
+        let half = positive(
+            "stopping.probability_ci_half_width",
+            s.probability_ci_half_width,
+        )?;
+        if half.is_some_and(|h| h >= 0.5) {
+            return Err(Error::invalid(
+                "stopping.probability_ci_half_width",
+                half.unwrap_or_default(),
+                "must be below 0.5 (a probability's interval is never wider than 1)",
+            ));
+        }
+        if mean_relative_se.is_none() && half.is_none() {
+            return Err(Error::invalid(
+                "stopping",
+                "no target",
+                "give mean_relative_se and/or probability_ci_half_width",
+            ));
+        }
+        let first = file.sweep.instances;
+        if !(s.max_instances >= first.max(1) && s.max_instances <= u32::MAX as i64) {
+            return Err(Error::invalid(
+                "stopping.max_instances",
+                s.max_instances,
+                &format!("must be at least sweep.instances ({first})"),
+            ));
+        }
+        let batch = match s.batch {
+            None => None,
+            Some(b) if b >= 1 && b <= u32::MAX as i64 => Some(b as u32),
+            Some(b) => return Err(Error::invalid("stopping.batch", b, "must be at least 1")),
+        };
+        if file.sweep.design == crate::sweep::schema::Design::LatinHypercube {
+            return Err(Error::invalid(
+                "sweep.design",
+                "latin-hypercube",
+                "a stopping sweep adds rods, which a Latin hypercube's strata cannot take: use monte-carlo",
+            ));
+        }
+        if file.sensitivity.is_some() {
+            return Err(Error::invalid(
+                "stopping",
+                "with [sensitivity]",
+                "a stopping rule on Sobol' indices is not built: give base_samples instead",
+            ));
+        }
+        Ok(Some(Stopping {
+            mean_relative_se,
+            probability_ci_half_width: half,
+            outputs: outputs::parse("stopping.outputs", &s.outputs, points)?,
+            max_instances: s.max_instances as u32,
+            batch,
+        }))
+    }
+
+    fn next(&self, n: u32) -> u32 {
+        let grown = match self.batch {
+            Some(b) => n.saturating_add(b),
+            None => n.saturating_mul(2),
+        };
+        grown.min(self.max_instances)
+    }
+}
+
+/// One round's outcome: the rods per grid point and the worst precision over the grid points.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Round {
+    pub instances_per_group: u32,
+    /// The largest standard error over mean, over grid points and outputs.
+    pub worst_mean_relative_se: Option<f64>,
+    /// The largest Wilson 95 % half width of the exceedance probability.
+    pub worst_probability_ci_half_width: Option<f64>,
+    pub targets_met: bool,
+}
+
+/// What `stopping.json` says.
+#[derive(Clone, Debug, Serialize)]
+pub struct StoppingReport {
+    pub mean_relative_se_target: Option<f64>,
+    pub probability_ci_half_width_target: Option<f64>,
+    pub max_instances: u32,
+    pub rounds: Vec<Round>,
+    /// "targets", "cap", or "running" while a round's outputs are partial.
+    pub stopped_by: String,
+}
+
+/// The precision of every grid point's statistics in `records`, against the targets.
+pub fn precision(plan: &SweepPlan, stop: &Stopping, records: &[InstanceRecord]) -> Round {
+    let limit = plan.spacing.radius_limit_mm;
+    let mut worst_se: Option<f64> = None;
+    let mut worst_half: Option<f64> = None;
+    for g in 0..plan.groups.len() {
+        let rods: Vec<&InstanceRecord> = records.iter().filter(|r| r.group == g).collect();
+        if stop.mean_relative_se.is_some() {
+            for o in &stop.outputs {
+                let v: Vec<f64> = rods
+                    .iter()
+                    .filter(|r| !r.observables.diverged())
+                    .map(|r| o.value(&r.observables, limit))
+                    .collect();
+                let n = v.len() as f64;
+                let mean = v.iter().sum::<f64>() / n;
+                let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                let se = (var / n).sqrt();
+                // No rods, one rod or a zero mean: not yet measurable, so not met.
+                let rel = if v.len() > 1 && mean != 0.0 {
+                    se / mean.abs()
+                } else {
+                    f64::INFINITY
+                };
+                worst_se = Some(worst_se.map_or(rel, |w: f64| w.max(rel)));
+            }
+        }
+        if stop.probability_ci_half_width.is_some() {
+            let k = rods
+                .iter()
+                .filter(|r| r.observables.diverged() || r.observables.max_radius_any_mm > limit)
+                .count() as u64;
+            let [lo, hi] = wilson95(k, rods.len() as u64);
+            let half = 0.5 * (hi - lo);
+            worst_half = Some(worst_half.map_or(half, |w: f64| w.max(half)));
+        }
+    }
+    let met = |worst: Option<f64>, target: Option<f64>| match (worst, target) {
+        (Some(w), Some(t)) => w <= t,
+        _ => true,
+    };
+    Round {
+        instances_per_group: plan.instances_per_group,
+        worst_mean_relative_se: worst_se,
+        worst_probability_ci_half_width: worst_half,
+        targets_met: met(worst_se, stop.mean_relative_se)
+            && met(worst_half, stop.probability_ci_half_width),
+    }
+}
+
+/// What is called after each round that is not the last: its plan, records and report.
+pub type AfterRound<'a> =
+    dyn FnMut(&SweepPlan, &[InstanceRecord], &StoppingReport) -> Result<()> + 'a;
+
+/// Runs rounds until the targets or the cap; `after_round` gets each complete round's plan,
+/// records (in index order) and report, to write its partial outputs.
+pub fn run(
+    file: &SweepFile,
+    stop: &Stopping,
+    engine: &Engine,
+    after_round: &mut AfterRound,
+) -> Result<(SweepPlan, Vec<InstanceRecord>, StoppingReport)> {
+    let mut report = StoppingReport {
+        mean_relative_se_target: stop.mean_relative_se,
+        probability_ci_half_width_target: stop.probability_ci_half_width,
+        max_instances: stop.max_instances,
+        rounds: vec![],
+        stopped_by: "running".into(),
+    };
+    let groups = SweepPlan::new(with_instances(file, 1))?.groups.len() as u32;
+    let mut n = (file.sweep.instances.max(1) as u32).min(stop.max_instances);
+    if matches!(engine, Engine::Gpu(_)) && stop.batch.is_none() {
+        n = n
+            .max(GPU_FIRST_ROUND.div_ceil(groups))
+            .min(stop.max_instances);
+    }
+    // Each rod as (grid point, rod k, record): its index moves with the layout's width.
+    let mut rods: Vec<(usize, u32, InstanceRecord)> = vec![];
+    let mut done = 0u32;
+    loop {
+        let plan = SweepPlan::new(with_instances(file, n))?;
+        let new: Vec<u32> = (0..groups)
+            .flat_map(|g| (done..n).map(move |k| g * n + k))
+            .collect();
+        let prepared = prepare_indices(&plan, new)?;
+        for r in run_prepared(&plan, prepared, engine, &|_| {})? {
+            let k = r.index % n;
+            rods.push((r.group, k, r));
+        }
+        done = n;
+        let mut records: Vec<InstanceRecord> = rods
+            .iter()
+            .map(|(g, k, r)| InstanceRecord {
+                index: *g as u32 * n + k,
+                ..r.clone()
+            })
+            .collect();
+        records.sort_by_key(|r| r.index);
+        let round = precision(&plan, stop, &records);
+        let met = round.targets_met;
+        report.rounds.push(round);
+        if met || n >= stop.max_instances {
+            report.stopped_by = if met { "targets" } else { "cap" }.into();
+            return Ok((plan, records, report));
+        }
+        after_round(&plan, &records, &report)?;
+        n = stop.next(n);
+    }
+}
+
+/// The file with `instances` rods per grid point.
+fn with_instances(file: &SweepFile, instances: u32) -> SweepFile {
+    let mut f = file.clone();
+    f.sweep.instances = instances as i64;
+    f
+}
