@@ -203,3 +203,57 @@ fn the_command_writes_spacing_json_and_refuses_bad_input_in_one_line() {
         assert!(!out.join("spacing.json").exists());
     }
 }
+
+/// `stabilizer_positions_m` listing a uniform spacing's positions is that spacing, rod for rod.
+#[test]
+fn an_explicit_layout_of_a_uniform_spacing_runs_the_same_rods() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = r#"
+[sweep]
+instances = 4
+seed = 2
+[overrides]
+duration_s = 0.6
+settle_s = 0.2
+LAYOUT
+[random.clearance_m]
+dist = "uniform"
+low = 0.045
+high = 0.055
+"#;
+    let positions: Vec<String> = (1..=12).map(|k| format!("{:.1}", 4.0 * k as f64)).collect();
+    let mut tables = vec![];
+    for (name, layout) in [
+        ("uniform", "stabilizer_spacing_m = 4.0".to_string()),
+        (
+            "listed",
+            format!("stabilizer_positions_m = [{}]", positions.join(", ")),
+        ),
+    ] {
+        let file = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&file, base.replace("LAYOUT", &layout)).unwrap();
+        let out = dir.path().join(name);
+        let o = auger()
+            .arg("sweep")
+            .arg(&file)
+            .args(["--backend", "cpu", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_ok(&o);
+        let csv = std::fs::read_to_string(out.join("instances.csv")).unwrap();
+        // Every column but spacing_m ("4" against "positions").
+        let rows: Vec<Vec<String>> = csv
+            .lines()
+            .map(|l| {
+                l.split(',')
+                    .enumerate()
+                    .filter(|(i, _)| *i != 3)
+                    .map(|(_, v)| v.to_string())
+                    .collect()
+            })
+            .collect();
+        tables.push(rows);
+    }
+    assert_eq!(tables[0], tables[1]);
+}

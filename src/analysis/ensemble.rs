@@ -74,7 +74,11 @@ impl PerPoint {
 pub struct GroupResult {
     /// Null where the rods draw their own (instances.csv has each one's).
     pub hardness_f: Option<f64>,
+    /// The uniform spacing; null for no stabilizers, or for an explicit layout (then given
+    /// by `stabilizer_positions_m`).
     pub spacing_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stabilizer_positions_m: Option<Vec<f64>>,
     /// Every grid axis's value (null: no stabilizers).
     pub grid: BTreeMap<String, Option<f64>>,
     pub instances: usize,
@@ -157,6 +161,7 @@ pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> SweepResults {
         groups.push(GroupResult {
             hardness_f: plan.group_hardness(g),
             spacing_m: group.params.stabilizer_spacing_m,
+            stabilizer_positions_m: group.params.stabilizer_positions_m.clone(),
             grid: group.values.iter().cloned().collect(),
             instances: all.len(),
             diverged: all.len() - rec.len(),
@@ -188,6 +193,10 @@ fn spacing_studies(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingStud
     let mut members: Vec<Vec<SpacingCell>> = vec![];
     let mut hardness = vec![];
     for (g, (group, cell)) in plan.groups.iter().zip(cells).enumerate() {
+        // An explicit layout is not a level of a uniform spacing: it has no place in the study.
+        if group.params.stabilizer_positions_m.is_some() {
+            continue;
+        }
         let key: Vec<(String, Option<f64>)> = group
             .values
             .iter()

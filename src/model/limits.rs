@@ -38,7 +38,7 @@ pub fn step_limit(p: &Params) -> StepLimit {
     use std::f64::consts::TAU;
     let dl = p.cell_length_m();
     let node_mass = p.mass_per_m() * dl;
-    let fitted = p.stabilizer_spacing_m.is_some();
+    let fitted = crate::model::stabilizer::fitted(p);
     let mut scales: Vec<(f64, String)> = vec![];
     let mut contact = |what: &str, k: f64| {
         let period = TAU * (node_mass / k).sqrt();
@@ -98,7 +98,7 @@ pub fn friction_step(p: &Params) -> Option<StepLimit> {
     let node_inertia = p.density_kg_m3 * p.polar_moment_m4 * dl;
     let node_weight = p.mass_per_m() * dl * p.gravity_m_s2 * p.incline_deg.to_radians().cos();
     let mut kinds = vec![("wall", p.wall_friction, p.rod_radius_m())];
-    if p.stabilizer_spacing_m.is_some() {
+    if crate::model::stabilizer::fitted(p) {
         kinds.push((
             "stabilizer",
             p.stabilizer_friction,

@@ -66,6 +66,10 @@ pub struct Params {
     // Stabilizers.
     /// Spacing from the drive end; `null` (None) means no stabilizers.
     pub stabilizer_spacing_m: Option<f64>,
+    /// An explicit layout instead of a uniform spacing: stabilizer positions from the drive end
+    /// in m, ascending; each sits on the node that starts its cell (see `model::stabilizer`).
+    #[serde(default)]
+    pub stabilizer_positions_m: Option<Vec<f64>>,
     pub stabilizer_oversize_m: f64,
     pub stabilizer_stiffness_n_per_m: f64,
     pub stabilizer_friction: f64,
@@ -139,6 +143,7 @@ impl Params {
             axial_friction: 0.3,
             friction_regularisation_m_s: 0.01,
             stabilizer_spacing_m: None,
+            stabilizer_positions_m: None,
             stabilizer_oversize_m: 0.025,
             stabilizer_stiffness_n_per_m: 1.0e8,
             stabilizer_friction: 0.1,
@@ -350,6 +355,36 @@ impl Params {
                     s,
                     "must be > 0 or none",
                 ));
+            }
+        }
+        if let Some(positions) = &self.stabilizer_positions_m {
+            if self.stabilizer_spacing_m.is_some() {
+                return Err(Error::invalid(
+                    "stabilizer_positions_m",
+                    format!("{positions:?}"),
+                    "give either it or stabilizer_spacing_m, not both",
+                ));
+            }
+            let dl = self.cell_length_m();
+            for (k, &y) in positions.iter().enumerate() {
+                if !(y.is_finite() && y > 0.0 && y < self.length_m) {
+                    return Err(Error::invalid(
+                        "stabilizer_positions_m",
+                        y,
+                        &format!("must lie on the rod, in (0, {} m)", self.length_m),
+                    ));
+                }
+                if let Some(&prev) = k.checked_sub(1).and_then(|j| positions.get(j)) {
+                    if (y / dl).floor() <= (prev / dl).floor() {
+                        return Err(Error::invalid(
+                            "stabilizer_positions_m",
+                            y,
+                            &format!(
+                                "must ascend, one per cell of {dl:.3} m ({prev} m is in the same or a later cell)"
+                            ),
+                        ));
+                    }
+                }
             }
         }
         if self.dt_s >= self.duration_s {

@@ -188,8 +188,10 @@ pub fn write_instances_csv(
             row.push(gp.hardness_f.to_string());
         }
         row.push(
-            gp.stabilizer_spacing_m
-                .map_or("none".into(), |s| s.to_string()),
+            match (&gp.stabilizer_positions_m, gp.stabilizer_spacing_m) {
+                (Some(_), _) => "positions".into(),
+                (None, s) => s.map_or("none".into(), |s| s.to_string()),
+            },
         );
         row.extend(r.drawn.iter().map(|v| v.to_string()));
         let o = &r.observables;

@@ -43,6 +43,13 @@ impl Optimize {
             resolution_m: step,
             ..
         } = *o;
+        if plan.base.stabilizer_positions_m.is_some() {
+            return Err(Error::invalid(
+                "overrides.stabilizer_positions_m",
+                "a layout",
+                "optimize-spacing searches uniform spacings: leave the explicit layout out",
+            ));
+        }
         if plan.file.grid.contains_key("stabilizer_spacing_m") {
             return Err(Error::invalid(
                 "grid.stabilizer_spacing_m",
