@@ -402,6 +402,52 @@ fn sobol_indices_on_the_gpu_match_the_cpu() {
     }
 }
 
+/// optimize-spacing decides the same spacings the same way on the GPU as on the CPU: its rods
+/// agree within f32 tolerance, far from a radius limit set between their clusters.
+fn optimize_spacing_on_the_gpu_matches_the_cpu() {
+    use auger::sweep::optimize::{optimize, Optimize};
+    use auger::sweep::{plan::SweepPlan, schema::parse};
+    let Some(gpu) = gpu_or_skip("optimize_spacing_on_the_gpu_matches_the_cpu") else {
+        return;
+    };
+    let text = r#"
+[sweep]
+seed = 3
+[overrides]
+duration_s = 0.6
+settle_s = 0.2
+[random.clearance_m]
+dist = "uniform"
+low = 0.045
+high = 0.055
+[spacing_study]
+radius_limit_mm = 14.0
+target_probability = 0.3
+[optimize]
+min_spacing_m = 4.0
+max_spacing_m = 12.0
+resolution_m = 4.0
+round = 8
+max_rods = 32
+lookahead = 1
+"#;
+    let plan = SweepPlan::new(parse(text, "optimize").unwrap()).unwrap();
+    let opt = Optimize::of(&plan).unwrap();
+    let decisions = |engine: &Engine| {
+        let found = optimize(&plan, &opt, engine, &|_| {}).unwrap().remove(0);
+        let trials: Vec<_> = found
+            .trials
+            .iter()
+            .map(|t| (t.spacing_m, t.rods, t.exceeding, t.decision))
+            .collect();
+        (found.recommended_spacing_m, trials)
+    };
+    let cpu = decisions(&Engine::cpu(0));
+    let gpu = decisions(&Engine::Gpu(Box::new(gpu)));
+    println!("cpu {cpu:?}\ngpu {gpu:?}");
+    assert_eq!(cpu, gpu);
+}
+
 /// A custom harness (libtest-mimic), so that without an adapter every test here reports as
 /// *ignored*, with the reason printed once, instead of passing vacuously. With
 /// AUGER_REQUIRE_GPU=1 (CI) they run anyway and fail in `gpu_or_skip`.
@@ -447,6 +493,10 @@ fn main() {
         (
             "sobol_indices_on_the_gpu_match_the_cpu",
             sobol_indices_on_the_gpu_match_the_cpu,
+        ),
+        (
+            "optimize_spacing_on_the_gpu_matches_the_cpu",
+            optimize_spacing_on_the_gpu_matches_the_cpu,
         ),
     ];
     let trials = tests
