@@ -178,3 +178,41 @@ fn bad_stopping_input_is_one_line_naming_the_field() {
     let err = failure_text(&o);
     assert!(err.contains("invalid --shard = 0/2"), "{err}");
 }
+
+/// With `[sensitivity]`, rounds double N until every S1 and ST interval is narrow enough; the
+/// stop at N is the one-round design of N, indices and all.
+#[test]
+fn a_sensitivity_sweep_stops_on_its_index_intervals_and_matches_the_one_round_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = common::SMALL_SENSITIVITY_SWEEP.replace(
+        "outputs = [\"max_radius_any_mm\", \"p2_max_radius_mm\", \"exceedance\"]",
+        "outputs = [\"p1_mean_radius_mm\"]",
+    ) + "[stopping]\nindex_ci_half_width = 0.45\nmax_base_samples = 64\n";
+    let (o, out) = sweep(dir.path(), "sens", &text);
+    assert_ok(&o);
+    let report = json(&out.join("stopping.json"));
+    assert_eq!(report["stopped_by"], "targets", "{report}");
+    let rounds = report["rounds"].as_array().unwrap();
+    let last = rounds.last().unwrap();
+    assert!(rounds.len() >= 2, "{report}");
+    assert!(last["worst_index_ci_half_width"].as_f64().unwrap() <= 0.45);
+    let n = last["base_samples"].as_u64().unwrap();
+    let one = text.replace("base_samples = 16", &format!("base_samples = {n}"));
+    let (o, single) = sweep(dir.path(), "sens-single", &one);
+    assert_ok(&o);
+    for file in ["sensitivity.json", "results.json", "instances.csv"] {
+        assert_eq!(
+            std::fs::read(out.join(file)).unwrap(),
+            std::fs::read(single.join(file)).unwrap(),
+            "{file}: the stop at N = {n} vs the one-round design"
+        );
+    }
+    // A sensitivity sweep stops on its indices alone.
+    let (o, _) = sweep(
+        dir.path(),
+        "sens-bad",
+        &text.replace("index_ci_half_width = 0.45", "mean_relative_se = 0.1"),
+    );
+    let err = failure_text(&o);
+    assert!(err.contains("index_ci_half_width alone"), "{err}");
+}

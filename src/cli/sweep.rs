@@ -85,25 +85,14 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let (plan, records, range, wall, stop_report) = match &stopping {
         Some(stop) => {
             // Memory for the cap, before anything runs.
-            let mut at_cap = plan.file.clone();
-            at_cap.sweep.instances = stop.max_instances as i64;
-            let capped = SweepPlan::new(at_cap)?;
+            let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
             let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, &engine);
             estimate.check()?;
             let start = std::time::Instant::now();
-            let (plan, records, report) = stopping::run(
-                &plan.file,
-                stop,
-                &engine,
-                &mut |plan, records, report| {
+            let (plan, records, report) =
+                stopping::run(&plan.file, stop, &engine, &mut |plan, records, report| {
                     let r = report.rounds.last().expect("a round");
-                    eprintln!(
-                        "round {}: {} rods per grid point, worst SE/mean {}, worst half width {}: running on",
-                        report.rounds.len(),
-                        r.instances_per_group,
-                        r.worst_mean_relative_se.map_or("-".into(), |v| format!("{v:.4}")),
-                        r.worst_probability_ci_half_width.map_or("-".into(), |v| format!("{v:.4}"))
-                    );
+                    eprintln!("round {}: {r}: running on", report.rounds.len());
                     // The last complete round, labelled as partial: not results.json.
                     let partial = serde_json::json!({
                         "final": false,
@@ -111,8 +100,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
                         "results": auger::analysis::ensemble::analyse(plan, records),
                     });
                     atomic::write_json(&out.join("round.json"), &partial)
-                },
-            )?;
+                })?;
             let range = 0..plan.total_instances();
             (
                 plan,
@@ -171,12 +159,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
         if let Some(report) = &stop_report {
             let last = report.rounds.last().expect("a round");
             println!(
-                "stopped by {} after {} rounds at {} rods per grid point (worst SE/mean {}, worst half width {}; see stopping.json)",
+                "stopped by {} after {} rounds at {last} (see stopping.json)",
                 report.stopped_by,
-                report.rounds.len(),
-                last.instances_per_group,
-                last.worst_mean_relative_se.map_or("-".into(), |v| format!("{v:.4}")),
-                last.worst_probability_ci_half_width.map_or("-".into(), |v| format!("{v:.4}"))
+                report.rounds.len()
             );
         }
     } else {

@@ -293,17 +293,17 @@ impl SweepPlan {
     }
 
     /// The generator key (seed, instance) of instance `index`'s draws and pick-load
-    /// perturbation: (seed, index), except in a sensitivity design, where the perturbation's
-    /// stream is a factor (`Sensitivity::noise_index`), and in a stopping sweep, where rod k of
-    /// grid point g is keyed by (seed ⊕ g·2³², k), so that a round adding rods leaves the
-    /// earlier ones as they were.
+    /// perturbation: (seed, index), except in a stopping sweep, where rod k of grid point g is
+    /// keyed by (seed ⊕ g·2³², k), so that a round adding rods leaves the earlier ones as they
+    /// were, and in a sensitivity design, where the perturbation's stream is a factor
+    /// (`Sensitivity::noise_stream`) under the same per-grid-point seed.
     pub fn noise_key(&self, index: u32) -> (u64, u32) {
         let (g, k) = (
             self.group_of(index),
             index % self.instances_per_group.max(1),
         );
         match &self.sensitivity {
-            Some(s) => (self.seed, s.noise_index(g, k)),
+            Some(s) => (self.seed ^ ((g as u64) << 32), s.noise_stream(k)),
             None if self.per_group_keys => (self.seed ^ ((g as u64) << 32), k),
             None => (self.seed, index),
         }

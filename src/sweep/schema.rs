@@ -47,10 +47,18 @@ pub struct StoppingSection {
     /// Half the width of the exceedance probability's Wilson 95 % interval, at most this.
     #[serde(default)]
     pub probability_ci_half_width: Option<f64>,
+    /// With `[sensitivity]`: half the width of every S1 and ST interval, at most this.
+    #[serde(default)]
+    pub index_ci_half_width: Option<f64>,
     /// The outputs `mean_relative_se` applies to (see `sweep::outputs`).
     #[serde(default = "default_stopping_outputs")]
     pub outputs: Vec<String>,
+    /// Rods per grid point at most (a Monte Carlo sweep).
+    #[serde(default)]
     pub max_instances: i64,
+    /// Base samples N at most (a sensitivity sweep; N doubles each round).
+    #[serde(default)]
+    pub max_base_samples: i64,
     /// Rods added per grid point per round; absent: doubling.
     #[serde(default)]
     pub batch: Option<i64>,

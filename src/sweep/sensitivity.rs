@@ -110,15 +110,16 @@ impl Sensitivity {
         self.design.runs()
     }
 
-    /// The perturbation stream of run `run` of grid point `group`: its base row's A or B
-    /// stream, as the design gives the noise factor (each run its own without that factor).
-    pub fn noise_index(&self, group: usize, run: u32) -> u32 {
+    /// The perturbation stream of run `run` within its grid point (whose seed the plan sets):
+    /// its base row's A or B stream, as the design gives the noise factor (each run its own
+    /// without that factor). It does not depend on N, so doubling N keeps the earlier rows' rods.
+    pub fn noise_stream(&self, run: u32) -> u32 {
         if !self.noise_factor {
-            return group as u32 * self.runs() + run;
+            return run;
         }
         let (row, _) = self.design.row_and_column(run);
         let from_b = self.design.from_b(run, self.design.factors - 1);
-        (group as u32 * self.design.base_rows + row) * 2 + from_b as u32
+        row * 2 + from_b as u32
     }
 }
 
@@ -149,17 +150,16 @@ mod tests {
     fn the_noise_factor_follows_the_matrix_its_column_takes() {
         let s = Sensitivity::new(&section(), &["a".into()], true, 5, 1).unwrap();
         // d = 2 (a, noise): rows of A, AB_a, AB_noise, B.
-        let streams: Vec<u32> = (0..4).map(|run| s.noise_index(0, run)).collect();
+        let streams: Vec<u32> = (0..4).map(|run| s.noise_stream(run)).collect();
         assert_eq!(
             streams,
             [0, 0, 1, 1],
             "A and AB_a share A's stream; AB_noise and B take B's"
         );
         assert_eq!(
-            s.noise_index(0, 4),
+            s.noise_stream(4),
             2,
             "the next base row has its own streams"
         );
-        assert_eq!(s.noise_index(1, 0), 64, "and so has the next grid point");
     }
 }

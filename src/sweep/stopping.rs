@@ -27,7 +27,10 @@ pub const GPU_FIRST_ROUND: u32 = 8192;
 pub struct Stopping {
     pub mean_relative_se: Option<f64>,
     pub probability_ci_half_width: Option<f64>,
+    /// With `[sensitivity]`: the widest S1 or ST interval's half width, at most this.
+    pub index_ci_half_width: Option<f64>,
     pub outputs: Vec<Output>,
+    /// Rods per grid point at most; with `[sensitivity]`, base samples N at most.
     pub max_instances: u32,
     pub batch: Option<u32>,
 }
@@ -57,6 +60,53 @@ impl Stopping {
                 "must be below 0.5 (a probability's interval is never wider than 1)",
             ));
         }
+        let index_half = positive("stopping.index_ci_half_width", s.index_ci_half_width)?;
+        if let Some(sens) = &file.sensitivity {
+            if mean_relative_se.is_some() || half.is_some() || index_half.is_none() {
+                return Err(Error::invalid(
+                    "stopping",
+                    "with [sensitivity]",
+                    "a sensitivity sweep stops on index_ci_half_width alone",
+                ));
+            }
+            let n = s.max_base_samples;
+            if !(n >= sens.base_samples
+                && n <= crate::analysis::sobol::MAX_BASE_ROWS as i64
+                && n & (n - 1) == 0)
+            {
+                return Err(Error::invalid(
+                    "stopping.max_base_samples",
+                    n,
+                    &format!(
+                        "must be a power of two from base_samples ({}) to {}",
+                        sens.base_samples,
+                        crate::analysis::sobol::MAX_BASE_ROWS
+                    ),
+                ));
+            }
+            if s.batch.is_some() {
+                return Err(Error::invalid(
+                    "stopping.batch",
+                    s.batch.unwrap_or_default(),
+                    "a sensitivity sweep doubles N each round (the Sobol' balance): leave batch out",
+                ));
+            }
+            return Ok(Some(Stopping {
+                mean_relative_se: None,
+                probability_ci_half_width: None,
+                index_ci_half_width: index_half,
+                outputs: vec![],
+                max_instances: n as u32,
+                batch: None,
+            }));
+        }
+        if index_half.is_some() {
+            return Err(Error::invalid(
+                "stopping.index_ci_half_width",
+                index_half.unwrap_or_default(),
+                "needs a [sensitivity] section",
+            ));
+        }
         if mean_relative_se.is_none() && half.is_none() {
             return Err(Error::invalid(
                 "stopping",
@@ -84,16 +134,10 @@ impl Stopping {
                 "a stopping sweep adds rods, which a Latin hypercube's strata cannot take: use monte-carlo",
             ));
         }
-        if file.sensitivity.is_some() {
-            return Err(Error::invalid(
-                "stopping",
-                "with [sensitivity]",
-                "a stopping rule on Sobol' indices is not built: give base_samples instead",
-            ));
-        }
         Ok(Some(Stopping {
             mean_relative_se,
             probability_ci_half_width: half,
+            index_ci_half_width: None,
             outputs: outputs::parse("stopping.outputs", &s.outputs, points)?,
             max_instances: s.max_instances as u32,
             batch,
@@ -112,7 +156,14 @@ impl Stopping {
 /// One round's outcome: the rods per grid point and the worst precision over the grid points.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Round {
+    /// Rods per grid point (with `[sensitivity]`, the design's runs).
     pub instances_per_group: u32,
+    /// With `[sensitivity]`: the base samples N of this round.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_samples: Option<u32>,
+    /// With `[sensitivity]`: the widest half interval of any S1 or ST.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worst_index_ci_half_width: Option<f64>,
     /// The largest standard error over mean, over grid points and outputs.
     pub worst_mean_relative_se: Option<f64>,
     /// The largest Wilson 95 % half width of the exceedance probability.
@@ -120,11 +171,36 @@ pub struct Round {
     pub targets_met: bool,
 }
 
+impl std::fmt::Display for Round {
+    /// "64 rods per grid point, worst SE/mean 0.0258, worst half width 0.0283".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.base_samples {
+            Some(n) => write!(
+                f,
+                "N = {n} ({} runs per grid point)",
+                self.instances_per_group
+            )?,
+            None => write!(f, "{} rods per grid point", self.instances_per_group)?,
+        }
+        for (name, v) in [
+            ("worst SE/mean", self.worst_mean_relative_se),
+            ("worst half width", self.worst_probability_ci_half_width),
+            ("worst index half width", self.worst_index_ci_half_width),
+        ] {
+            if let Some(v) = v {
+                write!(f, ", {name} {v:.4}")?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// What `stopping.json` says.
 #[derive(Clone, Debug, Serialize)]
 pub struct StoppingReport {
     pub mean_relative_se_target: Option<f64>,
     pub probability_ci_half_width_target: Option<f64>,
+    pub index_ci_half_width_target: Option<f64>,
     pub max_instances: u32,
     pub rounds: Vec<Round>,
     /// "targets", "cap", or "running" while a round's outputs are partial.
@@ -174,6 +250,8 @@ pub fn precision(plan: &SweepPlan, stop: &Stopping, records: &[InstanceRecord]) 
     };
     Round {
         instances_per_group: plan.instances_per_group,
+        base_samples: None,
+        worst_index_ci_half_width: None,
         worst_mean_relative_se: worst_se,
         worst_probability_ci_half_width: worst_half,
         targets_met: met(worst_se, stop.mean_relative_se)
@@ -184,6 +262,33 @@ pub fn precision(plan: &SweepPlan, stop: &Stopping, records: &[InstanceRecord]) 
 /// What is called after each round that is not the last: its plan, records and report.
 pub type AfterRound<'a> =
     dyn FnMut(&SweepPlan, &[InstanceRecord], &StoppingReport) -> Result<()> + 'a;
+
+/// The widest half interval of every S1 and ST in the sensitivity analysis of `records`
+/// (infinite where a grid point's design is incomplete).
+fn worst_index_half_width(plan: &SweepPlan, records: &[InstanceRecord]) -> f64 {
+    let Some(json) = crate::report::sensitivity::sensitivity_json(plan, records) else {
+        return f64::INFINITY;
+    };
+    let mut worst = 0.0f64;
+    for gp in json["grid_points"].as_array().into_iter().flatten() {
+        for o in gp["outputs"].as_array().into_iter().flatten() {
+            if o.get("error").is_some() {
+                return f64::INFINITY;
+            }
+            for f in o["factors"].as_array().into_iter().flatten() {
+                for k in ["S1_ci", "ST_ci"] {
+                    let (lo, hi) = (f[k][0].as_f64(), f[k][1].as_f64());
+                    let half = match (lo, hi) {
+                        (Some(lo), Some(hi)) => 0.5 * (hi - lo),
+                        _ => f64::INFINITY,
+                    };
+                    worst = worst.max(half);
+                }
+            }
+        }
+    }
+    worst
+}
 
 /// Runs rounds until the targets or the cap; `after_round` gets each complete round's plan,
 /// records (in index order) and report, to write its partial outputs.
@@ -196,40 +301,56 @@ pub fn run(
     let mut report = StoppingReport {
         mean_relative_se_target: stop.mean_relative_se,
         probability_ci_half_width_target: stop.probability_ci_half_width,
+        index_ci_half_width_target: stop.index_ci_half_width,
         max_instances: stop.max_instances,
         rounds: vec![],
         stopped_by: "running".into(),
     };
-    let groups = SweepPlan::new(with_instances(file, 1))?.groups.len() as u32;
-    let mut n = (file.sweep.instances.max(1) as u32).min(stop.max_instances);
-    if matches!(engine, Engine::Gpu(_)) && stop.batch.is_none() {
+    let sensitivity = file.sensitivity.as_ref().map(|s| s.base_samples as u32);
+    let groups = SweepPlan::new(resized(file, sensitivity.unwrap_or(1)))?
+        .groups
+        .len() as u32;
+    // The size: rods per grid point, or with [sensitivity] the base samples N.
+    let mut n = match sensitivity {
+        Some(base) => base,
+        None => (file.sweep.instances.max(1) as u32).min(stop.max_instances),
+    };
+    if sensitivity.is_none() && matches!(engine, Engine::Gpu(_)) && stop.batch.is_none() {
         n = n
             .max(GPU_FIRST_ROUND.div_ceil(groups))
             .min(stop.max_instances);
     }
-    // Each rod as (grid point, rod k, record): its index moves with the layout's width.
+    // Each rod as (grid point, its run k within the grid point, record): its index moves with
+    // the layout's width; k does not (Saltelli rows are appended, Monte Carlo rods too).
     let mut rods: Vec<(usize, u32, InstanceRecord)> = vec![];
     let mut done = 0u32;
     loop {
-        let plan = SweepPlan::new(with_instances(file, n))?;
+        let plan = SweepPlan::new(resized(file, n))?;
+        let per = plan.instances_per_group;
         let new: Vec<u32> = (0..groups)
-            .flat_map(|g| (done..n).map(move |k| g * n + k))
+            .flat_map(|g| (done..per).map(move |k| g * per + k))
             .collect();
         let prepared = prepare_indices(&plan, new)?;
         for r in run_prepared(&plan, prepared, engine, &|_| {})? {
-            let k = r.index % n;
+            let k = r.index % per;
             rods.push((r.group, k, r));
         }
-        done = n;
+        done = per;
         let mut records: Vec<InstanceRecord> = rods
             .iter()
             .map(|(g, k, r)| InstanceRecord {
-                index: *g as u32 * n + k,
+                index: *g as u32 * per + k,
                 ..r.clone()
             })
             .collect();
         records.sort_by_key(|r| r.index);
-        let round = precision(&plan, stop, &records);
+        let mut round = precision(&plan, stop, &records);
+        if let Some(target) = stop.index_ci_half_width {
+            let worst = worst_index_half_width(&plan, &records);
+            round.worst_index_ci_half_width = Some(worst);
+            round.base_samples = Some(n);
+            round.targets_met = worst <= target;
+        }
         let met = round.targets_met;
         report.rounds.push(round);
         if met || n >= stop.max_instances {
@@ -237,13 +358,19 @@ pub fn run(
             return Ok((plan, records, report));
         }
         after_round(&plan, &records, &report)?;
-        n = stop.next(n);
+        n = match sensitivity {
+            Some(_) => (n * 2).min(stop.max_instances),
+            None => stop.next(n),
+        };
     }
 }
 
-/// The file with `instances` rods per grid point.
-fn with_instances(file: &SweepFile, instances: u32) -> SweepFile {
+/// The file at size `n`: `n` rods per grid point, or with `[sensitivity]` N = `n`.
+pub fn resized(file: &SweepFile, n: u32) -> SweepFile {
     let mut f = file.clone();
-    f.sweep.instances = instances as i64;
+    match &mut f.sensitivity {
+        Some(s) => s.base_samples = n as i64,
+        None => f.sweep.instances = n as i64,
+    }
     f
 }
