@@ -251,30 +251,33 @@ fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
         );
         assert!((rx - ry).abs() <= RELATIVE_TOLERANCE * rx.abs().max(1e-3));
     }
-    let study = |v: &serde_json::Value| {
-        v["spacing_study"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|s| {
-                println!(
-                    "f = {}: exceedance {} → recommended {}, jump rule {}",
-                    s["hardness_f"],
-                    s["exceedance_probability"],
-                    s["recommended_spacing_m"],
-                    s["jump_rule_spacing_m"]
-                );
-                (
-                    s["exceedance_probability"].clone(),
-                    s["recommended_spacing_m"].clone(),
-                    s["jump_rule_spacing_m"].clone(),
-                )
-            })
-            .collect::<Vec<_>>()
-    };
-    let (sa, sb) = (study(&a), study(&b));
+    let (sa, sb) = (spacing_decisions(&a), spacing_decisions(&b));
     assert_eq!(sa.len(), 2);
     assert_eq!(sa, sb, "recommended spacings, cpu vs gpu");
+}
+
+/// Each spacing study's exceedances, recommendation and jump rule, as results.json has them.
+fn spacing_decisions(v: &serde_json::Value) -> Vec<[serde_json::Value; 3]> {
+    v["spacing_study"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            println!(
+                "f = {}: exceedance {} → recommended {}, jump rule {}",
+                s["hardness_f"],
+                s["exceedance_probability"],
+                s["recommended_spacing_m"],
+                s["jump_rule_spacing_m"]
+            );
+            [
+                "exceedance_probability",
+                "recommended_spacing_m",
+                "jump_rule_spacing_m",
+            ]
+            .map(|k| s[k].clone())
+        })
+        .collect()
 }
 
 fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
@@ -299,20 +302,7 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
     };
     let (_, cpu) = run("cpu");
     let (_, gpu) = run("gpu");
-    let study = |v: &serde_json::Value| {
-        v["spacing_study"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|s| {
-                (
-                    s["exceedance_probability"].clone(),
-                    s["recommended_spacing_m"].clone(),
-                )
-            })
-            .collect::<Vec<_>>()
-    };
-    assert_eq!(study(&cpu), study(&gpu));
+    assert_eq!(spacing_decisions(&cpu), spacing_decisions(&gpu));
     for (a, b) in cpu["groups"]
         .as_array()
         .unwrap()
@@ -410,28 +400,8 @@ fn optimize_spacing_on_the_gpu_matches_the_cpu() {
     let Some(gpu) = gpu_or_skip("optimize_spacing_on_the_gpu_matches_the_cpu") else {
         return;
     };
-    let text = r#"
-[sweep]
-seed = 3
-[overrides]
-duration_s = 0.6
-settle_s = 0.2
-[random.clearance_m]
-dist = "uniform"
-low = 0.045
-high = 0.055
-[spacing_study]
-radius_limit_mm = 14.0
-target_probability = 0.3
-[optimize]
-min_spacing_m = 4.0
-max_spacing_m = 12.0
-resolution_m = 4.0
-round = 8
-max_rods = 32
-lookahead = 1
-"#;
-    let plan = SweepPlan::new(parse(text, "optimize").unwrap()).unwrap();
+    let text = common::optimize_small();
+    let plan = SweepPlan::new(parse(&text, "optimize").unwrap()).unwrap();
     let opt = Optimize::of(&plan).unwrap();
     let decisions = |engine: &Engine| {
         let found = optimize(&plan, &opt, engine, &|_| {}).unwrap().remove(0);

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_ok, auger, failure_text};
+use common::{assert_ok, failure_text};
 
 use auger::analysis::sequential::{search, wilson, Decision, Sequential};
 use auger::backend::Engine;
@@ -71,31 +71,9 @@ fn the_search_finds_the_true_spacing_within_one_step_at_the_stated_confidence() 
     assert!(rods * 4 < fixed, "the search saves rods");
 }
 
-const ROD_FILE: &str = r#"
-[sweep]
-seed = 3
-[overrides]
-duration_s = 0.6
-settle_s = 0.2
-[random.clearance_m]
-dist = "uniform"
-low = 0.045
-high = 0.055
-[spacing_study]
-radius_limit_mm = 14.0
-target_probability = 0.3
-[optimize]
-min_spacing_m = 4.0
-max_spacing_m = 12.0
-resolution_m = 4.0
-round = 8
-max_rods = 32
-lookahead = 1
-"#;
-
 #[test]
 fn on_the_rod_the_search_agrees_with_a_fixed_grid_of_the_same_rods() {
-    let plan = SweepPlan::new(parse(ROD_FILE, "test").unwrap()).unwrap();
+    let plan = SweepPlan::new(parse(&common::optimize_small(), "test").unwrap()).unwrap();
     let opt = Optimize::of(&plan).unwrap();
     let engine = Engine::cpu(0);
     let found = &optimize(&plan, &opt, &engine, &|_| {}).unwrap()[0];
@@ -135,16 +113,13 @@ fn on_the_rod_the_search_agrees_with_a_fixed_grid_of_the_same_rods() {
 #[test]
 fn the_command_writes_spacing_json_and_refuses_bad_input_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("o.toml");
-    std::fs::write(&file, ROD_FILE).unwrap();
-    let out = dir.path().join("out");
-    let o = auger()
-        .arg("optimize-spacing")
-        .arg(&file)
-        .args(["--backend", "cpu", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let (o, out) = common::command_on_text(
+        "optimize-spacing",
+        dir.path(),
+        "o",
+        &common::optimize_small(),
+        &[],
+    );
     assert_ok(&o);
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("spacing.json")).unwrap()).unwrap();
@@ -187,16 +162,13 @@ fn the_command_writes_spacing_json_and_refuses_bad_input_in_one_line() {
             "target_probability",
         ),
     ] {
-        let bad = dir.path().join("bad.toml");
-        std::fs::write(&bad, ROD_FILE.replace(from, to)).unwrap();
-        let out = dir.path().join("bad-out");
-        let o = auger()
-            .arg("optimize-spacing")
-            .arg(&bad)
-            .args(["--backend", "cpu", "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
+        let (o, out) = common::command_on_text(
+            "optimize-spacing",
+            dir.path(),
+            "bad",
+            &common::optimize_small().replace(from, to),
+            &[],
+        );
         let err = failure_text(&o);
         assert_eq!(err.trim().lines().count(), 1, "{to}: {err}");
         assert!(err.contains(field), "{to}: {err}");
@@ -230,16 +202,7 @@ high = 0.055
             format!("stabilizer_positions_m = [{}]", positions.join(", ")),
         ),
     ] {
-        let file = dir.path().join(format!("{name}.toml"));
-        std::fs::write(&file, base.replace("LAYOUT", &layout)).unwrap();
-        let out = dir.path().join(name);
-        let o = auger()
-            .arg("sweep")
-            .arg(&file)
-            .args(["--backend", "cpu", "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
+        let (o, out) = common::sweep_text(dir.path(), name, &base.replace("LAYOUT", &layout), &[]);
         assert_ok(&o);
         let csv = std::fs::read_to_string(out.join("instances.csv")).unwrap();
         // Every column but spacing_m ("4" against "positions").

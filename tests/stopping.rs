@@ -6,17 +6,16 @@ mod common;
 use common::{assert_ok, auger, failure_text};
 use std::path::Path;
 
-const STOPPING: &str = r#"
-[sweep]
-instances = 8
-seed = 5
-[overrides]
-duration_s = 0.6
-settle_s = 0.2
-[random.clearance_m]
-dist = "uniform"
-low = 0.045
-high = 0.055
+/// Two hardness levels of short rods, until the mean radius anywhere is known to 3 % and the
+/// exceedance to ±0.15.
+fn stopping() -> String {
+    format!(
+        "[sweep]\ninstances = 8\nseed = 5\n{}{STOPPING_TAIL}",
+        common::SHORT_RODS
+    )
+}
+
+const STOPPING_TAIL: &str = r#"
 [random.wall_friction]
 dist = "uniform"
 low = 0.2
@@ -33,17 +32,7 @@ max_instances = 128
 "#;
 
 fn sweep(dir: &Path, name: &str, text: &str) -> (std::process::Output, std::path::PathBuf) {
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, text).unwrap();
-    let out = dir.join(name);
-    let o = auger()
-        .arg("sweep")
-        .arg(&file)
-        .args(["--backend", "cpu", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    (o, out)
+    common::sweep_text(dir, name, text, &[])
 }
 
 fn json(path: &Path) -> serde_json::Value {
@@ -54,10 +43,10 @@ fn json(path: &Path) -> serde_json::Value {
 fn a_stop_at_n_is_the_one_round_run_of_n_bit_for_bit_and_meets_its_targets() {
     let dir = tempfile::tempdir().unwrap();
     for (name, text) in [
-        ("doubling", STOPPING.to_string()),
+        ("doubling", stopping()),
         (
             "batches",
-            STOPPING.replace("max_instances = 128", "max_instances = 128\nbatch = 12"),
+            stopping().replace("max_instances = 128", "max_instances = 128\nbatch = 12"),
         ),
     ] {
         let (o, out) = sweep(dir.path(), name, &text);
@@ -108,7 +97,7 @@ fn a_stop_at_n_is_the_one_round_run_of_n_bit_for_bit_and_meets_its_targets() {
 #[test]
 fn an_unreachable_target_stops_at_the_cap_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let text = STOPPING
+    let text = stopping()
         .replace("mean_relative_se = 0.03", "mean_relative_se = 1e-6")
         .replace("max_instances = 128", "max_instances = 32");
     let (o, out) = sweep(dir.path(), "cap", &text);
@@ -160,14 +149,14 @@ fn bad_stopping_input_is_one_line_naming_the_field() {
             "stopping.outputs",
         ),
     ] {
-        let (o, out) = sweep(dir.path(), "bad", &STOPPING.replace(from, to));
+        let (o, out) = sweep(dir.path(), "bad", &stopping().replace(from, to));
         let err = failure_text(&o);
         assert_eq!(err.trim().lines().count(), 1, "{to}: {err}");
         assert!(err.contains(field), "{to}: {err}");
         assert!(!out.join("results.json").exists());
     }
     let file = dir.path().join("s.toml");
-    std::fs::write(&file, STOPPING).unwrap();
+    std::fs::write(&file, stopping()).unwrap();
     let o = auger()
         .arg("sweep")
         .arg(&file)

@@ -13,19 +13,15 @@ use auger::sweep::plan::SweepPlan;
 use auger::sweep::run::run_range;
 use auger::sweep::schema::parse;
 
-const SMALL: &str = r#"
-[sweep]
-instances = 6
-seed = 11
-design = "latin-hypercube"
-[overrides]
-duration_s = 0.6
-settle_s = 0.2
-[random.clearance_m]
-dist = "uniform"
-low = 0.045
-high = 0.055
-[random.perturbation_std]
+/// Two hardness levels, 6 Latin-hypercube rods each, drawing clearance and perturbation.
+fn small() -> String {
+    format!(
+        "[sweep]\ninstances = 6\nseed = 11\ndesign = \"latin-hypercube\"\n{}{SMALL_TAIL}",
+        common::SHORT_RODS
+    )
+}
+
+const SMALL_TAIL: &str = r#"[random.perturbation_std]
 dist = "triangular"
 low = 0.05
 mode = 0.15
@@ -40,18 +36,18 @@ fn plan(text: &str) -> SweepPlan {
 
 #[test]
 fn same_seed_gives_identical_results_and_another_seed_does_not() {
-    let p = plan(SMALL);
+    let p = plan(&small());
     let a = run_range(&p, 0..p.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
     let b = run_range(&p, 0..p.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
     assert_eq!(a, b);
-    let q = plan(&SMALL.replace("seed = 11", "seed = 12"));
+    let q = plan(&small().replace("seed = 11", "seed = 12"));
     let c = run_range(&q, 0..q.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
     assert_ne!(a, c);
 }
 
 #[test]
 fn one_and_two_threads_give_identical_results() {
-    let p = plan(SMALL);
+    let p = plan(&small());
     let a = run_range(&p, 0..p.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
     let b = run_range(&p, 0..p.total_instances(), &Engine::cpu(2), &|_| {}).unwrap();
     assert_eq!(a, b);
@@ -60,7 +56,7 @@ fn one_and_two_threads_give_identical_results() {
 #[test]
 fn an_instance_does_not_depend_on_its_batch() {
     // Instance 5 alone and inside the full range give the same record.
-    let p = plan(SMALL);
+    let p = plan(&small());
     let all = run_range(&p, 0..p.total_instances(), &Engine::cpu(2), &|_| {}).unwrap();
     let one = run_range(&p, 5..6, &Engine::cpu(1), &|_| {}).unwrap();
     assert_eq!(all[5], one[0]);
@@ -145,7 +141,7 @@ fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
 #[test]
 fn shards_merged_give_the_single_run_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
-    let file = write(dir.path(), "s.toml", SMALL);
+    let file = write(dir.path(), "s.toml", &small());
     let whole = dir.path().join("whole");
     let st = auger()
         .arg("sweep")
@@ -256,7 +252,7 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
     let other = write(
         dir.path(),
         "o.toml",
-        &SMALL.replace("seed = 11", "seed = 12"),
+        &small().replace("seed = 11", "seed = 12"),
     );
     let od = dir.path().join("other");
     assert!(auger()
@@ -286,42 +282,42 @@ fn bad_sweep_inputs_name_the_field_and_write_no_results() {
         ("malformed", "[sweep\ninstances = 3".into(), "s.toml"),
         (
             "unknown key",
-            SMALL.replace("seed = 11", "seed = 11\ncolour = 3"),
+            small().replace("seed = 11", "seed = 11\ncolour = 3"),
             "colour",
         ),
         (
             "negative",
-            SMALL.replace("instances = 6", "instances = -6"),
+            small().replace("instances = 6", "instances = -6"),
             "sweep.instances = -6",
         ),
         (
             "zero",
-            SMALL.replace("instances = 6", "instances = 0"),
+            small().replace("instances = 6", "instances = 0"),
             "sweep.instances",
         ),
         (
             "nan",
-            SMALL.replace("low = 0.045", "low = nan"),
+            small().replace("low = 0.045", "low = nan"),
             "random.clearance_m.low",
         ),
         (
             "negative value",
-            SMALL.replace("duration_s = 0.6", "duration_s = -1.0"),
+            small().replace("duration_s = 0.6", "duration_s = -1.0"),
             "duration_s",
         ),
         (
             "empty grid",
-            SMALL.replace("hardness_f = [4.65, 2.7]", "hardness_f = []"),
+            small().replace("hardness_f = [4.65, 2.7]", "hardness_f = []"),
             "grid.hardness_f",
         ),
         (
             "rod property",
-            SMALL.replace("[random.clearance_m]", "[random.length_m]"),
+            small().replace("[random.clearance_m]", "[random.length_m]"),
             "length_m",
         ),
         (
             "bad distribution",
-            SMALL.replace("dist = \"uniform\"", "dist = \"cauchy\""),
+            small().replace("dist = \"uniform\"", "dist = \"cauchy\""),
             "cauchy",
         ),
     ];
@@ -342,7 +338,7 @@ fn bad_sweep_inputs_name_the_field_and_write_no_results() {
         assert!(!out.join("results.json").exists());
         println!("{what}: {}", err.trim());
     }
-    let file = write(dir.path(), "s.toml", SMALL);
+    let file = write(dir.path(), "s.toml", &small());
     let st = auger()
         .arg("sweep")
         .arg(&file)

@@ -47,6 +47,50 @@ fn category_label(names: &[String]) -> impl Fn(&f64) -> String + '_ {
     }
 }
 
+/// A chart whose x axis is categories at 0, 1, … (ticks and labels only there).
+struct CategoryAxes<'a> {
+    title: &'a str,
+    names: &'a [String],
+    y: std::ops::Range<f64>,
+    x_desc: &'a str,
+    y_desc: &'a str,
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+impl CategoryAxes<'_> {
+    fn chart<'a, 'b>(
+        &self,
+        area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+        path: &Path,
+    ) -> Result<Chart<'a, 'b>> {
+        let n = self.names.len().max(1) as f64;
+        let mut chart = ChartBuilder::on(area)
+            .caption(self.title, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(52)
+            .build_cartesian_2d(-0.5..n - 0.5, self.y.clone())
+            .drawn(path)?;
+        // Ticks only at the categories (plotters picks its own key points on an f64 axis).
+        let label_of = category_label(self.names);
+        chart
+            .configure_mesh()
+            .x_labels(self.names.len() * 2 + 1)
+            .x_label_formatter(&label_of)
+            .disable_x_mesh()
+            .x_desc(self.x_desc)
+            .y_desc(self.y_desc)
+            .draw()
+            .drawn(path)?;
+        Ok(chart)
+    }
+}
+
 /// How a key entry is drawn.
 #[derive(Clone, Copy)]
 enum Mark {
@@ -331,24 +375,15 @@ pub fn exceedance(
     let n = names.len().max(1) as f64;
     svg_file(path, (620, 400 + 18 * key.len() as u32), |root| {
         let (plot_area, key_area) = with_key(root, key.len());
-        let mut chart = ChartBuilder::on(&plot_area)
-            .caption(title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(-0.5..n - 0.5, 0.0..1.05)
-            .drawn(path)?;
-        // Ticks only at the categories (plotters picks its own key points on an f64 axis).
-        let label_of = category_label(&names);
-        chart
-            .configure_mesh()
-            .x_labels(names.len() * 2 + 1)
-            .x_label_formatter(&label_of)
-            .disable_x_mesh()
-            .x_desc("stabilizer spacing")
-            .y_desc(format!("P(max radius > {radius_limit_mm} mm)"))
-            .draw()
-            .drawn(path)?;
+        let y_desc = format!("P(max radius > {radius_limit_mm} mm)");
+        let axes = CategoryAxes {
+            title,
+            names: &names,
+            y: 0.0..1.05,
+            x_desc: "stabilizer spacing",
+            y_desc: &y_desc,
+        };
+        let mut chart = axes.chart(&plot_area, path)?;
         let m = series.len() as f64;
         for (k, s) in series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
@@ -439,30 +474,20 @@ pub fn sensitivity_bars(
         .flat_map(|(_, a, b)| [a.ci[1], b.ci[1], a.value, b.value])
         .map(finite)
         .fold(1.0f64, f64::max);
-    let n = bars.len().max(1) as f64;
     let names: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
     // Room for the longest factor name under each pair of bars (about 6 px a character).
     let longest = names.iter().map(|n| n.chars().count()).max().unwrap_or(0) as u32;
     let width = (160 + (6 * longest + 12).max(90) * bars.len() as u32).max(560);
     svg_file(path, (width, 420 + 18 * key.len() as u32), |root| {
         let (plot_area, key_area) = with_key(root, key.len());
-        let mut chart = ChartBuilder::on(&plot_area)
-            .caption(title, ("sans-serif", 15))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(52)
-            .build_cartesian_2d(-0.5..n - 0.5, lo - 0.05..hi + 0.05)
-            .drawn(path)?;
-        let label_of = category_label(&names);
-        chart
-            .configure_mesh()
-            .x_labels(names.len() * 2 + 1)
-            .x_label_formatter(&label_of)
-            .disable_x_mesh()
-            .x_desc("factor (sorted by ST)")
-            .y_desc("share of the output's variance")
-            .draw()
-            .drawn(path)?;
+        let axes = CategoryAxes {
+            title,
+            names: &names,
+            y: lo - 0.05..hi + 0.05,
+            x_desc: "factor (sorted by ST)",
+            y_desc: "share of the output's variance",
+        };
+        let mut chart = axes.chart(&plot_area, path)?;
         for (k, (_, s1, st)) in bars.iter().enumerate() {
             let x = k as f64;
             for (e, dx, color) in [(s1, -0.2, s1_color), (st, 0.2, st_color)] {

@@ -129,3 +129,55 @@ base_samples = 16
 bootstrap = 200
 outputs = ["max_radius_any_mm", "p2_max_radius_mm", "exceedance"]
 "#;
+
+/// Rods of 0.6 s observed after 0.2 s, each drawing its clearance: the tests' small sweeps.
+pub const SHORT_RODS: &str = r#"[overrides]
+duration_s = 0.6
+settle_s = 0.2
+[random.clearance_m]
+dist = "uniform"
+low = 0.045
+high = 0.055
+"#;
+
+/// A small `optimize-spacing` file: 4, 8 and 12 m, rounds of 8 rods, at most 32.
+pub fn optimize_small() -> String {
+    format!(
+        "[sweep]\nseed = 3\n{SHORT_RODS}[spacing_study]\nradius_limit_mm = 14.0\ntarget_probability = 0.3\n\
+         [optimize]\nmin_spacing_m = 4.0\nmax_spacing_m = 12.0\nresolution_m = 4.0\nround = 8\nmax_rods = 32\nlookahead = 1\n"
+    )
+}
+
+/// Writes `text` as `dir/name.toml` and runs `auger sweep` on it (CPU backend) into `dir/name`,
+/// with `extra` flags.
+pub fn sweep_text(
+    dir: &std::path::Path,
+    name: &str,
+    text: &str,
+    extra: &[&str],
+) -> (std::process::Output, std::path::PathBuf) {
+    command_on_text("sweep", dir, name, text, extra)
+}
+
+/// `sweep_text` for any subcommand that reads a sweep file (`optimize-spacing`, ...).
+pub fn command_on_text(
+    command: &str,
+    dir: &std::path::Path,
+    name: &str,
+    text: &str,
+    extra: &[&str],
+) -> (std::process::Output, std::path::PathBuf) {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join(name);
+    let o = auger()
+        .arg(command)
+        .arg(&file)
+        .args(["--backend", "cpu"])
+        .args(extra)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    (o, out)
+}
