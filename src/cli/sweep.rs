@@ -166,6 +166,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     } else {
         results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
+        auger::report::parquet::write_instances_parquet(
+            &out.join("instances.parquet"),
+            &plan,
+            &shard_file.records,
+        )?;
         println!(
             "shard {}/{} written to {}; merge all shards with `auger merge`",
             shard.index,

@@ -40,6 +40,48 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     result
 }
 
+/// A file written in pieces (a streamed table) under its temporary name, renamed onto `dest` by
+/// `commit`; dropped uncommitted (an error, a panic), the temporary file is removed.
+pub struct Pending {
+    pub tmp: PathBuf,
+    dest: PathBuf,
+    committed: bool,
+}
+
+impl Pending {
+    /// Creates the temporary file for `dest` and registers it as in flight.
+    pub fn begin(dest: &Path) -> Result<(Self, std::fs::File)> {
+        let tmp = temporary_name(dest);
+        IN_FLIGHT.lock().expect("in-flight list").push(tmp.clone());
+        let pending = Pending {
+            tmp: tmp.clone(),
+            dest: dest.to_path_buf(),
+            committed: false,
+        };
+        let file = std::fs::File::create(&tmp).map_err(|e| Error::file(tmp.display(), e))?;
+        Ok((pending, file))
+    }
+
+    /// Renames the finished file onto its destination.
+    pub fn commit(mut self) -> Result<()> {
+        std::fs::rename(&self.tmp, &self.dest).map_err(|e| Error::file(self.dest.display(), e))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        IN_FLIGHT
+            .lock()
+            .expect("in-flight list")
+            .retain(|p| p != &self.tmp);
+    }
+}
+
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::file(path.display(), e))?;
     write(path, format!("{text}\n").as_bytes())

@@ -3,7 +3,9 @@
 pub mod atomic;
 pub mod optimize;
 pub mod outdir;
+pub mod parquet;
 pub mod plot;
 pub mod results;
 pub mod sensitivity;
 pub mod summary;
+pub mod table;

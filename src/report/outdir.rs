@@ -17,6 +17,7 @@ pub const LOCK_NAME: &str = ".auger.lock";
 pub const OUTPUT_NAMES: &[&str] = &[
     "results.json",
     "instances.csv",
+    "instances.parquet",
     "shard.json",
     "summary.json",
     "timeseries.csv",

@@ -154,70 +154,20 @@ pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<S
     ))
 }
 
+/// `instances.csv`: the instance table (`report::table`), one row per instance.
 pub fn write_instances_csv(
     path: &Path,
     plan: &SweepPlan,
     records: &[InstanceRecord],
 ) -> Result<()> {
+    let table = crate::report::table::InstanceTable::new(plan);
     let mut w = csv::Writer::from_writer(Vec::new());
-    // A drawn hardness is in its own column among the draws; the group's would be the preset's.
-    let group_hardness = !plan.is_drawn("hardness_f");
-    let mut header = vec!["index".to_string(), "group".into()];
-    if group_hardness {
-        header.push("hardness_f".into());
-    }
-    header.push("spacing_m".into());
-    header.extend(plan.random.iter().map(|(n, _)| n.clone()));
-    for k in 1..=plan.base.measure_points_m.len() {
-        header.push(format!("p{k}_max_radius_mm"));
-        header.push(format!("p{k}_peak_axial_velocity_mm_s"));
-        header.push(format!("p{k}_contact_fraction"));
-    }
-    header.extend([
-        "max_radius_any_mm".into(),
-        "max_penetration_mm".into(),
-        "bit_speed_fluctuation".into(),
-        "diverged_at_s".into(),
-    ]);
     let err = |e: csv::Error| Error::file(path.display(), e);
-    w.write_record(&header).map_err(err)?;
+    w.write_record(table.columns().iter().map(|(name, _)| name))
+        .map_err(err)?;
     for r in records {
-        let gp = &plan.groups[r.group].params;
-        let mut row = vec![r.index.to_string(), r.group.to_string()];
-        if group_hardness {
-            row.push(gp.hardness_f.to_string());
-        }
-        row.push(
-            match (&gp.stabilizer_positions_m, gp.stabilizer_spacing_m) {
-                (Some(_), _) => "positions".into(),
-                (None, s) => s.map_or("none".into(), |s| s.to_string()),
-            },
-        );
-        row.extend(r.drawn.iter().map(|v| v.to_string()));
-        let o = &r.observables;
-        // A diverged instance has no observables: empty cells, never numbers that look real.
-        let cell = |v: f64| {
-            if o.diverged() {
-                String::new()
-            } else {
-                v.to_string()
-            }
-        };
-        for p in &o.points {
-            row.push(cell(p.max_radius_mm));
-            row.push(cell(p.peak_axial_velocity_mm_s));
-            row.push(cell(p.contact_fraction));
-        }
-        row.extend(
-            [
-                o.max_radius_any_mm,
-                o.max_penetration_mm,
-                o.bit_speed_fluctuation,
-            ]
-            .map(cell),
-        );
-        row.push(o.diverged_at_s.map_or(String::new(), |t| t.to_string()));
-        w.write_record(&row).map_err(err)?;
+        w.write_record(table.row(r).iter().map(|c| c.csv()))
+            .map_err(err)?;
     }
     atomic::write(
         path,
@@ -232,6 +182,7 @@ pub fn write_complete(
     records: &[InstanceRecord],
 ) -> Result<Complete> {
     write_instances_csv(&dir.join("instances.csv"), plan, records)?;
+    crate::report::parquet::write_instances_parquet(&dir.join("instances.parquet"), plan, records)?;
     let sensitivity = crate::report::sensitivity::sensitivity_json(plan, records);
     if let Some(s) = &sensitivity {
         crate::report::sensitivity::write(dir, s)?;
