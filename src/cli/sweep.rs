@@ -87,7 +87,12 @@ pub fn run(a: SweepArgs) -> Result<()> {
             // Memory for the cap, before anything runs.
             let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
             let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, &engine);
-            estimate.check()?;
+            if let Some((need, have)) = estimate.shortfall() {
+                bail!(
+                    "invalid stopping.max_instances = {}: at the cap the sweep needs about {need:.1} GB of memory, this machine has {have:.1} GB available; lower the cap",
+                    stop.max_instances
+                );
+            }
             let start = std::time::Instant::now();
             let (plan, records, report) =
                 stopping::run(&plan.file, stop, &engine, &mut |plan, records, report| {

@@ -66,20 +66,23 @@ impl Estimate {
 
     /// Refuses a run whose memory estimate exceeds 90 % of what this machine has available.
     pub fn check(&self) -> Result<()> {
-        if let Some(avail) = self.available_bytes {
-            if self.bytes as f64 > 0.9 * avail as f64 {
-                return Err(Error::invalid(
-                    "sweep.instances",
-                    format!("{} (in this run)", self.instances),
-                    &format!(
-                        "needs about {:.1} GB of memory, this machine has {:.1} GB available; split it into shards (--shard i/n) or run fewer instances",
-                        self.bytes as f64 / 1e9,
-                        avail as f64 / 1e9
-                    ),
-                ));
-            }
+        match self.shortfall() {
+            Some((need, have)) => Err(Error::invalid(
+                "sweep.instances",
+                format!("{} (in this run)", self.instances),
+                &format!(
+                    "needs about {need:.1} GB of memory, this machine has {have:.1} GB available; split it into shards (--shard i/n) or run fewer instances"
+                ),
+            )),
+            None => Ok(()),
         }
-        Ok(())
+    }
+
+    /// (GB needed, GB available) where the run would not fit in 90 % of what is available.
+    pub fn shortfall(&self) -> Option<(f64, f64)> {
+        let avail = self.available_bytes?;
+        (self.bytes as f64 > 0.9 * avail as f64)
+            .then(|| (self.bytes as f64 / 1e9, avail as f64 / 1e9))
     }
 }
 
