@@ -128,6 +128,12 @@ fn bad_stopping_input_is_one_line_naming_the_field() {
             "max_instances = 4",
             "stopping.max_instances",
         ),
+        // At the cap it would not fit in memory: refused before anything runs.
+        (
+            "max_instances = 128",
+            "max_instances = 4000000000",
+            "stopping.max_instances",
+        ),
         (
             "max_instances = 128",
             "max_instances = 128\nbatch = 0",
