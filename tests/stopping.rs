@@ -131,6 +131,12 @@ fn bad_stopping_input_is_one_line_naming_the_field() {
         // At the cap it would not fit in memory: refused before anything runs.
         (
             "max_instances = 128",
+            "max_instances = 2000000000",
+            "stopping.max_instances",
+        ),
+        // More than 2^32 instances over the grid points.
+        (
+            "max_instances = 128",
             "max_instances = 4000000000",
             "stopping.max_instances",
         ),

@@ -85,6 +85,13 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let (plan, records, range, wall, stop_report) = match &stopping {
         Some(stop) => {
             // Memory for the cap, before anything runs.
+            let groups = plan.groups.len() as u64;
+            if groups * stop.max_instances as u64 > u32::MAX as u64 {
+                bail!(
+                    "invalid stopping.max_instances = {}: that many rods for each of {groups} grid points is more than 2^32 instances in all",
+                    stop.max_instances
+                );
+            }
             let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
             let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, &engine);
             if let Some((need, have)) = estimate.shortfall() {
