@@ -418,6 +418,47 @@ fn optimize_spacing_on_the_gpu_matches_the_cpu() {
     assert_eq!(cpu, gpu);
 }
 
+/// A stopping sweep stops at the same round on the GPU as on the CPU, with rods that agree.
+fn a_stopping_sweep_on_the_gpu_stops_where_the_cpu_does() {
+    use auger::sweep::stopping::{run, Stopping};
+    use auger::sweep::{plan::SweepPlan, schema::parse};
+    let Some(gpu) = gpu_or_skip("a_stopping_sweep_on_the_gpu_stops_where_the_cpu_does") else {
+        return;
+    };
+    let text = format!(
+        "[sweep]\ninstances = 8\nseed = 5\n{}[stopping]\nmean_relative_se = 0.004\nmax_instances = 64\nbatch = 8\n",
+        common::SHORT_RODS
+    );
+    let plan = SweepPlan::new(parse(&text, "stopping").unwrap()).unwrap();
+    let stop = Stopping::of(&plan.file, plan.base.measure_points_m.len())
+        .unwrap()
+        .unwrap();
+    let go = |engine: &Engine| run(&plan.file, &stop, engine, &mut |_, _, _| Ok(())).unwrap();
+    let (_, cpu, cpu_report) = go(&Engine::cpu(0));
+    let (_, gpu_records, gpu_report) = go(&Engine::Gpu(Box::new(gpu)));
+    let rounds = |r: &auger::sweep::stopping::StoppingReport| {
+        r.rounds
+            .iter()
+            .map(|x| x.instances_per_group)
+            .collect::<Vec<_>>()
+    };
+    println!(
+        "cpu rounds {:?}, gpu rounds {:?}",
+        rounds(&cpu_report),
+        rounds(&gpu_report)
+    );
+    assert_eq!(rounds(&cpu_report), rounds(&gpu_report));
+    assert_eq!(cpu_report.stopped_by, gpu_report.stopped_by);
+    for (x, y) in cpu.iter().zip(&gpu_records) {
+        assert_eq!((x.index, &x.drawn), (y.index, &y.drawn));
+        let (rx, ry) = (
+            x.observables.max_radius_any_mm,
+            y.observables.max_radius_any_mm,
+        );
+        assert!((rx - ry).abs() <= RELATIVE_TOLERANCE * rx.abs().max(1e-3));
+    }
+}
+
 /// A custom harness (libtest-mimic), so that without an adapter every test here reports as
 /// *ignored*, with the reason printed once, instead of passing vacuously. With
 /// AUGER_REQUIRE_GPU=1 (CI) they run anyway and fail in `gpu_or_skip`.
@@ -467,6 +508,10 @@ fn main() {
         (
             "optimize_spacing_on_the_gpu_matches_the_cpu",
             optimize_spacing_on_the_gpu_matches_the_cpu,
+        ),
+        (
+            "a_stopping_sweep_on_the_gpu_stops_where_the_cpu_does",
+            a_stopping_sweep_on_the_gpu_stops_where_the_cpu_does,
         ),
     ];
     let trials = tests
