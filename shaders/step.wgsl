@@ -17,7 +17,7 @@
 //   predict, integrate_system, solve,     integrate/system.rs            predict, integrate_system;
 //     mul_add                             integrate/banded.rs            BandedFactor, BandedOperator
 //   observe, lateral_offset,              backend/cpu/batch/observation.rs  Batch::observe, lateral_offset,
-//     axial_vibration, bit_speed_ratio                                   axial_vibration, speed_ratio
+//     axial_vibration, bit_speed_ratio                                   axial_vibration, bit_speed_ratio
 //   record_sample                         backend/cpu/batch/observation.rs  Batch::sample
 //
 // The twins compute the same operations in the same order per instance, so the two backends

@@ -68,6 +68,12 @@ impl Observables {
     pub fn diverged(&self) -> bool {
         self.diverged_at_s.is_some()
     }
+
+    /// Whether the rod passed the spacing study's radius limit anywhere. A diverged rod counts
+    /// as exceeding: the conservative choice, the same in every study.
+    pub fn exceeds(&self, radius_limit_mm: f64) -> bool {
+        self.diverged() || self.max_radius_any_mm > radius_limit_mm
+    }
 }
 
 /// Whether one lane's state has left its bounds: any probe non-finite (a NaN or ∞ anywhere in

@@ -53,7 +53,11 @@ fn a_larger_table_is_streamed_in_row_groups_under_half_a_kilobyte_a_rod() {
         .unwrap()
         .len();
     let per_rod = bytes as f64 / 4200.0;
-    println!("instances.parquet: {bytes} bytes, {per_rod:.0} per rod");
+    let csv = std::fs::metadata(out.join("instances.csv")).unwrap().len();
+    println!(
+        "instances.parquet: {bytes} bytes, {per_rod:.0} per rod; instances.csv: {:.0} per rod",
+        csv as f64 / 4200.0
+    );
     assert!(per_rod < 512.0);
     let Some(v) = compare("a_larger_table_is_streamed_in_row_groups", &out) else {
         return;

@@ -232,7 +232,7 @@ fn bit_speed_series(p: &Params, at_rest: bool) -> Vec<f64> {
         batch.axial = History::at_rest(vec![0.0; n], p.integrator);
     }
     let mut out = vec![];
-    batch.run_with(p.steps(), |b| out.push(b.bit_speed_ratio(0)));
+    batch.run_with(p.steps(), |b| out.push(b.bit_speed_ratio_now(0)));
     out
 }
 

@@ -147,10 +147,7 @@ pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> SweepResults {
             .collect();
         // A diverged rod counts as exceeding: the conservative choice (only reached with
         // allow_diverged; otherwise no results are written).
-        let exceeding = all
-            .iter()
-            .filter(|r| r.observables.diverged() || r.observables.max_radius_any_mm > limit)
-            .count() as u64;
+        let exceeding = all.iter().filter(|r| r.observables.exceeds(limit)).count() as u64;
         cells.push(SpacingCell {
             spacing_m: group.params.stabilizer_spacing_m,
             exceeding,

@@ -52,17 +52,10 @@ pub struct Trial {
 
 /// The Wilson score interval of k in n at two-sided level `level`.
 pub fn wilson(k: u32, n: u32, level: f64) -> [f64; 2] {
-    if n == 0 {
-        return [0.0, 1.0];
-    }
     let z = Normal::new(0.0, 1.0)
         .expect("standard normal")
         .inverse_cdf(0.5 + level / 2.0);
-    let (nf, p) = (n as f64, k as f64 / n as f64);
-    let denom = 1.0 + z * z / nf;
-    let centre = (p + z * z / (2.0 * nf)) / denom;
-    let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    crate::analysis::stats::wilson_z(k as u64, n as u64, z)
 }
 
 impl Sequential {

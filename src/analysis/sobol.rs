@@ -9,6 +9,7 @@
 
 use serde::Serialize;
 
+use crate::analysis::stats::quantile_sorted;
 use crate::error::{Error, Result};
 use crate::rng;
 
@@ -226,18 +227,13 @@ pub struct Bootstrap {
     pub seed: u64,
 }
 
-/// The q-quantile of sorted values, interpolated linearly between order statistics (numpy's
-/// default).
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let h = q * (sorted.len() - 1) as f64;
-    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-}
-
 fn interval(mut values: Vec<f64>, confidence: f64) -> [f64; 2] {
     values.sort_by(f64::total_cmp);
     let tail = (1.0 - confidence) / 2.0;
-    [quantile(&values, tail), quantile(&values, 1.0 - tail)]
+    [
+        quantile_sorted(&values, tail),
+        quantile_sorted(&values, 1.0 - tail),
+    ]
 }
 
 /// The indices of one output with percentile intervals from `boot.resamples` resamples of the

@@ -65,10 +65,14 @@ pub fn summarise(values: &[f64]) -> Summary {
 
 /// Wilson score interval (95 %) for k successes in n trials.
 pub fn wilson95(k: u64, n: u64) -> [f64; 2] {
+    wilson_z(k, n, 1.959_963_984_540_054)
+}
+
+/// Wilson score interval for k successes in n trials at the normal quantile `z`.
+pub fn wilson_z(k: u64, n: u64, z: f64) -> [f64; 2] {
     if n == 0 {
         return [0.0, 1.0];
     }
-    let z = 1.959_963_984_540_054;
     let (nf, p) = (n as f64, k as f64 / n as f64);
     let denom = 1.0 + z * z / nf;
     let centre = (p + z * z / (2.0 * nf)) / denom;

@@ -16,21 +16,28 @@ fn pair(e: &Estimate) -> (f64, [f64; 2]) {
     (e.value, e.ci)
 }
 
+/// One output of one grid point, analysed.
+pub struct OutputIndices {
+    pub mean: f64,
+    pub variance: f64,
+    pub analysis: sobol::Analysis,
+}
+
 /// One output of one grid point: its indices, or why there are none.
-fn output_entry(
+fn analyse_output(
     plan: &SweepPlan,
     s: &Sensitivity,
     group: usize,
     k: usize,
     rows: &[&InstanceRecord],
-) -> Value {
+) -> std::result::Result<OutputIndices, String> {
     let output = &s.outputs[k];
     let diverged = rows.iter().filter(|r| r.observables.diverged()).count();
     if diverged > 0 {
-        return json!({
-            "output": output.name,
-            "error": format!("{diverged} of {} rods diverged: the design is incomplete, no indices", rows.len()),
-        });
+        return Err(format!(
+            "{diverged} of {} rods diverged: the design is incomplete, no indices",
+            rows.len()
+        ));
     }
     let y: Vec<f64> = rows
         .iter()
@@ -45,60 +52,97 @@ fn output_entry(
         confidence: s.confidence,
         seed: plan.seed ^ ((group as u64) << 32 | k as u64),
     };
-    match sobol::analyse(&y, s.design.factors, s.design.second_order, boot) {
-        Err(e) => json!({"output": output.name, "error": e.to_string()}),
-        Ok(a) => {
-            let factors: Vec<Value> = s
-                .factors
-                .iter()
-                .enumerate()
-                .map(|(i, name)| {
-                    let ((s1, s1_ci), (st, st_ci)) = (pair(&a.s1[i]), pair(&a.st[i]));
-                    json!({"factor": name, "S1": s1, "S1_ci": s1_ci, "ST": st, "ST_ci": st_ci})
-                })
-                .collect();
-            let mut entry = json!({
-                "output": output.name,
-                "mean": mean,
-                "variance": variance,
-                "constant": variance == 0.0,
-                "factors": factors,
-            });
-            if let Some(m) = &a.s2 {
-                let mut s2 = vec![];
-                for (j, row) in m.iter().enumerate() {
-                    for (k, e) in row.iter().enumerate() {
-                        if let Some(e) = e {
-                            s2.push(json!({
-                                "factors": [s.factors[j], s.factors[k]],
-                                "S2": e.value,
-                                "S2_ci": e.ci,
-                            }));
-                        }
-                    }
-                }
-                entry["S2"] = json!(s2);
-            }
-            entry
-        }
-    }
+    let analysis = sobol::analyse(&y, s.design.factors, s.design.second_order, boot)
+        .map_err(|e| e.to_string())?;
+    Ok(OutputIndices {
+        mean,
+        variance,
+        analysis,
+    })
 }
 
-/// The whole `sensitivity.json`, or None for a sweep without `[sensitivity]`.
-pub fn sensitivity_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<Value> {
+/// Per grid point and output (in `[sensitivity] outputs` order) the indices, or why there are
+/// none; None for a sweep without `[sensitivity]`.
+pub fn analyses(
+    plan: &SweepPlan,
+    records: &[InstanceRecord],
+) -> Option<Vec<Vec<std::result::Result<OutputIndices, String>>>> {
     let s = plan.sensitivity.as_ref()?;
     let mut by_group: Vec<Vec<&InstanceRecord>> = vec![vec![]; plan.groups.len()];
     for r in records {
         by_group[r.group].push(r);
     }
-    let grid_points: Vec<Value> = by_group
-        .iter_mut()
+    Some(
+        by_group
+            .iter_mut()
+            .enumerate()
+            .map(|(g, rows)| {
+                // Design order: the estimators read the runs by their place in each base row.
+                rows.sort_by_key(|r| r.index);
+                (0..s.outputs.len())
+                    .map(|k| analyse_output(plan, s, g, k, rows))
+                    .collect()
+            })
+            .collect(),
+    )
+}
+
+/// One output's entry of `sensitivity.json`.
+fn output_entry(
+    s: &Sensitivity,
+    name: &str,
+    result: &std::result::Result<OutputIndices, String>,
+) -> Value {
+    let o = match result {
+        Err(why) => return json!({"output": name, "error": why}),
+        Ok(o) => o,
+    };
+    let a = &o.analysis;
+    let factors: Vec<Value> = s
+        .factors
+        .iter()
         .enumerate()
-        .map(|(g, rows)| {
-            // Design order: the estimators read the runs by their place in each base row.
-            rows.sort_by_key(|r| r.index);
-            let outputs: Vec<Value> = (0..s.outputs.len())
-                .map(|k| output_entry(plan, s, g, k, rows))
+        .map(|(i, f)| {
+            let ((s1, s1_ci), (st, st_ci)) = (pair(&a.s1[i]), pair(&a.st[i]));
+            json!({"factor": f, "S1": s1, "S1_ci": s1_ci, "ST": st, "ST_ci": st_ci})
+        })
+        .collect();
+    let mut entry = json!({
+        "output": name,
+        "mean": o.mean,
+        "variance": o.variance,
+        "constant": o.variance == 0.0,
+        "factors": factors,
+    });
+    if let Some(m) = &a.s2 {
+        let mut s2 = vec![];
+        for (j, row) in m.iter().enumerate() {
+            for (k, e) in row.iter().enumerate() {
+                if let Some(e) = e {
+                    s2.push(json!({
+                        "factors": [s.factors[j], s.factors[k]],
+                        "S2": e.value,
+                        "S2_ci": e.ci,
+                    }));
+                }
+            }
+        }
+        entry["S2"] = json!(s2);
+    }
+    entry
+}
+
+/// The whole `sensitivity.json`, or None for a sweep without `[sensitivity]`.
+pub fn sensitivity_json(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<Value> {
+    let s = plan.sensitivity.as_ref()?;
+    let grid_points: Vec<Value> = analyses(plan, records)?
+        .iter()
+        .enumerate()
+        .map(|(g, outputs)| {
+            let outputs: Vec<Value> = outputs
+                .iter()
+                .zip(&s.outputs)
+                .map(|(result, output)| output_entry(s, &output.name, result))
                 .collect();
             json!({
                 "group": g,

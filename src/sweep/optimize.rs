@@ -13,8 +13,8 @@ use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
 use crate::model::limits;
-use crate::rng;
 use crate::setup::Tables;
+use crate::sweep::plan::independent_unit;
 use crate::sweep::schema::OptimizeSection;
 use crate::sweep::SweepPlan;
 
@@ -138,12 +138,9 @@ pub fn count_exceeding(
     for i in rods {
         let mut p = plan.groups[group].params.clone();
         p.stabilizer_spacing_m = Some(spacing_m);
-        for (d, (name, dist)) in plan.random.iter().enumerate() {
-            let w = rng::block(plan.seed, i, rng::stream::SAMPLE_BASE + d as u32, 0);
-            let v = dist.quantile(rng::unit_f64(w).clamp(1e-12, 1.0 - 1e-12));
-            p.set(name, &format!("{v:e}"))?;
-        }
-        p.validate()?;
+        // Keyed by the rod alone, whatever the spacing: common random numbers.
+        let unit = |d: usize| independent_unit(plan.seed, i, d).clamp(1e-12, 1.0 - 1e-12);
+        let (p, _) = plan.draw(p, &unit, &format!("rod {i} at {spacing_m} m"))?;
         limits::check(&p, allow_coarse, step_chosen)
             .map_err(|e| Error::invalid("rod", format!("{i} at {spacing_m} m"), &e.to_string()))?;
         params.push(InstanceParams::new(&p, plan.seed, i));
@@ -152,7 +149,7 @@ pub fn count_exceeding(
     Ok(engine
         .run(tables, &params, &|_| {})?
         .iter()
-        .filter(|o| o.diverged() || o.max_radius_any_mm > limit)
+        .filter(|o| o.exceeds(limit))
         .count() as u32)
 }
 

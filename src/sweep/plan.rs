@@ -253,8 +253,7 @@ impl SweepPlan {
             return s.design.unit(index % self.instances_per_group, dim);
         }
         let (seed, key) = self.noise_key(index);
-        let w = rng::block(seed, key, rng::stream::SAMPLE_BASE + dim as u32, 0);
-        let jitter = rng::unit_f64(w);
+        let jitter = independent_unit(seed, key, dim);
         let u = match self.design {
             Design::MonteCarlo => jitter,
             Design::LatinHypercube => {
@@ -312,23 +311,43 @@ impl SweepPlan {
     /// Instance `index`'s parameters and its drawn values (in `random` order).
     pub fn instance(&self, index: u32) -> Result<(Params, Vec<f64>)> {
         let group = &self.groups[self.group_of(index)];
-        let mut p = group.params.clone();
+        self.draw(
+            group.params.clone(),
+            &|d| self.unit(index, d),
+            &format!("instance {index}"),
+        )
+    }
+
+    /// `p` with the `[random.*]` values at unit-cube coordinates `unit(d)`, and those values
+    /// (in `random` order); `who` names the rod in errors.
+    pub fn draw(
+        &self,
+        mut p: Params,
+        unit: &dyn Fn(usize) -> f64,
+        who: &str,
+    ) -> Result<(Params, Vec<f64>)> {
         let mut drawn = Vec::with_capacity(self.random.len());
         for (d, (name, dist)) in self.random.iter().enumerate() {
-            let v = dist.quantile(self.unit(index, d));
+            let v = dist.quantile(unit(d));
             p.set(name, &format!("{v:e}"))
                 .map_err(|e| prefix(e, "random."))?;
             drawn.push(v);
         }
         p.validate().map_err(|e| {
-            Error::invalid(
-                "random",
-                format!("instance {index}"),
-                &format!("drew an impossible value: {e}"),
-            )
+            Error::invalid("random", who, &format!("drew an impossible value: {e}"))
         })?;
         Ok((p, drawn))
     }
+}
+
+/// An independent uniform in [0, 1) for dimension `dim` of the rod keyed (seed, key).
+pub fn independent_unit(seed: u64, key: u32, dim: usize) -> f64 {
+    rng::unit_f64(rng::block(
+        seed,
+        key,
+        rng::stream::SAMPLE_BASE + dim as u32,
+        0,
+    ))
 }
 
 /// The largest grid a sweep file may describe.

@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::stats::wilson95;
+use crate::analysis::stats::{summarise, wilson95};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::sweep::outputs::{self, Output};
@@ -221,13 +221,10 @@ pub fn precision(plan: &SweepPlan, stop: &Stopping, records: &[InstanceRecord]) 
                     .filter(|r| !r.observables.diverged())
                     .map(|r| o.value(&r.observables, limit))
                     .collect();
-                let n = v.len() as f64;
-                let mean = v.iter().sum::<f64>() / n;
-                let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-                let se = (var / n).sqrt();
+                let s = summarise(&v);
                 // No rods, one rod or a zero mean: not yet measurable, so not met.
-                let rel = if v.len() > 1 && mean != 0.0 {
-                    se / mean.abs()
+                let rel = if v.len() > 1 && s.mean != 0.0 {
+                    s.mean_se / s.mean.abs()
                 } else {
                     f64::INFINITY
                 };
@@ -235,10 +232,7 @@ pub fn precision(plan: &SweepPlan, stop: &Stopping, records: &[InstanceRecord]) 
             }
         }
         if stop.probability_ci_half_width.is_some() {
-            let k = rods
-                .iter()
-                .filter(|r| r.observables.diverged() || r.observables.max_radius_any_mm > limit)
-                .count() as u64;
+            let k = rods.iter().filter(|r| r.observables.exceeds(limit)).count() as u64;
             let [lo, hi] = wilson95(k, rods.len() as u64);
             let half = 0.5 * (hi - lo);
             worst_half = Some(worst_half.map_or(half, |w: f64| w.max(half)));
@@ -266,25 +260,22 @@ pub type AfterRound<'a> =
 /// The widest half interval of every S1 and ST in the sensitivity analysis of `records`
 /// (infinite where a grid point's design is incomplete).
 fn worst_index_half_width(plan: &SweepPlan, records: &[InstanceRecord]) -> f64 {
-    let Some(json) = crate::report::sensitivity::sensitivity_json(plan, records) else {
+    let Some(analyses) = crate::report::sensitivity::analyses(plan, records) else {
         return f64::INFINITY;
     };
     let mut worst = 0.0f64;
-    for gp in json["grid_points"].as_array().into_iter().flatten() {
-        for o in gp["outputs"].as_array().into_iter().flatten() {
-            if o.get("error").is_some() {
-                return f64::INFINITY;
-            }
-            for f in o["factors"].as_array().into_iter().flatten() {
-                for k in ["S1_ci", "ST_ci"] {
-                    let (lo, hi) = (f[k][0].as_f64(), f[k][1].as_f64());
-                    let half = match (lo, hi) {
-                        (Some(lo), Some(hi)) => 0.5 * (hi - lo),
-                        _ => f64::INFINITY,
-                    };
-                    worst = worst.max(half);
-                }
-            }
+    for result in analyses.iter().flatten() {
+        let Ok(o) = result else {
+            return f64::INFINITY;
+        };
+        for e in o.analysis.s1.iter().chain(&o.analysis.st) {
+            let half = 0.5 * (e.ci[1] - e.ci[0]);
+            // An interval that could not be made is not narrow.
+            worst = worst.max(if half.is_finite() {
+                half
+            } else {
+                f64::INFINITY
+            });
         }
     }
     worst
@@ -320,9 +311,9 @@ pub fn run(
             .max(GPU_FIRST_ROUND.div_ceil(groups))
             .min(stop.max_instances);
     }
-    // Each rod as (grid point, its run k within the grid point, record): its index moves with
-    // the layout's width; k does not (Saltelli rows are appended, Monte Carlo rods too).
-    let mut rods: Vec<(usize, u32, InstanceRecord)> = vec![];
+    // A rod's run k within its grid point does not change between rounds (Saltelli rows are
+    // appended, Monte Carlo rods too); its index g·per + k moves with the layout's width `per`.
+    let mut records: Vec<InstanceRecord> = vec![];
     let mut done = 0u32;
     loop {
         let plan = SweepPlan::new(resized(file, n))?;
@@ -331,19 +322,12 @@ pub fn run(
             .flat_map(|g| (done..per).map(move |k| g * per + k))
             .collect();
         let prepared = prepare_indices(&plan, new)?;
-        for r in run_prepared(&plan, prepared, engine, &|_| {})? {
-            let k = r.index % per;
-            rods.push((r.group, k, r));
+        for r in &mut records {
+            r.index = r.group as u32 * per + r.index % done;
         }
-        done = per;
-        let mut records: Vec<InstanceRecord> = rods
-            .iter()
-            .map(|(g, k, r)| InstanceRecord {
-                index: *g as u32 * per + k,
-                ..r.clone()
-            })
-            .collect();
+        records.extend(run_prepared(&plan, prepared, engine, &|_| {})?);
         records.sort_by_key(|r| r.index);
+        done = per;
         let mut round = precision(&plan, stop, &records);
         if let Some(target) = stop.index_ci_half_width {
             let worst = worst_index_half_width(&plan, &records);

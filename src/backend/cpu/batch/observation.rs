@@ -34,7 +34,7 @@ impl<R: Real> Batch<'_, R> {
     }
 
     /// Lane `l`'s bit angular speed over Ω (WGSL `bit_speed_ratio`).
-    fn speed_ratio(&self, l: usize, d: &DriveState) -> R {
+    fn bit_speed_ratio(&self, l: usize, d: &DriveState) -> R {
         let t = self.tables;
         let bit = t.nodes - 1;
         let omega_bit = r::<R>(d.s) * t.omega
@@ -123,7 +123,7 @@ impl<R: Real> Batch<'_, R> {
                 acc[a(base + slot::IN_CONTACT)] = if touching { R::one() } else { R::zero() };
                 acc[a(base + slot::NORMAL_PEAK)] = acc[a(base + slot::NORMAL_PEAK)].max(fn_);
             }
-            let ratio = self.speed_ratio(l, d);
+            let ratio = self.bit_speed_ratio(l, d);
             let acc = &mut self.acc;
             let mean = acc[a(g + slot::SPEED_MEAN)];
             let delta = ratio - mean;
@@ -182,12 +182,12 @@ impl<R: Real> Batch<'_, R> {
         Sample {
             time_s: self.step as f64 * t.params.dt_s,
             points,
-            bit_speed_ratio: self.bit_speed_ratio(0),
+            bit_speed_ratio: self.bit_speed_ratio_now(0),
         }
     }
 
     /// Lane `l`'s bit angular speed over Ω at the last step.
-    pub fn bit_speed_ratio(&self, l: usize) -> f64 {
-        self.speed_ratio(l, &self.tables.drive(self.step)).f64()
+    pub fn bit_speed_ratio_now(&self, l: usize) -> f64 {
+        self.bit_speed_ratio(l, &self.tables.drive(self.step)).f64()
     }
 }
