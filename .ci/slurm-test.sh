@@ -74,14 +74,15 @@ echo "slurm-test: cluster up in $(( $(date +%s) - started )) s"
 "$AUGER" sweep "$SWEEP" --out "$WORK/single" >/dev/null 2>&1
 "$AUGER" slurm "$SWEEP" --shards 4 --partition ci --out "$WORK/cluster" --wait \
   --sbatch-arg=--time=10 || { cat "$WORK"/cluster/logs/* || true; fail "array + merge"; }
-cmp "$WORK/single/results.json" "$WORK/cluster/results.json" \
-  || fail "merged results.json differs from the single run"
-for i in 0 1 2 3; do [[ -f "$WORK/cluster/shards/shard-$i/shard.json" ]] || fail "shard $i folder"; done
+for f in results.json instances.parquet manifest.json; do
+  cmp "$WORK/single/$f" "$WORK/cluster/$f" || fail "merged $f differs from the single run"
+done
+for i in 0 1 2 3; do [[ -f "$WORK/cluster/shards/shard-$i/manifest.json" ]] || fail "shard $i folder"; done
 echo "slurm-test: 4-shard array + merge equals a single run, bit for bit"
 
 # --- a lost shard: merge refuses, names it, writes nothing --------------------------------
 rm -rf "$WORK/cluster/shards/shard-2"
-mkdir "$WORK/cluster/shards/shard-2"   # the folder of a failed task, without shard.json
+mkdir "$WORK/cluster/shards/shard-2"   # the folder of a failed task, without manifest.json
 rm "$WORK/cluster/results.json"
 if "$AUGER" merge "$WORK"/cluster/shards/shard-* --out "$WORK/cluster" 2>"$WORK/merge.err"; then
   fail "merge accepted a missing shard"

@@ -33,7 +33,7 @@ fn a_sensitivity_sweep_writes_indices_that_salib_reproduces_from_the_rods_output
     let dir = tempfile::tempdir().unwrap();
     let file = write_sweep(dir.path(), SMALL_SENSITIVITY_SWEEP);
     let out = dir.path().join("out");
-    let o = sweep(&file, &out, &[]);
+    let o = sweep(&file, &out, &["--csv"]);
     assert_ok(&o);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(

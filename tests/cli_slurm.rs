@@ -80,7 +80,7 @@ fn tasks_run_the_submitted_copy_and_merge_only_this_submissions_shards() {
     // A shard left by an earlier submission with another shard count.
     let stale = out.join("shards/shard-5");
     std::fs::create_dir_all(&stale).unwrap();
-    std::fs::write(stale.join("shard.json"), "{}").unwrap();
+    std::fs::write(stale.join("manifest.json"), "{}").unwrap();
     for task in 0..2 {
         common::assert_ok(&run_script(&out.join("slurm/shard.sbatch"), task));
     }

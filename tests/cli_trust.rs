@@ -26,7 +26,14 @@ fn run_sweep(text: &str, out: &Path) -> std::process::Output {
     let file = out.with_extension("toml");
     std::fs::write(&file, text).unwrap();
     auger()
-        .args(["sweep", file.to_str().unwrap(), "--backend", "cpu", "--out"])
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--csv",
+            "--out",
+        ])
         .arg(out)
         .output()
         .unwrap()
@@ -137,8 +144,16 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
             .unwrap();
         assert_ok(&o);
     }
-    let shard = dir.path().join("shard-1/shard.json");
-    let good = std::fs::read_to_string(&shard).unwrap();
+    let part = dir.path().join("shard-1/instances.parquet");
+    let manifest = dir.path().join("shard-1/manifest.json");
+    let (good_part, good_manifest) = (
+        std::fs::read(&part).unwrap(),
+        std::fs::read_to_string(&manifest).unwrap(),
+    );
+    let restore = || {
+        std::fs::write(&part, &good_part).unwrap();
+        std::fs::write(&manifest, &good_manifest).unwrap();
+    };
     let merge = |tag: &str| {
         auger()
             .args(["merge"])
@@ -149,25 +164,46 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
             .output()
             .unwrap()
     };
-    // An edited number.
-    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
-    v["records"][0]["observables"]["max_radius_any_mm"] = serde_json::json!(1256.0);
-    std::fs::write(&shard, serde_json::to_string(&v).unwrap()).unwrap();
-    let o = merge("edited");
-    let err = failure_text(&o);
-    assert!(
-        err.contains("shard-1/shard.json: refused: its content changed"),
-        "{err}"
+    let refused = |tag: &str, expected: &str| {
+        let o = merge(tag);
+        let err = failure_text(&o);
+        assert!(err.contains(expected), "{tag}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{tag}: one line: {err}");
+        assert!(!dir
+            .path()
+            .join(format!("merged-{tag}/results.json"))
+            .exists());
+        restore();
+    };
+    // One byte of the part changed.
+    let mut edited = good_part.clone();
+    let middle = edited.len() / 2;
+    edited[middle] ^= 0x40;
+    std::fs::write(&part, &edited).unwrap();
+    refused(
+        "edited",
+        "shard-1/instances.parquet: refused: its content changed",
     );
-    // An out-of-range shard index, resealed so only the field check can catch it.
-    let mut f: auger::report::results::ShardFile = serde_json::from_str(&good).unwrap();
-    f.shard.index = 7;
-    std::fs::write(&shard, serde_json::to_string(&f.seal()).unwrap()).unwrap();
-    let o = merge("index");
-    let err = failure_text(&o);
-    assert!(err.contains("shard = 7/2"), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    std::fs::write(&shard, good).unwrap();
+    // The part truncated, as by a full disk.
+    std::fs::write(&part, &good_part[..good_part.len() - 100]).unwrap();
+    refused("truncated", "shard-1/instances.parquet: refused:");
+    // The manifest cut short.
+    std::fs::write(&manifest, &good_manifest[..good_manifest.len() / 2]).unwrap();
+    refused("manifest", "shard-1/manifest.json: refused: not a manifest");
+    // An out-of-range shard index.
+    let mut m: serde_json::Value = serde_json::from_str(&good_manifest).unwrap();
+    m["shard"]["index"] = serde_json::json!(7);
+    std::fs::write(&manifest, m.to_string()).unwrap();
+    refused("index", "shard = 7/2");
+    // Shard 0's part passed off as shard 1's, its manifest's size and checksum made to match:
+    // the rows' indices give it away.
+    let other = dir.path().join("shard-0/instances.parquet");
+    std::fs::copy(&other, &part).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(&good_manifest).unwrap();
+    m["part_bytes"] = serde_json::json!(std::fs::metadata(&part).unwrap().len());
+    m["part_sha256"] = serde_json::json!(auger::report::manifest::sha256_file(&part).unwrap());
+    std::fs::write(&manifest, m.to_string()).unwrap();
+    refused("swapped", "shard-1/instances.parquet: refused:");
     assert_ok(&merge("good"));
 }
 
@@ -214,7 +250,8 @@ fn sigterm_stops_a_sweep_leaving_nothing_that_looks_complete() {
     let left: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != ".auger.lock")
+        // The checkpoint is what --resume continues from; nothing in it reads as a result.
+        .filter(|n| n != ".auger.lock" && n != "checkpoint")
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }

@@ -202,7 +202,12 @@ high = 0.055
             format!("stabilizer_positions_m = [{}]", positions.join(", ")),
         ),
     ] {
-        let (o, out) = common::sweep_text(dir.path(), name, &base.replace("LAYOUT", &layout), &[]);
+        let (o, out) = common::sweep_text(
+            dir.path(),
+            name,
+            &base.replace("LAYOUT", &layout),
+            &["--csv"],
+        );
         assert_ok(&o);
         let csv = std::fs::read_to_string(out.join("instances.csv")).unwrap();
         // Every column but spacing_m ("4" against "positions").

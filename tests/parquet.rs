@@ -23,7 +23,7 @@ fn pyarrow_reads_the_csvs_rows_with_nulls_for_diverged_instances() {
                 [overrides]\nduration_s = 1.2\nsettle_s = 0.2\n\
                 [grid]\nwall_stiffness_per_hardness_n_per_m = [4.0e6, 1.0e10]\n\
                 [random.hardness_f]\ndist = \"uniform\"\nlow = 2.5\nhigh = 4.5\n";
-    let (o, out) = sweep_text(dir.path(), "diverged", text, &[]);
+    let (o, out) = sweep_text(dir.path(), "diverged", text, &["--csv"]);
     assert_ok(&o);
     let test = "pyarrow_reads_the_csvs_rows_with_nulls_for_diverged_instances";
     let Some(v) = compare(test, &out) else {
@@ -47,7 +47,7 @@ fn a_larger_table_is_streamed_in_row_groups_under_half_a_kilobyte_a_rod() {
     );
     let text =
         format!("[sweep]\ninstances = 2100\nseed = 1\n{rods}[grid]\nhardness_f = [4.65, 2.7]\n");
-    let (o, out) = sweep_text(dir.path(), "large", &text, &[]);
+    let (o, out) = sweep_text(dir.path(), "large", &text, &["--csv"]);
     assert_ok(&o);
     let bytes = std::fs::metadata(out.join("instances.parquet"))
         .unwrap()

@@ -32,7 +32,7 @@ max_instances = 128
 "#;
 
 fn sweep(dir: &Path, name: &str, text: &str) -> (std::process::Output, std::path::PathBuf) {
-    common::sweep_text(dir, name, text, &[])
+    common::sweep_text(dir, name, text, &["--csv"])
 }
 
 fn json(path: &Path) -> serde_json::Value {
@@ -80,7 +80,7 @@ fn a_stop_at_n_is_the_one_round_run_of_n_bit_for_bit_and_meets_its_targets() {
                 .len(),
             1
         );
-        for file in ["results.json", "instances.csv"] {
+        for file in ["results.json", "instances.csv", "instances.parquet"] {
             assert_eq!(
                 std::fs::read(out.join(file)).unwrap(),
                 std::fs::read(single.join(file)).unwrap(),
@@ -201,7 +201,12 @@ fn a_sensitivity_sweep_stops_on_its_index_intervals_and_matches_the_one_round_de
     let one = text.replace("base_samples = 16", &format!("base_samples = {n}"));
     let (o, single) = sweep(dir.path(), "sens-single", &one);
     assert_ok(&o);
-    for file in ["sensitivity.json", "results.json", "instances.csv"] {
+    for file in [
+        "sensitivity.json",
+        "results.json",
+        "instances.csv",
+        "instances.parquet",
+    ] {
         assert_eq!(
             std::fs::read(out.join(file)).unwrap(),
             std::fs::read(single.join(file)).unwrap(),

@@ -146,7 +146,7 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
     let st = auger()
         .arg("sweep")
         .arg(&file)
-        .arg("--out")
+        .args(["--csv", "--out"])
         .arg(&whole)
         .output()
         .unwrap();
@@ -168,15 +168,45 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
         );
         shard_dirs.push(d);
     }
+    // Given in any order: here last to first.
     let merged = dir.path().join("merged");
     let st = auger()
         .arg("merge")
-        .args(&shard_dirs)
-        .arg("--out")
+        .args(shard_dirs.iter().rev())
+        .args(["--csv", "--out"])
         .arg(&merged)
         .output()
         .unwrap();
     common::assert_ok(&st);
+    // One shard: the whole run's own folder merges into itself.
+    let single = dir.path().join("single");
+    common::assert_ok(
+        &auger()
+            .arg("merge")
+            .arg(&whole)
+            .args(["--csv", "--out"])
+            .arg(&single)
+            .output()
+            .unwrap(),
+    );
+    for name in [
+        "instances.parquet",
+        "manifest.json",
+        "results.json",
+        "instances.csv",
+    ] {
+        let w = std::fs::read(whole.join(name)).unwrap();
+        assert_eq!(
+            w,
+            std::fs::read(single.join(name)).unwrap(),
+            "{name}: 1 shard"
+        );
+        assert_eq!(
+            w,
+            std::fs::read(merged.join(name)).unwrap(),
+            "{name}: 3 shards"
+        );
+    }
     let a = std::fs::read(whole.join("results.json")).unwrap();
     let b = std::fs::read(merged.join("results.json")).unwrap();
     // results.json is the typed SweepResults: it reads back into the struct, which writes the

@@ -6,10 +6,12 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::fit::{exponential_fit, ExpFit};
+use crate::analysis::fit::{ExpFit, FitPasses};
+use crate::analysis::source::{RecordSource, TableSource};
 use crate::analysis::spacing::{study, SpacingCell, SpacingStudy};
-use crate::analysis::stats::{summarise, Summary};
-use crate::observe::PointObservables;
+use crate::analysis::stats::Summary;
+use crate::analysis::streamed::Summaries;
+use crate::error::Result;
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::InstanceRecord;
 
@@ -107,51 +109,104 @@ pub struct SweepResults {
     pub spacing_study: Vec<SpacingStudy>,
 }
 
-/// The statistics of the complete per-instance table. Diverged instances are left out of every
-/// statistic and fit; the spacing study counts them as exceeding.
+/// The statistics of a complete set of records in memory (`analyse_table` over them).
 pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> SweepResults {
+    analyse_table(plan, &RecordSource::new(plan, records)).expect("records in memory read")
+}
+
+/// The per-point statistics `results.json` gives, in its order.
+const SUMMARISED: [&str; 4] = [
+    "max_radius_mm",
+    "peak_axial_velocity_mm_s",
+    "contact_fraction",
+    "impacts",
+];
+
+/// The statistics of the complete instance table, read from `source` column by column over
+/// passes (`analysis::streamed`): exact, and in memory that does not grow with the rods.
+/// Diverged instances are left out of every statistic and fit; the spacing study counts them
+/// as exceeding.
+pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<SweepResults> {
+    let table = source.table();
     let points = &plan.base.measure_points_m;
+    let (n_points, n_groups) = (points.len(), plan.groups.len());
     let limit = plan.spacing.radius_limit_mm;
-    let mut by_group: Vec<Vec<&InstanceRecord>> = vec![vec![]; plan.groups.len()];
-    for r in records {
-        by_group[r.group].push(r);
+    let column = |name: &str| table.position(name).expect("a column of the table");
+    // Sample (j, g): column j of `summarised` over group g's healthy rods.
+    let mut summarised: Vec<usize> = vec![];
+    for field in SUMMARISED {
+        summarised.extend((0..n_points).map(|k| table.point_column(k, field)));
     }
-    let mut groups = vec![];
-    let mut cells = vec![];
-    for (g, (group, all)) in plan.groups.iter().zip(&by_group).enumerate() {
-        let rec: Vec<&InstanceRecord> = all
-            .iter()
-            .copied()
-            .filter(|r| !r.observables.diverged())
-            .collect();
-        let per = |f: fn(&PointObservables) -> f64| -> Vec<Summary> {
-            (0..points.len())
-                .map(|k| {
-                    let column: Vec<f64> =
-                        rec.iter().map(|r| f(&r.observables.points[k])).collect();
-                    summarise(&column)
-                })
-                .collect()
-        };
-        let radius = per(|o| o.max_radius_mm);
-        let (mut d, mut r) = (vec![], vec![]);
-        for rr in &rec {
-            for (k, y) in points.iter().enumerate() {
-                d.push(*y);
-                r.push(rr.observables.points[k].max_radius_mm);
+    let any = column("max_radius_any_mm");
+    summarised.push(any);
+    let diverged_at = column("diverged_at_s");
+    let mut wanted = summarised.clone();
+    wanted.push(diverged_at);
+    let mut summaries = Summaries::new(summarised.len() * n_groups);
+    let mut fits = vec![FitPasses::default(); n_groups];
+    let mut counted = vec![0u64; n_groups];
+    let mut diverged = vec![0u64; n_groups];
+    let mut exceeding = vec![0u64; n_groups];
+    let mut first = true;
+    while first || summaries.needs_pass() || fits.iter().any(FitPasses::needs_pass) {
+        let summarising = summaries.needs_pass();
+        let fitting: Vec<bool> = fits.iter().map(FitPasses::needs_pass).collect();
+        source.scan(&wanted, &mut |rows| {
+            let group = rows.columns[1].ints();
+            let values: Vec<&[Option<f64>]> = summarised
+                .iter()
+                .map(|&c| rows.columns[c].reals())
+                .collect();
+            let (div, any) = (rows.columns[diverged_at].reals(), rows.columns[any].reals());
+            for i in 0..rows.len() {
+                let g = group[i] as usize;
+                if first {
+                    counted[g] += 1;
+                    diverged[g] += div[i].is_some() as u64;
+                    // The predicate of `Observables::exceeds`, on the table's cells.
+                    exceeding[g] += (div[i].is_some() || any[i].is_some_and(|a| a > limit)) as u64;
+                }
+                if summarising {
+                    for (j, v) in values.iter().enumerate() {
+                        if let Some(v) = v[i] {
+                            summaries.feed(j * n_groups + g, v);
+                        }
+                    }
+                }
+                if fitting[g] && div[i].is_none() {
+                    // Every healthy (instance, point) pair, instance by instance.
+                    for (k, y) in points.iter().enumerate() {
+                        fits[g].feed(*y, values[k][i].unwrap_or(f64::NAN));
+                    }
+                }
+            }
+            Ok(())
+        })?;
+        first = false;
+        if summarising {
+            summaries.end_pass();
+        }
+        for (f, fitting) in fits.iter_mut().zip(fitting) {
+            if fitting {
+                f.end_pass();
             }
         }
-        let any: Vec<f64> = rec
-            .iter()
-            .map(|r| r.observables.max_radius_any_mm)
-            .collect();
-        // A diverged rod counts as exceeding: the conservative choice (only reached with
-        // allow_diverged; otherwise no results are written).
-        let exceeding = all.iter().filter(|r| r.observables.exceeds(limit)).count() as u64;
+    }
+    let summaries = summaries.finish();
+    let sample = |j: usize, g: usize| summaries[j * n_groups + g].clone();
+    let per_point = |field: usize, g: usize| -> Vec<Summary> {
+        (0..n_points)
+            .map(|k| sample(field * n_points + k, g))
+            .collect()
+    };
+    let mut groups = vec![];
+    let mut cells = vec![];
+    for (g, group) in plan.groups.iter().enumerate() {
+        let radius = per_point(0, g);
         cells.push(SpacingCell {
             spacing_m: group.params.stabilizer_spacing_m,
-            exceeding,
-            counted: all.len() as u64,
+            exceeding: exceeding[g],
+            counted: counted[g],
             // NaN where every rod diverged: the jump rule then finds no jump.
             mean_max_radius_mm: radius.iter().map(|s| s.mean).collect(),
         });
@@ -160,26 +215,26 @@ pub fn analyse(plan: &SweepPlan, records: &[InstanceRecord]) -> SweepResults {
             spacing_m: group.params.stabilizer_spacing_m,
             stabilizer_positions_m: group.params.stabilizer_positions_m.clone(),
             grid: group.values.iter().cloned().collect(),
-            instances: all.len(),
-            diverged: all.len() - rec.len(),
+            instances: counted[g] as usize,
+            diverged: diverged[g] as usize,
             measure_points_m: points.clone(),
             max_radius_mm: PerPoint::of(&radius),
-            peak_axial_velocity_mm_s: PerPoint::of(&per(|o| o.peak_axial_velocity_mm_s)),
-            contact_fraction: PerPoint::of(&per(|o| o.contact_fraction)),
-            impacts: PerPoint::of(&per(|o| o.impacts)),
-            max_radius_any_mm: PerPoint::of(&[summarise(&any)]),
-            fit: exponential_fit(&d, &r),
+            peak_axial_velocity_mm_s: PerPoint::of(&per_point(1, g)),
+            contact_fraction: PerPoint::of(&per_point(2, g)),
+            impacts: PerPoint::of(&per_point(3, g)),
+            max_radius_any_mm: PerPoint::of(&[sample(SUMMARISED.len() * n_points, g)]),
+            fit: fits[g].finish(),
         });
     }
-    SweepResults {
+    Ok(SweepResults {
         fingerprint: plan.fingerprint.clone(),
         seed: plan.seed,
-        instances: records.len(),
-        diverged: records.iter().filter(|r| r.observables.diverged()).count(),
+        instances: counted.iter().sum::<u64>() as usize,
+        diverged: diverged.iter().sum::<u64>() as usize,
         random: plan.random.iter().map(|(n, _)| n.clone()).collect(),
         groups,
         spacing_study: spacing_studies(plan, cells),
-    }
+    })
 }
 
 /// One study per combination of every grid axis other than `stabilizer_spacing_m` (hardness

@@ -4,5 +4,7 @@ pub mod ensemble;
 pub mod fit;
 pub mod sequential;
 pub mod sobol;
+pub mod source;
 pub mod spacing;
 pub mod stats;
+pub mod streamed;

@@ -20,47 +20,86 @@ pub struct Summary {
 
 /// Linear-interpolated quantile of sorted data (type 7).
 pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
+    quantile_at(sorted.len(), q, &|i| sorted[i])
+}
+
+/// `quantile_sorted` of n values whose i-th smallest is `x(i)`: one formula for a sorted
+/// slice and for order statistics selected from a stream (`analysis::streamed`).
+fn quantile_at(n: usize, q: f64, x: &dyn Fn(usize) -> f64) -> f64 {
+    if n == 0 {
         return f64::NAN;
     }
-    let h = (sorted.len() - 1) as f64 * q;
+    let h = (n - 1) as f64 * q;
     let lo = h.floor() as usize;
-    let hi = (lo + 1).min(sorted.len() - 1);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+    let hi = (lo + 1).min(n - 1);
+    let (a, b) = (x(lo), x(hi));
+    a + (h - lo as f64) * (b - a)
 }
 
 /// SE of quantile q: half the distance between the order statistics at n·q ± √(n·q(1−q)).
-fn quantile_se(sorted: &[f64], q: f64) -> f64 {
-    let n = sorted.len() as f64;
-    if n < 2.0 {
+fn quantile_se_at(n: usize, q: f64, x: &dyn Fn(usize) -> f64) -> f64 {
+    let nf = n as f64;
+    if nf < 2.0 {
         return f64::NAN;
     }
-    let spread = (n * q * (1.0 - q)).sqrt() / n;
-    0.5 * (quantile_sorted(sorted, (q + spread).min(1.0))
-        - quantile_sorted(sorted, (q - spread).max(0.0)))
+    let spread = (nf * q * (1.0 - q)).sqrt() / nf;
+    0.5 * (quantile_at(n, (q + spread).min(1.0), x) - quantile_at(n, (q - spread).max(0.0), x))
 }
 
-pub fn summarise(values: &[f64]) -> Summary {
-    let n = values.len() as f64;
-    let mut sorted = values.to_vec();
-    sorted.sort_by(|a, b| a.total_cmp(b));
-    let mean = values.iter().sum::<f64>() / n;
-    let var = if values.len() > 1 {
-        values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+/// The sum in order from −0.0, as `Iterator::sum` adds: the streamed and in-memory means agree
+/// to the bit.
+pub fn sum_in_order(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(-0.0, |a, b| a + b)
+}
+
+/// The summary of n values from their mean, their sum of squared deviations from it, and
+/// their order statistics (`x(i)`: the i-th smallest).
+pub fn summary_from(
+    n: usize,
+    mean: f64,
+    squared_deviations: f64,
+    x: &dyn Fn(usize) -> f64,
+) -> Summary {
+    let var = if n > 1 {
+        squared_deviations / (n as f64 - 1.0)
     } else {
         0.0
     };
     Summary {
         mean,
         std: var.sqrt(),
-        p5: quantile_sorted(&sorted, 0.05),
-        p50: quantile_sorted(&sorted, 0.5),
-        p95: quantile_sorted(&sorted, 0.95),
-        mean_se: (var / n).sqrt(),
-        p5_se: quantile_se(&sorted, 0.05),
-        p50_se: quantile_se(&sorted, 0.5),
-        p95_se: quantile_se(&sorted, 0.95),
+        p5: quantile_at(n, 0.05, x),
+        p50: quantile_at(n, 0.5, x),
+        p95: quantile_at(n, 0.95, x),
+        mean_se: (var / n as f64).sqrt(),
+        p5_se: quantile_se_at(n, 0.05, x),
+        p50_se: quantile_se_at(n, 0.5, x),
+        p95_se: quantile_se_at(n, 0.95, x),
     }
+}
+
+/// The ranks (0-based, ascending, without repeats) whose order statistics `summary_from` reads
+/// for n values.
+pub fn ranks_read(n: usize) -> Vec<usize> {
+    let read = std::cell::RefCell::new(std::collections::BTreeSet::new());
+    summary_from(n, 0.0, 0.0, &|i| {
+        read.borrow_mut().insert(i);
+        0.0
+    });
+    read.into_inner().into_iter().collect()
+}
+
+pub fn summarise(values: &[f64]) -> Summary {
+    let n = values.len();
+    let mean = sum_in_order(values.iter().copied()) / n as f64;
+    let deviations = if n > 1 {
+        sum_in_order(values.iter().map(|v| (v - mean).powi(2)))
+    } else {
+        0.0
+    };
+    let mut sorted = values.to_vec();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    summary_from(n, mean, deviations, &|i| sorted[i])
 }
 
 /// Wilson score interval (95 %) for k successes in n trials.

@@ -113,10 +113,13 @@ pub fn run(a: SlurmArgs) -> Result<()> {
          # One shard of {file} per array task (written by auger slurm).\n\
          #SBATCH --job-name=auger-shard\n\
          #SBATCH --output={logs}/shard-%a.out\n\
+         #SBATCH --open-mode=append\n\
+         # A preempted or failed node's task is requeued; --resume continues from its checkpoint.\n\
+         #SBATCH --requeue\n\
          set -euo pipefail\n\
          i=$SLURM_ARRAY_TASK_ID\n\
          exec {exe} sweep {file_q} --shard \"$i/{n}\" --backend {backend} --threads {threads} \
-         --expect-fingerprint {fp} --out {shards_q}/shard-\"$i\"\n",
+         --expect-fingerprint {fp} --resume --out {shards_q}/shard-\"$i\"\n",
         file = file.display(),
         logs = out.join("logs").display(),
         exe = quote(&exe.to_string_lossy()),

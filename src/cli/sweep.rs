@@ -5,12 +5,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Result};
 
+use auger::analysis::source::FileSource;
 use auger::backend::BackendChoice;
+use auger::report::manifest::{Manifest, MANIFEST, PART};
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, results};
 use auger::sweep::estimate;
 use auger::sweep::stopping::{self, Stopping};
-use auger::sweep::{self, run, Shard, SweepPlan};
+use auger::sweep::{self, stream, Shard, SweepPlan};
 
 #[derive(clap::Args, Debug)]
 pub struct SweepArgs {
@@ -31,6 +33,16 @@ pub struct SweepArgs {
     /// Output folder, owned by this run (earlier outputs in it are removed at start).
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
+    /// Continue a run killed or preempted in OUT from its last finished chunk (its
+    /// checkpoint); the outputs equal an uninterrupted run's. Without a checkpoint it starts.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also write instances.csv (the table is always written as instances.parquet).
+    #[arg(long)]
+    pub csv: bool,
+    /// Instances per checkpointed chunk [default: 16384 on the CPU, 131072 on a GPU].
+    #[arg(long)]
+    pub checkpoint_every: Option<u32>,
     /// Refuse unless the file's fingerprint is this (what `auger slurm` submitted).
     #[arg(long, hide = true)]
     pub expect_fingerprint: Option<String>,
@@ -38,12 +50,16 @@ pub struct SweepArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
-    /// Shard folders, each holding one shard.json of the same sweep.
+    /// Shard folders, each holding the manifest.json and instances.parquet of one shard of
+    /// the same sweep.
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
-    /// Output folder for results.json, instances.csv and the plots.
+    /// Output folder for results.json, instances.parquet and the plots.
     #[arg(long)]
     pub out: PathBuf,
+    /// Also write instances.csv.
+    #[arg(long)]
+    pub csv: bool,
 }
 
 pub fn run(a: SweepArgs) -> Result<()> {
@@ -72,6 +88,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
         file.sweep.instances = n as i64;
         plan = SweepPlan::new(file)?;
     }
+    if a.checkpoint_every == Some(0) {
+        bail!("invalid --checkpoint-every = 0: expected at least 1 instance per chunk");
+    }
     let stopping = Stopping::of(&plan.file, plan.base.measure_points_m.len())?;
     if stopping.is_some() && shard.count > 1 {
         bail!(
@@ -80,93 +99,42 @@ pub fn run(a: SweepArgs) -> Result<()> {
             shard.count
         );
     }
+    if stopping.is_some() && a.resume {
+        bail!("invalid --resume: a [stopping] sweep holds its rounds in memory and cannot resume; run it again");
+    }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
-    let (plan, records, range, wall, stop_report) = match &stopping {
+    let (plan, stop_report) = match &stopping {
         Some(stop) => {
-            // Memory for the cap, before anything runs.
-            let groups = plan.groups.len() as u64;
-            if groups * stop.max_instances as u64 > u32::MAX as u64 {
-                bail!(
-                    "invalid stopping.max_instances = {}: that many rods for each of {groups} grid points is more than 2^32 instances in all",
-                    stop.max_instances
-                );
-            }
-            let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
-            let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, &engine);
-            if let Some((need, have)) = estimate.shortfall() {
-                bail!(
-                    "invalid stopping.max_instances = {}: at the cap the sweep needs about {need:.1} GB of memory, this machine has {have:.1} GB available; lower the cap",
-                    stop.max_instances
-                );
-            }
-            let start = std::time::Instant::now();
-            let (plan, records, report) =
-                stopping::run(&plan.file, stop, &engine, &mut |plan, records, report| {
-                    let r = report.rounds.last().expect("a round");
-                    eprintln!("round {}: {r}: running on", report.rounds.len());
-                    // The last complete round, labelled as partial: not results.json.
-                    let partial = serde_json::json!({
-                        "final": false,
-                        "stopping": report,
-                        "results": auger::analysis::ensemble::analyse(plan, records),
-                    });
-                    atomic::write_json(&out.join("round.json"), &partial)
-                })?;
-            let range = 0..plan.total_instances();
-            (
-                plan,
-                records,
-                range,
-                start.elapsed().as_secs_f64(),
-                Some(report),
-            )
+            let (plan, report) = run_stopping(&plan, stop, &engine, &out)?;
+            (plan, Some(report))
         }
         None => {
-            let total = plan.total_instances();
-            let range = shard.range(total);
-            let (records, wall) = run_fixed(&plan, range.clone(), &engine)?;
-            (plan, records, range, wall, None)
+            run_fixed(&plan, shard, &engine, &out, &a)?;
+            (plan, None)
         }
     };
-    let count = (range.end - range.start) as u64;
-    let total = plan.total_instances();
-    let shard_file = results::ShardFile {
-        fingerprint: plan.fingerprint.clone(),
-        sweep: plan.file.clone(),
-        shard,
-        total_instances: total,
-        first: range.start,
-        end: range.end,
-        records,
-        checksum: String::new(),
-    }
-    .seal();
-    atomic::write_json(&out.join("shard.json"), &shard_file)?;
-    let steps = plan.base.steps() as f64 * count as f64;
-    eprintln!(
-        "ran {count} instances ({} steps each) in {wall:.2} s: {:.3e} instance-steps/s on the {} backend ({})",
-        plan.base.steps(),
-        steps / wall,
-        engine.kind(),
-        engine.device()
-    );
-    let diverged = results::diverged_report(&plan, &shard_file.records);
+    let source = FileSource::open(&plan, &out.join(PART))?;
+    let diverged = results::diverged_report(&plan, &source)?;
     if let Some(report) = &diverged {
         if !plan.file.sweep.allow_diverged {
-            results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
+            if a.csv {
+                results::write_instances_csv(&out.join("instances.csv"), &source)?;
+            }
             bail!(
-                "{report}; instances.csv marks them (diverged_at_s) and no results.json was written; set [sweep] allow_diverged = true to count them as exceeding and leave them out of the statistics"
+                "{report}; instances.parquet marks them (diverged_at_s) and no results.json was written; set [sweep] allow_diverged = true to count them as exceeding and leave them out of the statistics"
             );
         }
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
     }
+    drop(source);
     if shard.count == 1 {
         if let Some(report) = &stop_report {
             atomic::write_json(&out.join("stopping.json"), report)?;
             let _ = std::fs::remove_file(out.join("round.json"));
         }
-        let done = results::write_complete(&out.path, &plan, &shard_file.records)?;
+        let done = results::write_complete(&out.path, &plan, a.csv)?;
+        stream::remove_checkpoint(&out.path)?;
         print_summary(&plan, &done, &out.path);
         if let Some(report) = &stop_report {
             let last = report.rounds.last().expect("a round");
@@ -177,12 +145,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
             );
         }
     } else {
-        results::write_instances_csv(&out.join("instances.csv"), &plan, &shard_file.records)?;
-        auger::report::parquet::write_instances_parquet(
-            &out.join("instances.parquet"),
-            &plan,
-            &shard_file.records,
-        )?;
+        if a.csv {
+            let source = FileSource::open(&plan, &out.join(PART))?;
+            results::write_instances_csv(&out.join("instances.csv"), &source)?;
+        }
+        stream::remove_checkpoint(&out.path)?;
         println!(
             "shard {}/{} written to {}; merge all shards with `auger merge`",
             shard.index,
@@ -193,22 +160,86 @@ pub fn run(a: SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// A fixed-size sweep (or shard): the estimate, the checks, then one run with progress.
+/// A `[stopping]` sweep: rounds in memory (its cap was checked against this machine's memory),
+/// then its table written whole.
+fn run_stopping(
+    plan: &SweepPlan,
+    stop: &Stopping,
+    engine: &auger::backend::Engine,
+    out: &OutDir,
+) -> Result<(SweepPlan, stopping::StoppingReport)> {
+    // Memory for the cap, before anything runs.
+    let groups = plan.groups.len() as u64;
+    if groups * stop.max_instances as u64 > u32::MAX as u64 {
+        bail!(
+            "invalid stopping.max_instances = {}: that many rods for each of {groups} grid points is more than 2^32 instances in all",
+            stop.max_instances
+        );
+    }
+    let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
+    let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, engine);
+    if let Some((need, have)) = estimate.shortfall() {
+        bail!(
+            "invalid stopping.max_instances = {}: at the cap the sweep needs about {need:.1} GB of memory, this machine has {have:.1} GB available; lower the cap",
+            stop.max_instances
+        );
+    }
+    let start = std::time::Instant::now();
+    let (plan, records, report) =
+        stopping::run(&plan.file, stop, engine, &mut |plan, records, report| {
+            let r = report.rounds.last().expect("a round");
+            eprintln!("round {}: {r}: running on", report.rounds.len());
+            // The last complete round, labelled as partial: not results.json.
+            let partial = serde_json::json!({
+                "final": false,
+                "stopping": report,
+                "results": auger::analysis::ensemble::analyse(plan, records),
+            });
+            atomic::write_json(&out.join("round.json"), &partial)
+        })?;
+    let wall = start.elapsed().as_secs_f64();
+    report_speed(&plan, records.len() as u64, wall, engine);
+    results::write_table(&out.path, &plan, &records)?;
+    let manifest = Manifest::of_part(
+        &plan,
+        Shard { index: 0, count: 1 },
+        0..plan.total_instances(),
+        &out.path,
+    )?;
+    atomic::write_json(&out.join(MANIFEST), &manifest)?;
+    Ok((plan, report))
+}
+
+fn report_speed(plan: &SweepPlan, count: u64, wall: f64, engine: &auger::backend::Engine) {
+    let steps = plan.base.steps() as f64 * count as f64;
+    eprintln!(
+        "ran {count} instances ({} steps each) in {wall:.2} s: {:.3e} instance-steps/s on the {} backend ({})",
+        plan.base.steps(),
+        steps / wall,
+        engine.kind(),
+        engine.device()
+    );
+}
+
+/// A fixed-size sweep (or shard): the estimate, then the streamed run with progress, its
+/// table and manifest in `out`.
 fn run_fixed(
     plan: &SweepPlan,
-    range: std::ops::Range<u32>,
+    shard: Shard,
     engine: &auger::backend::Engine,
-) -> Result<(Vec<run::InstanceRecord>, f64)> {
+    out: &OutDir,
+    a: &SweepArgs,
+) -> Result<()> {
+    let range = shard.range(plan.total_instances());
     let count = (range.end - range.start) as u64;
+    let chunk = a
+        .checkpoint_every
+        .unwrap_or_else(|| stream::default_chunk(engine));
     // Memory first: it is refused before the instances are drawn and checked.
-    let estimate = estimate::of_sweep(plan, count, engine);
+    let estimate = estimate::of_streamed(plan, count, chunk as u64, engine);
     estimate.check()?;
     if estimate.worth_printing() {
         eprintln!("{estimate}");
-    }
-    let prepared = run::prepare(plan, range.clone())?;
-    for w in &prepared.warnings {
-        eprintln!("warning: {w}");
     }
     let start = std::time::Instant::now();
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -234,25 +265,48 @@ fn run_fixed(
             }
         }
     };
-    let records = run::run_prepared(plan, prepared, engine, &progress)?;
+    let opts = stream::Options {
+        shard,
+        resume: a.resume,
+        chunk,
+    };
+    let warn = |w: &str| eprintln!("warning: {w}");
+    let done = stream::run(plan, engine, &out.path, &opts, &warn, &progress)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok((records, start.elapsed().as_secs_f64()))
+    if done.resumed > 0 {
+        eprintln!(
+            "resumed: {} of {count} instances were done in {}",
+            done.resumed,
+            out.join(stream::CHECKPOINT).display()
+        );
+    }
+    report_speed(plan, done.ran, done.wall_s, engine);
+    let manifest = Manifest::of_part(plan, shard, range, &out.path)?;
+    atomic::write_json(&out.join(MANIFEST), &manifest)?;
+    Ok(())
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {
-    let (dirs, out) = (&a.dirs, a.out.as_path());
-    let (file, records) = results::merge_shards(None, dirs)?;
-    let plan = SweepPlan::new(file)?;
-    let out = OutDir::claim(out)?;
-    if let Some(report) = results::diverged_report(&plan, &records) {
+    let out = OutDir::claim(&a.out)?;
+    let plan = results::merge_shards(&a.dirs, &out.path)?;
+    let manifest = Manifest::of_part(
+        &plan,
+        Shard { index: 0, count: 1 },
+        0..plan.total_instances(),
+        &out.path,
+    )?;
+    atomic::write_json(&out.join(MANIFEST), &manifest)?;
+    let source = FileSource::open(&plan, &out.join(PART))?;
+    if let Some(report) = results::diverged_report(&plan, &source)? {
         if !plan.file.sweep.allow_diverged {
             bail!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them");
         }
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
     }
-    let done = results::write_complete(&out.path, &plan, &records)?;
+    drop(source);
+    let done = results::write_complete(&out.path, &plan, a.csv)?;
     print_summary(&plan, &done, &out.path);
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Output files: JSON summaries, CSV tables and SVG plots, each written atomically.
 
 pub mod atomic;
+pub mod manifest;
 pub mod optimize;
 pub mod outdir;
 pub mod parquet;

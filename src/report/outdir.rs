@@ -19,6 +19,7 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "instances.csv",
     "instances.parquet",
     "shard.json",
+    "manifest.json",
     "summary.json",
     "timeseries.csv",
     "trails.svg",

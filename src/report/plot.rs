@@ -571,28 +571,41 @@ pub fn lines(
     })
 }
 
-/// A histogram of `values` in `bins` bins.
-pub fn histogram(
-    path: &Path,
-    title: &str,
-    x_desc: &str,
-    values: &[f64],
-    bins: usize,
-) -> Result<()> {
-    svg_file(path, (560, 380), |root| {
-        let lo = values.iter().copied().fold(f64::MAX, f64::min);
-        let hi = values.iter().copied().fold(f64::MIN, f64::max);
-        let (lo, hi) = if values.is_empty() || lo >= hi {
-            (0.0, 1.0)
-        } else {
-            (lo, hi)
+/// Counts in equal bins over a range, filled value by value (a table's column streamed).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Binned {
+    pub lo: f64,
+    pub hi: f64,
+    pub counts: Vec<usize>,
+}
+
+impl Binned {
+    /// Bins over `range` (the values' least and greatest; None, or one value: 0..1).
+    pub fn new(range: Option<(f64, f64)>, bins: usize) -> Self {
+        let (lo, hi) = match range {
+            Some((lo, hi)) if lo < hi => (lo, hi),
+            _ => (0.0, 1.0),
         };
-        let w = (hi - lo) / bins as f64;
-        let mut counts = vec![0usize; bins];
-        for &v in values {
-            let k = (((v - lo) / w) as usize).min(bins - 1);
-            counts[k] += 1;
+        Binned {
+            lo,
+            hi,
+            counts: vec![0; bins.max(1)],
         }
+    }
+
+    pub fn add(&mut self, v: f64) {
+        let bins = self.counts.len();
+        let w = (self.hi - self.lo) / bins as f64;
+        let k = (((v - self.lo) / w) as usize).min(bins - 1);
+        self.counts[k] += 1;
+    }
+}
+
+/// A histogram of binned counts.
+pub fn histogram(path: &Path, title: &str, x_desc: &str, binned: &Binned) -> Result<()> {
+    svg_file(path, (560, 380), |root| {
+        let (lo, hi, counts) = (binned.lo, binned.hi, &binned.counts);
+        let w = (hi - lo) / counts.len() as f64;
         let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 16))

@@ -1,193 +1,164 @@
-//! A sweep's outputs: `results.json` (per group statistics and the spacing study), `shard.json`
-//! (the per-instance table that merges exactly), `instances.csv` and the SVG plots.
+//! A sweep's outputs from its instance table: `results.json` (per group statistics and the
+//! spacing study), `instances.csv` on request, the SVG plots; and the merge of shards' tables.
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::analysis::ensemble::{analyse, SweepResults};
+use crate::analysis::ensemble::{analyse_table, SweepResults};
+use crate::analysis::source::{read_records, FileSource, TableSource};
 use crate::error::{Error, Result};
+use crate::report::manifest::{Manifest, MANIFEST, PART};
+use crate::report::parquet::{TableReader, TableWriter, ROWS_PER_GROUP};
+use crate::report::table::InstanceTable;
 use crate::report::{atomic, plot};
-use crate::sweep::plan::{Shard, SweepPlan};
+use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::InstanceRecord;
 
-/// What one shard (or a whole run) leaves behind to be merged.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct ShardFile {
-    pub fingerprint: String,
-    /// The sweep file itself, so a merge rebuilds the plan without it.
-    pub sweep: crate::sweep::schema::SweepFile,
-    pub shard: Shard,
-    pub total_instances: u32,
-    pub first: u32,
-    pub end: u32,
-    pub records: Vec<InstanceRecord>,
-    /// SHA-256 of this file's content with this field empty: an edited or truncated shard
-    /// is refused by `auger merge`.
-    #[serde(default)]
-    pub checksum: String,
-}
-
-impl ShardFile {
-    /// The checksum of everything but the checksum itself: the compact JSON with the field
-    /// empty, streamed into the hash (no copy of the records, no text of them in memory).
-    pub fn content_checksum(&mut self) -> String {
-        use sha2::Digest;
-        /// `io::Write` into the hash.
-        struct Hashing(sha2::Sha256);
-        impl std::io::Write for Hashing {
-            fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
-                self.0.update(bytes);
-                Ok(bytes.len())
-            }
-            fn flush(&mut self) -> std::io::Result<()> {
-                Ok(())
-            }
-        }
-        let kept = std::mem::take(&mut self.checksum);
-        let mut hashing = Hashing(sha2::Sha256::new());
-        serde_json::to_writer(&mut hashing, &*self).expect("shard serialises");
-        self.checksum = kept;
-        hashing
-            .0
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect()
-    }
-
-    /// Sets the checksum; call last before writing.
-    pub fn seal(mut self) -> Self {
-        self.checksum = self.content_checksum();
-        self
-    }
-
-    /// Every field checked against the sweep it names; the error names the problem.
-    fn validate(&mut self) -> std::result::Result<SweepPlan, String> {
-        let content = self.content_checksum();
-        if self.checksum != content {
-            return Err("its content changed after it was written (checksum mismatch)".into());
-        }
-        let plan = SweepPlan::new(self.sweep.clone()).map_err(|e| format!("its sweep: {e}"))?;
-        if plan.fingerprint != self.fingerprint {
-            return Err(format!(
-                "its fingerprint {} is not its sweep's {}",
-                self.fingerprint, plan.fingerprint
-            ));
-        }
-        let total = plan.total_instances();
-        if self.total_instances != total {
-            return Err(format!(
-                "total_instances = {} but its sweep has {total}",
-                self.total_instances
-            ));
-        }
-        if self.shard.count == 0 || self.shard.index >= self.shard.count {
-            return Err(format!(
-                "shard = {}/{} is not i/n with i < n",
-                self.shard.index, self.shard.count
-            ));
-        }
-        let range = self.shard.range(total);
-        if (self.first, self.end) != (range.start, range.end) {
-            return Err(format!(
-                "instances {}..{} but shard {}/{} holds {}..{}",
-                self.first, self.end, self.shard.index, self.shard.count, range.start, range.end
-            ));
-        }
-        if self.records.len() != range.len() {
-            return Err(format!(
-                "{} records for {} instances",
-                self.records.len(),
-                range.len()
-            ));
-        }
-        let points = plan.base.measure_points_m.len();
-        for (r, index) in self.records.iter().zip(range) {
-            let bad = if r.index != index {
-                Some(format!("record index {} where {index} belongs", r.index))
-            } else if r.group != plan.group_of(index) {
-                Some(format!(
-                    "group = {} (it is {})",
-                    r.group,
-                    plan.group_of(index)
-                ))
-            } else if r.drawn.len() != plan.random.len() {
-                Some(format!("{} drawn values", r.drawn.len()))
-            } else if r.observables.points.len() != points {
-                Some(format!("{} measure points", r.observables.points.len()))
-            } else {
-                None
-            };
-            if let Some(why) = bad {
-                return Err(format!("instance {index}: {why}"));
-            }
-        }
-        Ok(plan)
-    }
-}
-
-/// How many of `records` diverged, and a one-line account of them (per group, and the first).
-pub fn diverged_report(plan: &SweepPlan, records: &[InstanceRecord]) -> Option<String> {
-    let bad: Vec<&InstanceRecord> = records
+/// How many instances of the table diverged, and a one-line account of them (per group, and
+/// the first).
+pub fn diverged_report(plan: &SweepPlan, source: &dyn TableSource) -> Result<Option<String>> {
+    let table = source.table();
+    let at = table
+        .position("diverged_at_s")
+        .expect("the divergence column");
+    let drawn: Vec<usize> = plan
+        .random
         .iter()
-        .filter(|r| r.observables.diverged())
+        .map(|(n, _)| table.position(n).expect("a drawn column"))
         .collect();
-    let first = bad.first()?;
+    let mut wanted = drawn.clone();
+    wanted.push(at);
     let mut per_group = std::collections::BTreeMap::<usize, usize>::new();
-    for r in &bad {
-        *per_group.entry(r.group).or_default() += 1;
-    }
+    let (mut rows_seen, mut first) = (0usize, None);
+    source.scan(&wanted, &mut |rows| {
+        let (index, group, div) = (
+            rows.indices(),
+            rows.columns[1].ints(),
+            rows.columns[at].reals(),
+        );
+        for i in 0..rows.len() {
+            if let Some(t) = div[i] {
+                *per_group.entry(group[i] as usize).or_default() += 1;
+                if first.is_none() {
+                    let d: Vec<f64> = drawn
+                        .iter()
+                        .map(|&c| rows.columns[c].reals()[i].unwrap_or(f64::NAN))
+                        .collect();
+                    first = Some((index[i] as u32, d, t));
+                }
+            }
+        }
+        rows_seen += rows.len();
+        Ok(())
+    })?;
+    let Some((index, drawn, t)) = first else {
+        return Ok(None);
+    };
     let groups: Vec<String> = per_group
         .iter()
         .map(|(g, n)| format!("{n} in group {g} ({})", plan.groups[*g].label()))
         .collect();
-    Some(format!(
-        "{} of {} instances diverged: {}; the first, instance {} ({}), at t = {:.4} s",
-        bad.len(),
-        records.len(),
+    Ok(Some(format!(
+        "{} of {rows_seen} instances diverged: {}; the first, instance {index} ({}), at t = {t:.4} s",
+        per_group.values().sum::<usize>(),
         groups.join(", "),
-        first.index,
-        plan.describe(first.index, &first.drawn),
-        first.observables.diverged_at_s.unwrap_or(f64::NAN)
-    ))
+        plan.describe(index, &drawn),
+    )))
 }
 
-/// `instances.csv`: the instance table (`report::table`), one row per instance.
-pub fn write_instances_csv(
-    path: &Path,
-    plan: &SweepPlan,
-    records: &[InstanceRecord],
-) -> Result<()> {
-    let table = crate::report::table::InstanceTable::new(plan);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let err = |e: csv::Error| Error::file(path.display(), e);
-    w.write_record(table.columns().iter().map(|(name, _)| name))
+/// `instances.csv` from the table, row group by row group.
+pub fn write_instances_csv(path: &Path, source: &FileSource) -> Result<()> {
+    let (pending, file) = atomic::Pending::begin(path)?;
+    let tmp = pending.tmp.clone();
+    let err = |e: csv::Error| Error::file(tmp.display(), e);
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    let columns = source.table().columns();
+    w.write_record(columns.iter().map(|(name, _)| name))
         .map_err(err)?;
-    for r in records {
-        w.write_record(table.row(r).iter().map(|c| c.csv()))
-            .map_err(err)?;
+    let reader = source.reader();
+    for g in 0..reader.row_groups() {
+        let rows = reader.read(g, None)?;
+        for i in 0..rows.len() {
+            w.write_record(rows.columns.iter().map(|c| c.csv(i)))
+                .map_err(err)?;
+        }
     }
-    atomic::write(
-        path,
-        &w.into_inner().map_err(|e| Error::file(path.display(), e))?,
-    )
+    let inner = w.into_inner().map_err(|e| Error::file(tmp.display(), e))?;
+    let file = inner
+        .into_inner()
+        .map_err(|e| Error::file(tmp.display(), e.error()))?;
+    file.sync_all().map_err(|e| Error::file(tmp.display(), e))?;
+    pending.commit()
 }
 
-/// All outputs of a complete set of records (`sensitivity.*` too, with `[sensitivity]`); `results.json` last, so it means "complete".
-pub fn write_complete(
-    dir: &Path,
+/// `instances.parquet` from records in memory (a stopping sweep's, which holds them).
+pub fn write_table(dir: &Path, plan: &SweepPlan, records: &[InstanceRecord]) -> Result<()> {
+    let table = InstanceTable::new(plan);
+    let mut w = TableWriter::create(&dir.join(PART), &table)?;
+    for chunk in records.chunks(ROWS_PER_GROUP as usize) {
+        w.append(table.rows(chunk))?;
+    }
+    w.finish()
+}
+
+/// The histogram of each healthy rod's peak axial velocity (its largest over the points), in
+/// two passes over the table: the range, then the counts.
+fn peak_velocity_histogram(
     plan: &SweepPlan,
-    records: &[InstanceRecord],
-) -> Result<Complete> {
-    write_instances_csv(&dir.join("instances.csv"), plan, records)?;
-    crate::report::parquet::write_instances_parquet(&dir.join("instances.parquet"), plan, records)?;
-    let sensitivity = crate::report::sensitivity::sensitivity_json(plan, records);
+    source: &dyn TableSource,
+    bins: usize,
+) -> Result<plot::Binned> {
+    let table = source.table();
+    let cols: Vec<usize> = (0..plan.base.measure_points_m.len())
+        .map(|k| table.point_column(k, "peak_axial_velocity_mm_s"))
+        .collect();
+    let each = |visit: &mut dyn FnMut(f64)| {
+        source.scan(&cols, &mut |rows| {
+            for i in 0..rows.len() {
+                let mut peak = None;
+                for &c in &cols {
+                    if let Some(v) = rows.columns[c].reals()[i] {
+                        peak = Some(peak.map_or(v, |p: f64| p.max(v)).max(0.0));
+                    }
+                }
+                if let Some(p) = peak {
+                    visit(p);
+                }
+            }
+            Ok(())
+        })
+    };
+    let (mut lo, mut hi, mut n) = (f64::MAX, f64::MIN, 0u64);
+    each(&mut |v| {
+        lo = lo.min(v);
+        hi = hi.max(v);
+        n += 1;
+    })?;
+    let mut binned = plot::Binned::new(if n == 0 { None } else { Some((lo, hi)) }, bins);
+    each(&mut |v| binned.add(v))?;
+    Ok(binned)
+}
+
+/// All outputs of a complete run from its `instances.parquet` in `dir` (`instances.csv` with
+/// `csv`, `sensitivity.*` with `[sensitivity]`); `results.json` last, so it means "complete".
+pub fn write_complete(dir: &Path, plan: &SweepPlan, csv: bool) -> Result<Complete> {
+    let source = FileSource::open(plan, &dir.join(PART))?;
+    if csv {
+        write_instances_csv(&dir.join("instances.csv"), &source)?;
+    }
+    let sensitivity = match plan.sensitivity {
+        // The design's rods, bounded by its size (at most 65 536 base rows).
+        Some(_) => {
+            let records = read_records(&source)?;
+            crate::report::sensitivity::sensitivity_json(plan, &records)
+        }
+        None => None,
+    };
     if let Some(s) = &sensitivity {
         crate::report::sensitivity::write(dir, s)?;
     }
-    let results = analyse(plan, records);
+    let results = analyse_table(plan, &source)?;
     for (g, group) in results.groups.iter().enumerate() {
         let r = &group.max_radius_mm;
         let fit = crate::analysis::fit::exponential_fit(&plan.base.measure_points_m, &r.mean);
@@ -221,22 +192,11 @@ pub fn write_complete(
         Some(plan.spacing.target_probability),
         &series,
     )?;
-    let peaks: Vec<f64> = records
-        .iter()
-        .map(|r| {
-            r.observables
-                .points
-                .iter()
-                .map(|p| p.peak_axial_velocity_mm_s)
-                .fold(0.0, f64::max)
-        })
-        .collect();
     plot::histogram(
         &dir.join("peak_axial_velocity.svg"),
         "peak axial vibration velocity",
         "mm/s",
-        &peaks,
-        30,
+        &peak_velocity_histogram(plan, &source, 30)?,
     )?;
     // Through a Value: its keys are sorted, as results.json has always had them.
     let value = serde_json::to_value(&results).expect("results serialise");
@@ -254,50 +214,41 @@ pub struct Complete {
     pub sensitivity: Option<Value>,
 }
 
-/// Reads shard folders, checks each shard (checksum, fingerprint, every field) and that they
-/// belong to one sweep and cover it, and returns the records.
-pub fn merge_shards(
-    plan_fingerprint: Option<&str>,
-    dirs: &[std::path::PathBuf],
-) -> Result<(crate::sweep::schema::SweepFile, Vec<InstanceRecord>)> {
+/// Reads shard folders, checks each manifest and part (checksum, fingerprint, every field),
+/// that they belong to one sweep and cover it, then streams the parts in index order into
+/// `out/instances.parquet`, checking every row's index and group: returns the sweep.
+pub fn merge_shards(dirs: &[std::path::PathBuf], out: &Path) -> Result<SweepPlan> {
     let dirs_given = dirs.len();
-    let mut shards: Vec<ShardFile> = vec![];
-    let mut read_dirs = vec![];
+    let mut shards: Vec<(Manifest, &std::path::PathBuf)> = vec![];
+    let mut plan = None;
     for d in dirs {
-        let path = d.join("shard.json");
-        // A shard that failed or is still running has a folder but no shard.json (it is
-        // written last, atomically): it counts as missing, named below by its index.
-        if !path.exists() && d.is_dir() {
+        // A shard that failed or is still running has a folder but no manifest (it is written
+        // last, atomically): it counts as missing, named below by its index.
+        if !d.join(MANIFEST).exists() && d.is_dir() {
             eprintln!(
-                "{}: no shard.json (a failed or unfinished shard)",
+                "{}: no {MANIFEST} (a failed or unfinished shard)",
                 d.display()
             );
             continue;
         }
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::file(path.display(), e))?;
-        let mut s: ShardFile =
-            serde_json::from_str(&text).map_err(|e| Error::file(path.display(), e))?;
-        drop(text);
-        s.validate()
-            .map_err(|why| Error::file(path.display(), format!("refused: {why}")))?;
-        shards.push(s);
-        read_dirs.push(d);
+        let m = Manifest::read(d)?;
+        let p = m.validate(d)?;
+        plan.get_or_insert(p);
+        shards.push((m, d));
     }
-    let dirs = read_dirs;
-    let Some(first) = shards.first() else {
+    let Some(plan) = plan else {
         return Err(Error::invalid(
             "merge",
             format!("{} folders", dirs_given),
-            "no finished shard among them (each needs a shard.json)",
+            &format!("no finished shard among them (each needs a {MANIFEST})"),
         ));
     };
-    let fp = plan_fingerprint.unwrap_or(&first.fingerprint).to_string();
-    let sweep = first.sweep.clone();
-    for (s, d) in shards.iter().zip(&dirs) {
-        if s.fingerprint != fp {
+    let fp = plan.fingerprint.clone();
+    for (m, d) in &shards {
+        if m.fingerprint != fp {
             return Err(Error::invalid(
                 "fingerprint",
-                &s.fingerprint,
+                &m.fingerprint,
                 &format!(
                     "{} is from a different sweep file or seed (expected {fp})",
                     d.display()
@@ -305,25 +256,24 @@ pub fn merge_shards(
             ));
         }
     }
-    let count = first.shard.count;
-    let total = first.total_instances;
+    let count = shards[0].0.shard.count;
     let mut have = vec![false; count as usize];
-    for (s, d) in shards.iter().zip(&dirs) {
-        if s.shard.count != count {
+    for (m, d) in &shards {
+        if m.shard.count != count {
             return Err(Error::invalid(
                 "shard",
-                format!("{}/{}", s.shard.index, s.shard.count),
+                format!("{}/{}", m.shard.index, m.shard.count),
                 &format!(
                     "{} was cut into {} shards, the others into {count} (a shard left from another submission?)",
                     d.display(),
-                    s.shard.count
+                    m.shard.count
                 ),
             ));
         }
-        if std::mem::replace(&mut have[s.shard.index as usize], true) {
+        if std::mem::replace(&mut have[m.shard.index as usize], true) {
             return Err(Error::invalid(
                 "shard",
-                format!("{}/{count}", s.shard.index),
+                format!("{}/{count}", m.shard.index),
                 &format!("given twice ({})", d.display()),
             ));
         }
@@ -339,8 +289,40 @@ pub fn merge_shards(
             "missing: rerun these shards, then merge again",
         ));
     }
-    let mut records: Vec<InstanceRecord> = shards.into_iter().flat_map(|s| s.records).collect();
-    records.sort_by_key(|r| r.index);
-    debug_assert_eq!(records.len() as u32, total);
-    Ok((sweep, records))
+    shards.sort_by_key(|(m, _)| m.shard.index);
+    let table = InstanceTable::new(&plan);
+    let mut w = TableWriter::create(&out.join(PART), &table)?;
+    for (m, d) in &shards {
+        let path = d.join(PART);
+        let reader = TableReader::open(&path, &table)?;
+        let refuse = |why: String| Error::file(path.display(), format!("refused: {why}"));
+        if reader.num_rows() != m.rows {
+            return Err(refuse(format!(
+                "{} rows where its manifest says {}",
+                reader.num_rows(),
+                m.rows
+            )));
+        }
+        let mut next = m.first as i64;
+        for g in 0..reader.row_groups() {
+            let rows = reader.read(g, None)?;
+            for (&index, &group) in rows.indices().iter().zip(rows.columns[1].ints()) {
+                if index != next {
+                    return Err(refuse(format!(
+                        "row of instance {index} where {next} belongs"
+                    )));
+                }
+                if group != plan.group_of(index as u32) as i64 {
+                    return Err(refuse(format!(
+                        "instance {index}: group = {group} (it is {})",
+                        plan.group_of(index as u32)
+                    )));
+                }
+                next += 1;
+            }
+            w.append(rows)?;
+        }
+    }
+    w.finish()?;
+    Ok(plan)
 }

@@ -1,14 +1,14 @@
-//! What a sweep will cost before it starts: peak memory (the per-instance table is held until
-//! the run ends, as the merge's exactness needs today) and, on the CPU backend, time; a run that
-//! cannot fit this machine's memory is refused before it allocates anything.
+//! What a sweep will cost before it starts: peak memory (a streamed sweep holds one chunk of
+//! records; a stopping sweep holds them all) and, on the CPU backend, time; a run that cannot
+//! fit this machine's memory is refused before it allocates anything.
 
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::sweep::plan::SweepPlan;
 
-/// Peak bytes per instance: its record in memory (measured 5.5 KB at 5 measure points) plus its
-/// share of the shard.json text written at the end (2.5 KB), with margin.
-pub const BYTES_PER_INSTANCE: u64 = 9 * 1024;
+/// Peak bytes per instance held: its record, its parameters and its rows (about 2 KB at 5
+/// measure points), with margin.
+pub const BYTES_PER_INSTANCE: u64 = 4 * 1024;
 /// The process without instances (tables, batches in flight, the binary).
 pub const BASE_BYTES: u64 = 64 << 20;
 /// The CPU backend's measured throughput per thread at 40 cells (docs/PERFORMANCE.md: 2.2e6
@@ -25,7 +25,14 @@ pub struct Estimate {
     pub seconds: Option<f64>,
 }
 
-/// The estimate for `instances` instances of `plan` on `engine`.
+/// The estimate for a streamed run of `instances` instances, `chunk` at a time.
+pub fn of_streamed(plan: &SweepPlan, instances: u64, chunk: u64, engine: &Engine) -> Estimate {
+    let mut e = of_sweep(plan, instances, engine);
+    e.bytes = BASE_BYTES + instances.min(chunk) * BYTES_PER_INSTANCE;
+    e
+}
+
+/// The estimate for `instances` instances of `plan` held in memory on `engine`.
 pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
     let instance_steps = instances as f64 * plan.base.steps() as f64;
     let cells = plan.base.cells as f64;
@@ -71,7 +78,7 @@ impl Estimate {
                 "sweep.instances",
                 format!("{} (in this run)", self.instances),
                 &format!(
-                    "needs about {need:.1} GB of memory, this machine has {have:.1} GB available; split it into shards (--shard i/n) or run fewer instances"
+                    "needs about {need:.1} GB of memory, this machine has {have:.1} GB available; lower --checkpoint-every"
                 ),
             )),
             None => Ok(()),

@@ -9,6 +9,7 @@ pub mod run;
 pub mod schema;
 pub mod sensitivity;
 pub mod stopping;
+pub mod stream;
 
 pub use plan::{Shard, SweepPlan};
 

@@ -42,12 +42,50 @@ pub fn prepare(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Prepared
 
 /// `prepare` for any list of instances (a stopping round adds rods to every grid point).
 pub fn prepare_indices(plan: &SweepPlan, indices: Vec<u32>) -> Result<Prepared> {
-    let allow_coarse = plan.file.sweep.allow_coarse_dt;
-    let step_chosen = plan.file.overrides.contains_key("dt_s");
-    let mut warned: BTreeMap<&'static str, (u64, u32, String)> = BTreeMap::new();
+    let mut checks = Checks::default();
     let mut drawn = Vec::with_capacity(indices.len());
     let mut params = Vec::with_capacity(indices.len());
     for &index in &indices {
+        let (p, d) = checks.draw(plan, index)?;
+        let (seed, key) = plan.noise_key(index);
+        params.push(InstanceParams::new(&p, seed, key));
+        drawn.push(d);
+    }
+    let warnings = checks.warnings();
+    Ok(Prepared {
+        indices,
+        params,
+        drawn,
+        warnings,
+    })
+}
+
+/// Draws and checks every instance of `range` without keeping them (a streamed sweep checks
+/// all before it runs any, then draws each chunk again): the checks' warnings.
+pub fn check_range(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Vec<String>> {
+    let mut checks = Checks::default();
+    for index in range {
+        checks.draw(plan, index)?;
+    }
+    Ok(checks.warnings())
+}
+
+/// The checks of `limits::check` over many instances: errors name the instance; warnings are
+/// counted per field with the first instance.
+#[derive(Default)]
+struct Checks {
+    warned: BTreeMap<&'static str, (u64, u32, String)>,
+    seen: u64,
+}
+
+impl Checks {
+    fn draw(
+        &mut self,
+        plan: &SweepPlan,
+        index: u32,
+    ) -> Result<(crate::model::params::Params, Vec<f64>)> {
+        let allow_coarse = plan.file.sweep.allow_coarse_dt;
+        let step_chosen = plan.file.overrides.contains_key("dt_s");
         let (p, d) = plan.instance(index)?;
         let warnings = limits::check(&p, allow_coarse, step_chosen).map_err(|e| {
             Error::invalid(
@@ -57,25 +95,21 @@ pub fn prepare_indices(plan: &SweepPlan, indices: Vec<u32>) -> Result<Prepared> 
             )
         })?;
         for (field, text) in warnings {
-            warned.entry(field).or_insert((0, index, text)).0 += 1;
+            self.warned.entry(field).or_insert((0, index, text)).0 += 1;
         }
-        let (seed, key) = plan.noise_key(index);
-        params.push(InstanceParams::new(&p, seed, key));
-        drawn.push(d);
+        self.seen += 1;
+        Ok((p, d))
     }
-    let n = indices.len();
-    let warnings = warned
-        .into_values()
-        .map(|(count, first, text)| {
-            format!("{count} of {n} instances: {text} (first: instance {first})")
-        })
-        .collect();
-    Ok(Prepared {
-        indices,
-        params,
-        drawn,
-        warnings,
-    })
+
+    fn warnings(self) -> Vec<String> {
+        let n = self.seen;
+        self.warned
+            .into_values()
+            .map(|(count, first, text)| {
+                format!("{count} of {n} instances: {text} (first: instance {first})")
+            })
+            .collect()
+    }
 }
 
 /// Runs prepared instances on `engine`, calling `progress` with the number finished so far.
