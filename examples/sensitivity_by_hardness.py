@@ -8,12 +8,13 @@ On the A rows of the Saltelli design (independent draws: run index divisible by 
 prints Spearman rank correlations of each factor with the radius and velocity, the mean radius
 and peak axial velocity at 12 m in the three thirds of the hardness range, and the median max
 radius at 4 m with the count of rods past 50 mm there (the whirling ones)."""
-import csv
 import json
 import sys
 
+import pyarrow.parquet as pq
+
 folder = sys.argv[1] if len(sys.argv) > 1 else "out/sensitivity"
-rows = list(csv.DictReader(open(f"{folder}/instances.csv")))
+rows = pq.read_table(f"{folder}/instances.parquet").to_pylist()
 step = len(json.load(open(f"{folder}/sensitivity.json"))["factors"]) + 2
 a_rows = [r for r in rows if int(r["index"]) % step == 0]
 

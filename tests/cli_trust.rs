@@ -257,7 +257,7 @@ fn sigterm_stops_a_sweep_leaving_nothing_that_looks_complete() {
 }
 
 #[test]
-fn a_sweep_that_cannot_fit_in_memory_is_refused_before_it_starts() {
+fn a_sweep_whose_table_cannot_fit_on_disk_is_refused_before_it_starts() {
     let dir = tempfile::tempdir().unwrap();
     let o = auger()
         .args([
@@ -265,8 +265,9 @@ fn a_sweep_that_cannot_fit_in_memory_is_refused_before_it_starts() {
             "sweeps/smoke.toml",
             "--backend",
             "cpu",
+            // 4·10⁹ rods: terabytes of table, on any disk a test runs on.
             "--instances",
-            "100000000",
+            "1000000000",
         ])
         .arg("--out")
         .arg(dir.path().join("m"))
@@ -274,7 +275,7 @@ fn a_sweep_that_cannot_fit_in_memory_is_refused_before_it_starts() {
         .unwrap();
     let err = failure_text(&o);
     assert!(
-        err.contains("invalid sweep.instances") && err.contains("GB of memory"),
+        err.contains("invalid sweep.instances") && err.contains("GB of disk in the output folder"),
         "{err}"
     );
     assert!(!err.contains("panicked"));

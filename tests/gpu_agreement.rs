@@ -285,11 +285,12 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let run = |backend: &str| {
-        let out_dir = dir.path().join(backend);
+    let run_with = |backend: &str, tag: &str, extra: &[&str]| {
+        let out_dir = dir.path().join(format!("{backend}{tag}"));
         let out = common::auger()
             .args(["sweep", "sweeps/smoke.toml", "--backend", backend, "--out"])
             .arg(&out_dir)
+            .args(extra)
             .output()
             .unwrap();
         common::assert_ok(&out);
@@ -300,8 +301,16 @@ fn the_sweep_command_on_the_gpu_backend_matches_the_cpu_backend() {
             serde_json::from_str::<serde_json::Value>(&text).unwrap(),
         )
     };
+    let run = |backend: &str| run_with(backend, "", &[]);
     let (_, cpu) = run("cpu");
     let (_, gpu) = run("gpu");
+    // The GPU's read-back streams to the table chunk by chunk: 7 chunks give one chunk's bytes.
+    let (_, chunked) = run_with("gpu", "-chunked", &["--checkpoint-every", "5"]);
+    assert_eq!(gpu, chunked, "results.json of 7 chunks vs 1 on the GPU");
+    assert_eq!(
+        std::fs::read(dir.path().join("gpu/instances.parquet")).unwrap(),
+        std::fs::read(dir.path().join("gpu-chunked/instances.parquet")).unwrap()
+    );
     assert_eq!(spacing_decisions(&cpu), spacing_decisions(&gpu));
     for (a, b) in cpu["groups"]
         .as_array()

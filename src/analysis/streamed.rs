@@ -231,7 +231,8 @@ mod tests {
             [
                 s.mean, s.std, s.p5, s.p50, s.p95, s.mean_se, s.p5_se, s.p50_se, s.p95_se,
             ]
-            .map(f64::to_bits)
+            // Every NaN is one value here: results.json writes it as null.
+            .map(|x| if x.is_nan() { u64::MAX } else { x.to_bits() })
         };
         assert_eq!(bits(a), bits(b), "{a:?} vs {b:?}");
     }

@@ -211,6 +211,10 @@ fn run_stopping(
 }
 
 fn report_speed(plan: &SweepPlan, count: u64, wall: f64, engine: &auger::backend::Engine) {
+    // A resumed run whose chunks were all done ran nothing: no speed to give.
+    if count == 0 {
+        return;
+    }
     let steps = plan.base.steps() as f64 * count as f64;
     eprintln!(
         "ran {count} instances ({} steps each) in {wall:.2} s: {:.3e} instance-steps/s on the {} backend ({})",
@@ -236,7 +240,7 @@ fn run_fixed(
         .checkpoint_every
         .unwrap_or_else(|| stream::default_chunk(engine));
     // Memory first: it is refused before the instances are drawn and checked.
-    let estimate = estimate::of_streamed(plan, count, chunk as u64, engine);
+    let estimate = estimate::of_streamed(plan, count, chunk as u64, engine, &out.path, a.csv);
     estimate.check()?;
     if estimate.worth_printing() {
         eprintln!("{estimate}");

@@ -330,7 +330,7 @@ mod tests {
 
     fn plan() -> SweepPlan {
         let text = "[sweep]\ninstances = 2\nseed = 3\n[grid]\nstabilizer_spacing_m = [4.0, 8.0]\n\
-                    [random.wall_clearance_mm]\ndist = \"uniform\"\nlow = 20\nhigh = 30\n";
+                    [random.clearance_m]\ndist = \"uniform\"\nlow = 0.045\nhigh = 0.055\n";
         SweepPlan::new(toml::from_str(text).unwrap()).unwrap()
     }
 

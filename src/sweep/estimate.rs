@@ -6,11 +6,12 @@ use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::sweep::plan::SweepPlan;
 
-/// Peak bytes per instance held: its record, its parameters and its rows (about 2 KB at 5
-/// measure points), with margin.
-pub const BYTES_PER_INSTANCE: u64 = 4 * 1024;
-/// The process without instances (tables, batches in flight, the binary).
-pub const BASE_BYTES: u64 = 64 << 20;
+/// Peak bytes per instance held: its record and its parameters (measured about 1 KB at 5
+/// measure points: 10⁵ rods in chunks of 16 384 peak 6 MB above 10⁴ rods in one), with margin.
+pub const BYTES_PER_INSTANCE: u64 = 2 * 1024;
+/// The process without instances (tables, a row group of the table, the binary; measured
+/// 11 MB).
+pub const BASE_BYTES: u64 = 32 << 20;
 /// The CPU backend's measured throughput per thread at 40 cells (docs/PERFORMANCE.md: 2.2e6
 /// instance-steps/s on this project's 2 cores); it scales about as 1/cells.
 pub const CPU_STEPS_PER_THREAD_S: f64 = 1.1e6;
@@ -23,13 +24,46 @@ pub struct Estimate {
     pub available_bytes: Option<u64>,
     /// On the CPU backend; None where the speed is not known in advance (a GPU).
     pub seconds: Option<f64>,
+    /// A streamed run's table: (bytes it needs at most, bytes free where it goes).
+    pub disk: Option<(u64, Option<u64>)>,
 }
 
-/// The estimate for a streamed run of `instances` instances, `chunk` at a time.
-pub fn of_streamed(plan: &SweepPlan, instances: u64, chunk: u64, engine: &Engine) -> Estimate {
+/// Disk bytes per instance of the table, at most: every number an uncompressed double, twice
+/// (the checkpoint's chunks and the joined table exist together at the end), and the CSV's
+/// shortest-exact text at up to 24 bytes a number.
+pub fn disk_bytes_per_instance(plan: &SweepPlan, csv: bool) -> u64 {
+    let columns = crate::report::table::InstanceTable::new(plan)
+        .columns()
+        .len() as u64;
+    columns * 8 * 2 + if csv { columns * 24 } else { 0 }
+}
+
+/// The estimate for a streamed run of `instances` instances, `chunk` at a time, into `out`.
+pub fn of_streamed(
+    plan: &SweepPlan,
+    instances: u64,
+    chunk: u64,
+    engine: &Engine,
+    out: &std::path::Path,
+    csv: bool,
+) -> Estimate {
     let mut e = of_sweep(plan, instances, engine);
     e.bytes = BASE_BYTES + instances.min(chunk) * BYTES_PER_INSTANCE;
+    e.disk = Some((
+        instances * disk_bytes_per_instance(plan, csv),
+        free_disk(out),
+    ));
     e
+}
+
+/// Bytes free to this user on the file system holding `dir` (statvfs); None where unknown.
+pub fn free_disk(dir: &std::path::Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    let mut s: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: a NUL-terminated path and a struct for statvfs to fill.
+    let rc = unsafe { libc::statvfs(path.as_ptr(), &mut s) };
+    (rc == 0).then(|| s.f_bavail as u64 * s.f_frsize as u64)
 }
 
 /// The estimate for `instances` instances of `plan` held in memory on `engine`.
@@ -54,6 +88,7 @@ pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
         bytes: BASE_BYTES + instances * BYTES_PER_INSTANCE,
         available_bytes: available_memory(),
         seconds,
+        disk: None,
     }
 }
 
@@ -71,8 +106,22 @@ impl Estimate {
         self.seconds.map_or(self.instance_steps > 1e9, |s| s > 3.0)
     }
 
-    /// Refuses a run whose memory estimate exceeds 90 % of what this machine has available.
+    /// Refuses a run whose memory estimate exceeds 90 % of what this machine has available, or
+    /// whose table would not fit on the disk it is written to.
     pub fn check(&self) -> Result<()> {
+        if let Some((need, Some(free))) = self.disk {
+            if need > free {
+                return Err(Error::invalid(
+                    "sweep.instances",
+                    format!("{} (in this run)", self.instances),
+                    &format!(
+                        "its table needs up to {:.1} GB of disk in the output folder, which has {:.1} GB free; split it into shards (--shard i/n) written to other disks, or run fewer instances",
+                        need as f64 / 1e9,
+                        free as f64 / 1e9
+                    ),
+                ));
+            }
+        }
         match self.shortfall() {
             Some((need, have)) => Err(Error::invalid(
                 "sweep.instances",
@@ -97,7 +146,7 @@ impl std::fmt::Display for Estimate {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "estimate: {} instances, {:.3e} instance-steps, peak memory about {:.0} MB",
+            "estimate: {} instances, {:.3e} instance-steps, peak memory at most about {:.0} MB",
             self.instances,
             self.instance_steps,
             self.bytes as f64 / 1e6

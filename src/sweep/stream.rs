@@ -13,7 +13,7 @@ use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::report::atomic;
 use crate::report::manifest::{sha256_file, PART};
-use crate::report::parquet::{TableReader, TableWriter};
+use crate::report::parquet::{TableReader, TableWriter, ROWS_PER_GROUP};
 use crate::report::table::InstanceTable;
 use crate::sweep::plan::{Shard, SweepPlan};
 use crate::sweep::run;
@@ -194,7 +194,10 @@ pub fn run(
         let records = run::run_prepared(plan, prepared, engine, &|n| progress(offset + n))?;
         let file = format!("{first:010}-{end:010}.parquet");
         let mut w = TableWriter::create(&dir.join(&file), &table)?;
-        w.append(table.rows(&records))?;
+        // A row group's rows at a time: the chunk's records are the only copy held whole.
+        for rows in records.chunks(ROWS_PER_GROUP as usize) {
+            w.append(table.rows(rows))?;
+        }
         w.finish()?;
         drop(records);
         state.chunks.push(Chunk {
