@@ -12,7 +12,7 @@ use std::sync::Arc;
 use parquet::basic::{Compression, Type as Physical};
 use parquet::column::reader::get_typed_column_reader;
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
 use parquet::file::reader::{FileReader, RowGroupReader};
 use parquet::file::serialized_reader::SerializedFileReader;
 use parquet::file::writer::SerializedFileWriter;
@@ -56,8 +56,12 @@ impl TableWriter {
             .collect();
         let schema = parse_message_type(&format!("message instances {{ {} }}", fields.join(" ")))
             .map_err(err(path))?;
+        // Statistics per column chunk (readers' predicate pushdown), no page index: the writer
+        // holds the index of every page until the footer, which at 10⁶ rods was 18 MB.
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
+            .set_statistics_enabled(EnabledStatistics::Chunk)
+            .set_offset_index_disabled(true)
             .build();
         let (pending, file) = Pending::begin(path)?;
         let writer = SerializedFileWriter::new(file, Arc::new(schema), Arc::new(props))

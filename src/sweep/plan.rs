@@ -36,7 +36,7 @@ pub struct Group {
     pub params: Params,
 }
 
-/// Latin-hypercube strata permutations by (group, dimension).
+/// Latin-hypercube strata permutations by (group, dimension), of one group at a time.
 type LhsCache = HashMap<(usize, usize), std::sync::Arc<Vec<u32>>>;
 
 pub struct SweepPlan {
@@ -268,8 +268,13 @@ impl SweepPlan {
     }
 
     /// A random permutation of the strata of one (group, dimension), from the generator alone.
+    /// Only the group being drawn keeps its permutations (4 bytes per rod and dimension): a
+    /// streamed sweep draws the groups in order, so memory holds one grid point's, not all.
     fn lhs_permutation(&self, group: usize, dim: usize) -> std::sync::Arc<Vec<u32>> {
         let mut cache = self.lhs_cache.lock().expect("lhs cache");
+        if cache.keys().any(|&(g, _)| g != group) {
+            cache.retain(|&(g, _), _| g == group);
+        }
         cache
             .entry((group, dim))
             .or_insert_with(|| {

@@ -45,10 +45,13 @@ pub fn prepare_indices(plan: &SweepPlan, indices: Vec<u32>) -> Result<Prepared> 
     let mut checks = Checks::default();
     let mut drawn = Vec::with_capacity(indices.len());
     let mut params = Vec::with_capacity(indices.len());
-    for &index in &indices {
-        let (p, d) = checks.draw(plan, index)?;
+    let each = draw_in_parallel(plan, &indices, |index, p, d| {
         let (seed, key) = plan.noise_key(index);
-        params.push(InstanceParams::new(&p, seed, key));
+        (InstanceParams::new(p, seed, key), d)
+    })?;
+    for (&index, ((p, d), warnings)) in indices.iter().zip(each) {
+        checks.count(index, warnings);
+        params.push(p);
         drawn.push(d);
     }
     let warnings = checks.warnings();
@@ -63,15 +66,60 @@ pub fn prepare_indices(plan: &SweepPlan, indices: Vec<u32>) -> Result<Prepared> 
 /// Draws and checks every instance of `range` without keeping them (a streamed sweep checks
 /// all before it runs any, then draws each chunk again): the checks' warnings.
 pub fn check_range(plan: &SweepPlan, range: std::ops::Range<u32>) -> Result<Vec<String>> {
+    const BLOCK: u32 = 16_384;
     let mut checks = Checks::default();
-    for index in range {
-        checks.draw(plan, index)?;
+    let mut first = range.start;
+    while first < range.end {
+        let end = (first as u64 + BLOCK as u64).min(range.end as u64) as u32;
+        let indices: Vec<u32> = (first..end).collect();
+        let each = draw_in_parallel(plan, &indices, |_, _, _| ())?;
+        for (&index, (_, warnings)) in indices.iter().zip(each) {
+            checks.count(index, warnings);
+        }
+        first = end;
     }
     Ok(checks.warnings())
 }
 
-/// The checks of `limits::check` over many instances: errors name the instance; warnings are
-/// counted per field with the first instance.
+/// A check's warnings for one instance: (field, text).
+type Warnings = Vec<(&'static str, String)>;
+
+/// Draws and checks `indices` on all cores, one grid point's run of them at a time (a Latin
+/// hypercube keeps one grid point's permutations), keeping `keep` of each draw, in order. The
+/// first error in index order is returned.
+fn draw_in_parallel<T: Send>(
+    plan: &SweepPlan,
+    indices: &[u32],
+    keep: impl Fn(u32, &crate::model::params::Params, Vec<f64>) -> T + Sync,
+) -> Result<Vec<(T, Warnings)>> {
+    use rayon::prelude::*;
+    let allow_coarse = plan.file.sweep.allow_coarse_dt;
+    let step_chosen = plan.file.overrides.contains_key("dt_s");
+    let mut out = Vec::with_capacity(indices.len());
+    for run in indices.chunk_by(|a, b| plan.group_of(*a) == plan.group_of(*b)) {
+        let drawn: Vec<Result<(T, Warnings)>> = run
+            .par_iter()
+            .map(|&index| {
+                let (p, d) = plan.instance(index)?;
+                let warnings = limits::check(&p, allow_coarse, step_chosen).map_err(|e| {
+                    Error::invalid(
+                        "instance",
+                        format!("{index} ({})", plan.describe(index, &d)),
+                        &e.to_string(),
+                    )
+                })?;
+                Ok((keep(index, &p, d), warnings))
+            })
+            .collect();
+        for d in drawn {
+            out.push(d?);
+        }
+    }
+    Ok(out)
+}
+
+/// The warnings of `limits::check` over many instances, counted per field with the first
+/// instance.
 #[derive(Default)]
 struct Checks {
     warned: BTreeMap<&'static str, (u64, u32, String)>,
@@ -79,26 +127,11 @@ struct Checks {
 }
 
 impl Checks {
-    fn draw(
-        &mut self,
-        plan: &SweepPlan,
-        index: u32,
-    ) -> Result<(crate::model::params::Params, Vec<f64>)> {
-        let allow_coarse = plan.file.sweep.allow_coarse_dt;
-        let step_chosen = plan.file.overrides.contains_key("dt_s");
-        let (p, d) = plan.instance(index)?;
-        let warnings = limits::check(&p, allow_coarse, step_chosen).map_err(|e| {
-            Error::invalid(
-                "instance",
-                format!("{index} ({})", plan.describe(index, &d)),
-                &e.to_string(),
-            )
-        })?;
+    fn count(&mut self, index: u32, warnings: Warnings) {
         for (field, text) in warnings {
             self.warned.entry(field).or_insert((0, index, text)).0 += 1;
         }
         self.seen += 1;
-        Ok((p, d))
     }
 
     fn warnings(self) -> Vec<String> {
