@@ -43,6 +43,9 @@ fn dry_run_writes_an_array_script_and_an_afterok_merge() {
     assert!(shard.contains("/shards'/shard-\"$i\""), "{shard}");
     assert!(shard.contains("/sweep.toml' --shard"), "{shard}");
     assert!(shard.contains("--expect-fingerprint "), "{shard}");
+    // A preempted task is requeued and continues from its checkpoint.
+    assert!(shard.contains("#SBATCH --requeue"), "{shard}");
+    assert!(shard.contains(" --resume "), "{shard}");
     let merge = std::fs::read_to_string(dir.path().join("slurm/merge.sbatch")).unwrap();
     assert!(
         merge.contains(" merge ") && merge.contains("/shards'/shard-{0..3}"),
@@ -67,6 +70,11 @@ fn tasks_run_the_submitted_copy_and_merge_only_this_submissions_shards() {
     let original = dir.path().join("mine.toml");
     std::fs::copy("sweeps/smoke.toml", &original).unwrap();
     let out = dir.path().join("run");
+    // An earlier submission's checkpoint (unreadable as this sweep's): a new submission clears
+    // it, so its tasks' --resume starts afresh instead of refusing.
+    let earlier = out.join("shards/shard-0/checkpoint");
+    std::fs::create_dir_all(&earlier).unwrap();
+    std::fs::write(earlier.join("progress.json"), "{}").unwrap();
     let o = auger()
         .args(["slurm"])
         .arg(&original)
@@ -81,9 +89,17 @@ fn tasks_run_the_submitted_copy_and_merge_only_this_submissions_shards() {
     let stale = out.join("shards/shard-5");
     std::fs::create_dir_all(&stale).unwrap();
     std::fs::write(stale.join("manifest.json"), "{}").unwrap();
+    assert!(!earlier.exists(), "the earlier checkpoint is cleared");
     for task in 0..2 {
         common::assert_ok(&run_script(&out.join("slurm/shard.sbatch"), task));
     }
+    // Task 1 requeued after it finished: it runs again, to the same part.
+    let part = std::fs::read(out.join("shards/shard-1/instances.parquet")).unwrap();
+    common::assert_ok(&run_script(&out.join("slurm/shard.sbatch"), 1));
+    assert_eq!(
+        part,
+        std::fs::read(out.join("shards/shard-1/instances.parquet")).unwrap()
+    );
     common::assert_ok(&run_script(&out.join("slurm/merge.sbatch"), 0));
     let res: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();

@@ -108,6 +108,15 @@ pub fn run(a: SlurmArgs) -> Result<()> {
     let file = submitted_copy(&a.file, &out, &plan.fingerprint, a.only.is_some())?;
     // An earlier submission's merged result must not pass for this one's while it runs.
     drop(auger::report::outdir::OutDir::claim(&out)?);
+    // A new submission starts its shards afresh: an earlier one's checkpoints (another sweep,
+    // or the same one) are not resumed. Reruns with --only keep theirs.
+    if a.only.is_none() {
+        if let Ok(entries) = std::fs::read_dir(out.join("shards")) {
+            for entry in entries.flatten() {
+                auger::sweep::stream::remove_checkpoint(&entry.path())?;
+            }
+        }
+    }
     let shard_script = format!(
         "#!/bin/bash\n\
          # One shard of {file} per array task (written by auger slurm).\n\
