@@ -59,6 +59,66 @@ pub struct Observables {
     pub diverged_at_s: Option<f64>,
 }
 
+/// A named observable: its name (the instance table's column, a study's output) and how it is
+/// read.
+pub type Named<T> = (&'static str, fn(&T) -> f64);
+
+/// A measure point's observables by name, in the instance table's order.
+pub const POINT_FIELDS: [Named<PointObservables>; 8] = [
+    ("max_radius_mm", |p| p.max_radius_mm),
+    ("mean_radius_mm", |p| p.mean_radius_mm),
+    ("radius_variance_mm2", |p| p.radius_variance_mm2),
+    ("peak_axial_velocity_mm_s", |p| p.peak_axial_velocity_mm_s),
+    ("axial_frequency_hz", |p| p.axial_frequency_hz),
+    ("impacts", |p| p.impacts),
+    ("contact_fraction", |p| p.contact_fraction),
+    ("peak_normal_force_n", |p| p.peak_normal_force_n),
+];
+
+/// The rod-wide observables by name, in the instance table's order.
+pub const ROD_FIELDS: [Named<Observables>; 7] = [
+    ("max_radius_any_mm", |o| o.max_radius_any_mm),
+    ("max_penetration_mm", |o| o.max_penetration_mm),
+    ("bit_speed_fluctuation", |o| o.bit_speed_fluctuation),
+    ("min_bit_speed_ratio", |o| o.min_bit_speed_ratio),
+    ("bit_bounce_fraction", |o| o.bit_bounce_fraction),
+    ("mean_feed_friction_n", |o| o.mean_feed_friction_n),
+    ("mean_total_normal_force_n", |o| o.mean_total_normal_force_n),
+];
+
+impl PointObservables {
+    /// The field named as in `POINT_FIELDS`, to write into.
+    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "max_radius_mm" => &mut self.max_radius_mm,
+            "mean_radius_mm" => &mut self.mean_radius_mm,
+            "radius_variance_mm2" => &mut self.radius_variance_mm2,
+            "peak_axial_velocity_mm_s" => &mut self.peak_axial_velocity_mm_s,
+            "axial_frequency_hz" => &mut self.axial_frequency_hz,
+            "impacts" => &mut self.impacts,
+            "contact_fraction" => &mut self.contact_fraction,
+            "peak_normal_force_n" => &mut self.peak_normal_force_n,
+            _ => return None,
+        })
+    }
+}
+
+impl Observables {
+    /// The rod-wide field named as in `ROD_FIELDS`, to write into.
+    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "max_radius_any_mm" => &mut self.max_radius_any_mm,
+            "max_penetration_mm" => &mut self.max_penetration_mm,
+            "bit_speed_fluctuation" => &mut self.bit_speed_fluctuation,
+            "min_bit_speed_ratio" => &mut self.min_bit_speed_ratio,
+            "bit_bounce_fraction" => &mut self.bit_bounce_fraction,
+            "mean_feed_friction_n" => &mut self.mean_feed_friction_n,
+            "mean_total_normal_force_n" => &mut self.mean_total_normal_force_n,
+            _ => return None,
+        })
+    }
+}
+
 /// A state whose penetration passes this many wall yields (ΔM) is diverged: the capped wall
 /// force can no longer hold the rod, so the model is outside its validity (normal runs stay
 /// under one yield).

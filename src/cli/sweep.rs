@@ -7,7 +7,7 @@ use anyhow::{bail, Result};
 
 use auger::analysis::source::FileSource;
 use auger::backend::BackendChoice;
-use auger::report::manifest::{Manifest, MANIFEST, PART};
+use auger::report::manifest::{Manifest, PART};
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, results};
 use auger::sweep::estimate;
@@ -200,13 +200,7 @@ fn run_stopping(
     let wall = start.elapsed().as_secs_f64();
     report_speed(&plan, records.len() as u64, wall, engine);
     results::write_table(&out.path, &plan, &records)?;
-    let manifest = Manifest::of_part(
-        &plan,
-        Shard { index: 0, count: 1 },
-        0..plan.total_instances(),
-        &out.path,
-    )?;
-    atomic::write_json(&out.join(MANIFEST), &manifest)?;
+    Manifest::write(&plan, Shard { index: 0, count: 1 }, &out.path)?;
     Ok((plan, report))
 }
 
@@ -287,21 +281,14 @@ fn run_fixed(
         );
     }
     report_speed(plan, done.ran, done.wall_s, engine);
-    let manifest = Manifest::of_part(plan, shard, range, &out.path)?;
-    atomic::write_json(&out.join(MANIFEST), &manifest)?;
+    Manifest::write(plan, shard, &out.path)?;
     Ok(())
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {
     let out = OutDir::claim(&a.out)?;
     let plan = results::merge_shards(&a.dirs, &out.path)?;
-    let manifest = Manifest::of_part(
-        &plan,
-        Shard { index: 0, count: 1 },
-        0..plan.total_instances(),
-        &out.path,
-    )?;
-    atomic::write_json(&out.join(MANIFEST), &manifest)?;
+    Manifest::write(&plan, Shard { index: 0, count: 1 }, &out.path)?;
     let source = FileSource::open(&plan, &out.join(PART))?;
     if let Some(report) = results::diverged_report(&plan, &source)? {
         if !plan.file.sweep.allow_diverged {

@@ -4,7 +4,7 @@
 //! table holds everything a record holds, so the analysis, the merge and a resumed run read
 //! their records back from it exactly (`InstanceTable::record`).
 
-use crate::observe::{Observables, PointObservables};
+use crate::observe::{Observables, PointObservables, POINT_FIELDS, ROD_FIELDS};
 use crate::sweep::run::InstanceRecord;
 use crate::sweep::SweepPlan;
 
@@ -16,32 +16,6 @@ pub enum Kind {
     Real,
     Text,
 }
-
-/// A named observable and how it is read.
-type Field<T> = (&'static str, fn(&T) -> f64);
-
-/// A measure point's observables, in the table's order, with their column names.
-const POINT_FIELDS: [Field<PointObservables>; 8] = [
-    ("max_radius_mm", |p| p.max_radius_mm),
-    ("peak_axial_velocity_mm_s", |p| p.peak_axial_velocity_mm_s),
-    ("contact_fraction", |p| p.contact_fraction),
-    ("mean_radius_mm", |p| p.mean_radius_mm),
-    ("radius_variance_mm2", |p| p.radius_variance_mm2),
-    ("axial_frequency_hz", |p| p.axial_frequency_hz),
-    ("impacts", |p| p.impacts),
-    ("peak_normal_force_n", |p| p.peak_normal_force_n),
-];
-
-/// The rod-wide observables, in the table's order.
-const ROD_FIELDS: [Field<Observables>; 7] = [
-    ("max_radius_any_mm", |o| o.max_radius_any_mm),
-    ("max_penetration_mm", |o| o.max_penetration_mm),
-    ("bit_speed_fluctuation", |o| o.bit_speed_fluctuation),
-    ("min_bit_speed_ratio", |o| o.min_bit_speed_ratio),
-    ("bit_bounce_fraction", |o| o.bit_bounce_fraction),
-    ("mean_feed_friction_n", |o| o.mean_feed_friction_n),
-    ("mean_total_normal_force_n", |o| o.mean_total_normal_force_n),
-];
 
 /// What one column is, so that a cell is read from a record and written back into one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -288,39 +262,16 @@ impl<'a> InstanceTable<'a> {
                 Column::Group => r.group = values.ints()[i] as usize,
                 Column::GroupHardness | Column::Spacing => {}
                 Column::Drawn(d) => r.drawn[d] = value(),
-                Column::Point(k, f) => *point_field(&mut o.points[k], f) = value(),
-                Column::Rod(f) => *rod_field(o, f) = value(),
+                Column::Point(k, f) => {
+                    *o.points[k]
+                        .field_mut(POINT_FIELDS[f].0)
+                        .expect("a point field") = value()
+                }
+                Column::Rod(f) => *o.field_mut(ROD_FIELDS[f].0).expect("a rod field") = value(),
                 Column::DivergedAt => o.diverged_at_s = real(),
             }
         }
         r
-    }
-}
-
-/// The `f`-th field of `POINT_FIELDS`, to write into.
-fn point_field(p: &mut PointObservables, f: usize) -> &mut f64 {
-    match f {
-        0 => &mut p.max_radius_mm,
-        1 => &mut p.peak_axial_velocity_mm_s,
-        2 => &mut p.contact_fraction,
-        3 => &mut p.mean_radius_mm,
-        4 => &mut p.radius_variance_mm2,
-        5 => &mut p.axial_frequency_hz,
-        6 => &mut p.impacts,
-        _ => &mut p.peak_normal_force_n,
-    }
-}
-
-/// The `f`-th field of `ROD_FIELDS`, to write into.
-fn rod_field(o: &mut Observables, f: usize) -> &mut f64 {
-    match f {
-        0 => &mut o.max_radius_any_mm,
-        1 => &mut o.max_penetration_mm,
-        2 => &mut o.bit_speed_fluctuation,
-        3 => &mut o.min_bit_speed_ratio,
-        4 => &mut o.bit_bounce_fraction,
-        5 => &mut o.mean_feed_friction_n,
-        _ => &mut o.mean_total_normal_force_n,
     }
 }
 
@@ -356,8 +307,8 @@ mod tests {
                 .collect(),
             ..Default::default()
         };
-        for f in 0..ROD_FIELDS.len() {
-            *rod_field(&mut o, f) = next();
+        for (name, _) in ROD_FIELDS {
+            *o.field_mut(name).unwrap() = next();
         }
         if diverged {
             o.diverged_at_s = Some(0.25);

@@ -2,33 +2,10 @@
 //! instance table's column names), `<field>` alone for every point, and the rod-wide values.
 
 use crate::error::{Error, Result};
-use crate::observe::{Observables, PointObservables};
+use crate::observe::{Observables, PointObservables, POINT_FIELDS, ROD_FIELDS};
 
 type PointField = fn(&PointObservables) -> f64;
 type RodField = fn(&Observables) -> f64;
-
-/// The per-point fields, by name.
-const POINT_FIELDS: &[(&str, PointField)] = &[
-    ("max_radius_mm", |p| p.max_radius_mm),
-    ("mean_radius_mm", |p| p.mean_radius_mm),
-    ("radius_variance_mm2", |p| p.radius_variance_mm2),
-    ("peak_axial_velocity_mm_s", |p| p.peak_axial_velocity_mm_s),
-    ("axial_frequency_hz", |p| p.axial_frequency_hz),
-    ("impacts", |p| p.impacts),
-    ("contact_fraction", |p| p.contact_fraction),
-    ("peak_normal_force_n", |p| p.peak_normal_force_n),
-];
-
-/// The rod-wide values, by name.
-const ROD_FIELDS: &[(&str, RodField)] = &[
-    ("max_radius_any_mm", |o| o.max_radius_any_mm),
-    ("max_penetration_mm", |o| o.max_penetration_mm),
-    ("bit_speed_fluctuation", |o| o.bit_speed_fluctuation),
-    ("min_bit_speed_ratio", |o| o.min_bit_speed_ratio),
-    ("bit_bounce_fraction", |o| o.bit_bounce_fraction),
-    ("mean_feed_friction_n", |o| o.mean_feed_friction_n),
-    ("mean_total_normal_force_n", |o| o.mean_total_normal_force_n),
-];
 
 /// The spacing study's indicator: 1 where the radius anywhere exceeds its limit, else 0.
 pub const EXCEEDANCE: &str = "exceedance";
