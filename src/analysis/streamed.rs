@@ -208,23 +208,23 @@ impl Sample {
     }
 }
 
-/// Feeds one in-memory sample through every pass (for tests and small callers).
-pub fn summarise_passes(values: &[f64]) -> Summary {
-    let mut s = Summaries::new(1);
-    while s.needs_pass() {
-        for &v in values {
-            s.feed(0, v);
-        }
-        s.end_pass();
-    }
-    s.finish().remove(0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::analysis::stats::summarise;
     use crate::rng::{block, unit_f64};
+
+    /// Feeds one in-memory sample through every pass.
+    fn summarise_passes(values: &[f64]) -> Summary {
+        let mut s = Summaries::new(1);
+        while s.needs_pass() {
+            for &v in values {
+                s.feed(0, v);
+            }
+            s.end_pass();
+        }
+        s.finish().remove(0)
+    }
 
     fn same(a: &Summary, b: &Summary) {
         let bits = |s: &Summary| {
