@@ -168,3 +168,30 @@ fn resuming_another_sweeps_checkpoint_is_refused() {
     // The right one continues.
     assert_ok(&command(&a, &out, &["--resume"]).output().unwrap());
 }
+
+#[test]
+fn a_damaged_checkpoint_chunk_is_run_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    std::fs::write(&file, sweep_text(8)).unwrap();
+    let whole = dir.path().join("whole");
+    assert_ok(&command(&file, &whole, &[]).output().unwrap());
+    let out = dir.path().join("o");
+    assert!(kill_at(&file, &out, Some(2), Duration::ZERO));
+    // One byte of the first chunk changed, as a failing disk might.
+    let chunk = out.join("checkpoint/0000000000-0000000050.parquet");
+    let mut bytes = std::fs::read(&chunk).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x10;
+    std::fs::write(&chunk, bytes).unwrap();
+    let o = command(&file, &out, &["--resume"]).output().unwrap();
+    assert_ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("does not match its checksum; running instances 0..50 again"),
+        "{err}"
+    );
+    for ((name, a), (_, b)) in outputs(&whole).iter().zip(outputs(&out)) {
+        assert!(*a == b, "{name} differs from the uninterrupted run's");
+    }
+}

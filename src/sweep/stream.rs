@@ -161,10 +161,18 @@ pub fn run(
         chunk: opts.chunk.max(1),
         chunks: vec![],
     });
-    // A listed chunk that no longer matches its checksum is run again (its rows depend only on
-    // the seed and the indices).
+    state.chunk = state.chunk.max(1);
+    let step = state.chunk;
+    // The chunks' places: from the range's start, `step` instances each.
+    let on_grid = |c: &Chunk| {
+        c.first >= range.start
+            && (c.first - range.start).is_multiple_of(step)
+            && c.end as u64 == (c.first as u64 + step as u64).min(range.end as u64)
+    };
+    // A listed chunk off that grid, or no longer matching its checksum, is run again (its rows
+    // depend only on the seed and the indices).
     state.chunks.retain(|c| {
-        let ok = sha256_file(&dir.join(&c.file)).is_ok_and(|h| h == c.sha256);
+        let ok = on_grid(c) && sha256_file(&dir.join(&c.file)).is_ok_and(|h| h == c.sha256);
         if !ok {
             warn(&format!(
                 "checkpoint chunk {} does not match its checksum; running instances {}..{} again",
@@ -177,7 +185,6 @@ pub fn run(
     let table = InstanceTable::new(plan);
     let start = std::time::Instant::now();
     let mut ran = 0u64;
-    let step = state.chunk;
     let mut first = range.start;
     while first < range.end {
         let end = (first as u64 + step as u64).min(range.end as u64) as u32;
