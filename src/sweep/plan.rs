@@ -279,7 +279,7 @@ impl SweepPlan {
             .entry((group, dim))
             .or_insert_with(|| {
                 let n = self.instances_per_group;
-                let mut keyed: Vec<(u64, u32)> = (0..n)
+                let keys: Vec<u64> = (0..n)
                     .map(|j| {
                         let w = rng::block(
                             self.seed,
@@ -287,11 +287,14 @@ impl SweepPlan {
                             rng::stream::LHS_BASE + dim as u32,
                             j,
                         );
-                        (((w[0] as u64) << 32) | w[1] as u64, j)
+                        ((w[0] as u64) << 32) | w[1] as u64
                     })
                     .collect();
-                keyed.sort_unstable();
-                std::sync::Arc::new(keyed.into_iter().map(|(_, j)| j).collect())
+                // The strata in the order of their keys (ties by index): 12 bytes a rod while
+                // it is built, 4 kept.
+                let mut order: Vec<u32> = (0..n).collect();
+                order.sort_unstable_by_key(|&j| (keys[j as usize], j));
+                std::sync::Arc::new(order)
             })
             .clone()
     }
