@@ -19,7 +19,8 @@ spec:
           image: auger:latest
           command: ["sh", "-c"]
           args:
-            - auger sweep /sweeps/spacing.toml --shard ${JOB_COMPLETION_INDEX}/8 --out /data/shards/${JOB_COMPLETION_INDEX}
+            # --resume: a pod that replaces a failed or evicted one continues from its checkpoint.
+            - auger sweep /sweeps/spacing.toml --shard ${JOB_COMPLETION_INDEX}/8 --resume --out /data/shards/${JOB_COMPLETION_INDEX}
           resources:
             requests: { cpu: "2", memory: "512Mi" }
           volumeMounts:
