@@ -205,6 +205,21 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
     std::fs::write(&manifest, m.to_string()).unwrap();
     refused("swapped", "shard-1/instances.parquet: refused:");
     assert_ok(&merge("good"));
+    // Into a shard's own folder: refused before anything of it is removed.
+    let o = auger()
+        .args(["merge"])
+        .arg(dir.path().join("shard-0"))
+        .arg(dir.path().join("shard-1"))
+        .arg("--out")
+        .arg(dir.path().join("shard-1"))
+        .output()
+        .unwrap();
+    let err = failure_text(&o);
+    assert!(
+        err.contains("invalid --out") && err.contains("being merged"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&part).unwrap(), good_part);
 }
 
 #[test]

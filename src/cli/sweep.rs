@@ -286,6 +286,18 @@ fn run_fixed(
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {
+    // Claiming a shard's own folder would remove the table being merged.
+    let same = |d: &Path| match (d.canonicalize(), a.out.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    };
+    if let Some(d) = a.dirs.iter().find(|d| same(d)) {
+        bail!(
+            "invalid --out = {}: it is the shard folder {} being merged; choose another folder",
+            a.out.display(),
+            d.display()
+        );
+    }
     let out = OutDir::claim(&a.out)?;
     let plan = results::merge_shards(&a.dirs, &out.path)?;
     Manifest::write(&plan, Shard { index: 0, count: 1 }, &out.path)?;
