@@ -9,6 +9,7 @@ pub mod backend;
 pub mod bench;
 pub mod error;
 pub mod integrate;
+pub mod memory;
 pub mod model;
 pub mod observe;
 pub mod real;

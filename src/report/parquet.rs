@@ -207,14 +207,23 @@ impl TableReader {
             })
             .collect();
         if found != expected {
-            let names: Vec<&str> = found.iter().map(|(n, _)| n.as_str()).collect();
-            return Err(Error::file(
-                path.display(),
-                format!(
-                    "its columns ({}) are not this sweep's instance table",
-                    names.join(", ")
+            let at = found.iter().zip(&expected).position(|(f, e)| f != e);
+            let why = match at {
+                Some(i) => format!(
+                    "column {} is {} ({:?}) where this sweep's instance table has {} ({:?})",
+                    i + 1,
+                    found[i].0,
+                    found[i].1,
+                    expected[i].0,
+                    expected[i].1
                 ),
-            ));
+                None => format!(
+                    "it has {} columns, this sweep's instance table {}",
+                    found.len(),
+                    expected.len()
+                ),
+            };
+            return Err(Error::file(path.display(), format!("refused: {why}")));
         }
         Ok(TableReader {
             reader,

@@ -322,7 +322,9 @@ pub fn merge_shards(dirs: &[std::path::PathBuf], out: &Path) -> Result<SweepPlan
             }
             w.append(rows)?;
         }
+        crate::memory::release_freed_memory();
     }
     w.finish()?;
+    crate::memory::release_freed_memory();
     Ok(plan)
 }

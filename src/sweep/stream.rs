@@ -217,7 +217,7 @@ pub fn run(
         atomic::write_json(&dir.join(PROGRESS), &state)?;
         ran += (end - first) as u64;
         first = end;
-        release_freed_memory();
+        crate::memory::release_freed_memory();
     }
     let wall_s = start.elapsed().as_secs_f64();
     join_chunks(&table, &dir, &state.chunks, &out.join(PART))?;
@@ -226,17 +226,6 @@ pub fn run(
         resumed: done_before,
         wall_s,
     })
-}
-
-/// Hands the chunk's freed memory back to the system. glibc keeps freed memory in each
-/// thread's arena, and over many chunks the worker threads' arenas fragment: without this, 10⁶
-/// rods peaked 10 MB above 10⁵ (`MALLOC_ARENA_MAX=1` showed the cause, at 13 % of the speed).
-fn release_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: malloc_trim only releases memory the allocator holds free.
-    unsafe {
-        libc::malloc_trim(0);
-    }
 }
 
 /// The chunks, in index order, as one table file.
