@@ -103,6 +103,13 @@ impl PointObservables {
     }
 }
 
+/// Whether a rod passed the spacing study's radius limit anywhere, from whether it diverged and
+/// its largest radius (a record's fields or a table row's cells). A diverged rod counts as
+/// exceeding: the conservative choice, the same in every study.
+pub fn exceeds(diverged: bool, max_radius_any_mm: f64, radius_limit_mm: f64) -> bool {
+    diverged || max_radius_any_mm > radius_limit_mm
+}
+
 impl Observables {
     /// The rod-wide field named as in `ROD_FIELDS`, to write into.
     pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
@@ -129,10 +136,9 @@ impl Observables {
         self.diverged_at_s.is_some()
     }
 
-    /// Whether the rod passed the spacing study's radius limit anywhere. A diverged rod counts
-    /// as exceeding: the conservative choice, the same in every study.
+    /// Whether the rod passed the spacing study's radius limit anywhere (`exceeds`).
     pub fn exceeds(&self, radius_limit_mm: f64) -> bool {
-        self.diverged() || self.max_radius_any_mm > radius_limit_mm
+        exceeds(self.diverged(), self.max_radius_any_mm, radius_limit_mm)
     }
 }
 

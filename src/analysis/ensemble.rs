@@ -163,8 +163,8 @@ pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<Sweep
                 if first {
                     counted[g] += 1;
                     diverged[g] += div[i].is_some() as u64;
-                    // The predicate of `Observables::exceeds`, on the table's cells.
-                    exceeding[g] += (div[i].is_some() || any[i].is_some_and(|a| a > limit)) as u64;
+                    let radius = any[i].unwrap_or(f64::NAN);
+                    exceeding[g] += crate::observe::exceeds(div[i].is_some(), radius, limit) as u64;
                 }
                 if summarising {
                     for (j, v) in values.iter().enumerate() {
@@ -174,7 +174,8 @@ pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<Sweep
                     }
                 }
                 if fitting[g] && div[i].is_none() {
-                    // Every healthy (instance, point) pair, instance by instance.
+                    // Every healthy (instance, point) pair, instance by instance; the first
+                    // `n_points` summarised columns are the points' max radius.
                     for (k, y) in points.iter().enumerate() {
                         fits[g].feed(*y, values[k][i].unwrap_or(f64::NAN));
                     }

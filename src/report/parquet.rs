@@ -39,7 +39,6 @@ pub struct TableWriter {
     buffer: Option<Rows>,
     /// The index the next row must have (None before the first).
     next: Option<i64>,
-    rows: u64,
 }
 
 impl TableWriter {
@@ -72,7 +71,6 @@ impl TableWriter {
             pending,
             buffer: None,
             next: None,
-            rows: 0,
         })
     }
 
@@ -91,7 +89,6 @@ impl TableWriter {
             ));
         }
         self.next = Some(first + rows.len() as i64);
-        self.rows += rows.len() as u64;
         match &mut self.buffer {
             None => self.buffer = Some(rows),
             Some(b) => {
@@ -156,11 +153,6 @@ impl TableWriter {
         }
         group.close().map_err(err(&path))?;
         Ok(())
-    }
-
-    /// Rows appended so far.
-    pub fn rows(&self) -> u64 {
-        self.rows
     }
 
     /// Writes the last row group and the footer, and renames the file onto its name.

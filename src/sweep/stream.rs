@@ -145,15 +145,15 @@ pub fn run(
         warn(&w);
     }
     let dir = checkpoint(out);
-    let mut state = match opts.resume {
+    let resumed = match opts.resume {
         true => resumed_progress(plan, shard, &range, out)?,
         false => None,
     };
-    if state.is_none() {
+    if resumed.is_none() {
         remove_checkpoint(out)?;
     }
     atomic::ensure_dir(&dir)?;
-    let mut state = state.take().unwrap_or(Progress {
+    let mut state = resumed.unwrap_or(Progress {
         fingerprint: plan.fingerprint.clone(),
         shard,
         first: range.start,
