@@ -14,8 +14,7 @@
 //   contact_surface                       backend/cpu/batch/contact.rs   contact_surface (per batch, in ContactRows)
 //   contact_forces                        backend/cpu/batch/forces.rs    Batch::contact_forces, contact_row
 //   bit_forces                            backend/cpu/batch/forces.rs    Batch::bit_forces
-//   predict, integrate_system, solve,     integrate/system.rs            predict, integrate_system;
-//     mul_add                             integrate/banded.rs            BandedFactor, BandedOperator
+//   predict, integrate_system, entry      integrate/system.rs            predict, integrate_system, enter
 //   observe, lateral_offset,              backend/cpu/batch/observation.rs  Batch::observe, lateral_offset,
 //     axial_vibration, bit_speed_ratio                                   axial_vibration, bit_speed_ratio
 //   record_sample                         backend/cpu/batch/observation.rs  Batch::sample
@@ -343,122 +342,126 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     state[k_z] = state[k_z] + fz;
 }
 
-// y += scale·K·x with x = combo, y = solved (BandedOperator::mul_add_lanes).
-fn mul_add(c: SystemConfig, scale: f32) {
-    let n = c.n;
-    let bw = c.bandwidth;
-    let w = bw + 1u;
-    for (var i = 0u; i < n; i++) {
-        var y = state[at(cfg.solved + i)];
-        y = y + scale * tables[c.stiffness + i * w] * state[at(cfg.combo + i)];
-        for (var k = 1u; k <= bw; k++) {
-            if i >= k {
-                y = y + scale * tables[c.stiffness + i * w + k] * state[at(cfg.combo + i - k)];
-            }
-            if i + k < n {
-                y = y + scale * tables[c.stiffness + (i + k) * w + k] * state[at(cfg.combo + i + k)];
-            }
-        }
-        state[at(cfg.solved + i)] = y;
+// A DOF's right-hand side without K·x, and the vector K multiplies (system.rs `enter` and
+// `Form::entry`).
+fn entry(sys: u32, c: SystemConfig, j: u32) -> vec2<f32> {
+    let u = state[hist(sys, 0u, j)];
+    let h1 = state[hist(sys, 1u, j)];
+    let h2 = state[hist(sys, 2u, j)];
+    let f = state[at(c.force + j)];
+    let mass = tables[c.mass + j];
+    let dt = cfg.dt;
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        let m = mass * (1.0 / (dt * dt));
+        return vec2<f32>(
+            f + m * (3.0 * h1 - h2),
+            u - cfg.damping / dt * (7.0 / 6.0 * h1 - h2 / 3.0)
+        );
     }
+    return vec2<f32>(f + mass * (4.0 / dt * h1 + h2), u - cfg.damping * h1);
 }
 
-// Solves A·x = b in place in `solved`, the last pivot per lane when `with_damper`
-// (BandedFactor::solve_lanes_last).
-fn solve(c: SystemConfig, with_damper: bool) {
-    let n = c.n;
-    let bw = c.bandwidth;
-    for (var i = 1u; i < n; i++) {
-        let kmax = min(bw, i);
-        var x = state[at(cfg.solved + i)];
-        for (var k = 1u; k <= kmax; k++) {
-            x = x - tables[c.factor_l + i * bw + k - 1u] * state[at(cfg.solved + i - k)];
-        }
-        state[at(cfg.solved + i)] = x;
-    }
-    for (var i = 0u; i < n; i++) {
-        var inv = tables[c.factor_inv_d + i];
-        if with_damper && i == n - 1u {
-            inv = state[at(cfg.axial_last_inv)];
-        }
-        state[at(cfg.solved + i)] = state[at(cfg.solved + i)] * inv;
-    }
-    for (var ii = 1u; ii < n; ii++) {
-        let i = n - 1u - ii;
-        let kmax = min(bw, n - 1u - i);
-        var x = state[at(cfg.solved + i)];
-        for (var k = 1u; k <= kmax; k++) {
-            x = x - tables[c.factor_l + (i + k) * bw + k - 1u] * state[at(cfg.solved + i + k)];
-        }
-        state[at(cfg.solved + i)] = x;
-    }
-}
-
-// integrate_system: one implicit step of system `sys` in increment form.
+// integrate_system (system.rs): one implicit step of system `sys` in increment form, as two
+// sweeps over the DOFs. The forward sweep forms each row's right-hand side, K·x and forward
+// substitution from windows held in function-scope variables (rhs[k], combo[bw + k]: DOF i + k;
+// fwd[k − 1]: DOF i − k substituted) and stores only the pivoted row; the backward sweep
+// finishes the solve and updates the history. Each window shifts by constant indices, all
+// MAX_BANDWIDTH wide whatever the system's bandwidth (the slots it does not use are never read).
 fn integrate_system(sys: u32, with_damper: bool) {
     let c = cfg.systems[sys];
     let n = c.n;
-    let last = n - 1u;
+    let bw = c.bandwidth;
+    let kw = bw + 1u;
     let dt = cfg.dt;
-    let damping = cfg.damping;
-    if cfg.integrator == INTEGRATOR_HOUBOLT {
-        let inv_dt2 = 1.0 / (dt * dt);
-        let c_dt = damping / dt;
-        for (var i = 0u; i < n; i++) {
-            let m = tables[c.mass + i] * inv_dt2;
-            let u = state[hist(sys, 0u, i)];
-            let d1 = state[hist(sys, 1u, i)];
-            let d2 = state[hist(sys, 2u, i)];
-            state[at(cfg.solved + i)] = state[at(c.force + i)] + m * (3.0 * d1 - d2);
-            state[at(cfg.combo + i)] = u - c_dt * (7.0 / 6.0 * d1 - d2 / 3.0);
+    let inv_6dt = 1.0 / (6.0 * dt);
+    var rhs: array<f32, 4>;
+    var combo: array<f32, 7>;
+    var fwd: array<f32, 3>;
+    for (var j = 0u; j <= min(bw, n - 1u); j++) {
+        let e = entry(sys, c, j);
+        rhs[j] = e.x;
+        combo[bw + j] = e.y;
+    }
+    for (var i = 0u; i < n; i++) {
+        var y = rhs[0];
+        // −K·combo in mul_add_lanes's order: the diagonal, then each k below and above.
+        y = y + -tables[c.stiffness + i * kw] * combo[bw];
+        for (var k = 1u; k <= bw; k++) {
+            if i >= k {
+                y = y + -tables[c.stiffness + i * kw + k] * combo[bw - k];
+            }
+            if i + k < n {
+                y = y + -tables[c.stiffness + (i + k) * kw + k] * combo[bw + k];
+            }
         }
-        mul_add(c, -1.0);
-        let inv_6dt = 1.0 / (6.0 * dt);
-        if with_damper {
-            let d1 = state[hist(sys, 1u, last)];
-            let d2 = state[hist(sys, 2u, last)];
-            let k = at(cfg.solved + last);
-            state[k] = state[k] + state[at(cfg.bit_damping)] * (7.0 * d1 - 2.0 * d2) * inv_6dt;
+        let is_last = i == n - 1u;
+        if with_damper && is_last {
+            let h1 = state[hist(sys, 1u, i)];
+            let c_bit = state[at(cfg.bit_damping)];
+            if cfg.integrator == INTEGRATOR_HOUBOLT {
+                y = y + c_bit * (7.0 * h1 - 2.0 * state[hist(sys, 2u, i)]) * inv_6dt;
+            } else {
+                y = y + c_bit * h1;
+            }
         }
-        solve(c, with_damper);
-        for (var i = 0u; i < n; i++) {
-            let u = state[hist(sys, 0u, i)];
-            let d1 = state[hist(sys, 1u, i)];
-            let d2 = state[hist(sys, 2u, i)];
-            let d = state[at(cfg.solved + i)];
-            state[at(c.velocity + i)] = (11.0 * d - 7.0 * d1 + 2.0 * d2) * inv_6dt;
-            state[hist(sys, 0u, i)] = u + d;
-            state[hist(sys, 1u, i)] = d;
-            state[hist(sys, 2u, i)] = d1;
+        for (var k = 1u; k <= min(bw, i); k++) {
+            y = y - tables[c.factor_l + i * bw + k - 1u] * fwd[k - 1u];
         }
-    } else {
-        let a1 = 4.0 / dt;
-        for (var i = 0u; i < n; i++) {
-            let m = tables[c.mass + i];
-            let u = state[hist(sys, 0u, i)];
-            let v = state[hist(sys, 1u, i)];
-            let a = state[hist(sys, 2u, i)];
-            state[at(cfg.solved + i)] = state[at(c.force + i)] + m * (a1 * v + a);
-            state[at(cfg.combo + i)] = u - damping * v;
+        fwd[2] = fwd[1];
+        fwd[1] = fwd[0];
+        fwd[0] = y;
+        var inv = tables[c.factor_inv_d + i];
+        if with_damper && is_last {
+            inv = state[at(cfg.axial_last_inv)];
         }
-        mul_add(c, -1.0);
-        if with_damper {
-            let k = at(cfg.solved + last);
-            state[k] = state[k] + state[at(cfg.bit_damping)] * state[hist(sys, 1u, last)];
+        state[at(cfg.pivoted + i)] = y * inv;
+        rhs[0] = rhs[1];
+        rhs[1] = rhs[2];
+        rhs[2] = rhs[3];
+        combo[0] = combo[1];
+        combo[1] = combo[2];
+        combo[2] = combo[3];
+        combo[3] = combo[4];
+        combo[4] = combo[5];
+        combo[5] = combo[6];
+        let j = i + bw + 1u;
+        if j < n {
+            let e = entry(sys, c, j);
+            rhs[bw] = e.x;
+            combo[2u * bw] = e.y;
         }
-        solve(c, with_damper);
-        let a0 = 4.0 / (dt * dt);
-        for (var i = 0u; i < n; i++) {
-            let u = state[hist(sys, 0u, i)];
-            let v = state[hist(sys, 1u, i)];
-            let a = state[hist(sys, 2u, i)];
-            let d = state[at(cfg.solved + i)];
-            let a_new = a0 * (d - dt * v) - a;
-            let v_new = v + 0.5 * dt * (a + a_new);
-            state[at(c.velocity + i)] = v_new;
-            state[hist(sys, 0u, i)] = u + d;
-            state[hist(sys, 1u, i)] = v_new;
+    }
+    // Backward substitution, then the update; back[k − 1]: DOF i + k solved.
+    var back: array<f32, 3>;
+    let a0 = 4.0 / (dt * dt);
+    for (var ii = 0u; ii < n; ii++) {
+        let i = n - 1u - ii;
+        var x = state[at(cfg.pivoted + i)];
+        for (var k = 1u; k <= bw; k++) {
+            if i + k < n {
+                x = x - tables[c.factor_l + (i + k) * bw + k - 1u] * back[k - 1u];
+            }
+        }
+        back[2] = back[1];
+        back[1] = back[0];
+        back[0] = x;
+        let u = state[hist(sys, 0u, i)];
+        let h1 = state[hist(sys, 1u, i)];
+        let h2 = state[hist(sys, 2u, i)];
+        var v: f32;
+        if cfg.integrator == INTEGRATOR_HOUBOLT {
+            v = (11.0 * x - 7.0 * h1 + 2.0 * h2) * inv_6dt;
+            state[hist(sys, 1u, i)] = x;
+            state[hist(sys, 2u, i)] = h1;
+        } else {
+            let a_new = a0 * (x - dt * h1) - h2;
+            v = h1 + 0.5 * dt * (h2 + a_new);
+            state[hist(sys, 1u, i)] = v;
             state[hist(sys, 2u, i)] = a_new;
+        }
+        state[hist(sys, 0u, i)] = u + x;
+        if c.velocity != NO_ROW {
+            state[at(c.velocity + i)] = v;
         }
     }
 }

@@ -64,8 +64,7 @@ struct StepConfig {
     static_reaction: u32,
     bit_damping: u32,
     axial_last_inv: u32,
-    combo: u32,
-    solved: u32,
+    pivoted: u32,
     omega_pred: u32,
     axial_speed_pred: u32,
     normal: u32,
@@ -86,6 +85,7 @@ struct StepConfig {
     pad1: u32,
     pad2: u32,
     pad3: u32,
+    pad4: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

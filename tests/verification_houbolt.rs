@@ -34,16 +34,15 @@ fn oscillate(integrator: Integrator, omega: f64, dt: f64, steps: usize) -> Vec<f
         dt,
         damping: 0.0,
     };
-    let (mut combo, mut solved, mut vel) = (vec![], vec![], vec![0.0]);
+    let (mut pivoted, mut vel) = (vec![], vec![0.0]);
     let mut out = vec![1.0];
     for _ in 1..steps {
         integrate_system(
             &mut hist,
             &tables,
             &[0.0],
-            &mut combo,
-            &mut solved,
-            &mut vel,
+            &mut pivoted,
+            Some(&mut vel),
             None,
             scheme,
             1,

@@ -75,104 +75,368 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
 
 /// One implicit step of one system in increment form, for every lane: solves A·Δ = r for the
 /// increment Δ = u[n+1] − u[n], so that f32 never subtracts two nearly equal displacements.
-/// Writes the velocity at t[n+1] of every DOF into `velocity`.
+/// Writes the velocity at t[n+1] of every DOF into `velocity` where one is asked for.
 ///
 /// Houbolt, slots (u[n], Δ[n], Δ[n−1]):
 ///   r = F − K·(u[n] − c/Δt·(7/6·Δ[n] − 1/3·Δ[n−1])) + M/Δt²·(3Δ[n] − Δ[n−1]),
 ///   v[n+1] = (11Δ − 7Δ[n] + 2Δ[n−1])/(6Δt).
 /// Newmark, slots (u, v, a): r = F − K·(u − c·v) + M·(4v/Δt + a).
+///
+/// Two sweeps over the DOFs, not seven passes: the forward sweep forms each row's right-hand
+/// side, its K·x product and its forward substitution in one go from a sliding window of the
+/// rows it needs, and stores only the pivoted row z = D⁻¹·L⁻¹·r in `pivoted`; the backward sweep
+/// finishes the solve and updates the history. The windows hold a block of `BLOCK` lanes in
+/// registers (or L1), so per DOF and lane the sweeps touch the three history rows twice, the
+/// force and `pivoted` rows, and nothing else. Each entry sees the same operations in the same
+/// order as `BandedOperator::mul_add_lanes` then `BandedFactor::solve_lanes_last`, so the result
+/// is the same to the bit (tests/fused_sweep.rs) and the WGSL twin's `integrate_system` agrees.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_system<R: Real>(
     hist: &mut History<R>,
     sys: &SystemTables<R>,
     force: &[R],
-    combo: &mut Vec<R>,
-    solved: &mut Vec<R>,
-    velocity: &mut [R],
+    pivoted: &mut Vec<R>,
+    velocity: Option<&mut [R]>,
     last_damper: Option<(&[R], &[R])>,
     scheme: Scheme<R>,
     lanes: usize,
 ) {
-    let last = (n_of(sys) - 1) * lanes;
-    let n = sys.mass.len();
-    let len = n * lanes;
-    let dt = scheme.dt;
-    combo.resize(len, R::zero());
-    solved.resize(len, R::zero());
-    let c = scheme.damping;
+    pivoted.resize(sys.mass.len() * lanes, R::zero());
     match scheme.integrator {
         Integrator::Houbolt => {
-            let inv_dt2 = R::one() / (dt * dt);
-            let c_dt = c / dt;
-            for i in 0..n {
-                let m = sys.mass[i] * inv_dt2;
-                for l in 0..lanes {
-                    let k = i * lanes + l;
-                    let (u, d1, d2) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
-                    solved[k] = force[k] + m * (r::<R>(3.0) * d1 - d2);
-                    combo[k] = u - c_dt * (r::<R>(7.0 / 6.0) * d1 - d2 / r::<R>(3.0));
-                }
-            }
-            sys.stiffness
-                .mul_add_lanes(&combo[..len], &mut solved[..len], -R::one(), lanes);
-            let inv_6dt = R::one() / (r::<R>(6.0) * dt);
-            if let Some((damper, _)) = last_damper {
-                // −c·v[n+1]: its 11Δ/(6Δt) part sits in the pivot, the history part here.
-                for l in 0..lanes {
-                    let k = last + l;
-                    let (d1, d2) = (hist.h[1][k], hist.h[2][k]);
-                    solved[k] =
-                        solved[k] + damper[l] * (r::<R>(7.0) * d1 - r::<R>(2.0) * d2) * inv_6dt;
-                }
-            }
-            sys.factor
-                .solve_lanes_last(&mut solved[..len], lanes, last_damper.map(|d| d.1));
-            for k in 0..len {
-                let (u, d1, d2) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
-                let d = solved[k];
-                velocity[k] = (r::<R>(11.0) * d - r::<R>(7.0) * d1 + r::<R>(2.0) * d2) * inv_6dt;
-                hist.h[0][k] = u + d;
-                hist.h[1][k] = d;
-                hist.h[2][k] = d1;
-            }
+            let form = HouboltForm::new(scheme);
+            by_bandwidth(
+                &form,
+                hist,
+                sys,
+                force,
+                pivoted,
+                velocity,
+                last_damper,
+                lanes,
+            )
         }
         Integrator::Newmark => {
-            let a1 = r::<R>(4.0) / dt;
-            for i in 0..n {
-                let m = sys.mass[i];
-                for l in 0..lanes {
-                    let k = i * lanes + l;
-                    let (u, v, a) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
-                    solved[k] = force[k] + m * (a1 * v + a);
-                    combo[k] = u - c * v;
-                }
-            }
-            sys.stiffness
-                .mul_add_lanes(&combo[..len], &mut solved[..len], -R::one(), lanes);
-            if let Some((damper, _)) = last_damper {
-                // −c·v[n+1] = −c·(2Δ/Δt − v): 2c/Δt sits in the pivot, c·v here.
-                for l in 0..lanes {
-                    let k = last + l;
-                    solved[k] = solved[k] + damper[l] * hist.h[1][k];
-                }
-            }
-            sys.factor
-                .solve_lanes_last(&mut solved[..len], lanes, last_damper.map(|d| d.1));
-            let a0 = r::<R>(4.0) / (dt * dt);
-            for k in 0..len {
-                let (u, v, a) = (hist.h[0][k], hist.h[1][k], hist.h[2][k]);
-                let d = solved[k];
-                let a_new = a0 * (d - dt * v) - a;
-                let v_new = v + r::<R>(0.5) * dt * (a + a_new);
-                velocity[k] = v_new;
-                hist.h[0][k] = u + d;
-                hist.h[1][k] = v_new;
-                hist.h[2][k] = a_new;
-            }
+            let form = NewmarkForm::new(scheme);
+            by_bandwidth(
+                &form,
+                hist,
+                sys,
+                force,
+                pivoted,
+                velocity,
+                last_damper,
+                lanes,
+            )
         }
     }
 }
 
-fn n_of<R: Real>(sys: &SystemTables<R>) -> usize {
-    sys.mass.len()
+/// Lanes one block of the sweeps holds in its windows. Measured on the 2-core Xeon (40 cells,
+/// 10 000 instances, default SSE2 target): see docs/PERFORMANCE.md.
+pub const BLOCK: usize = 16;
+
+/// The widest half-bandwidth the sweeps' windows hold (the beam's is 3, the chains' 1).
+pub const MAX_BANDWIDTH: usize = 3;
+const WINDOW: usize = 2 * MAX_BANDWIDTH + 1;
+
+/// What a scheme contributes to the sweeps: a DOF's right-hand side and K-operand from its
+/// history, the bit damper's history term, and the update from the increment.
+trait Form<R: Real> {
+    /// (right-hand side without K·x, the vector K multiplies) of a DOF.
+    fn entry(&self, mass: R, force: R, h: [R; 3]) -> (R, R);
+    /// The history part of −c_bit·v[n+1] at the bit.
+    fn damper(&self, damper: R, h: [R; 3]) -> R;
+    /// (v[n+1], new history) from the increment Δ.
+    fn update(&self, h: [R; 3], d: R) -> (R, [R; 3]);
+}
+
+struct HouboltForm<R> {
+    inv_dt2: R,
+    c_dt: R,
+    inv_6dt: R,
+}
+
+impl<R: Real> HouboltForm<R> {
+    fn new(s: Scheme<R>) -> Self {
+        HouboltForm {
+            inv_dt2: R::one() / (s.dt * s.dt),
+            c_dt: s.damping / s.dt,
+            inv_6dt: R::one() / (r::<R>(6.0) * s.dt),
+        }
+    }
+}
+
+impl<R: Real> Form<R> for HouboltForm<R> {
+    #[inline(always)]
+    fn entry(&self, mass: R, force: R, [u, d1, d2]: [R; 3]) -> (R, R) {
+        let m = mass * self.inv_dt2;
+        (
+            force + m * (r::<R>(3.0) * d1 - d2),
+            u - self.c_dt * (r::<R>(7.0 / 6.0) * d1 - d2 / r::<R>(3.0)),
+        )
+    }
+
+    #[inline(always)]
+    fn damper(&self, damper: R, [_, d1, d2]: [R; 3]) -> R {
+        // −c·v[n+1]: its 11Δ/(6Δt) part sits in the pivot, the history part here.
+        damper * (r::<R>(7.0) * d1 - r::<R>(2.0) * d2) * self.inv_6dt
+    }
+
+    #[inline(always)]
+    fn update(&self, [u, d1, d2]: [R; 3], d: R) -> (R, [R; 3]) {
+        let v = (r::<R>(11.0) * d - r::<R>(7.0) * d1 + r::<R>(2.0) * d2) * self.inv_6dt;
+        (v, [u + d, d, d1])
+    }
+}
+
+struct NewmarkForm<R> {
+    dt: R,
+    a0: R,
+    a1: R,
+    damping: R,
+}
+
+impl<R: Real> NewmarkForm<R> {
+    fn new(s: Scheme<R>) -> Self {
+        NewmarkForm {
+            dt: s.dt,
+            a0: r::<R>(4.0) / (s.dt * s.dt),
+            a1: r::<R>(4.0) / s.dt,
+            damping: s.damping,
+        }
+    }
+}
+
+impl<R: Real> Form<R> for NewmarkForm<R> {
+    #[inline(always)]
+    fn entry(&self, mass: R, force: R, [u, v, a]: [R; 3]) -> (R, R) {
+        (force + mass * (self.a1 * v + a), u - self.damping * v)
+    }
+
+    #[inline(always)]
+    fn damper(&self, damper: R, [_, v, _]: [R; 3]) -> R {
+        // −c·v[n+1] = −c·(2Δ/Δt − v): 2c/Δt sits in the pivot, c·v here.
+        damper * v
+    }
+
+    #[inline(always)]
+    fn update(&self, [u, v, a]: [R; 3], d: R) -> (R, [R; 3]) {
+        let a_new = self.a0 * (d - self.dt * v) - a;
+        let v_new = v + r::<R>(0.5) * self.dt * (a + a_new);
+        (v_new, [u + d, v_new, a_new])
+    }
+}
+
+/// The sweeps monomorphised on the half-bandwidth, so that the windows' indices are constants.
+#[allow(clippy::too_many_arguments)]
+fn by_bandwidth<R: Real, F: Form<R>>(
+    form: &F,
+    hist: &mut History<R>,
+    sys: &SystemTables<R>,
+    force: &[R],
+    pivoted: &mut [R],
+    velocity: Option<&mut [R]>,
+    last_damper: Option<(&[R], &[R])>,
+    lanes: usize,
+) {
+    let bw = sys.factor.bandwidth;
+    assert_eq!(
+        bw, sys.stiffness.bandwidth,
+        "K and its factor differ in bandwidth"
+    );
+    let rows = Rows {
+        hist,
+        force,
+        pivoted,
+        velocity,
+        last_damper,
+        lanes,
+    };
+    match bw {
+        0 => by_block::<R, F, 0>(form, sys, rows),
+        1 => by_block::<R, F, 1>(form, sys, rows),
+        2 => by_block::<R, F, 2>(form, sys, rows),
+        3 => by_block::<R, F, 3>(form, sys, rows),
+        _ => panic!("half-bandwidth {bw} is wider than the sweeps' windows ({MAX_BANDWIDTH})"),
+    }
+}
+
+/// The lane-major rows the sweeps read and write.
+struct Rows<'a, R> {
+    hist: &'a mut History<R>,
+    force: &'a [R],
+    pivoted: &'a mut [R],
+    velocity: Option<&'a mut [R]>,
+    last_damper: Option<(&'a [R], &'a [R])>,
+    lanes: usize,
+}
+
+/// Full blocks of `BLOCK` lanes, then the rest a lane at a time (the same operations).
+fn by_block<R: Real, F: Form<R>, const BW: usize>(
+    form: &F,
+    sys: &SystemTables<R>,
+    mut rows: Rows<R>,
+) {
+    let full = rows.lanes / BLOCK * BLOCK;
+    for l0 in (0..full).step_by(BLOCK) {
+        sweep_block::<R, F, BW, BLOCK>(form, sys, &mut rows, l0);
+    }
+    for l0 in full..rows.lanes {
+        sweep_block::<R, F, BW, 1>(form, sys, &mut rows, l0);
+    }
+}
+
+/// DOF j's right-hand side (without K·x) and K-operand, lanes l0..l0 + W.
+#[inline(always)]
+fn enter<R: Real, F: Form<R>, const W: usize>(
+    form: &F,
+    sys: &SystemTables<R>,
+    rows: &Rows<R>,
+    l0: usize,
+    j: usize,
+) -> ([R; W], [R; W]) {
+    let at = j * rows.lanes + l0..j * rows.lanes + l0 + W;
+    let (u, h1, h2) = (
+        &rows.hist.h[0][at.clone()],
+        &rows.hist.h[1][at.clone()],
+        &rows.hist.h[2][at.clone()],
+    );
+    let f = &rows.force[at];
+    let m = sys.mass[j];
+    let (mut rhs, mut combo) = ([R::zero(); W], [R::zero(); W]);
+    for l in 0..W {
+        (rhs[l], combo[l]) = form.entry(m, f[l], [u[l], h1[l], h2[l]]);
+    }
+    (rhs, combo)
+}
+
+/// Both sweeps for lanes l0..l0 + W.
+#[inline(always)]
+fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
+    form: &F,
+    sys: &SystemTables<R>,
+    rows: &mut Rows<R>,
+    l0: usize,
+) {
+    let n = sys.mass.len();
+    let lanes = rows.lanes;
+    let at = |i: usize| i * lanes + l0..i * lanes + l0 + W;
+    let load = |v: &[R], i: usize| -> [R; W] { v[at(i)].try_into().expect("a block of W lanes") };
+    let history = |h: &History<R>, i: usize| [load(&h.h[0], i), load(&h.h[1], i), load(&h.h[2], i)];
+    let (k_band, l_band) = (&sys.stiffness.lower, &sys.factor.l);
+    let kw = BW + 1;
+    let zero = [R::zero(); W];
+    // rhs[k], combo[BW + k]: DOF i + k's right-hand side and K-operand, k = −BW..=BW (the
+    // right-hand sides only from k = 0); fwd[k − 1]: DOF i − k after forward substitution.
+    let mut rhs = [zero; MAX_BANDWIDTH + 1];
+    let mut combo = [zero; WINDOW];
+    let mut fwd = [zero; MAX_BANDWIDTH];
+    for j in 0..=BW.min(n - 1) {
+        (rhs[j], combo[BW + j]) = enter::<R, F, W>(form, sys, rows, l0, j);
+    }
+    for i in 0..n {
+        let mut y = rhs[0];
+        // y −= K·combo, in mul_add_lanes's order: the diagonal, then each k below and above.
+        let d = -sys.stiffness.lower[i * kw];
+        for l in 0..W {
+            y[l] = y[l] + d * combo[BW][l];
+        }
+        for k in 1..=BW {
+            if i >= k {
+                let a = -k_band[i * kw + k];
+                for l in 0..W {
+                    y[l] = y[l] + a * combo[BW - k][l];
+                }
+            }
+            if i + k < n {
+                let a = -k_band[(i + k) * kw + k];
+                for l in 0..W {
+                    y[l] = y[l] + a * combo[BW + k][l];
+                }
+            }
+        }
+        let is_last = i == n - 1;
+        if let (true, Some((damper, _))) = (is_last, rows.last_damper) {
+            let h = history(rows.hist, i);
+            for l in 0..W {
+                y[l] = y[l] + form.damper(damper[l0 + l], [h[0][l], h[1][l], h[2][l]]);
+            }
+        }
+        // Forward substitution L·y = b, k = 1..=min(BW, i) in solve_lanes_last's order.
+        for k in 1..=BW {
+            if k <= i {
+                let lik = l_band[i * BW + k - 1];
+                for l in 0..W {
+                    y[l] = y[l] - lik * fwd[k - 1][l];
+                }
+            }
+        }
+        for k in (1..BW).rev() {
+            fwd[k] = fwd[k - 1];
+        }
+        if BW > 0 {
+            fwd[0] = y;
+        }
+        let mut z = y;
+        match (is_last, rows.last_damper) {
+            (true, Some((_, last_inv))) => {
+                for l in 0..W {
+                    z[l] = z[l] * last_inv[l0 + l];
+                }
+            }
+            _ => {
+                let inv = sys.factor.inv_d[i];
+                for l in 0..W {
+                    z[l] = z[l] * inv;
+                }
+            }
+        }
+        rows.pivoted[at(i)].copy_from_slice(&z);
+        for k in 0..BW {
+            rhs[k] = rhs[k + 1];
+        }
+        for k in 0..2 * BW {
+            combo[k] = combo[k + 1];
+        }
+        let j = i + BW + 1;
+        if j < n {
+            (rhs[BW], combo[2 * BW]) = enter::<R, F, W>(form, sys, rows, l0, j);
+        }
+    }
+    // Backward substitution Lᵀ·x = z, k = 1..=min(BW, n − 1 − i), then the update.
+    let mut back = [zero; MAX_BANDWIDTH];
+    for i in (0..n).rev() {
+        let mut x = load(rows.pivoted, i);
+        for k in 1..=BW {
+            if i + k < n {
+                let lki = l_band[(i + k) * BW + k - 1];
+                for l in 0..W {
+                    x[l] = x[l] - lki * back[k - 1][l];
+                }
+            }
+        }
+        for k in (1..BW).rev() {
+            back[k] = back[k - 1];
+        }
+        if BW > 0 {
+            back[0] = x;
+        }
+        let h = history(rows.hist, i);
+        let mut v = zero;
+        let mut new = [zero; 3];
+        for l in 0..W {
+            let (vl, hl) = form.update([h[0][l], h[1][l], h[2][l]], x[l]);
+            v[l] = vl;
+            for s in 0..3 {
+                new[s][l] = hl[s];
+            }
+        }
+        for (s, row) in new.iter().enumerate() {
+            rows.hist.h[s][at(i)].copy_from_slice(row);
+        }
+        if let Some(velocity) = rows.velocity.as_deref_mut() {
+            velocity[at(i)].copy_from_slice(&v);
+        }
+    }
 }

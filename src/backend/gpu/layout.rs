@@ -15,6 +15,9 @@ pub const SYS_AXIAL: u32 = 1;
 pub const SYS_LATERAL_X: u32 = 2;
 pub const SYS_LATERAL_Z: u32 = 3;
 
+/// A row offset that names no row (a system whose velocity nothing reads).
+pub const NO_ROW: u32 = u32::MAX;
+
 /// WGSL's integrator codes.
 pub fn integrator_code(i: Integrator) -> u32 {
     match i {
@@ -34,7 +37,8 @@ pub struct SystemConfig {
     pub stiffness: u32,
     pub factor_l: u32,
     pub factor_inv_d: u32,
-    /// First rows of the state buffer: 3 history slots of n rows, the force and the velocity.
+    /// First rows of the state buffer: 3 history slots of n rows, the force and the velocity
+    /// (`NO_ROW` where nothing reads it: the lateral planes').
     pub history: u32,
     pub force: u32,
     pub velocity: u32,
@@ -73,8 +77,8 @@ pub struct StepConfig {
     pub static_reaction: u32,
     pub bit_damping: u32,
     pub axial_last_inv: u32,
-    pub combo: u32,
-    pub solved: u32,
+    /// The forward sweep's pivoted rows (system.rs `integrate_system`).
+    pub pivoted: u32,
     pub omega_pred: u32,
     pub axial_speed_pred: u32,
     pub normal: u32,
@@ -96,6 +100,7 @@ pub struct StepConfig {
     pub pad1: u32,
     pub pad2: u32,
     pub pad3: u32,
+    pub pad4: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -159,10 +164,10 @@ pub fn device_structs() -> Vec<StructLayout> {
             field_offsets!(StepConfig; systems, lanes, active_lanes,
                 settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
-                xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, combo,
-                solved, omega_pred, axial_speed_pred, normal, penetration, bouncing, axial_friction, acc, dt,
+                xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, pivoted,
+                omega_pred, axial_speed_pred, normal, penetration, bouncing, axial_friction, acc, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3),
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3, pad4),
         ),
         (
             "DispatchRange",
@@ -204,6 +209,7 @@ fn push_system(
     stiffness: &BandedOperator<f32>,
     factor: &BandedFactor<f32>,
     shared: Option<SystemConfig>,
+    with_velocity: bool,
 ) -> SystemConfig {
     let n = mass.len();
     let (mass, stiffness, factor_l, factor_inv_d) = match shared {
@@ -224,7 +230,7 @@ fn push_system(
         factor_inv_d,
         history: rows.take(3 * n),
         force: rows.take(n),
-        velocity: rows.take(n),
+        velocity: if with_velocity { rows.take(n) } else { NO_ROW },
         ..Default::default()
     }
 }
@@ -240,6 +246,7 @@ impl DeviceLayout {
             &t.torsion.stiffness,
             &t.torsion.factor,
             None,
+            true,
         );
         let axial = push_system(
             &mut tables,
@@ -248,6 +255,7 @@ impl DeviceLayout {
             &t.axial.stiffness,
             &t.axial.factor,
             None,
+            true,
         );
         let lat = &t.lateral;
         let lateral_x = push_system(
@@ -257,6 +265,7 @@ impl DeviceLayout {
             &lat.stiffness,
             &lat.factor,
             None,
+            false,
         );
         let lateral_z = push_system(
             &mut tables,
@@ -265,6 +274,7 @@ impl DeviceLayout {
             &lat.stiffness,
             &lat.factor,
             Some(lateral_x),
+            false,
         );
         let n = t.nodes;
         let picks = t.pick_radius.len();
@@ -294,8 +304,7 @@ impl DeviceLayout {
             static_reaction: rows.take(n - 1),
             bit_damping: rows.take(1),
             axial_last_inv: rows.take(1),
-            combo: rows.take(2 * n),
-            solved: rows.take(2 * n),
+            pivoted: rows.take(2 * n),
             omega_pred: rows.take(n),
             axial_speed_pred: rows.take(n),
             normal: rows.take(n),
@@ -330,13 +339,11 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
     let run = |iterations: u64| iterations + 1;
     let system = |s: &SystemConfig| {
         let (n, bw) = (s.n as u64, s.bandwidth as u64);
-        let setup = run(n);
-        let mul_add = run(n) + n * run(bw);
-        let forward = run(n - 1) + (n - 1) * run(bw);
-        let diagonal = run(n);
-        let backward = run(n - 1) + (n - 1) * run(bw);
-        let update = run(n);
-        setup + mul_add + forward + diagonal + backward + update
+        let prime = run(bw.min(n - 1) + 1);
+        // Per row: the K·x band, the forward substitution's min(bw, i) entries.
+        let forward = run(n) + (0..n).map(|i| run(bw) + run(bw.min(i))).sum::<u64>();
+        let backward = run(n) + n * run(bw);
+        prime + forward + backward
     };
     let (nodes, cells, picks, points) = (
         c.nodes as u64,

@@ -2,7 +2,7 @@
 //! prepended, so slot numbers, system indices and stream bases have one source.
 
 use crate::backend::gpu::layout::{
-    integrator_code, SYS_AXIAL, SYS_LATERAL_X, SYS_LATERAL_Z, SYS_TORSION,
+    integrator_code, NO_ROW, SYS_AXIAL, SYS_LATERAL_X, SYS_LATERAL_Z, SYS_TORSION,
 };
 use crate::integrate::scheme::Integrator;
 use crate::observe::slot;
@@ -25,6 +25,7 @@ pub fn constants() -> String {
         ("SYS_LATERAL_X", SYS_LATERAL_X),
         ("SYS_LATERAL_Z", SYS_LATERAL_Z),
         ("INTEGRATOR_HOUBOLT", integrator_code(Integrator::Houbolt)),
+        ("NO_ROW", NO_ROW),
         ("STREAM_PICK_BASE", stream::PICK_BASE),
         ("SLOT_RADIUS_MAX", slot::RADIUS_MAX as u32),
         ("SLOT_RADIUS_MEAN", slot::RADIUS_MEAN as u32),

@@ -45,8 +45,8 @@ pub struct Batch<'t, R> {
     f_axial: Vec<R>,
     f_x: Vec<R>,
     f_z: Vec<R>,
-    combo: Vec<R>,
-    solved: Vec<R>,
+    /// The forward sweep's pivoted rows, which the backward sweep finishes.
+    pivoted: Vec<R>,
     /// Physical angular and axial speeds at the predicted state, per node.
     omega_pred: Vec<R>,
     axial_speed_pred: Vec<R>,
@@ -73,10 +73,9 @@ pub struct Batch<'t, R> {
     /// Per lane: the nominal bit torque T₀ and weight W₀.
     bit_torque: Vec<R>,
     bit_weight: Vec<R>,
-    /// Velocities at n+1 (for observation), per node.
+    /// Velocities at n+1 (for observation), per node; the lateral ones nothing reads.
     v_axial_new: Vec<R>,
     v_torsion_new: Vec<R>,
-    v_lateral: Vec<R>,
 }
 
 #[inline(always)]
@@ -128,8 +127,7 @@ impl<'t, R: Real> Batch<'t, R> {
             f_axial: zeros(n),
             f_x: zeros(2 * n),
             f_z: zeros(2 * n),
-            combo: zeros(2 * n),
-            solved: zeros(2 * n),
+            pivoted: zeros(2 * n),
             omega_pred: zeros(n),
             axial_speed_pred: zeros(n),
             normal: zeros(n),
@@ -145,7 +143,6 @@ impl<'t, R: Real> Batch<'t, R> {
             bit_weight,
             v_axial_new: zeros(n),
             v_torsion_new: zeros(n),
-            v_lateral: zeros(2 * n),
         }
     }
 
@@ -169,9 +166,8 @@ impl<'t, R: Real> Batch<'t, R> {
             &mut self.torsion,
             &t.torsion,
             &self.f_torsion,
-            &mut self.combo,
-            &mut self.solved,
-            &mut self.v_torsion_new,
+            &mut self.pivoted,
+            Some(&mut self.v_torsion_new),
             None,
             scheme,
             lanes,
@@ -180,9 +176,8 @@ impl<'t, R: Real> Batch<'t, R> {
             &mut self.axial,
             &t.axial,
             &self.f_axial,
-            &mut self.combo,
-            &mut self.solved,
-            &mut self.v_axial_new,
+            &mut self.pivoted,
+            Some(&mut self.v_axial_new),
             face,
             scheme,
             lanes,
@@ -196,9 +191,8 @@ impl<'t, R: Real> Batch<'t, R> {
                 plane,
                 &t.lateral,
                 force,
-                &mut self.combo,
-                &mut self.solved,
-                &mut self.v_lateral,
+                &mut self.pivoted,
+                None,
                 None,
                 scheme,
                 lanes,
