@@ -42,16 +42,24 @@ var<private> ip: InstanceParams;
 // The largest penetration of this step's contact pass (NaN-carrying), as the CPU's
 // `worst_penetration`.
 var<private> worst_penetration: f32;
+// Which way Houbolt's two increment slots are rotated this step (0 under Newmark): the CPU swaps
+// its slots' vectors after each step, the kernel swaps their roles (integrate_system).
+var<private> parity: u32;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
     return row * cfg.lanes + lane;
 }
 
-// Index of history slot `slot` of DOF `i` of system `sys`.
+// Index of history slot `slot` (logical: u[n], then the two increments as rotated) of DOF `i`
+// of system `sys`.
 fn hist(sys: u32, slot: u32, i: u32) -> u32 {
     let c = cfg.systems[sys];
-    return at(c.history + slot * c.n + i);
+    var physical = slot;
+    if slot > 0u {
+        physical = 1u + (slot - 1u + parity) % 2u;
+    }
+    return at(c.history + physical * c.n + i);
 }
 
 // Predicted displacement and velocity of DOF i at t[n+1] (system.rs `predict`).
@@ -97,6 +105,7 @@ fn step_to(next: u32) {
         return;
     }
     let d = drive[next];
+    parity = select(0u, (next - 1u) % 2u, cfg.integrator == INTEGRATOR_HOUBOLT);
     advance_perturbations(next);
     base_forces(d);
     contact_forces();
@@ -195,12 +204,9 @@ fn base_forces(d: vec4<f32>) {
         state[at(cfg.omega_pred + i)] = s * cfg.omega - s_dot * t0 * gt + qt;
         state[at(cfg.axial_speed_pred + i)] = s * cfg.feed - s_dot * w0 * ga + qa;
     }
-    let fx = cfg.systems[SYS_LATERAL_X].force;
-    let fz = cfg.systems[SYS_LATERAL_Z].force;
-    for (var dof = 0u; dof < 2u * n; dof++) {
-        state[at(fx + dof)] = 0.0;
-        state[at(fz + dof)] = 0.0;
-    }
+    // The contact pass writes the cells' lateral rows; the bit's only gets the bit's load.
+    state[at(cfg.systems[SYS_LATERAL_X].force + bit)] = 0.0;
+    state[at(cfg.systems[SYS_LATERAL_Z].force + bit)] = 0.0;
 }
 
 // What rod node `node` meets, the wall or its stabilizer (contact.rs `contact_surface`; the CPU
@@ -272,8 +278,9 @@ fn contact_forces() {
         let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
         let ft = -mu * normal_force * slip * inv_slip;
         let fa = -mu_axial * normal_force * va * inv_slip;
-        state[at(f_x + w)] = state[at(f_x + w)] - normal_force * nx + ft * nz;
-        state[at(f_z + w)] = state[at(f_z + w)] - fz_static - normal_force * nz - ft * nx;
+        // The beam's force rows are its displacement DOFs' only: node i's is row i.
+        state[at(f_x + i)] = 0.0 - normal_force * nx + ft * nz;
+        state[at(f_z + i)] = 0.0 - fz_static - normal_force * nz - ft * nx;
         state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
         state[at(f_a + i)] = state[at(f_a + i)] + fa;
         state[at(cfg.normal + i)] = normal_force;
@@ -290,7 +297,6 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     let s = d.x;
     let s_dot = d.y;
     let bit = cfg.nodes - 1u;
-    let wb = 2u * bit;
     let k_a = at(cfg.systems[SYS_AXIAL].force + bit);
     let c_bit = state[at(cfg.bit_damping)];
     let v_bit = state[at(cfg.axial_speed_pred + bit)];
@@ -336,8 +342,8 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     state[k_a] = state[k_a] - explicit_weight;
     let k_t = at(cfg.systems[SYS_TORSION].force + bit);
     state[k_t] = state[k_t] - torque;
-    let k_x = at(cfg.systems[SYS_LATERAL_X].force + wb);
-    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + wb);
+    let k_x = at(cfg.systems[SYS_LATERAL_X].force + bit);
+    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + bit);
     state[k_x] = state[k_x] + fx;
     state[k_z] = state[k_z] + fz;
 }
@@ -348,7 +354,10 @@ fn entry(sys: u32, c: SystemConfig, j: u32) -> vec2<f32> {
     let u = state[hist(sys, 0u, j)];
     let h1 = state[hist(sys, 1u, j)];
     let h2 = state[hist(sys, 2u, j)];
-    let f = state[at(c.force + j)];
+    var f = 0.0;
+    if j % c.force_stride == 0u {
+        f = state[at(c.force + j / c.force_stride)];
+    }
     let mass = tables[c.mass + j];
     let dt = cfg.dt;
     if cfg.integrator == INTEGRATOR_HOUBOLT {
@@ -446,13 +455,18 @@ fn integrate_system(sys: u32, with_damper: bool) {
         back[1] = back[0];
         back[0] = x;
         let u = state[hist(sys, 0u, i)];
-        let h1 = state[hist(sys, 1u, i)];
-        let h2 = state[hist(sys, 2u, i)];
+        // A rotating history without a velocity to give needs only u[n].
+        var h1 = 0.0;
+        var h2 = 0.0;
+        if cfg.integrator != INTEGRATOR_HOUBOLT || c.velocity != NO_ROW {
+            h1 = state[hist(sys, 1u, i)];
+            h2 = state[hist(sys, 2u, i)];
+        }
         var v: f32;
         if cfg.integrator == INTEGRATOR_HOUBOLT {
+            // The new Δ over Δ[n−1]; the next step's parity makes it Δ[n] and Δ[n] Δ[n−1].
             v = (11.0 * x - 7.0 * h1 + 2.0 * h2) * inv_6dt;
-            state[hist(sys, 1u, i)] = x;
-            state[hist(sys, 2u, i)] = h1;
+            state[hist(sys, 2u, i)] = x;
         } else {
             let a_new = a0 * (x - dt * h1) - h2;
             v = h1 + 0.5 * dt * (h2 + a_new);

@@ -36,7 +36,7 @@ struct SystemConfig {
     history: u32,
     force: u32,
     velocity: u32,
-    pad0: u32,
+    force_stride: u32,
     pad1: u32,
     pad2: u32,
 }

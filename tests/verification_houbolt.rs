@@ -6,7 +6,7 @@
 use auger::integrate::banded::BandedMatrix;
 use auger::integrate::effective::SystemTables;
 use auger::integrate::scheme::Integrator;
-use auger::integrate::system::{integrate_system, History, Scheme};
+use auger::integrate::system::{integrate_system, ForceRows, History, Scheme};
 use auger::model::rod::LinearSystem;
 
 /// Simulates x'' + ω²x = 0 from x = cos(ωt) and returns the samples x[0..steps].
@@ -40,7 +40,10 @@ fn oscillate(integrator: Integrator, omega: f64, dt: f64, steps: usize) -> Vec<f
         integrate_system(
             &mut hist,
             &tables,
-            &[0.0],
+            ForceRows {
+                rows: &[0.0],
+                every: 1,
+            },
             &mut pivoted,
             Some(&mut vel),
             None,

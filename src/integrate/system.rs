@@ -75,7 +75,9 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
 
 /// One implicit step of one system in increment form, for every lane: solves A·Δ = r for the
 /// increment Δ = u[n+1] − u[n], so that f32 never subtracts two nearly equal displacements.
-/// Writes the velocity at t[n+1] of every DOF into `velocity` where one is asked for.
+/// Writes the velocity at t[n+1] of every DOF into `velocity` where one is asked for. `force`
+/// holds a row for every `force.every`-th DOF, the others' forces being zero (the beam's
+/// rotations take no load, so its force rows are the displacements' only).
 ///
 /// Houbolt, slots (u[n], Δ[n], Δ[n−1]):
 ///   r = F − K·(u[n] − c/Δt·(7/6·Δ[n] − 1/3·Δ[n−1])) + M/Δt²·(3Δ[n] − Δ[n−1]),
@@ -85,7 +87,9 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
 /// Two sweeps over the DOFs, not seven passes: the forward sweep forms each row's right-hand
 /// side, its K·x product and its forward substitution in one go from a sliding window of the
 /// rows it needs, and stores only the pivoted row z = D⁻¹·L⁻¹·r in `pivoted`; the backward sweep
-/// finishes the solve and updates the history. The windows hold a block of `BLOCK` lanes in
+/// finishes the solve and updates the history. Houbolt's history rotates instead of being copied:
+/// the new increment is written over Δ[n−1] and the two increment slots swap (`History::h`
+/// stays in logical order), so Δ[n] is never rewritten. The windows hold a block of `BLOCK` lanes in
 /// registers (or L1), so per DOF and lane the sweeps touch the three history rows twice, the
 /// force and `pivoted` rows, and nothing else. Each entry sees the same operations in the same
 /// order as `BandedOperator::mul_add_lanes` then `BandedFactor::solve_lanes_last`, so the result
@@ -94,7 +98,7 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
 pub fn integrate_system<R: Real>(
     hist: &mut History<R>,
     sys: &SystemTables<R>,
-    force: &[R],
+    force: ForceRows<R>,
     pivoted: &mut Vec<R>,
     velocity: Option<&mut [R]>,
     last_damper: Option<(&[R], &[R])>,
@@ -132,6 +136,13 @@ pub fn integrate_system<R: Real>(
     }
 }
 
+/// A system's force rows: one for every `every`-th DOF, lane-major.
+#[derive(Clone, Copy)]
+pub struct ForceRows<'a, R> {
+    pub rows: &'a [R],
+    pub every: usize,
+}
+
 /// Lanes one block of the sweeps holds in its windows. Measured on the 2-core Xeon (40 cells,
 /// 10 000 instances, default SSE2 target): see docs/PERFORMANCE.md.
 pub const BLOCK: usize = 16;
@@ -143,6 +154,8 @@ const WINDOW: usize = 2 * MAX_BANDWIDTH + 1;
 /// What a scheme contributes to the sweeps: a DOF's right-hand side and K-operand from its
 /// history, the bit damper's history term, and the update from the increment.
 trait Form<R: Real> {
+    /// Whether the update's third slot is the second's old value, so that the slots rotate.
+    const ROTATES: bool;
     /// (right-hand side without K·x, the vector K multiplies) of a DOF.
     fn entry(&self, mass: R, force: R, h: [R; 3]) -> (R, R);
     /// The history part of −c_bit·v[n+1] at the bit.
@@ -168,6 +181,8 @@ impl<R: Real> HouboltForm<R> {
 }
 
 impl<R: Real> Form<R> for HouboltForm<R> {
+    const ROTATES: bool = true;
+
     #[inline(always)]
     fn entry(&self, mass: R, force: R, [u, d1, d2]: [R; 3]) -> (R, R) {
         let m = mass * self.inv_dt2;
@@ -209,6 +224,8 @@ impl<R: Real> NewmarkForm<R> {
 }
 
 impl<R: Real> Form<R> for NewmarkForm<R> {
+    const ROTATES: bool = false;
+
     #[inline(always)]
     fn entry(&self, mass: R, force: R, [u, v, a]: [R; 3]) -> (R, R) {
         (force + mass * (self.a1 * v + a), u - self.damping * v)
@@ -234,7 +251,7 @@ fn by_bandwidth<R: Real, F: Form<R>>(
     form: &F,
     hist: &mut History<R>,
     sys: &SystemTables<R>,
-    force: &[R],
+    force: ForceRows<R>,
     pivoted: &mut [R],
     velocity: Option<&mut [R]>,
     last_damper: Option<(&[R], &[R])>,
@@ -246,7 +263,7 @@ fn by_bandwidth<R: Real, F: Form<R>>(
         "K and its factor differ in bandwidth"
     );
     let rows = Rows {
-        hist,
+        hist: &mut *hist,
         force,
         pivoted,
         velocity,
@@ -260,12 +277,15 @@ fn by_bandwidth<R: Real, F: Form<R>>(
         3 => by_block::<R, F, 3>(form, sys, rows),
         _ => panic!("half-bandwidth {bw} is wider than the sweeps' windows ({MAX_BANDWIDTH})"),
     }
+    if F::ROTATES {
+        hist.h.swap(1, 2);
+    }
 }
 
 /// The lane-major rows the sweeps read and write.
 struct Rows<'a, R> {
     hist: &'a mut History<R>,
-    force: &'a [R],
+    force: ForceRows<'a, R>,
     pivoted: &'a mut [R],
     velocity: Option<&'a mut [R]>,
     last_damper: Option<(&'a [R], &'a [R])>,
@@ -302,7 +322,12 @@ fn enter<R: Real, F: Form<R>, const W: usize>(
         &rows.hist.h[1][at.clone()],
         &rows.hist.h[2][at.clone()],
     );
-    let f = &rows.force[at];
+    let mut f = [R::zero(); W];
+    let every = rows.force.every;
+    if j % every == 0 {
+        let row = j / every * rows.lanes + l0;
+        f.copy_from_slice(&rows.force.rows[row..row + W]);
+    }
     let m = sys.mass[j];
     let (mut rhs, mut combo) = ([R::zero(); W], [R::zero(); W]);
     for l in 0..W {
@@ -422,18 +447,30 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
         if BW > 0 {
             back[0] = x;
         }
-        let h = history(rows.hist, i);
+        // A rotating history without a velocity to give needs only u[n] here.
+        let u = load(&rows.hist.h[0], i);
+        let increments_read = !F::ROTATES || rows.velocity.is_some();
+        let (h1, h2) = if increments_read {
+            (load(&rows.hist.h[1], i), load(&rows.hist.h[2], i))
+        } else {
+            (zero, zero)
+        };
         let mut v = zero;
         let mut new = [zero; 3];
         for l in 0..W {
-            let (vl, hl) = form.update([h[0][l], h[1][l], h[2][l]], x[l]);
+            let (vl, hl) = form.update([u[l], h1[l], h2[l]], x[l]);
             v[l] = vl;
             for s in 0..3 {
                 new[s][l] = hl[s];
             }
         }
-        for (s, row) in new.iter().enumerate() {
-            rows.hist.h[s][at(i)].copy_from_slice(row);
+        rows.hist.h[0][at(i)].copy_from_slice(&new[0]);
+        if F::ROTATES {
+            // The new Δ over Δ[n−1]; the slots swap after the sweeps.
+            rows.hist.h[2][at(i)].copy_from_slice(&new[1]);
+        } else {
+            rows.hist.h[1][at(i)].copy_from_slice(&new[1]);
+            rows.hist.h[2][at(i)].copy_from_slice(&new[2]);
         }
         if let Some(velocity) = rows.velocity.as_deref_mut() {
             velocity[at(i)].copy_from_slice(&v);

@@ -42,7 +42,8 @@ pub struct SystemConfig {
     pub history: u32,
     pub force: u32,
     pub velocity: u32,
-    pub pad0: u32,
+    /// The force rows are every `force_stride`-th DOF's (system.rs `ForceRows`).
+    pub force_stride: u32,
     pub pad1: u32,
     pub pad2: u32,
 }
@@ -156,7 +157,7 @@ pub fn device_structs() -> Vec<StructLayout> {
             "SystemConfig",
             std::mem::size_of::<SystemConfig>(),
             field_offsets!(SystemConfig; n, bandwidth, mass, stiffness, factor_l, factor_inv_d,
-                history, force, velocity, pad0, pad1, pad2),
+                history, force, velocity, force_stride, pad1, pad2),
         ),
         (
             "StepConfig",
@@ -210,6 +211,7 @@ fn push_system(
     factor: &BandedFactor<f32>,
     shared: Option<SystemConfig>,
     with_velocity: bool,
+    force_stride: usize,
 ) -> SystemConfig {
     let n = mass.len();
     let (mass, stiffness, factor_l, factor_inv_d) = match shared {
@@ -229,7 +231,8 @@ fn push_system(
         factor_l,
         factor_inv_d,
         history: rows.take(3 * n),
-        force: rows.take(n),
+        force: rows.take(n / force_stride),
+        force_stride: force_stride as u32,
         velocity: if with_velocity { rows.take(n) } else { NO_ROW },
         ..Default::default()
     }
@@ -247,6 +250,7 @@ impl DeviceLayout {
             &t.torsion.factor,
             None,
             true,
+            1,
         );
         let axial = push_system(
             &mut tables,
@@ -256,6 +260,7 @@ impl DeviceLayout {
             &t.axial.factor,
             None,
             true,
+            1,
         );
         let lat = &t.lateral;
         let lateral_x = push_system(
@@ -266,6 +271,7 @@ impl DeviceLayout {
             &lat.factor,
             None,
             false,
+            2,
         );
         let lateral_z = push_system(
             &mut tables,
@@ -275,6 +281,7 @@ impl DeviceLayout {
             &lat.factor,
             Some(lateral_x),
             false,
+            2,
         );
         let n = t.nodes;
         let picks = t.pick_radius.len();
@@ -354,7 +361,6 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
     let step = run(1)
         + run(picks)
         + run(nodes)
-        + run(2 * nodes)
         + run(cells)
         + run(picks)
         + c.systems.iter().map(system).sum::<u64>()

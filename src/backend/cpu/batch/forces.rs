@@ -48,8 +48,10 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.axial_speed_pred[row],
             );
         }
-        self.f_x[..2 * n * lanes].fill(R::zero());
-        self.f_z[..2 * n * lanes].fill(R::zero());
+        // The contact pass writes the cells' lateral rows; the bit's only gets the bit's load.
+        let bit_row = bit * lanes..n * lanes;
+        self.f_x[bit_row.clone()].fill(R::zero());
+        self.f_z[bit_row].fill(R::zero());
     }
 
     /// The dynamic gap element at every rod node: normal force with yield, regularised Coulomb
@@ -71,6 +73,7 @@ impl<R: Real> Batch<'_, R> {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
             let wrow = w * lanes..(w + 1) * lanes;
+            // The beam's force rows are its displacement DOFs' only: node i's is row i.
             let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
             let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
             let inputs = ContactInputs {
@@ -94,8 +97,8 @@ impl<R: Real> Batch<'_, R> {
             };
             contact_row(
                 &inputs,
-                &mut self.f_x[wrow.clone()],
-                &mut self.f_z[wrow],
+                &mut self.f_x[row.clone()],
+                &mut self.f_z[row.clone()],
                 &mut self.f_torsion[row.clone()],
                 &mut self.f_axial[row.clone()],
                 &mut self.normal[row.clone()],
@@ -116,7 +119,6 @@ impl<R: Real> Batch<'_, R> {
         let t = self.tables;
         let lanes = self.lanes;
         let bit = t.nodes - 1;
-        let wb = 2 * bit;
         let picks = t.pick_radius.len();
         let (s, s_dot) = (r::<R>(d.s), r::<R>(d.s_dot));
         let inv_picks = R::one() / R::of(picks as f64);
@@ -166,8 +168,8 @@ impl<R: Real> Batch<'_, R> {
                 + s * w0 * xi_sum * inv_picks;
             self.f_axial[k] = self.f_axial[k] - explicit_weight;
             self.f_torsion[k] = self.f_torsion[k] - torque;
-            self.f_x[wb * lanes + l] = self.f_x[wb * lanes + l] + fx;
-            self.f_z[wb * lanes + l] = self.f_z[wb * lanes + l] + fz;
+            self.f_x[k] = self.f_x[k] + fx;
+            self.f_z[k] = self.f_z[k] + fz;
         }
     }
 }
@@ -285,8 +287,9 @@ fn contact_row<R: Real>(
         let ft = -mu * fn_ * slip * inv_slip;
         let fa = -mu_axial * fn_ * va * inv_slip;
         // The static reaction balanced gravity; only the change acts on the offset.
-        f_x[l] = f_x[l] - fn_ * nx + ft * nz;
-        f_z[l] = f_z[l] - c.reaction[l] - fn_ * nz - ft * nx;
+        // The lateral rows' first writer (from zero, as the WGSL's).
+        f_x[l] = R::zero() - fn_ * nx + ft * nz;
+        f_z[l] = R::zero() - c.reaction[l] - fn_ * nz - ft * nx;
         f_t[l] = f_t[l] + ft * radius;
         f_a[l] = f_a[l] + fa;
         normal[l] = fn_;

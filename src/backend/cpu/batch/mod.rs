@@ -14,7 +14,7 @@ mod observation;
 
 pub use contact::{contact_surface, Surface};
 
-use crate::integrate::system::{integrate_system, History, Scheme};
+use crate::integrate::system::{integrate_system, ForceRows, History, Scheme};
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, slot};
 use crate::real::Real;
@@ -125,8 +125,8 @@ impl<'t, R: Real> Batch<'t, R> {
             step: 0,
             f_torsion: zeros(n),
             f_axial: zeros(n),
-            f_x: zeros(2 * n),
-            f_z: zeros(2 * n),
+            f_x: zeros(n),
+            f_z: zeros(n),
             pivoted: zeros(2 * n),
             omega_pred: zeros(n),
             axial_speed_pred: zeros(n),
@@ -165,7 +165,10 @@ impl<'t, R: Real> Batch<'t, R> {
         integrate_system(
             &mut self.torsion,
             &t.torsion,
-            &self.f_torsion,
+            ForceRows {
+                rows: &self.f_torsion,
+                every: 1,
+            },
             &mut self.pivoted,
             Some(&mut self.v_torsion_new),
             None,
@@ -175,7 +178,10 @@ impl<'t, R: Real> Batch<'t, R> {
         integrate_system(
             &mut self.axial,
             &t.axial,
-            &self.f_axial,
+            ForceRows {
+                rows: &self.f_axial,
+                every: 1,
+            },
             &mut self.pivoted,
             Some(&mut self.v_axial_new),
             face,
@@ -190,7 +196,10 @@ impl<'t, R: Real> Batch<'t, R> {
             integrate_system(
                 plane,
                 &t.lateral,
-                force,
+                ForceRows {
+                    rows: force,
+                    every: 2,
+                },
                 &mut self.pivoted,
                 None,
                 None,
