@@ -324,7 +324,7 @@ fn enter<R: Real, F: Form<R>, const W: usize>(
     );
     let mut f = [R::zero(); W];
     let every = rows.force.every;
-    if j % every == 0 {
+    if j.is_multiple_of(every) {
         let row = j / every * rows.lanes + l0;
         f.copy_from_slice(&rows.force.rows[row..row + W]);
     }

@@ -3,7 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::integrate::banded::{BandedFactor, BandedOperator};
+use crate::integrate::effective::SystemTables;
 use crate::integrate::scheme::Integrator;
 use crate::model::instance::InstanceParams;
 use crate::observe;
@@ -203,37 +203,56 @@ fn push(tables: &mut Vec<f32>, v: &[f32]) -> u32 {
     at
 }
 
+/// A system's rows in the state buffer besides its history: which velocity rows it keeps and
+/// how its force rows map to DOFs.
+struct SystemRows {
+    with_velocity: bool,
+    force_stride: usize,
+}
+
+/// The chains' rows: a force and a velocity per DOF.
+const CHAIN_ROWS: SystemRows = SystemRows {
+    with_velocity: true,
+    force_stride: 1,
+};
+/// The beam planes': a force per node (the displacement DOFs), no velocity (nothing reads it).
+const BEAM_ROWS: SystemRows = SystemRows {
+    with_velocity: false,
+    force_stride: 2,
+};
+
 fn push_system(
     tables: &mut Vec<f32>,
     rows: &mut Rows,
-    mass: &[f32],
-    stiffness: &BandedOperator<f32>,
-    factor: &BandedFactor<f32>,
+    sys: &SystemTables<f32>,
     shared: Option<SystemConfig>,
-    with_velocity: bool,
-    force_stride: usize,
+    layout: SystemRows,
 ) -> SystemConfig {
-    let n = mass.len();
+    let n = sys.mass.len();
     let (mass, stiffness, factor_l, factor_inv_d) = match shared {
         Some(s) => (s.mass, s.stiffness, s.factor_l, s.factor_inv_d),
         None => (
-            push(tables, mass),
-            push(tables, &stiffness.lower),
-            push(tables, &factor.l),
-            push(tables, &factor.inv_d),
+            push(tables, &sys.mass),
+            push(tables, &sys.stiffness.lower),
+            push(tables, &sys.factor.l),
+            push(tables, &sys.factor.inv_d),
         ),
     };
     SystemConfig {
         n: n as u32,
-        bandwidth: factor.bandwidth as u32,
+        bandwidth: sys.factor.bandwidth as u32,
         mass,
         stiffness,
         factor_l,
         factor_inv_d,
         history: rows.take(3 * n),
-        force: rows.take(n / force_stride),
-        force_stride: force_stride as u32,
-        velocity: if with_velocity { rows.take(n) } else { NO_ROW },
+        force: rows.take(n / layout.force_stride),
+        force_stride: layout.force_stride as u32,
+        velocity: if layout.with_velocity {
+            rows.take(n)
+        } else {
+            NO_ROW
+        },
         ..Default::default()
     }
 }
@@ -242,46 +261,16 @@ impl DeviceLayout {
     pub fn new(t: &Tables<f32>) -> Self {
         let mut tables = Vec::new();
         let mut rows = Rows(0);
-        let torsion = push_system(
-            &mut tables,
-            &mut rows,
-            &t.torsion.mass,
-            &t.torsion.stiffness,
-            &t.torsion.factor,
-            None,
-            true,
-            1,
-        );
-        let axial = push_system(
-            &mut tables,
-            &mut rows,
-            &t.axial.mass,
-            &t.axial.stiffness,
-            &t.axial.factor,
-            None,
-            true,
-            1,
-        );
-        let lat = &t.lateral;
-        let lateral_x = push_system(
-            &mut tables,
-            &mut rows,
-            &lat.mass,
-            &lat.stiffness,
-            &lat.factor,
-            None,
-            false,
-            2,
-        );
+        let torsion = push_system(&mut tables, &mut rows, &t.torsion, None, CHAIN_ROWS);
+        let axial = push_system(&mut tables, &mut rows, &t.axial, None, CHAIN_ROWS);
+        let lateral_x = push_system(&mut tables, &mut rows, &t.lateral, None, BEAM_ROWS);
+        // The two planes share the beam's tables.
         let lateral_z = push_system(
             &mut tables,
             &mut rows,
-            &lat.mass,
-            &lat.stiffness,
-            &lat.factor,
+            &t.lateral,
             Some(lateral_x),
-            false,
-            2,
+            BEAM_ROWS,
         );
         let n = t.nodes;
         let picks = t.pick_radius.len();
