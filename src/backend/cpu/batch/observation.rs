@@ -5,6 +5,7 @@
 //! precision, for the accumulators and the time series alike.
 
 use super::{r, Batch};
+use crate::integrate::system::BLOCK;
 use crate::observe::{self, slot, Observables, Sample};
 use crate::real::Real;
 use crate::setup::tables::{DriveState, MeasurePoint};
@@ -50,32 +51,28 @@ impl<R: Real> Batch<'_, R> {
         let g = t.measure.len() * slot::PER_POINT;
         let count = R::of(count);
         let s_dot = r::<R>(d.s_dot);
-        // Anywhere on the rod, node by node over all lanes (unit stride; per lane the same
-        // order as the WGSL's loop): the largest radius and penetration, and the sums of the
-        // axial friction against the feed and of the normal forces.
+        // Anywhere on the rod, node by node (per lane the same order as the WGSL's loop), a
+        // block of lanes at a time so that the running values stay in registers: the largest
+        // radius and penetration, and the sums of the axial friction against the feed and of
+        // the normal forces.
         {
-            let x_now = &self.lateral_x.h[0];
-            let z_now = &self.lateral_z.h[0];
-            let [any, pen, friction, normal] = &mut self.rod_sums;
-            for l in 0..lanes {
-                any[l] = self.acc[(g + slot::RADIUS_ANY_MAX) * lanes + l];
-                pen[l] = self.acc[(g + slot::PENETRATION_MAX) * lanes + l];
-                friction[l] = R::zero();
-                normal[l] = R::zero();
+            let rows = RodRows {
+                x: &self.lateral_x.h[0],
+                z: &self.lateral_z.h[0],
+                penetration: &self.penetration,
+                friction: &self.axial_friction,
+                normal: &self.normal,
+                any: &self.acc[(g + slot::RADIUS_ANY_MAX) * lanes..][..lanes],
+                pen: &self.acc[(g + slot::PENETRATION_MAX) * lanes..][..lanes],
+                cells: t.cells,
+                lanes,
+            };
+            let full = lanes / BLOCK * BLOCK;
+            for l0 in (0..full).step_by(BLOCK) {
+                rod_sums_block::<R, BLOCK>(&rows, l0, &mut self.rod_sums);
             }
-            for i in 0..t.cells {
-                let (w, row) = (2 * i * lanes, i * lanes);
-                let x = &x_now[w..w + lanes];
-                let z = &z_now[w..w + lanes];
-                let p = &self.penetration[row..row + lanes];
-                let fa = &self.axial_friction[row..row + lanes];
-                let fn_ = &self.normal[row..row + lanes];
-                for l in 0..lanes {
-                    any[l] = any[l].max((x[l] * x[l] + z[l] * z[l]).sqrt());
-                    pen[l] = pen[l].max(p[l]);
-                    friction[l] = friction[l] - fa[l];
-                    normal[l] = normal[l] + fn_[l];
-                }
+            for l0 in full..lanes {
+                rod_sums_block::<R, 1>(&rows, l0, &mut self.rod_sums);
             }
         }
         for l in 0..lanes {
@@ -189,5 +186,51 @@ impl<R: Real> Batch<'_, R> {
     /// Lane `l`'s bit angular speed over Ω at the last step.
     pub fn bit_speed_ratio_now(&self, l: usize) -> f64 {
         self.bit_speed_ratio(l, &self.tables.drive(self.step)).f64()
+    }
+}
+
+/// What the rod-wide maxima and sums read: the new lateral displacements, this step's contact
+/// rows and the running maxima so far.
+struct RodRows<'a, R> {
+    x: &'a [R],
+    z: &'a [R],
+    penetration: &'a [R],
+    friction: &'a [R],
+    normal: &'a [R],
+    any: &'a [R],
+    pen: &'a [R],
+    cells: usize,
+    lanes: usize,
+}
+
+/// The rod-wide [radius max, penetration max, friction sum, normal sum] of lanes l0..l0 + W.
+#[inline(always)]
+fn rod_sums_block<R: Real, const W: usize>(rows: &RodRows<R>, l0: usize, out: &mut [Vec<R>; 4]) {
+    let lanes = rows.lanes;
+    let block = |v: &[R], row: usize| -> [R; W] {
+        v[row * lanes + l0..][..W]
+            .try_into()
+            .expect("a block of W lanes")
+    };
+    let mut any: [R; W] = rows.any[l0..][..W].try_into().expect("W lanes");
+    let mut pen: [R; W] = rows.pen[l0..][..W].try_into().expect("W lanes");
+    let mut friction = [R::zero(); W];
+    let mut normal = [R::zero(); W];
+    for i in 0..rows.cells {
+        let (x, z) = (block(rows.x, 2 * i), block(rows.z, 2 * i));
+        let (p, fa, fn_) = (
+            block(rows.penetration, i),
+            block(rows.friction, i),
+            block(rows.normal, i),
+        );
+        for l in 0..W {
+            any[l] = any[l].max((x[l] * x[l] + z[l] * z[l]).sqrt());
+            pen[l] = pen[l].max(p[l]);
+            friction[l] = friction[l] - fa[l];
+            normal[l] = normal[l] + fn_[l];
+        }
+    }
+    for (k, v) in [any, pen, friction, normal].iter().enumerate() {
+        out[k][l0..l0 + W].copy_from_slice(v);
     }
 }
