@@ -1,22 +1,28 @@
 //! One CPU batch of the bench rod, stepped a given number of times and nothing else: the
-//! program `benches/traffic.py` runs under valgrind's DHAT, which counts every byte the step
-//! reads and writes in each heap block (the batch's state and scratch, the rod's shared tables).
+//! program `benches/traffic.py` and tests/traffic.rs run under valgrind's DHAT, which counts
+//! every byte the step reads and writes in each heap block (the batch's state and scratch, the
+//! rod's shared tables).
 //!
-//!     cargo run --release --example traffic -- LANES STEPS CELLS
+//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark]
 
 use auger::backend::cpu::Batch;
 use auger::bench::{bench_instances, bench_params};
+use auger::integrate::scheme::Integrator;
 use auger::setup::Tables;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<u32> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse())
-        .collect::<Result<_, _>>()?;
-    let [lanes, steps, cells] = args[..] else {
-        return Err("usage: traffic LANES STEPS CELLS".into());
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark]";
+    let [lanes, steps, cells] = match &args[..args.len().min(3)] {
+        [a, b, c] => [a.parse::<u32>()?, b.parse()?, c.parse()?],
+        _ => return Err(usage.into()),
     };
-    let p = bench_params(cells, steps.max(2))?;
+    let mut p = bench_params(cells, steps.max(2))?;
+    p.integrator = match args.get(3).map(String::as_str) {
+        None | Some("houbolt") => Integrator::Houbolt,
+        Some("newmark") => Integrator::Newmark,
+        Some(other) => return Err(format!("integrator {other:?}: {usage}").into()),
+    };
     let tables = Tables::<f32>::new(&p);
     let mut batch = Batch::new(&tables, bench_instances(&p, lanes));
     batch.run_with(steps, |_| {});

@@ -10,9 +10,9 @@
 //   check_divergence, state_diverged      backend/cpu/batch/mod.rs       Batch::check_divergence; observe.rs
 //   knot_normal, ou_step,                 setup/perturbation.rs;         knot_normal, ou_step;
 //     advance_perturbations               backend/cpu/batch/mod.rs       Batch::advance_perturbations
-//   base_forces                           backend/cpu/batch/forces.rs    Batch::base_forces, base_row
+//   node_forces                           backend/cpu/batch/forces.rs    Batch::base_forces, base_row, then
+//                                                                        Batch::contact_forces, contact_row
 //   contact_surface                       backend/cpu/batch/contact.rs   contact_surface (per batch, in ContactRows)
-//   contact_forces                        backend/cpu/batch/forces.rs    Batch::contact_forces, contact_row
 //   bit_forces                            backend/cpu/batch/forces.rs    Batch::bit_forces
 //   predict, integrate_system, entry      integrate/system.rs            predict, integrate_system, enter
 //   observe, lateral_offset,              backend/cpu/batch/observation.rs  Batch::observe, lateral_offset,
@@ -42,6 +42,10 @@ var<private> ip: InstanceParams;
 // The largest penetration of this step's contact pass (NaN-carrying), as the CPU's
 // `worst_penetration`.
 var<private> worst_penetration: f32;
+// This step's sums over the cells of the axial friction against the feed and of the normal
+// forces, as the CPU's observation sums them (node_forces).
+var<private> rod_friction: f32;
+var<private> rod_normal: f32;
 // Which way Houbolt's two increment slots are rotated this step (0 under Newmark): the CPU swaps
 // its slots' vectors after each step, the kernel swaps their roles (integrate_system).
 var<private> parity: u32;
@@ -107,8 +111,7 @@ fn step_to(next: u32) {
     let d = drive[next];
     parity = select(0u, (next - 1u) % 2u, cfg.integrator == INTEGRATOR_HOUBOLT);
     advance_perturbations(next);
-    base_forces(d);
-    contact_forces();
+    node_forces(d);
     bit_forces(d, next);
     integrate_system(SYS_TORSION, false);
     integrate_system(SYS_AXIAL, true);
@@ -176,39 +179,6 @@ fn advance_perturbations(next: u32) {
     }
 }
 
-fn base_forces(d: vec4<f32>) {
-    let s = d.x;
-    let s_dot = d.y;
-    let s_ddot = d.z;
-    let n = cfg.nodes;
-    let bit = n - 1u;
-    let tor = cfg.systems[SYS_TORSION];
-    let ax = cfg.systems[SYS_AXIAL];
-    let t0 = ip.bit_torque_n_m;
-    let w0 = ip.bit_weight_n;
-    for (var i = 0u; i < n; i++) {
-        let jt = tables[tor.mass + i];
-        let ma = tables[ax.mass + i];
-        let gt = tables[cfg.torsion_green + i];
-        let ga = tables[cfg.axial_green + i];
-        var ft = -jt * cfg.omega * s_dot + s_ddot * t0 * jt * gt;
-        var fa = -ma * cfg.feed * s_dot + s_ddot * w0 * ma * ga;
-        if i == bit {
-            ft = ft + (s + s_dot * cfg.damping) * t0;
-            fa = fa + (s + s_dot * cfg.damping) * w0;
-        }
-        state[at(tor.force + i)] = ft;
-        state[at(ax.force + i)] = fa;
-        let qt = predict(SYS_TORSION, i).y;
-        let qa = predict(SYS_AXIAL, i).y;
-        state[at(cfg.omega_pred + i)] = s * cfg.omega - s_dot * t0 * gt + qt;
-        state[at(cfg.axial_speed_pred + i)] = s * cfg.feed - s_dot * w0 * ga + qa;
-    }
-    // The contact pass writes the cells' lateral rows; the bit's only gets the bit's load.
-    state[at(cfg.systems[SYS_LATERAL_X].force + bit)] = 0.0;
-    state[at(cfg.systems[SYS_LATERAL_Z].force + bit)] = 0.0;
-}
-
 // What rod node `node` meets, the wall or its stabilizer (contact.rs `contact_surface`; the CPU
 // lays it out per node and lane once per batch, the same choice).
 struct Surface {
@@ -241,14 +211,54 @@ fn contact_surface(node: u32) -> Surface {
     );
 }
 
-fn contact_forces() {
-    let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
-    let f_t = cfg.systems[SYS_TORSION].force;
-    let f_a = cfg.systems[SYS_AXIAL].force;
+// The base forces at every node and the gap element at each cell's node, in one loop over the
+// nodes (forces.rs `base_forces` then `contact_forces`, which the CPU keeps as two passes so
+// that each vectorises): the predicted speeds stay in registers, each force row is written once,
+// and the rod-wide friction and normal sums and the worst penetration are kept for `observe`.
+fn node_forces(d: vec4<f32>) {
+    let s = d.x;
+    let s_dot = d.y;
+    let s_ddot = d.z;
+    let n = cfg.nodes;
+    let bit = n - 1u;
+    let tor = cfg.systems[SYS_TORSION];
+    let ax = cfg.systems[SYS_AXIAL];
     let f_x = cfg.systems[SYS_LATERAL_X].force;
     let f_z = cfg.systems[SYS_LATERAL_Z].force;
+    let t0 = ip.bit_torque_n_m;
+    let w0 = ip.bit_weight_n;
+    let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
     worst_penetration = -3.4028235e38;
-    for (var i = 0u; i < cfg.cells; i++) {
+    rod_friction = 0.0;
+    rod_normal = 0.0;
+    for (var i = 0u; i < n; i++) {
+        // Gravity, the nominal motion's inertia and the quasi-static split's correction terms.
+        let jt = tables[tor.mass + i];
+        let ma = tables[ax.mass + i];
+        let gt = tables[cfg.torsion_green + i];
+        let ga = tables[cfg.axial_green + i];
+        var ft = -jt * cfg.omega * s_dot + s_ddot * t0 * jt * gt;
+        var fa = -ma * cfg.feed * s_dot + s_ddot * w0 * ma * ga;
+        if i == bit {
+            ft = ft + (s + s_dot * cfg.damping) * t0;
+            fa = fa + (s + s_dot * cfg.damping) * w0;
+        }
+        let qt = predict(SYS_TORSION, i).y;
+        let qa = predict(SYS_AXIAL, i).y;
+        let omega_pred = s * cfg.omega - s_dot * t0 * gt + qt;
+        let speed_pred = s * cfg.feed - s_dot * w0 * ga + qa;
+        if i == bit {
+            // The bit's node has no wall contact; only the bit's load acts on its lateral rows.
+            state[at(cfg.bit_speed_pred)] = speed_pred;
+            state[at(tor.force + i)] = ft;
+            state[at(ax.force + i)] = fa;
+            state[at(f_x + i)] = 0.0;
+            state[at(f_z + i)] = 0.0;
+            continue;
+        }
+        // The dynamic gap element (contact_row), branch-free: off the wall the normal force is
+        // zero, which zeroes every force term; the direction of max(r, tiny) keeps a centred
+        // rod at 0, not NaN.
         let w = 2u * i;
         let px = predict(SYS_LATERAL_X, w);
         let pz = predict(SYS_LATERAL_Z, w);
@@ -264,8 +274,6 @@ fn contact_forces() {
         let mu = surface.friction;
         let mu_axial = surface.axial_friction;
         let radius = surface.radius_m;
-        // Branch-free, as `contact_row`: off the wall the normal force is zero, which zeroes
-        // every force term; the direction of max(r, tiny) keeps a centred rod at 0, not NaN.
         let rr = sqrt(x * x + z * z);
         let e = rr - clr;
         let nx = x / max(rr, TINY);
@@ -273,19 +281,19 @@ fn contact_forces() {
         let e_dot = vx * nx + vz * nz;
         let pushed = max(kw * min(e, ip.wall_yield_m) + cw * e_dot, 0.0);
         let normal_force = select(0.0, pushed, e > 0.0);
-        let slip = state[at(cfg.omega_pred + i)] * radius + (vx * nz - vz * nx);
-        let va = state[at(cfg.axial_speed_pred + i)];
+        let slip = omega_pred * radius + (vx * nz - vz * nx);
+        let va = speed_pred;
         let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
-        let ft = -mu * normal_force * slip * inv_slip;
-        let fa = -mu_axial * normal_force * va * inv_slip;
+        let ft_wall = -mu * normal_force * slip * inv_slip;
+        let fa_wall = -mu_axial * normal_force * va * inv_slip;
         // The beam's force rows are its displacement DOFs' only: node i's is row i.
-        state[at(f_x + i)] = 0.0 - normal_force * nx + ft * nz;
-        state[at(f_z + i)] = 0.0 - fz_static - normal_force * nz - ft * nx;
-        state[at(f_t + i)] = state[at(f_t + i)] + ft * radius;
-        state[at(f_a + i)] = state[at(f_a + i)] + fa;
+        state[at(f_x + i)] = 0.0 - normal_force * nx + ft_wall * nz;
+        state[at(f_z + i)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
+        state[at(tor.force + i)] = ft + ft_wall * radius;
+        state[at(ax.force + i)] = fa + fa_wall;
         state[at(cfg.normal + i)] = normal_force;
-        state[at(cfg.axial_friction + i)] = fa;
-        state[at(cfg.penetration + i)] = e;
+        rod_friction = rod_friction - fa_wall;
+        rod_normal = rod_normal + normal_force;
         // The running maximum carries a NaN or ∞ once seen.
         if e > worst_penetration || !is_finite_f32(e) {
             worst_penetration = e;
@@ -299,7 +307,7 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     let bit = cfg.nodes - 1u;
     let k_a = at(cfg.systems[SYS_AXIAL].force + bit);
     let c_bit = state[at(cfg.bit_damping)];
-    let v_bit = state[at(cfg.axial_speed_pred + bit)];
+    let v_bit = state[at(cfg.bit_speed_pred)];
     let cutting = v_bit > 0.0;
     state[at(cfg.bouncing)] = select(1.0, 0.0, cutting);
     let t0 = ip.bit_torque_n_m;
@@ -536,16 +544,15 @@ fn observe(d: vec4<f32>, count: f32) {
     // Anywhere on the rod first, then each measure point, then the bit: the CPU's order.
     var any = state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)];
     var pen = state[at(cfg.acc + g + SLOT_PENETRATION_MAX)];
-    var friction = 0.0;
-    var normal = 0.0;
     for (var i = 0u; i < cfg.cells; i++) {
         let x = state[hist(SYS_LATERAL_X, 0u, 2u * i)];
         let dz = state[hist(SYS_LATERAL_Z, 0u, 2u * i)];
         any = max(any, sqrt(x * x + dz * dz));
-        pen = max(pen, state[at(cfg.penetration + i)]);
-        friction = friction - state[at(cfg.axial_friction + i)];
-        normal = normal + state[at(cfg.normal + i)];
     }
+    // The step's worst penetration is the cells' maximum (a NaN never gets here: it diverged).
+    pen = max(pen, worst_penetration);
+    let friction = rod_friction;
+    let normal = rod_normal;
     state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)] = any;
     state[at(cfg.acc + g + SLOT_PENETRATION_MAX)] = pen;
     for (var p = 0u; p < cfg.points; p++) {

@@ -65,12 +65,9 @@ struct StepConfig {
     bit_damping: u32,
     axial_last_inv: u32,
     pivoted: u32,
-    omega_pred: u32,
-    axial_speed_pred: u32,
+    bit_speed_pred: u32,
     normal: u32,
-    penetration: u32,
     bouncing: u32,
-    axial_friction: u32,
     acc: u32,
     dt: f32,
     damping: f32,
@@ -85,7 +82,6 @@ struct StepConfig {
     pad1: u32,
     pad2: u32,
     pad3: u32,
-    pad4: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

@@ -102,6 +102,24 @@ impl Engine {
         }
     }
 
+    /// Which code `traffic.rs` counts for a run of `instances` instances on this engine.
+    pub fn traffic_side(&self, instances: usize) -> crate::backend::traffic::Side {
+        use crate::backend::traffic::Side;
+        match self {
+            Engine::Cpu { threads } => {
+                let n = if *threads == 0 {
+                    rayon::current_num_threads()
+                } else {
+                    *threads
+                };
+                Side::Cpu {
+                    lanes: cpu_lanes(instances, n),
+                }
+            }
+            _ => Side::Gpu,
+        }
+    }
+
     /// "cpu" or "gpu", as results and benchmark rows name it.
     pub fn kind(&self) -> &'static str {
         match self {

@@ -4,5 +4,6 @@ pub mod cost;
 pub mod cpu;
 pub mod engine;
 pub mod gpu;
+pub mod traffic;
 
 pub use engine::{BackendChoice, Engine};

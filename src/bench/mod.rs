@@ -1,5 +1,6 @@
 //! `auger bench`: throughput of the backends on the same instances, in the same run.
 
+pub mod bandwidth;
 pub mod peak;
 
 use std::time::Instant;
@@ -7,6 +8,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::backend::cost::StepCost;
+use crate::backend::traffic::StepTraffic;
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
@@ -26,6 +28,13 @@ pub struct BenchRow {
     pub instance_steps_per_s: f64,
     pub flops_per_instance_step: u64,
     pub gflops: f64,
+    /// Per-instance state and scratch read plus written per instance-step, counted from this
+    /// backend's code (backend/traffic.rs), and the rod's shared tables read.
+    pub bytes_per_instance_step: f64,
+    pub table_bytes_per_instance_step: f64,
+    pub flops_per_byte: f64,
+    /// The counted bytes moved per second at this row's rate.
+    pub gb_per_s: f64,
 }
 
 /// GPU throughput over CPU throughput for one configuration.
@@ -71,6 +80,8 @@ pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Resul
     std::hint::black_box(obs);
     let rate = instances as f64 * steps as f64 / wall;
     let flops = StepCost::of(&tables).total();
+    let traffic = StepTraffic::of(&tables, engine.traffic_side(instances as usize));
+    let bytes = traffic.bytes();
     Ok(BenchRow {
         backend: engine.kind().to_string(),
         device: engine.device(),
@@ -81,6 +92,10 @@ pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Resul
         instance_steps_per_s: rate,
         flops_per_instance_step: flops,
         gflops: rate * flops as f64 / 1e9,
+        bytes_per_instance_step: bytes,
+        table_bytes_per_instance_step: traffic.table_bytes(),
+        flops_per_byte: flops as f64 / bytes,
+        gb_per_s: rate * bytes / 1e9,
     })
 }
 
@@ -98,4 +113,37 @@ pub fn ratios(rows: &[BenchRow]) -> Vec<Ratio> {
                 })
         })
         .collect()
+}
+
+/// A device's roofline: its memory bandwidth and f32 peak, from its data sheet or measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct Roofline {
+    pub device: String,
+    pub source: String,
+    pub gb_per_s: f64,
+    pub gflops: f64,
+}
+
+impl Roofline {
+    /// The bound on instance-steps per second of a step that moves `bytes` and computes
+    /// `flops` per instance-step: the lower of the bandwidth and the arithmetic ceilings.
+    pub fn bound(&self, bytes: f64, flops: f64) -> f64 {
+        (self.gb_per_s * 1e9 / bytes).min(self.gflops * 1e9 / flops)
+    }
+}
+
+/// GPUs the project has no access to, by their data sheets (f32 without tensor cores): the
+/// rooflines docs/PERFORMANCE.md quotes for the GPU's counted traffic.
+pub fn data_sheet_gpus() -> Vec<Roofline> {
+    let sheet = |device: &str, gb_per_s: f64, gflops: f64| Roofline {
+        device: device.into(),
+        source: "data sheet".into(),
+        gb_per_s,
+        gflops,
+    };
+    vec![
+        sheet("NVIDIA H100 SXM (HBM3)", 3350.0, 67_000.0),
+        sheet("NVIDIA A100 80GB SXM (HBM2e)", 2039.0, 19_500.0),
+        sheet("NVIDIA GeForce RTX 4090 (GDDR6X)", 1008.0, 82_600.0),
+    ]
 }

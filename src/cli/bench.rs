@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 
 use auger::backend::{BackendChoice, Engine};
-use auger::bench::{self, peak};
+use auger::bench::{self, bandwidth, peak, BenchRow, Roofline};
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
@@ -50,6 +50,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
     }
     let peak = peak::measure_cpu_peak(0.5);
+    let cache = bandwidth::measure_cache_bandwidth(0.3);
     let mut rows = vec![];
     for &cells in &a.cells {
         for &n in &a.instances {
@@ -66,17 +67,20 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
     }
     let ratios = bench::ratios(&rows);
+    let bounds = roofline_bounds(&rows, &rooflines(&peak, &cache));
     if a.json {
         let v = serde_json::json!({
             "rows": rows,
             "gpu_cpu_ratio": ratios,
             "cpu_peak": peak,
+            "cpu_cache_bandwidth": cache,
+            "roofline_bounds": bounds,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
     println!(
-        "{:<4} {:<58} {:>9} {:>5} {:>6} {:>9} {:>14} {:>9} {:>8} {:>7}",
+        "{:<4} {:<58} {:>9} {:>5} {:>6} {:>9} {:>14} {:>9} {:>8} {:>7} {:>8} {:>6} {:>7}",
         "",
         "device",
         "instances",
@@ -86,7 +90,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "inst-steps/s",
         "flop/step",
         "GFLOP/s",
-        "% peak"
+        "% peak",
+        "B/step",
+        "flop/B",
+        "GB/s"
     );
     for r in &rows {
         let pct = match (&peak, r.backend.as_str()) {
@@ -94,7 +101,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             _ => "n/a".into(),
         };
         println!(
-            "{:<4} {:<58} {:>9} {:>5} {:>6} {:>9.3} {:>14.4e} {:>9} {:>8.2} {:>7}",
+            "{:<4} {:<58} {:>9} {:>5} {:>6} {:>9.3} {:>14.4e} {:>9} {:>8.2} {:>7} {:>8.0} {:>6.2} {:>7.1}",
             r.backend,
             truncate(&r.device, 58),
             r.instances,
@@ -104,7 +111,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
             r.instance_steps_per_s,
             r.flops_per_instance_step,
             r.gflops,
-            pct
+            pct,
+            r.bytes_per_instance_step,
+            r.flops_per_byte,
+            r.gb_per_s
         );
     }
     for q in &ratios {
@@ -120,7 +130,86 @@ pub fn run(a: BenchArgs) -> Result<()> {
         ),
         None => println!("cpu peak: no FMA unit detected, % of peak not given"),
     }
+    for c in &cache {
+        println!(
+            "cpu {} bandwidth (measured, {} triad on {} threads, {} KiB each): {:.1} GB/s",
+            c.level,
+            c.unit,
+            c.threads,
+            c.bytes_per_thread >> 10,
+            c.gb_per_s
+        );
+    }
+    for b in &bounds {
+        println!(
+            "roofline, {} count at {} cells ({:.0} B, {} flop per instance-step) on {} ({}): {:.3e} instance-steps/s",
+            b.backend, b.cells, b.bytes_per_instance_step, b.flops_per_instance_step, b.device, b.source, b.bound_instance_steps_per_s
+        );
+    }
     Ok(())
+}
+
+/// The devices a row's count is bounded on: this CPU's measured L1 and L2 (with its FMA peak)
+/// for CPU rows, data-sheet GPUs for GPU rows.
+fn rooflines(
+    peak: &Option<peak::CpuPeak>,
+    cache: &[bandwidth::Bandwidth],
+) -> Vec<(String, Roofline)> {
+    let mut out = vec![];
+    if let Some(p) = peak {
+        for c in cache {
+            out.push((
+                "cpu".to_string(),
+                Roofline {
+                    device: format!("this CPU, {} ({}), {} threads", c.level, c.unit, c.threads),
+                    source: "measured".into(),
+                    gb_per_s: c.gb_per_s,
+                    gflops: p.gflops,
+                },
+            ));
+        }
+    }
+    for g in bench::data_sheet_gpus() {
+        out.push(("gpu".to_string(), g));
+    }
+    out
+}
+
+/// One roofline bound of one (backend, cells) the run measured.
+#[derive(serde::Serialize)]
+struct Bound {
+    backend: String,
+    cells: u32,
+    device: String,
+    source: String,
+    bytes_per_instance_step: f64,
+    flops_per_instance_step: u64,
+    bound_instance_steps_per_s: f64,
+}
+
+fn roofline_bounds(rows: &[BenchRow], lines: &[(String, Roofline)]) -> Vec<Bound> {
+    let mut out: Vec<Bound> = vec![];
+    for r in rows {
+        if out
+            .iter()
+            .any(|b| b.backend == r.backend && b.cells == r.cells)
+        {
+            continue;
+        }
+        for (backend, line) in lines.iter().filter(|(b, _)| *b == r.backend) {
+            out.push(Bound {
+                backend: backend.clone(),
+                cells: r.cells,
+                device: line.device.clone(),
+                source: line.source.clone(),
+                bytes_per_instance_step: r.bytes_per_instance_step,
+                flops_per_instance_step: r.flops_per_instance_step,
+                bound_instance_steps_per_s: line
+                    .bound(r.bytes_per_instance_step, r.flops_per_instance_step as f64),
+            });
+        }
+    }
+    out
 }
 
 fn truncate(s: &str, n: usize) -> String {

@@ -105,7 +105,13 @@ pub fn integrate_system<R: Real>(
     scheme: Scheme<R>,
     lanes: usize,
 ) {
-    pivoted.resize(sys.mass.len() * lanes, R::zero());
+    // One scratch for every system: grown to the largest, never shrunk (a regrowth would
+    // rewrite its tail every step).
+    let len = sys.mass.len() * lanes;
+    if pivoted.len() < len {
+        pivoted.resize(len, R::zero());
+    }
+    let pivoted = &mut pivoted[..len];
     match scheme.integrator {
         Integrator::Houbolt => {
             let form = HouboltForm::new(scheme);

@@ -80,12 +80,10 @@ pub struct StepConfig {
     pub axial_last_inv: u32,
     /// The forward sweep's pivoted rows (system.rs `integrate_system`).
     pub pivoted: u32,
-    pub omega_pred: u32,
-    pub axial_speed_pred: u32,
+    /// The predicted axial speed at the bit, for `bit_forces`.
+    pub bit_speed_pred: u32,
     pub normal: u32,
-    pub penetration: u32,
     pub bouncing: u32,
-    pub axial_friction: u32,
     pub acc: u32,
     // The rod's scalars.
     pub dt: f32,
@@ -101,7 +99,6 @@ pub struct StepConfig {
     pub pad1: u32,
     pub pad2: u32,
     pub pad3: u32,
-    pub pad4: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -166,9 +163,9 @@ pub fn device_structs() -> Vec<StructLayout> {
                 settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
                 xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, pivoted,
-                omega_pred, axial_speed_pred, normal, penetration, bouncing, axial_friction, acc, dt,
+                bit_speed_pred, normal, bouncing, acc, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3, pad4),
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3),
         ),
         (
             "DispatchRange",
@@ -301,12 +298,9 @@ impl DeviceLayout {
             bit_damping: rows.take(1),
             axial_last_inv: rows.take(1),
             pivoted: rows.take(2 * n),
-            omega_pred: rows.take(n),
-            axial_speed_pred: rows.take(n),
+            bit_speed_pred: rows.take(1),
             normal: rows.take(n),
-            penetration: rows.take(n),
             bouncing: rows.take(1),
-            axial_friction: rows.take(n),
             acc: rows.take(observe::slots(points)),
             dt: t.dt,
             damping: t.damping,
@@ -350,7 +344,6 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
     let step = run(1)
         + run(picks)
         + run(nodes)
-        + run(cells)
         + run(picks)
         + c.systems.iter().map(system).sum::<u64>()
         + run(points)

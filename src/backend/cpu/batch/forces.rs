@@ -102,8 +102,7 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.f_torsion[row.clone()],
                 &mut self.f_axial[row.clone()],
                 &mut self.normal[row.clone()],
-                &mut self.axial_friction[row.clone()],
-                &mut self.penetration[row],
+                &mut self.axial_friction[row],
                 &mut self.worst_penetration,
             );
         }
@@ -261,7 +260,6 @@ fn contact_row<R: Real>(
     f_a: &mut [R],
     normal: &mut [R],
     friction_out: &mut [R],
-    penetration: &mut [R],
     worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
@@ -294,7 +292,6 @@ fn contact_row<R: Real>(
         f_a[l] = f_a[l] + fa;
         normal[l] = fn_;
         friction_out[l] = fa;
-        penetration[l] = e;
         // The running maximum carries a NaN or ∞ once seen (as the WGSL's).
         let w = worst_penetration[l];
         worst_penetration[l] = if e > w || !e.is_finite() { e } else { w };

@@ -50,11 +50,10 @@ pub struct Batch<'t, R> {
     /// Physical angular and axial speeds at the predicted state, per node.
     omega_pred: Vec<R>,
     axial_speed_pred: Vec<R>,
-    /// Normal force and penetration per rod node from this step's contact pass.
+    /// Normal force per rod node from this step's contact pass.
     normal: Vec<R>,
-    penetration: Vec<R>,
     /// Per lane: the largest penetration of this step's contact pass (NaN-carrying), for
-    /// `check_divergence`.
+    /// `check_divergence` and the rod-wide maximum.
     worst_penetration: Vec<R>,
     bouncing: Vec<bool>,
     /// Axial friction force per rod node from this step's contact pass.
@@ -131,7 +130,6 @@ impl<'t, R: Real> Batch<'t, R> {
             omega_pred: zeros(n),
             axial_speed_pred: zeros(n),
             normal: zeros(n),
-            penetration: zeros(n),
             worst_penetration: vec![R::zero(); lanes],
             bouncing: vec![false; lanes],
             axial_friction: zeros(n),

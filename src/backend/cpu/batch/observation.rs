@@ -59,7 +59,7 @@ impl<R: Real> Batch<'_, R> {
             let rows = RodRows {
                 x: &self.lateral_x.h[0],
                 z: &self.lateral_z.h[0],
-                penetration: &self.penetration,
+                worst_penetration: &self.worst_penetration,
                 friction: &self.axial_friction,
                 normal: &self.normal,
                 any: &self.acc[(g + slot::RADIUS_ANY_MAX) * lanes..][..lanes],
@@ -190,11 +190,11 @@ impl<R: Real> Batch<'_, R> {
 }
 
 /// What the rod-wide maxima and sums read: the new lateral displacements, this step's contact
-/// rows and the running maxima so far.
+/// rows and worst penetration, and the running maxima so far.
 struct RodRows<'a, R> {
     x: &'a [R],
     z: &'a [R],
-    penetration: &'a [R],
+    worst_penetration: &'a [R],
     friction: &'a [R],
     normal: &'a [R],
     any: &'a [R],
@@ -213,19 +213,21 @@ fn rod_sums_block<R: Real, const W: usize>(rows: &RodRows<R>, l0: usize, out: &m
             .expect("a block of W lanes")
     };
     let mut any: [R; W] = rows.any[l0..][..W].try_into().expect("W lanes");
+    // The step's worst penetration is the cells' maximum (a NaN never counts: it diverged).
+    let worst: [R; W] = rows.worst_penetration[l0..][..W]
+        .try_into()
+        .expect("W lanes");
     let mut pen: [R; W] = rows.pen[l0..][..W].try_into().expect("W lanes");
+    for l in 0..W {
+        pen[l] = pen[l].max(worst[l]);
+    }
     let mut friction = [R::zero(); W];
     let mut normal = [R::zero(); W];
     for i in 0..rows.cells {
         let (x, z) = (block(rows.x, 2 * i), block(rows.z, 2 * i));
-        let (p, fa, fn_) = (
-            block(rows.penetration, i),
-            block(rows.friction, i),
-            block(rows.normal, i),
-        );
+        let (fa, fn_) = (block(rows.friction, i), block(rows.normal, i));
         for l in 0..W {
             any[l] = any[l].max((x[l] * x[l] + z[l] * z[l]).sqrt());
-            pen[l] = pen[l].max(p[l]);
             friction[l] = friction[l] - fa[l];
             normal[l] = normal[l] + fn_[l];
         }

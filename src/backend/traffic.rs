@@ -1,0 +1,247 @@
+//! Bytes of memory traffic per instance-step, counted from the step's code as `cost.rs` counts its
+//! FLOPs: for each pass, the words of per-instance state and scratch it loads and stores (the
+//! CPU's batch vectors, the GPU's `state` buffer), and separately the words of the rod's tables
+//! (shared by every instance: per block of `BLOCK` lanes on the CPU, per invocation on the GPU).
+//! Values a pass keeps in registers or function-scope variables (the sweeps' windows, the GPU's
+//! instance parameters and running maxima) are not traffic. Conditional updates are counted as
+//! taken (every measure point touching, the bit cutting), as `cost.rs` counts contact.
+//!
+//! The CPU count is checked against valgrind's DHAT, which counts every load and store the
+//! compiled code makes (tests/traffic.rs), so a pass that changes changes the count or fails that
+//! test. The GPU count follows step.wgsl line by line; where the two backends differ it says so.
+
+use crate::integrate::scheme::Integrator;
+use crate::integrate::system::BLOCK;
+use crate::model::instance::perturbation_knot_steps;
+use crate::setup::Tables;
+
+const WORD: u64 = 4;
+
+/// Which backend's code is counted; the CPU's with its batch width, over which a pass that reads
+/// a table once per row of lanes spreads it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Cpu { lanes: usize },
+    Gpu,
+}
+
+/// How often a pass reads its tables on the CPU: once per row of the batch, once per block of
+/// `BLOCK` lanes, or for every lane (the GPU reads them for every invocation).
+#[derive(Clone, Copy)]
+enum Reuse {
+    Row,
+    Block,
+    Lane,
+}
+
+/// Words loaded and stored by one pass, per instance-step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Words {
+    pub loads: f64,
+    pub stores: f64,
+}
+
+impl Words {
+    fn new(loads: f64, stores: f64) -> Self {
+        Words { loads, stores }
+    }
+
+    fn add(&mut self, other: Words) {
+        self.loads += other.loads;
+        self.stores += other.stores;
+    }
+
+    fn scaled(self, k: f64) -> Words {
+        Words::new(self.loads * k, self.stores * k)
+    }
+}
+
+/// One pass's traffic.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PassTraffic {
+    pub pass: &'static str,
+    /// Per-instance state and scratch.
+    pub state: Words,
+    /// The rod's shared tables.
+    pub tables: Words,
+}
+
+/// The step's traffic on one backend, per instance-step.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StepTraffic {
+    pub passes: Vec<PassTraffic>,
+}
+
+impl StepTraffic {
+    /// Bytes of per-instance state and scratch read and written.
+    pub fn state_bytes(&self) -> (f64, f64) {
+        let w = self.sum(|p| p.state);
+        (w.loads * WORD as f64, w.stores * WORD as f64)
+    }
+
+    /// Bytes of shared tables read.
+    pub fn table_bytes(&self) -> f64 {
+        self.sum(|p| p.tables).loads * WORD as f64
+    }
+
+    /// State and scratch bytes, read plus written: the roofline's traffic.
+    pub fn bytes(&self) -> f64 {
+        let (r, w) = self.state_bytes();
+        r + w
+    }
+
+    fn sum(&self, f: impl Fn(&PassTraffic) -> Words) -> Words {
+        let mut w = Words::default();
+        for p in &self.passes {
+            w.add(f(p));
+        }
+        w
+    }
+
+    /// The step's traffic on `side` for the rod of `t`.
+    pub fn of<R>(t: &Tables<R>, side: Side) -> Self {
+        let n = t.nodes as f64;
+        let cells = t.cells as f64;
+        let picks = t.pick_radius.len() as f64;
+        let points = t.measure.len() as f64;
+        let cpu = matches!(side, Side::Cpu { .. });
+        let rotates = t.integrator == Integrator::Houbolt;
+        let share = |reuse: Reuse| match (side, reuse) {
+            (Side::Gpu, _) | (Side::Cpu { .. }, Reuse::Lane) => 1.0,
+            (Side::Cpu { lanes }, Reuse::Row) => 1.0 / lanes.max(1) as f64,
+            (Side::Cpu { lanes }, Reuse::Block) => 1.0 / BLOCK.min(lanes.max(1)) as f64,
+        };
+        let mut passes = Vec::new();
+        let mut pass = |name, state: Words, (tables, reuse): (Words, Reuse)| {
+            passes.push(PassTraffic {
+                pass: name,
+                state,
+                tables: tables.scaled(share(reuse)),
+            })
+        };
+        let no_tables = (Words::default(), Reuse::Lane);
+
+        // Is the lane still healthy (the GPU's step_to reads its diverged slot first; the CPU
+        // asks once per batch, which is nothing per instance).
+        pass(
+            "divergence_gate",
+            Words::new(if cpu { 0.0 } else { 1.0 }, 0.0),
+            no_tables,
+        );
+        // On a knot boundary each pick reads its next knot and stores both.
+        let knot = perturbation_knot_steps(&t.params) as f64;
+        pass(
+            "perturbations",
+            Words::new(picks / knot, 2.0 * picks / knot),
+            no_tables,
+        );
+        // Per node: both chains' increments (the predicted speed needs no u[n], and the
+        // compiled code loads none). Per cell: both planes' histories at the node's
+        // displacement, the static position and reaction.
+        //
+        // The CPU runs this as two passes, each of which vectorises: the base pass stores the
+        // chains' forces and the predicted speeds (and reads each lane's nominal torque and
+        // weight), and zeroes the bit's two lateral rows; the contact pass reads the speeds and
+        // the chains' forces back, the wall's six rows, the lane's yield and the running worst
+        // penetration, and stores the four forces, the normal and friction and the worst.
+        //
+        // The GPU's one loop keeps the speeds, the lane's loads and surface and the worst in
+        // registers: per cell it stores the four forces and the normal; at the bit the chains'
+        // forces, the zeroed lateral rows and the predicted axial speed.
+        if cpu {
+            pass(
+                "base_forces",
+                Words::new(n * 6.0, n * 4.0 + 2.0),
+                (Words::new(4.0 * n, 0.0), Reuse::Row),
+            );
+            pass(
+                "contact_forces",
+                Words::new(cells * (8.0 + 4.0 + 6.0 + 1.0 + 1.0), cells * 7.0 + 1.0),
+                no_tables,
+            );
+        } else {
+            pass(
+                "node_forces",
+                Words::new(n * 4.0 + cells * 8.0, cells * 5.0 + 5.0),
+                (Words::new(4.0 * n, 0.0), Reuse::Lane),
+            );
+        }
+        // The bit: its damper and predicted speed, the bouncing flag (a byte on the CPU), the
+        // torsion history at the bit, each pick's two knots, four forces read and written.
+        let flag = if cpu { 0.25 } else { 1.0 };
+        pass(
+            "bit_forces",
+            Words::new(2.0 + 3.0 + 2.0 * picks + 4.0, flag + 4.0),
+            (Words::new(2.0 + 3.0 * picks, 0.0), Reuse::Lane),
+        );
+        for (name, sys, velocity, damper, force_every) in [
+            ("integrate_torsion", &t.torsion, true, false, 1.0),
+            ("integrate_axial", &t.axial, true, true, 1.0),
+            ("integrate_lateral_x", &t.lateral, false, false, 2.0),
+            ("integrate_lateral_z", &t.lateral, false, false, 2.0),
+        ] {
+            let dofs = sys.mass.len() as f64;
+            // Forward: the history and the force entering the window, the pivoted row stored.
+            let mut state = Words::new(dofs * 3.0 + dofs / force_every, dofs);
+            if damper {
+                // The last DOF's increments (Newmark's damper needs only v), the lane's damper
+                // and its last pivot.
+                let history = if rotates { 2.0 } else { 1.0 };
+                state.add(Words::new(history + 2.0, 0.0));
+            }
+            // Backward: the pivoted row and u[n]; the increments where a velocity is asked for
+            // or the slots do not rotate; u, the new increment (and Newmark's second slot) and
+            // the velocity stored.
+            let increments = if velocity || !rotates { 2.0 } else { 0.0 };
+            state.add(Words::new(
+                dofs * (2.0 + increments),
+                dofs * (2.0 + if rotates { 0.0 } else { 1.0 } + if velocity { 1.0 } else { 0.0 }),
+            ));
+            // Tables: the mass and pivot per row, the band of K and L (forward and backward).
+            let band: f64 = (1..=sys.factor.bandwidth)
+                .map(|k| (dofs - k as f64).max(0.0))
+                .sum();
+            pass(
+                name,
+                state,
+                (Words::new(dofs * 3.0 + 4.0 * band, 0.0), Reuse::Block),
+            );
+        }
+        // The four probes at the bit; the CPU also reads the lane's diverged slot, yield and
+        // worst penetration (the GPU has the last two in registers, the first read at the gate).
+        pass(
+            "check_divergence",
+            Words::new(4.0 + if cpu { 3.0 } else { 0.0 }, 0.0),
+            no_tables,
+        );
+        // Observation, every step once settled (the bench observes from the first): per cell
+        // the new displacement in both planes; the two running maxima read and written, the
+        // penetration's from the step's worst. The CPU also sums the contact's friction and
+        // normal rows per cell (the GPU summed them in node_forces), reads the worst per lane
+        // and passes its rod sums through four per-lane rows, and reads the diverged slot. Per
+        // point: the offset (4), the axial velocity (2; the CPU also the lane's weight), the
+        // normal force and eight accumulators read and written. At the bit: the torsion
+        // velocity (the CPU also the lane's torque), the bouncing flag and five accumulators
+        // read and written.
+        let mut observe = Words::new(cells * 2.0 + 2.0, 2.0);
+        if cpu {
+            observe.add(Words::new(cells * 2.0 + 1.0 + 4.0 + 1.0, 4.0));
+        }
+        observe.add(Words::new(
+            points * (4.0 + 2.0 + if cpu { 1.0 } else { 0.0 } + 1.0 + 8.0),
+            points * 8.0,
+        ));
+        observe.add(Words::new(
+            1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0,
+            5.0,
+        ));
+        // Tables: per point its (node, weight, nearest) and two axial Green's values, the bit's
+        // torsion Green's value.
+        pass(
+            "observe",
+            observe,
+            (Words::new(points * 5.0 + 1.0, 0.0), Reuse::Lane),
+        );
+        StepTraffic { passes }
+    }
+}
