@@ -17,6 +17,7 @@ pub mod report;
 pub mod reproduce;
 pub mod rng;
 pub mod setup;
+pub mod simd;
 pub mod simulate;
 pub mod sweep;
 

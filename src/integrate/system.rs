@@ -112,34 +112,37 @@ pub fn integrate_system<R: Real>(
         pivoted.resize(len, R::zero());
     }
     let pivoted = &mut pivoted[..len];
-    match scheme.integrator {
-        Integrator::Houbolt => {
-            let form = HouboltForm::new(scheme);
-            by_bandwidth(
-                &form,
-                hist,
-                sys,
-                force,
-                pivoted,
-                velocity,
-                last_damper,
-                lanes,
-            )
-        }
-        Integrator::Newmark => {
-            let form = NewmarkForm::new(scheme);
-            by_bandwidth(
-                &form,
-                hist,
-                sys,
-                force,
-                pivoted,
-                velocity,
-                last_damper,
-                lanes,
-            )
-        }
-    }
+    crate::simd::widest(
+        #[inline(always)]
+        || match scheme.integrator {
+            Integrator::Houbolt => {
+                let form = HouboltForm::new(scheme);
+                by_bandwidth(
+                    &form,
+                    hist,
+                    sys,
+                    force,
+                    pivoted,
+                    velocity,
+                    last_damper,
+                    lanes,
+                )
+            }
+            Integrator::Newmark => {
+                let form = NewmarkForm::new(scheme);
+                by_bandwidth(
+                    &form,
+                    hist,
+                    sys,
+                    force,
+                    pivoted,
+                    velocity,
+                    last_damper,
+                    lanes,
+                )
+            }
+        },
+    )
 }
 
 /// A system's force rows: one for every `every`-th DOF, lane-major.
@@ -253,6 +256,7 @@ impl<R: Real> Form<R> for NewmarkForm<R> {
 
 /// The sweeps monomorphised on the half-bandwidth, so that the windows' indices are constants.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn by_bandwidth<R: Real, F: Form<R>>(
     form: &F,
     hist: &mut History<R>,
@@ -299,6 +303,7 @@ struct Rows<'a, R> {
 }
 
 /// Full blocks of `BLOCK` lanes, then the rest a lane at a time (the same operations).
+#[inline(always)]
 fn by_block<R: Real, F: Form<R>, const BW: usize>(
     form: &F,
     sys: &SystemTables<R>,

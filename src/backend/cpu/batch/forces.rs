@@ -6,7 +6,7 @@
 
 use super::{r, Batch};
 use crate::integrate::scheme::Integrator;
-use crate::integrate::system::{history_row, predict, predict_values};
+use crate::integrate::system::{history_row, predict, predict_values, BLOCK};
 use crate::real::Real;
 use crate::setup::tables::DriveState;
 
@@ -202,25 +202,68 @@ fn base_row<R: Real>(
     omega_pred: &mut [R],
     speed_pred: &mut [R],
 ) {
+    let lanes = f_t.len();
+    let full = lanes / BLOCK * BLOCK;
+    let mut out = [f_t, f_a, omega_pred, speed_pred];
+    let houbolt = c.integ == Integrator::Houbolt;
+    // As `contact_row`: full blocks from local copies in the widest vector unit.
+    crate::simd::widest(
+        #[inline(always)]
+        || {
+            for l0 in (0..full).step_by(BLOCK) {
+                if houbolt {
+                    base_block::<R, BLOCK, true>(c, l0, &mut out);
+                } else {
+                    base_block::<R, BLOCK, false>(c, l0, &mut out);
+                }
+            }
+        },
+    );
+    for l0 in full..lanes {
+        base_block::<R, 1, true>(c, l0, &mut out);
+    }
+}
+
+/// The base forces on lanes l0..l0 + W, into [f_t, f_a, omega_pred, speed_pred] (the tail's
+/// lanes, W = 1, take the integrator from the inputs).
+#[inline(always)]
+fn base_block<R: Real, const W: usize, const HOUBOLT: bool>(
+    c: &BaseInputs<R>,
+    l0: usize,
+    out: &mut [&mut [R]; 4],
+) {
+    let integ = if W == 1 {
+        c.integ
+    } else if HOUBOLT {
+        Integrator::Houbolt
+    } else {
+        Integrator::Newmark
+    };
+    let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let [s, s_dot, s_ddot] = c.drive;
     let (jt, ma, gt, ga) = (c.jt, c.ma, c.gt, c.ga);
-    let (ta, tb, tc) = c.torsion;
-    let (aa, ab, ac) = c.axial;
-    for l in 0..f_t.len() {
-        let (t0, w0) = (c.t0s[l], c.w0s[l]);
+    let (ta, tb, tc) = (get(c.torsion.0), get(c.torsion.1), get(c.torsion.2));
+    let (aa, ab, ac) = (get(c.axial.0), get(c.axial.1), get(c.axial.2));
+    let (t0s, w0s) = (get(c.t0s), get(c.w0s));
+    let mut res = [[R::zero(); W]; 4];
+    for l in 0..W {
+        let (t0, w0) = (t0s[l], w0s[l]);
         let mut ft = -jt * c.omega * s_dot + s_ddot * t0 * jt * gt;
         let mut fa = -ma * c.feed * s_dot + s_ddot * w0 * ma * ga;
         if c.at_bit {
             ft = ft + (s + s_dot * c.damping) * t0;
             fa = fa + (s + s_dot * c.damping) * w0;
         }
-        f_t[l] = ft;
-        f_a[l] = fa;
         // Physical speeds at the predicted state, for friction and the bit law.
-        let (_, qt) = predict_values(ta[l], tb[l], tc[l], c.integ, c.dt);
-        let (_, qa) = predict_values(aa[l], ab[l], ac[l], c.integ, c.dt);
-        omega_pred[l] = s * c.omega - s_dot * t0 * gt + qt;
-        speed_pred[l] = s * c.feed - s_dot * w0 * ga + qa;
+        let (_, qt) = predict_values(ta[l], tb[l], tc[l], integ, c.dt);
+        let (_, qa) = predict_values(aa[l], ab[l], ac[l], integ, c.dt);
+        res[0][l] = ft;
+        res[1][l] = fa;
+        res[2][l] = s * c.omega - s_dot * t0 * gt + qt;
+        res[3][l] = s * c.feed - s_dot * w0 * ga + qa;
+    }
+    for (row, v) in out.iter_mut().zip(&res) {
+        row[l0..l0 + W].copy_from_slice(v);
     }
 }
 
@@ -263,37 +306,111 @@ fn contact_row<R: Real>(
     worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
-    let (integ, dt) = (c.integ, c.dt);
-    for l in 0..lanes {
-        let (x, vx) = predict_values(c.x[0][l], c.x[1][l], c.x[2][l], integ, dt);
-        let (dz, vz) = predict_values(c.z[0][l], c.z[1][l], c.z[2][l], integ, dt);
-        let z = c.z_static[l] + dz;
-        let (clr, kw, cw) = (c.clearance[l], c.stiffness[l], c.damping[l]);
-        let (mu, mu_axial, radius) = (c.friction[l], c.axial_friction[l], c.radius[l]);
+    let full = lanes / BLOCK * BLOCK;
+    let mut out = ContactOutputs {
+        f_x,
+        f_z,
+        f_t,
+        f_a,
+        normal,
+        friction: friction_out,
+        worst_penetration,
+    };
+    let houbolt = c.integ == Integrator::Houbolt;
+    // Full blocks in the widest vector unit (each block's rows copied into locals, so that no
+    // aliasing question is left for the compiler), the integrator a constant in each copy.
+    crate::simd::widest(
+        #[inline(always)]
+        || {
+            for l0 in (0..full).step_by(BLOCK) {
+                if houbolt {
+                    contact_block::<R, BLOCK, true>(c, l0, &mut out);
+                } else {
+                    contact_block::<R, BLOCK, false>(c, l0, &mut out);
+                }
+            }
+        },
+    );
+    for l0 in full..lanes {
+        contact_block::<R, 1, true>(c, l0, &mut out);
+    }
+}
+
+/// What `contact_row` writes, all lanes.
+struct ContactOutputs<'a, R> {
+    f_x: &'a mut [R],
+    f_z: &'a mut [R],
+    f_t: &'a mut [R],
+    f_a: &'a mut [R],
+    normal: &'a mut [R],
+    friction: &'a mut [R],
+    worst_penetration: &'a mut [R],
+}
+
+/// The gap element on lanes l0..l0 + W (the tail's lanes, W = 1, take the integrator from
+/// the inputs; `HOUBOLT` is then ignored).
+#[inline(always)]
+fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
+    c: &ContactInputs<R>,
+    l0: usize,
+    out: &mut ContactOutputs<R>,
+) {
+    let integ = if W == 1 {
+        c.integ
+    } else if HOUBOLT {
+        Integrator::Houbolt
+    } else {
+        Integrator::Newmark
+    };
+    let dt = c.dt;
+    let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
+    let (xs, zs) = (c.x.map(get), c.z.map(get));
+    let (z_static, reaction) = (get(c.z_static), get(c.reaction));
+    let (clearance, stiffness, damping) = (get(c.clearance), get(c.stiffness), get(c.damping));
+    let (friction, axial_friction, radius_c) =
+        (get(c.friction), get(c.axial_friction), get(c.radius));
+    let (yields, omega, speed) = (get(c.yields), get(c.omega), get(c.speed));
+    let (mut f_t, mut f_a, mut worst) = (get(out.f_t), get(out.f_a), get(out.worst_penetration));
+    let zero = [R::zero(); W];
+    let (mut f_x, mut f_z, mut normal, mut friction_out) = (zero, zero, zero, zero);
+    for l in 0..W {
+        let (x, vx) = predict_values(xs[0][l], xs[1][l], xs[2][l], integ, dt);
+        let (dz, vz) = predict_values(zs[0][l], zs[1][l], zs[2][l], integ, dt);
+        let z = z_static[l] + dz;
+        let (clr, kw, cw) = (clearance[l], stiffness[l], damping[l]);
+        let (mu, mu_axial, radius) = (friction[l], axial_friction[l], radius_c[l]);
         let rr = (x * x + z * z).sqrt();
         let e = rr - clr;
         let nx = x / rr.max(c.tiny);
         let nz = z / rr.max(c.tiny);
         let e_dot = vx * nx + vz * nz;
-        let pushed = (kw * e.min(c.yields[l]) + cw * e_dot).max(R::zero());
+        let pushed = (kw * e.min(yields[l]) + cw * e_dot).max(R::zero());
         let fn_ = if e > R::zero() { pushed } else { R::zero() };
         // One slip velocity (circumferential and axial) sets the friction's direction, so a
         // turning rod's axial friction is small.
-        let slip = c.omega[l] * radius + (vx * nz - vz * nx);
-        let va = c.speed[l];
+        let slip = omega[l] * radius + (vx * nz - vz * nx);
+        let va = speed[l];
         let inv_slip = R::one() / (slip * slip + va * va + c.vreg2).sqrt();
         let ft = -mu * fn_ * slip * inv_slip;
         let fa = -mu_axial * fn_ * va * inv_slip;
         // The static reaction balanced gravity; only the change acts on the offset.
         // The lateral rows' first writer (from zero, as the WGSL's).
         f_x[l] = R::zero() - fn_ * nx + ft * nz;
-        f_z[l] = R::zero() - c.reaction[l] - fn_ * nz - ft * nx;
+        f_z[l] = R::zero() - reaction[l] - fn_ * nz - ft * nx;
         f_t[l] = f_t[l] + ft * radius;
         f_a[l] = f_a[l] + fa;
         normal[l] = fn_;
         friction_out[l] = fa;
         // The running maximum carries a NaN or ∞ once seen (as the WGSL's).
-        let w = worst_penetration[l];
-        worst_penetration[l] = if e > w || !e.is_finite() { e } else { w };
+        let w = worst[l];
+        worst[l] = if e > w || !e.is_finite() { e } else { w };
     }
+    let rows = l0..l0 + W;
+    out.f_x[rows.clone()].copy_from_slice(&f_x);
+    out.f_z[rows.clone()].copy_from_slice(&f_z);
+    out.f_t[rows.clone()].copy_from_slice(&f_t);
+    out.f_a[rows.clone()].copy_from_slice(&f_a);
+    out.normal[rows.clone()].copy_from_slice(&normal);
+    out.friction[rows.clone()].copy_from_slice(&friction_out);
+    out.worst_penetration[rows].copy_from_slice(&worst);
 }
