@@ -49,6 +49,11 @@ var<private> rod_normal: f32;
 // Which way Houbolt's two increment slots are rotated this step (0 under Newmark): the CPU swaps
 // its slots' vectors after each step, the kernel swaps their roles (integrate_system).
 var<private> parity: u32;
+// The forward sweep's pivoted row, which the backward sweep finishes (integrate_system): in the
+// invocation's private memory, not the state buffer, sized for the longest system any rod may
+// have (MAX_DOFS, from the Rust side). Private, not function-scope, so that it is zeroed once per
+// invocation and not at every call.
+var<private> pivoted: array<f32, MAX_DOFS>;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -381,7 +386,7 @@ fn entry(sys: u32, c: SystemConfig, j: u32) -> vec2<f32> {
 // integrate_system (system.rs): one implicit step of system `sys` in increment form, as two
 // sweeps over the DOFs. The forward sweep forms each row's right-hand side, K·x and forward
 // substitution from windows held in function-scope variables (rhs[k], combo[bw + k]: DOF i + k;
-// fwd[k − 1]: DOF i − k substituted) and stores only the pivoted row; the backward sweep
+// fwd[k − 1]: DOF i − k substituted) and keeps only the pivoted row; the backward sweep
 // finishes the solve and updates the history. Each window shifts by constant indices, all
 // MAX_BANDWIDTH wide whatever the system's bandwidth (the slots it does not use are never read).
 fn integrate_system(sys: u32, with_damper: bool) {
@@ -431,7 +436,7 @@ fn integrate_system(sys: u32, with_damper: bool) {
         if with_damper && is_last {
             inv = state[at(cfg.axial_last_inv)];
         }
-        state[at(cfg.pivoted + i)] = y * inv;
+        pivoted[i] = y * inv;
         rhs[0] = rhs[1];
         rhs[1] = rhs[2];
         rhs[2] = rhs[3];
@@ -453,7 +458,7 @@ fn integrate_system(sys: u32, with_damper: bool) {
     let a0 = 4.0 / (dt * dt);
     for (var ii = 0u; ii < n; ii++) {
         let i = n - 1u - ii;
-        var x = state[at(cfg.pivoted + i)];
+        var x = pivoted[i];
         for (var k = 1u; k <= bw; k++) {
             if i + k < n {
                 x = x - tables[c.factor_l + (i + k) * bw + k - 1u] * back[k - 1u];

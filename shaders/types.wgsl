@@ -64,7 +64,6 @@ struct StepConfig {
     static_reaction: u32,
     bit_damping: u32,
     axial_last_inv: u32,
-    pivoted: u32,
     bit_speed_pred: u32,
     normal: u32,
     bouncing: u32,
@@ -82,6 +81,7 @@ struct StepConfig {
     pad1: u32,
     pad2: u32,
     pad3: u32,
+    pad4: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

@@ -1,6 +1,6 @@
 //! The step compiled for each vector unit gives the same bits (simd.rs): Rust contracts no
 //! multiply–add into an FMA, so AVX2 and AVX-512 copies of the hot loops must agree with the
-//! baseline to the last bit, full blocks and a tail lane alike. One test in its own binary,
+//! baseline to the last bit, full blocks, quarter blocks and a tail lane alike. One test in its own binary,
 //! since the width limit is process-wide.
 
 use auger::backend::cpu::Batch;
@@ -13,8 +13,8 @@ fn run(integrator: Integrator) -> Vec<u64> {
     let mut p = bench_params(20, 400).unwrap();
     p.integrator = integrator;
     let tables = Tables::<f32>::new(&p);
-    // Two full blocks and a tail lane.
-    let mut batch = Batch::new(&tables, bench_instances(&p, 33));
+    // Two full blocks, a quarter block and a tail lane.
+    let mut batch = Batch::new(&tables, bench_instances(&p, 37));
     batch.run_with(tables.steps, |_| {});
     let obs = batch.observables();
     let json = serde_json::to_value(&obs).unwrap();

@@ -83,8 +83,8 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
         println!("skipped: valgrind is not installed (apt-get install valgrind)");
         return;
     }
-    // Two block widths and a tail lane, both integrators, two rods.
-    for (lanes, cells, integrator) in [(33, 10, "houbolt"), (32, 20, "newmark")] {
+    // Full and quarter blocks and a tail lane, both integrators, two rods.
+    for (lanes, cells, integrator) in [(37, 10, "houbolt"), (32, 20, "newmark")] {
         let (s0, s1) = (10, 30);
         let (r0, w0) = dhat_state_bytes(&exe, lanes, s0, cells, integrator);
         let (r1, w1) = dhat_state_bytes(&exe, lanes, s1, cells, integrator);

@@ -64,6 +64,9 @@ pub struct PassTraffic {
     pub state: Words,
     /// The rod's shared tables.
     pub tables: Words,
+    /// The invocation's private memory (the GPU's pivoted row: local memory, cached, not the
+    /// state buffer); not in `bytes`.
+    pub private: Words,
 }
 
 /// The step's traffic on one backend, per instance-step.
@@ -112,11 +115,13 @@ impl StepTraffic {
             (Side::Cpu { lanes }, Reuse::Block) => 1.0 / BLOCK.min(lanes.max(1)) as f64,
         };
         let mut passes = Vec::new();
+        let mut passes_private = Vec::new();
         let mut pass = |name, state: Words, (tables, reuse): (Words, Reuse)| {
             passes.push(PassTraffic {
                 pass: name,
                 state,
                 tables: tables.scaled(share(reuse)),
+                private: Words::default(),
             })
         };
         let no_tables = (Words::default(), Reuse::Lane);
@@ -181,20 +186,26 @@ impl StepTraffic {
             ("integrate_lateral_z", &t.lateral, false, false, 2.0),
         ] {
             let dofs = sys.mass.len() as f64;
-            // Forward: the history and the force entering the window, the pivoted row stored.
-            let mut state = Words::new(dofs * 3.0 + dofs / force_every, dofs);
+            // Forward: the history and the force entering the window, the pivoted row stored
+            // (on the GPU into private memory, read back from there by the backward sweep).
+            let pivoted = Words::new(dofs, dofs);
+            let mut state = Words::new(dofs * 3.0 + dofs / force_every, 0.0);
+            if cpu {
+                state.add(pivoted);
+            } else {
+                passes_private.push((name, pivoted));
+            }
             if damper {
                 // The last DOF's increments (Newmark's damper needs only v), the lane's damper
                 // and its last pivot.
                 let history = if rotates { 2.0 } else { 1.0 };
                 state.add(Words::new(history + 2.0, 0.0));
             }
-            // Backward: the pivoted row and u[n]; the increments where a velocity is asked for
-            // or the slots do not rotate; u, the new increment (and Newmark's second slot) and
-            // the velocity stored.
+            // Backward: u[n]; the increments where a velocity is asked for or the slots do not
+            // rotate; u, the new increment (and Newmark's second slot) and the velocity stored.
             let increments = if velocity || !rotates { 2.0 } else { 0.0 };
             state.add(Words::new(
-                dofs * (2.0 + increments),
+                dofs * (1.0 + increments),
                 dofs * (2.0 + if rotates { 0.0 } else { 1.0 } + if velocity { 1.0 } else { 0.0 }),
             ));
             // Tables: the mass and pivot per row, the band of K and L (forward and backward).
@@ -242,6 +253,17 @@ impl StepTraffic {
             observe,
             (Words::new(points * 5.0 + 1.0, 0.0), Reuse::Lane),
         );
+        for (name, w) in passes_private {
+            for p in passes.iter_mut().filter(|p| p.pass == name) {
+                p.private = w;
+            }
+        }
         StepTraffic { passes }
+    }
+
+    /// Bytes of the invocation's private memory read plus written (the GPU's pivoted row).
+    pub fn private_bytes(&self) -> f64 {
+        let w = self.sum(|p| p.private);
+        (w.loads + w.stores) * WORD as f64
     }
 }

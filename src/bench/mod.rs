@@ -32,9 +32,13 @@ pub struct BenchRow {
     /// backend's code (backend/traffic.rs), and the rod's shared tables read.
     pub bytes_per_instance_step: f64,
     pub table_bytes_per_instance_step: f64,
+    /// The invocation's private memory read plus written (the GPU's pivoted row).
+    pub private_bytes_per_instance_step: f64,
     pub flops_per_byte: f64,
     /// The counted bytes moved per second at this row's rate.
     pub gb_per_s: f64,
+    /// The count pass by pass.
+    pub traffic: StepTraffic,
 }
 
 /// GPU throughput over CPU throughput for one configuration.
@@ -94,8 +98,10 @@ pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Resul
         gflops: rate * flops as f64 / 1e9,
         bytes_per_instance_step: bytes,
         table_bytes_per_instance_step: traffic.table_bytes(),
+        private_bytes_per_instance_step: traffic.private_bytes(),
         flops_per_byte: flops as f64 / bytes,
         gb_per_s: rate * bytes / 1e9,
+        traffic,
     })
 }
 

@@ -302,18 +302,30 @@ struct Rows<'a, R> {
     lanes: usize,
 }
 
-/// Full blocks of `BLOCK` lanes, then the rest a lane at a time (the same operations).
+/// Where the lanes of a batch of `lanes` split into blocks: [end of the full blocks of `BLOCK`,
+/// end of the quarter blocks]; the rest go a lane at a time. Every lane sees the same operations
+/// whatever its block.
+pub fn tiers(lanes: usize) -> [usize; 2] {
+    let full = lanes / BLOCK * BLOCK;
+    let quarter = full + (lanes - full) / (BLOCK / 4) * (BLOCK / 4);
+    [full, quarter]
+}
+
+/// Full blocks of `BLOCK` lanes, then quarter blocks, then the rest a lane at a time.
 #[inline(always)]
 fn by_block<R: Real, F: Form<R>, const BW: usize>(
     form: &F,
     sys: &SystemTables<R>,
     mut rows: Rows<R>,
 ) {
-    let full = rows.lanes / BLOCK * BLOCK;
+    let [full, quarter] = tiers(rows.lanes);
     for l0 in (0..full).step_by(BLOCK) {
         sweep_block::<R, F, BW, BLOCK>(form, sys, &mut rows, l0);
     }
-    for l0 in full..rows.lanes {
+    for l0 in (full..quarter).step_by(BLOCK / 4) {
+        sweep_block::<R, F, BW, { BLOCK / 4 }>(form, sys, &mut rows, l0);
+    }
+    for l0 in quarter..rows.lanes {
         sweep_block::<R, F, BW, 1>(form, sys, &mut rows, l0);
     }
 }

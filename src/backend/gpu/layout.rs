@@ -78,8 +78,6 @@ pub struct StepConfig {
     pub static_reaction: u32,
     pub bit_damping: u32,
     pub axial_last_inv: u32,
-    /// The forward sweep's pivoted rows (system.rs `integrate_system`).
-    pub pivoted: u32,
     /// The predicted axial speed at the bit, for `bit_forces`.
     pub bit_speed_pred: u32,
     pub normal: u32,
@@ -99,6 +97,7 @@ pub struct StepConfig {
     pub pad1: u32,
     pub pad2: u32,
     pub pad3: u32,
+    pub pad4: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -162,10 +161,10 @@ pub fn device_structs() -> Vec<StructLayout> {
             field_offsets!(StepConfig; systems, lanes, active_lanes,
                 settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
-                xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv, pivoted,
+                xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv,
                 bit_speed_pred, normal, bouncing, acc, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3),
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3, pad4),
         ),
         (
             "DispatchRange",
@@ -297,7 +296,6 @@ impl DeviceLayout {
             static_reaction: rows.take(n - 1),
             bit_damping: rows.take(1),
             axial_last_inv: rows.take(1),
-            pivoted: rows.take(2 * n),
             bit_speed_pred: rows.take(1),
             normal: rows.take(n),
             bouncing: rows.take(1),

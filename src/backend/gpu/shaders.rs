@@ -13,6 +13,9 @@ pub const RNG: &str = include_str!("../../../shaders/rng.wgsl");
 pub const STEP: &str = include_str!("../../../shaders/step.wgsl");
 pub const RNG_CHECK: &str = include_str!("../../../shaders/rng_check.wgsl");
 
+/// The longest system any rod may have: the beam of the finest rod, two DOFs per node.
+pub const MAX_DOFS: u32 = 2 * (crate::model::params::MAX_CELLS + 1);
+
 /// Invocations per workgroup of the step kernel (one instance each).
 pub const WORKGROUP_SIZE: u32 = 64;
 
@@ -26,6 +29,7 @@ pub fn constants() -> String {
         ("SYS_LATERAL_Z", SYS_LATERAL_Z),
         ("INTEGRATOR_HOUBOLT", integrator_code(Integrator::Houbolt)),
         ("NO_ROW", NO_ROW),
+        ("MAX_DOFS", MAX_DOFS),
         ("STREAM_PICK_BASE", stream::PICK_BASE),
         ("SLOT_RADIUS_MAX", slot::RADIUS_MAX as u32),
         ("SLOT_RADIUS_MEAN", slot::RADIUS_MEAN as u32),

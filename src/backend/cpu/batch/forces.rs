@@ -6,7 +6,7 @@
 
 use super::{r, Batch};
 use crate::integrate::scheme::Integrator;
-use crate::integrate::system::{history_row, predict, predict_values, BLOCK};
+use crate::integrate::system::{history_row, predict, predict_values, tiers, BLOCK};
 use crate::real::Real;
 use crate::setup::tables::DriveState;
 
@@ -203,7 +203,7 @@ fn base_row<R: Real>(
     speed_pred: &mut [R],
 ) {
     let lanes = f_t.len();
-    let full = lanes / BLOCK * BLOCK;
+    let [full, quarter] = tiers(lanes);
     let mut out = [f_t, f_a, omega_pred, speed_pred];
     let houbolt = c.integ == Integrator::Houbolt;
     // As `contact_row`: full blocks from local copies in the widest vector unit.
@@ -217,9 +217,16 @@ fn base_row<R: Real>(
                     base_block::<R, BLOCK, false>(c, l0, &mut out);
                 }
             }
+            for l0 in (full..quarter).step_by(BLOCK / 4) {
+                if houbolt {
+                    base_block::<R, { BLOCK / 4 }, true>(c, l0, &mut out);
+                } else {
+                    base_block::<R, { BLOCK / 4 }, false>(c, l0, &mut out);
+                }
+            }
         },
     );
-    for l0 in full..lanes {
+    for l0 in quarter..lanes {
         base_block::<R, 1, true>(c, l0, &mut out);
     }
 }
@@ -306,7 +313,7 @@ fn contact_row<R: Real>(
     worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
-    let full = lanes / BLOCK * BLOCK;
+    let [full, quarter] = tiers(lanes);
     let mut out = ContactOutputs {
         f_x,
         f_z,
@@ -329,9 +336,16 @@ fn contact_row<R: Real>(
                     contact_block::<R, BLOCK, false>(c, l0, &mut out);
                 }
             }
+            for l0 in (full..quarter).step_by(BLOCK / 4) {
+                if houbolt {
+                    contact_block::<R, { BLOCK / 4 }, true>(c, l0, &mut out);
+                } else {
+                    contact_block::<R, { BLOCK / 4 }, false>(c, l0, &mut out);
+                }
+            }
         },
     );
-    for l0 in full..lanes {
+    for l0 in quarter..lanes {
         contact_block::<R, 1, true>(c, l0, &mut out);
     }
 }
