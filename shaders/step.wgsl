@@ -24,7 +24,8 @@
 // vectorisation (the contact surface per node and lane, the rod-wide sums over lanes), it says so.
 //
 // Memory: `state` holds every per-instance vector lane-major, row r of lane l at r·lanes + l, as
-// on the CPU, so neighbouring invocations touch neighbouring words.
+// on the CPU, so neighbouring invocations touch neighbouring words; the sweeps' pivoted row lives
+// in private memory. backend/traffic.rs counts the words each function loads and stores.
 
 @group(0) @binding(0) var<uniform> cfg: StepConfig;
 @group(0) @binding(1) var<storage, read> tables: array<f32>;
