@@ -330,6 +330,21 @@ fn by_block<R: Real, F: Form<R>, const BW: usize>(
     }
 }
 
+/// Shifts a substitution window of `BW` rows by one (entry k − 1: the row k DOFs away) and puts
+/// `row` first.
+#[inline(always)]
+fn push_front<R: Copy, const W: usize, const BW: usize>(
+    window: &mut [[R; W]; MAX_BANDWIDTH],
+    row: [R; W],
+) {
+    for k in (1..BW).rev() {
+        window[k] = window[k - 1];
+    }
+    if BW > 0 {
+        window[0] = row;
+    }
+}
+
 /// DOF j's right-hand side (without K·x) and K-operand, lanes l0..l0 + W.
 #[inline(always)]
 fn enter<R: Real, F: Form<R>, const W: usize>(
@@ -420,12 +435,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
                 }
             }
         }
-        for k in (1..BW).rev() {
-            fwd[k] = fwd[k - 1];
-        }
-        if BW > 0 {
-            fwd[0] = y;
-        }
+        push_front::<R, W, BW>(&mut fwd, y);
         let mut z = y;
         match (is_last, rows.last_damper) {
             (true, Some((_, last_inv))) => {
@@ -464,12 +474,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
                 }
             }
         }
-        for k in (1..BW).rev() {
-            back[k] = back[k - 1];
-        }
-        if BW > 0 {
-            back[0] = x;
-        }
+        push_front::<R, W, BW>(&mut back, x);
         // A rotating history without a velocity to give needs only u[n] here.
         let u = load(&rows.hist.h[0], i);
         let increments_read = !F::ROTATES || rows.velocity.is_some();

@@ -203,32 +203,11 @@ fn base_row<R: Real>(
     speed_pred: &mut [R],
 ) {
     let lanes = f_t.len();
-    let [full, quarter] = tiers(lanes);
-    let mut out = [f_t, f_a, omega_pred, speed_pred];
-    let houbolt = c.integ == Integrator::Houbolt;
-    // As `contact_row`: full blocks from local copies in the widest vector unit.
-    crate::simd::widest(
-        #[inline(always)]
-        || {
-            for l0 in (0..full).step_by(BLOCK) {
-                if houbolt {
-                    base_block::<R, BLOCK, true>(c, l0, &mut out);
-                } else {
-                    base_block::<R, BLOCK, false>(c, l0, &mut out);
-                }
-            }
-            for l0 in (full..quarter).step_by(BLOCK / 4) {
-                if houbolt {
-                    base_block::<R, { BLOCK / 4 }, true>(c, l0, &mut out);
-                } else {
-                    base_block::<R, { BLOCK / 4 }, false>(c, l0, &mut out);
-                }
-            }
-        },
-    );
-    for l0 in quarter..lanes {
-        base_block::<R, 1, true>(c, l0, &mut out);
-    }
+    let mut kernel = BaseKernel {
+        c,
+        out: [f_t, f_a, omega_pred, speed_pred],
+    };
+    by_tiers(lanes, c.integ, &mut kernel);
 }
 
 /// The base forces on lanes l0..l0 + W, into [f_t, f_a, omega_pred, speed_pred] (the tail's
@@ -313,40 +292,80 @@ fn contact_row<R: Real>(
     worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
-    let [full, quarter] = tiers(lanes);
-    let mut out = ContactOutputs {
-        f_x,
-        f_z,
-        f_t,
-        f_a,
-        normal,
-        friction: friction_out,
-        worst_penetration,
+    let mut kernel = ContactKernel {
+        c,
+        out: ContactOutputs {
+            f_x,
+            f_z,
+            f_t,
+            f_a,
+            normal,
+            friction: friction_out,
+            worst_penetration,
+        },
     };
-    let houbolt = c.integ == Integrator::Houbolt;
-    // Full blocks in the widest vector unit (each block's rows copied into locals, so that no
-    // aliasing question is left for the compiler), the integrator a constant in each copy.
+    by_tiers(lanes, c.integ, &mut kernel);
+}
+
+/// A row function's work on one block of lanes, for `by_tiers`.
+trait BlockKernel {
+    /// Lanes l0..l0 + W, the integrator Houbolt's where `HOUBOLT` (W > 1) and the inputs'
+    /// where W = 1.
+    fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize);
+}
+
+/// Runs `kernel` on a row of `lanes` lanes: the full and quarter blocks (each block's rows copied
+/// into locals, so that no aliasing question is left for the compiler) in the widest vector
+/// unit with the integrator a constant, then the rest a lane at a time.
+#[inline(always)]
+fn by_tiers<K: BlockKernel>(lanes: usize, integ: Integrator, kernel: &mut K) {
+    let [full, quarter] = tiers(lanes);
+    let houbolt = integ == Integrator::Houbolt;
     crate::simd::widest(
         #[inline(always)]
         || {
             for l0 in (0..full).step_by(BLOCK) {
                 if houbolt {
-                    contact_block::<R, BLOCK, true>(c, l0, &mut out);
+                    kernel.block::<BLOCK, true>(l0);
                 } else {
-                    contact_block::<R, BLOCK, false>(c, l0, &mut out);
+                    kernel.block::<BLOCK, false>(l0);
                 }
             }
             for l0 in (full..quarter).step_by(BLOCK / 4) {
                 if houbolt {
-                    contact_block::<R, { BLOCK / 4 }, true>(c, l0, &mut out);
+                    kernel.block::<{ BLOCK / 4 }, true>(l0);
                 } else {
-                    contact_block::<R, { BLOCK / 4 }, false>(c, l0, &mut out);
+                    kernel.block::<{ BLOCK / 4 }, false>(l0);
                 }
             }
         },
     );
     for l0 in quarter..lanes {
-        contact_block::<R, 1, true>(c, l0, &mut out);
+        kernel.block::<1, true>(l0);
+    }
+}
+
+struct BaseKernel<'a, 'b, R> {
+    c: &'a BaseInputs<'b, R>,
+    out: [&'a mut [R]; 4],
+}
+
+impl<R: Real> BlockKernel for BaseKernel<'_, '_, R> {
+    #[inline(always)]
+    fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
+        base_block::<R, W, HOUBOLT>(self.c, l0, &mut self.out);
+    }
+}
+
+struct ContactKernel<'a, 'b, R> {
+    c: &'a ContactInputs<'b, R>,
+    out: ContactOutputs<'a, R>,
+}
+
+impl<R: Real> BlockKernel for ContactKernel<'_, '_, R> {
+    #[inline(always)]
+    fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
+        contact_block::<R, W, HOUBOLT>(self.c, l0, &mut self.out);
     }
 }
 
