@@ -112,37 +112,25 @@ pub fn integrate_system<R: Real>(
         pivoted.resize(len, R::zero());
     }
     let pivoted = &mut pivoted[..len];
+    let rows = Rows {
+        hist: &mut *hist,
+        force,
+        pivoted,
+        velocity,
+        last_damper,
+        lanes,
+    };
     crate::simd::widest(
         #[inline(always)]
         || match scheme.integrator {
-            Integrator::Houbolt => {
-                let form = HouboltForm::new(scheme);
-                by_bandwidth(
-                    &form,
-                    hist,
-                    sys,
-                    force,
-                    pivoted,
-                    velocity,
-                    last_damper,
-                    lanes,
-                )
-            }
-            Integrator::Newmark => {
-                let form = NewmarkForm::new(scheme);
-                by_bandwidth(
-                    &form,
-                    hist,
-                    sys,
-                    force,
-                    pivoted,
-                    velocity,
-                    last_damper,
-                    lanes,
-                )
-            }
+            Integrator::Houbolt => by_bandwidth(&HouboltForm::new(scheme), sys, rows),
+            Integrator::Newmark => by_bandwidth(&NewmarkForm::new(scheme), sys, rows),
         },
-    )
+    );
+    if scheme.integrator == Integrator::Houbolt {
+        // The slots rotate (`Form::ROTATES`): the new increment was written over Δ[n−1].
+        hist.h.swap(1, 2);
+    }
 }
 
 /// A system's force rows: one for every `every`-th DOF, lane-major.
@@ -257,38 +245,18 @@ impl<R: Real> Form<R> for NewmarkForm<R> {
 /// The sweeps monomorphised on the half-bandwidth, so that the windows' indices are constants.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn by_bandwidth<R: Real, F: Form<R>>(
-    form: &F,
-    hist: &mut History<R>,
-    sys: &SystemTables<R>,
-    force: ForceRows<R>,
-    pivoted: &mut [R],
-    velocity: Option<&mut [R]>,
-    last_damper: Option<(&[R], &[R])>,
-    lanes: usize,
-) {
+fn by_bandwidth<R: Real, F: Form<R>>(form: &F, sys: &SystemTables<R>, rows: Rows<R>) {
     let bw = sys.factor.bandwidth;
     assert_eq!(
         bw, sys.stiffness.bandwidth,
         "K and its factor differ in bandwidth"
     );
-    let rows = Rows {
-        hist: &mut *hist,
-        force,
-        pivoted,
-        velocity,
-        last_damper,
-        lanes,
-    };
     match bw {
         0 => by_block::<R, F, 0>(form, sys, rows),
         1 => by_block::<R, F, 1>(form, sys, rows),
         2 => by_block::<R, F, 2>(form, sys, rows),
         3 => by_block::<R, F, 3>(form, sys, rows),
         _ => panic!("half-bandwidth {bw} is wider than the sweeps' windows ({MAX_BANDWIDTH})"),
-    }
-    if F::ROTATES {
-        hist.h.swap(1, 2);
     }
 }
 

@@ -218,13 +218,7 @@ fn base_block<R: Real, const W: usize, const HOUBOLT: bool>(
     l0: usize,
     out: &mut [&mut [R]; 4],
 ) {
-    let integ = if W == 1 {
-        c.integ
-    } else if HOUBOLT {
-        Integrator::Houbolt
-    } else {
-        Integrator::Newmark
-    };
+    let integ = block_integrator::<W, HOUBOLT>(c.integ);
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let [s, s_dot, s_ddot] = c.drive;
     let (jt, ma, gt, ga) = (c.jt, c.ma, c.gt, c.ga);
@@ -314,6 +308,16 @@ trait BlockKernel {
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize);
 }
 
+/// The integrator a block of W lanes runs: a constant for the blocks, the inputs' for a lane.
+#[inline(always)]
+fn block_integrator<const W: usize, const HOUBOLT: bool>(inputs: Integrator) -> Integrator {
+    match (W, HOUBOLT) {
+        (1, _) => inputs,
+        (_, true) => Integrator::Houbolt,
+        (_, false) => Integrator::Newmark,
+    }
+}
+
 /// Runs `kernel` on a row of `lanes` lanes: the full and quarter blocks (each block's rows copied
 /// into locals, so that no aliasing question is left for the compiler) in the widest vector
 /// unit with the integrator a constant, then the rest a lane at a time.
@@ -388,13 +392,7 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     l0: usize,
     out: &mut ContactOutputs<R>,
 ) {
-    let integ = if W == 1 {
-        c.integ
-    } else if HOUBOLT {
-        Integrator::Houbolt
-    } else {
-        Integrator::Newmark
-    };
+    let integ = block_integrator::<W, HOUBOLT>(c.integ);
     let dt = c.dt;
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let (xs, zs) = (c.x.map(get), c.z.map(get));
