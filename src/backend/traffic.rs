@@ -13,6 +13,7 @@
 use crate::integrate::scheme::Integrator;
 use crate::integrate::system::BLOCK;
 use crate::model::instance::perturbation_knot_steps;
+use crate::observe::slot;
 use crate::setup::Tables;
 
 const WORD: u64 = 4;
@@ -231,16 +232,18 @@ impl StepTraffic {
         // normal rows per cell (the GPU summed them in node_forces), reads the worst per lane
         // and passes its rod sums through four per-lane rows, and reads the diverged slot. Per
         // point: the offset (4), the axial velocity (2; the CPU also the lane's weight), the
-        // normal force and eight accumulators read and written. At the bit: the torsion
-        // velocity (the CPU also the lane's torque), the bouncing flag and five accumulators
-        // read and written.
+        // normal force and eight accumulators read and written (the CPU, which goes slot by
+        // slot over all lanes, reads and writes all ten, keeping a diverged lane's by a select,
+        // and reads the diverged slot again). At the bit: the torsion velocity (the CPU also
+        // the lane's torque), the bouncing flag and five accumulators read and written.
         let mut observe = Words::new(cells * 2.0 + 2.0, 2.0);
         if cpu {
             observe.add(Words::new(cells * 2.0 + 1.0 + 4.0 + 1.0, 4.0));
         }
+        let accumulators = if cpu { slot::PER_POINT as f64 } else { 8.0 };
         observe.add(Words::new(
-            points * (4.0 + 2.0 + if cpu { 1.0 } else { 0.0 } + 1.0 + 8.0),
-            points * 8.0,
+            points * (4.0 + 2.0 + if cpu { 2.0 } else { 0.0 } + 1.0 + accumulators),
+            points * accumulators,
         ));
         observe.add(Words::new(
             1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0,

@@ -75,69 +75,105 @@ impl<R: Real> Batch<'_, R> {
                 rod_sums_block::<R, 1>(&rows, l0, &mut self.rod_sums);
             }
         }
-        for l in 0..lanes {
-            if self.lane_diverged(l) {
-                continue;
-            }
-            let a = |slot: usize| slot * lanes + l;
-            let [any, pen, friction, normal] = [0, 1, 2, 3].map(|k| self.rod_sums[k][l]);
-            self.acc[a(g + slot::RADIUS_ANY_MAX)] = any;
-            self.acc[a(g + slot::PENETRATION_MAX)] = pen;
-            for (p, m) in t.measure.iter().enumerate() {
-                let (x, dz) = self.lateral_offset(l, m);
+        // Then slot by slot over all lanes (unit stride: an accumulator's lanes are one row), per
+        // lane the operations of the WGSL's `observe` in its order. A diverged lane keeps every
+        // accumulator as it was.
+        let (point_acc, global_acc) = self.acc.split_at_mut(g * lanes);
+        let global: [&mut [R]; slot::GLOBAL] = {
+            let mut rows = global_acc.chunks_exact_mut(lanes);
+            std::array::from_fn(|_| rows.next().expect("a global slot's row"))
+        };
+        let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, diverged] =
+            global;
+        let dead = |l: usize| diverged[l] > R::zero();
+        let x_now = &self.lateral_x.h[0];
+        let z_now = &self.lateral_z.h[0];
+        let one = R::one();
+        for (p, m) in t.measure.iter().enumerate() {
+            let rows =
+                &mut point_acc[p * slot::PER_POINT * lanes..(p + 1) * slot::PER_POINT * lanes];
+            let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak]: [&mut [R]; slot::PER_POINT] = {
+                let mut it = rows.chunks_exact_mut(lanes);
+                std::array::from_fn(|_| it.next().expect("a point slot's row"))
+            };
+            let wt = R::of(m.weight);
+            let (i0, i1) = (2 * m.node * lanes, 2 * (m.node + 1) * lanes);
+            let (j0, j1) = (m.node * lanes, (m.node + 1) * lanes);
+            let (g0, g1) = (t.axial_green[m.node], t.axial_green[m.node + 1]);
+            for l in 0..lanes {
+                let keep = dead(l);
+                // lateral_offset and axial_vibration, inline.
+                let x = x_now[i0 + l] + wt * (x_now[i1 + l] - x_now[i0 + l]);
+                let dz = z_now[i0 + l] + wt * (z_now[i1 + l] - z_now[i0 + l]);
                 let radius = (x * x + dz * dz).sqrt();
-                let v = self.axial_vibration(l, s_dot, m);
+                let w0 = self.bit_weight[l];
+                let v0 = self.v_axial_new[j0 + l] - s_dot * w0 * g0;
+                let v1 = self.v_axial_new[j1 + l] - s_dot * w0 * g1;
+                let v = v0 + wt * (v1 - v0);
                 let fn_ = self.normal[m.nearest * lanes + l];
-                let base = p * slot::PER_POINT;
-                let acc = &mut self.acc;
-                acc[a(base + slot::RADIUS_MAX)] = acc[a(base + slot::RADIUS_MAX)].max(radius);
-                let mean = acc[a(base + slot::RADIUS_MEAN)];
+                let pick = |new: R, old: R| if keep { old } else { new };
+                r_max[l] = pick(r_max[l].max(radius), r_max[l]);
+                let mean = r_mean[l];
                 let delta = radius - mean;
                 let mean_new = mean + delta / count;
-                acc[a(base + slot::RADIUS_MEAN)] = mean_new;
-                acc[a(base + slot::RADIUS_M2)] =
-                    acc[a(base + slot::RADIUS_M2)] + delta * (radius - mean_new);
-                acc[a(base + slot::AXIAL_PEAK)] = acc[a(base + slot::AXIAL_PEAK)].max(v.abs());
+                r_mean[l] = pick(mean_new, mean);
+                r_m2[l] = pick(r_m2[l] + delta * (radius - mean_new), r_m2[l]);
+                a_peak[l] = pick(a_peak[l].max(v.abs()), a_peak[l]);
                 // Zero crossings of the vibration velocity (its mean is zero: see
                 // PointObservables::axial_frequency_hz).
-                let last = acc[a(base + slot::AXIAL_LAST)];
-                if count > R::one() && v * last < R::zero() {
-                    acc[a(base + slot::AXIAL_CROSSINGS)] =
-                        acc[a(base + slot::AXIAL_CROSSINGS)] + R::one();
-                }
-                acc[a(base + slot::AXIAL_LAST)] = v;
+                let last = a_last[l];
+                let crossed = count > one && v * last < R::zero();
+                a_cross[l] = pick(
+                    if crossed {
+                        a_cross[l] + one
+                    } else {
+                        a_cross[l]
+                    },
+                    a_cross[l],
+                );
+                a_last[l] = pick(v, last);
                 let touching = fn_ > R::zero();
-                let was = acc[a(base + slot::IN_CONTACT)] > R::zero();
+                let was = in_contact[l] > R::zero();
                 // The first observed step sets the contact state without counting: a node
                 // resting on the wall when observation starts has not hit it.
-                if touching && !was && count > R::one() {
-                    acc[a(base + slot::IMPACTS)] = acc[a(base + slot::IMPACTS)] + R::one();
-                }
-                if touching {
-                    acc[a(base + slot::CONTACT_STEPS)] =
-                        acc[a(base + slot::CONTACT_STEPS)] + R::one();
-                }
-                acc[a(base + slot::IN_CONTACT)] = if touching { R::one() } else { R::zero() };
-                acc[a(base + slot::NORMAL_PEAK)] = acc[a(base + slot::NORMAL_PEAK)].max(fn_);
+                let hit = touching && !was && count > one;
+                impacts[l] = pick(if hit { impacts[l] + one } else { impacts[l] }, impacts[l]);
+                c_steps[l] = pick(
+                    if touching {
+                        c_steps[l] + one
+                    } else {
+                        c_steps[l]
+                    },
+                    c_steps[l],
+                );
+                in_contact[l] = pick(if touching { one } else { R::zero() }, in_contact[l]);
+                n_peak[l] = pick(n_peak[l].max(fn_), n_peak[l]);
             }
-            let ratio = self.bit_speed_ratio(l, d);
-            let acc = &mut self.acc;
-            let mean = acc[a(g + slot::SPEED_MEAN)];
+        }
+        let [any, pen, friction, normal] = &self.rod_sums;
+        let bit = t.nodes - 1;
+        let omega_g = t.torsion_green[bit];
+        for l in 0..lanes {
+            if dead(l) {
+                continue;
+            }
+            any_row[l] = any[l];
+            pen_row[l] = pen[l];
+            // bit_speed_ratio, inline.
+            let omega_bit = r::<R>(d.s) * t.omega - s_dot * self.bit_torque[l] * omega_g
+                + self.v_torsion_new[bit * lanes + l];
+            let ratio = omega_bit / t.omega;
+            let mean = speed_mean[l];
             let delta = ratio - mean;
             let mean_new = mean + delta / count;
-            acc[a(g + slot::SPEED_MEAN)] = mean_new;
-            acc[a(g + slot::SPEED_M2)] = acc[a(g + slot::SPEED_M2)] + delta * (ratio - mean_new);
-            acc[a(g + slot::SPEED_MIN)] = acc[a(g + slot::SPEED_MIN)].min(ratio);
+            speed_mean[l] = mean_new;
+            speed_m2[l] = speed_m2[l] + delta * (ratio - mean_new);
+            speed_min[l] = speed_min[l].min(ratio);
             if self.bouncing[l] {
-                acc[a(g + slot::BOUNCE_STEPS)] = acc[a(g + slot::BOUNCE_STEPS)] + R::one();
+                bounce[l] = bounce[l] + one;
             }
-            for (slot, x) in [
-                (g + slot::FRICTION_MEAN, friction),
-                (g + slot::NORMAL_SUM_MEAN, normal),
-            ] {
-                let mean = acc[a(slot)];
-                acc[a(slot)] = mean + (x - mean) / count;
-            }
+            friction_mean[l] = friction_mean[l] + (friction[l] - friction_mean[l]) / count;
+            normal_mean[l] = normal_mean[l] + (normal[l] - normal_mean[l]) / count;
         }
     }
 
