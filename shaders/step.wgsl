@@ -362,9 +362,24 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     state[k_z] = state[k_z] + fz;
 }
 
+// The scheme's constants, computed once per system step (system.rs `HouboltForm`,
+// `NewmarkForm`), by the term of `entry` they enter: Houbolt (1/Δt², c/Δt), Newmark (4/Δt, c).
+struct Form {
+    rhs: f32,
+    combo: f32,
+}
+
+fn scheme_form() -> Form {
+    let dt = cfg.dt;
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        return Form(1.0 / (dt * dt), cfg.damping / dt);
+    }
+    return Form(4.0 / dt, cfg.damping);
+}
+
 // A DOF's right-hand side without K·x, and the vector K multiplies (system.rs `enter` and
 // `Form::entry`).
-fn entry(sys: u32, c: SystemConfig, j: u32) -> vec2<f32> {
+fn entry(sys: u32, c: SystemConfig, form: Form, j: u32) -> vec2<f32> {
     let u = state[hist(sys, 0u, j)];
     let h1 = state[hist(sys, 1u, j)];
     let h2 = state[hist(sys, 2u, j)];
@@ -373,15 +388,14 @@ fn entry(sys: u32, c: SystemConfig, j: u32) -> vec2<f32> {
         f = state[at(c.force + j / c.force_stride)];
     }
     let mass = tables[c.mass + j];
-    let dt = cfg.dt;
     if cfg.integrator == INTEGRATOR_HOUBOLT {
-        let m = mass * (1.0 / (dt * dt));
+        let m = mass * form.rhs;
         return vec2<f32>(
             f + m * (3.0 * h1 - h2),
-            u - cfg.damping / dt * (7.0 / 6.0 * h1 - h2 / 3.0)
+            u - form.combo * (7.0 / 6.0 * h1 - h2 / 3.0)
         );
     }
-    return vec2<f32>(f + mass * (4.0 / dt * h1 + h2), u - cfg.damping * h1);
+    return vec2<f32>(f + mass * (form.rhs * h1 + h2), u - form.combo * h1);
 }
 
 // integrate_system (system.rs): one implicit step of system `sys` in increment form, as two
@@ -389,7 +403,8 @@ fn entry(sys: u32, c: SystemConfig, j: u32) -> vec2<f32> {
 // substitution from windows held in function-scope variables (rhs[k], combo[bw + k]: DOF i + k;
 // fwd[k − 1]: DOF i − k substituted) and keeps only the pivoted row; the backward sweep
 // finishes the solve and updates the history. Each window shifts by constant indices, all
-// MAX_BANDWIDTH wide whatever the system's bandwidth (the slots it does not use are never read).
+// MAX_BANDWIDTH (3, from the Rust side) wide whatever the system's bandwidth (the slots it does
+// not use are never read).
 fn integrate_system(sys: u32, with_damper: bool) {
     let c = cfg.systems[sys];
     let n = c.n;
@@ -397,11 +412,12 @@ fn integrate_system(sys: u32, with_damper: bool) {
     let kw = bw + 1u;
     let dt = cfg.dt;
     let inv_6dt = 1.0 / (6.0 * dt);
-    var rhs: array<f32, 4>;
-    var combo: array<f32, 7>;
-    var fwd: array<f32, 3>;
+    let form = scheme_form();
+    var rhs: array<f32, MAX_BANDWIDTH + 1u>;
+    var combo: array<f32, 2u * MAX_BANDWIDTH + 1u>;
+    var fwd: array<f32, MAX_BANDWIDTH>;
     for (var j = 0u; j <= min(bw, n - 1u); j++) {
-        let e = entry(sys, c, j);
+        let e = entry(sys, c, form, j);
         rhs[j] = e.x;
         combo[bw + j] = e.y;
     }
@@ -449,13 +465,13 @@ fn integrate_system(sys: u32, with_damper: bool) {
         combo[5] = combo[6];
         let j = i + bw + 1u;
         if j < n {
-            let e = entry(sys, c, j);
+            let e = entry(sys, c, form, j);
             rhs[bw] = e.x;
             combo[2u * bw] = e.y;
         }
     }
     // Backward substitution, then the update; back[k − 1]: DOF i + k solved.
-    var back: array<f32, 3>;
+    var back: array<f32, MAX_BANDWIDTH>;
     let a0 = 4.0 / (dt * dt);
     for (var ii = 0u; ii < n; ii++) {
         let i = n - 1u - ii;

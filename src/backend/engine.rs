@@ -106,16 +106,9 @@ impl Engine {
     pub fn traffic_side(&self, instances: usize) -> crate::backend::traffic::Side {
         use crate::backend::traffic::Side;
         match self {
-            Engine::Cpu { threads } => {
-                let n = if *threads == 0 {
-                    rayon::current_num_threads()
-                } else {
-                    *threads
-                };
-                Side::Cpu {
-                    lanes: cpu_lanes(instances, n),
-                }
-            }
+            Engine::Cpu { threads } => Side::Cpu {
+                lanes: cpu_lanes(instances, worker_threads(*threads)),
+            },
             _ => Side::Gpu,
         }
     }
@@ -131,14 +124,7 @@ impl Engine {
     /// The device, in words.
     pub fn device(&self) -> String {
         match self {
-            Engine::Cpu { threads } => {
-                let n = if *threads == 0 {
-                    rayon::current_num_threads()
-                } else {
-                    *threads
-                };
-                format!("CPU, {n} threads")
-            }
+            Engine::Cpu { threads } => format!("CPU, {} threads", worker_threads(*threads)),
             Engine::Gpu(g) => g.ctx.adapter.label(),
         }
     }
@@ -203,6 +189,15 @@ impl Engine {
                 .run(tables, params, &RunOptions::default(), progress)?
                 .observables),
         }
+    }
+}
+
+/// The CPU backend's worker threads for a `threads` setting (0: the global pool, all cores).
+fn worker_threads(threads: usize) -> usize {
+    if threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        threads
     }
 }
 

@@ -116,14 +116,16 @@ impl StepTraffic {
             (Side::Cpu { lanes }, Reuse::Block) => 1.0 / BLOCK.min(lanes.max(1)) as f64,
         };
         let mut passes = Vec::new();
-        let mut passes_private = Vec::new();
+        // The GPU's pivoted row, by the index of its pass.
+        let mut private = Vec::new();
         let mut pass = |name, state: Words, (tables, reuse): (Words, Reuse)| {
             passes.push(PassTraffic {
                 pass: name,
                 state,
                 tables: tables.scaled(share(reuse)),
                 private: Words::default(),
-            })
+            });
+            passes.len() - 1
         };
         let no_tables = (Words::default(), Reuse::Lane);
 
@@ -193,8 +195,6 @@ impl StepTraffic {
             let mut state = Words::new(dofs * 3.0 + dofs / force_every, 0.0);
             if cpu {
                 state.add(pivoted);
-            } else {
-                passes_private.push((name, pivoted));
             }
             if damper {
                 // The last DOF's increments (Newmark's damper needs only v), the lane's damper
@@ -213,11 +213,14 @@ impl StepTraffic {
             let band: f64 = (1..=sys.factor.bandwidth)
                 .map(|k| (dofs - k as f64).max(0.0))
                 .sum();
-            pass(
+            let k = pass(
                 name,
                 state,
                 (Words::new(dofs * 3.0 + 4.0 * band, 0.0), Reuse::Block),
             );
+            if !cpu {
+                private.push((k, pivoted));
+            }
         }
         // The four probes at the bit; the CPU also reads the lane's diverged slot, yield and
         // worst penetration (the GPU has the last two in registers, the first read at the gate).
@@ -256,10 +259,8 @@ impl StepTraffic {
             observe,
             (Words::new(points * 5.0 + 1.0, 0.0), Reuse::Lane),
         );
-        for (name, w) in passes_private {
-            for p in passes.iter_mut().filter(|p| p.pass == name) {
-                p.private = w;
-            }
+        for (k, w) in private {
+            passes[k].private = w;
         }
         StepTraffic { passes }
     }

@@ -8,6 +8,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::backend::cost::StepCost;
+use crate::backend::gpu::layout::{loop_headers_per_step, DeviceLayout};
 use crate::backend::traffic::StepTraffic;
 use crate::backend::Engine;
 use crate::error::{Error, Result};
@@ -39,6 +40,10 @@ pub struct BenchRow {
     pub gb_per_s: f64,
     /// The count pass by pass.
     pub traffic: StepTraffic,
+    /// GPU rows: the kernel's per-instance state buffer and the loop iterations one step makes
+    /// (what llvmpipe's loop limiter counts), from the device layout.
+    pub gpu_state_bytes_per_instance: Option<u64>,
+    pub gpu_loop_headers_per_step: Option<u64>,
 }
 
 /// GPU throughput over CPU throughput for one configuration.
@@ -86,6 +91,7 @@ pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Resul
     let flops = StepCost::of(&tables).total();
     let traffic = StepTraffic::of(&tables, engine.traffic_side(instances as usize));
     let bytes = traffic.bytes();
+    let layout = (engine.kind() == "gpu").then(|| DeviceLayout::new(&tables));
     Ok(BenchRow {
         backend: engine.kind().to_string(),
         device: engine.device(),
@@ -102,6 +108,8 @@ pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Resul
         flops_per_byte: flops as f64 / bytes,
         gb_per_s: rate * bytes / 1e9,
         traffic,
+        gpu_state_bytes_per_instance: layout.as_ref().map(|l| 4 * l.rows as u64),
+        gpu_loop_headers_per_step: layout.as_ref().map(|l| loop_headers_per_step(&l.config)),
     })
 }
 

@@ -90,8 +90,9 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
 /// finishes the solve and updates the history. Houbolt's history rotates instead of being copied:
 /// the new increment is written over Δ[n−1] and the two increment slots swap (`History::h`
 /// stays in logical order), so Δ[n] is never rewritten. The windows hold a block of `BLOCK` lanes in
-/// registers (or L1), so per DOF and lane the sweeps touch the three history rows twice, the
-/// force and `pivoted` rows, and nothing else. Each entry sees the same operations in the same
+/// registers (or L1), so per DOF and lane the sweeps read the history in the forward sweep, u[n]
+/// (and the increments where a velocity is asked for) in the backward one, the force and
+/// `pivoted` rows, and nothing else (backend/traffic.rs counts it). Each entry sees the same operations in the same
 /// order as `BandedOperator::mul_add_lanes` then `BandedFactor::solve_lanes_last`, so the result
 /// is the same to the bit (tests/fused_sweep.rs) and the WGSL twin's `integrate_system` agrees.
 #[allow(clippy::too_many_arguments)]
@@ -120,15 +121,15 @@ pub fn integrate_system<R: Real>(
         last_damper,
         lanes,
     };
-    crate::simd::widest(
+    let rotated = crate::simd::widest(
         #[inline(always)]
         || match scheme.integrator {
             Integrator::Houbolt => by_bandwidth(&HouboltForm::new(scheme), sys, rows),
             Integrator::Newmark => by_bandwidth(&NewmarkForm::new(scheme), sys, rows),
         },
     );
-    if scheme.integrator == Integrator::Houbolt {
-        // The slots rotate (`Form::ROTATES`): the new increment was written over Δ[n−1].
+    if rotated {
+        // The new increment was written over Δ[n−1]: the two increment slots swap roles.
         hist.h.swap(1, 2);
     }
 }
@@ -242,10 +243,10 @@ impl<R: Real> Form<R> for NewmarkForm<R> {
     }
 }
 
-/// The sweeps monomorphised on the half-bandwidth, so that the windows' indices are constants.
-#[allow(clippy::too_many_arguments)]
+/// The sweeps monomorphised on the half-bandwidth, so that the windows' indices are constants;
+/// returns whether the history's increment slots are to swap (`Form::ROTATES`).
 #[inline(always)]
-fn by_bandwidth<R: Real, F: Form<R>>(form: &F, sys: &SystemTables<R>, rows: Rows<R>) {
+fn by_bandwidth<R: Real, F: Form<R>>(form: &F, sys: &SystemTables<R>, rows: Rows<R>) -> bool {
     let bw = sys.factor.bandwidth;
     assert_eq!(
         bw, sys.stiffness.bandwidth,
@@ -258,6 +259,7 @@ fn by_bandwidth<R: Real, F: Form<R>>(form: &F, sys: &SystemTables<R>, rows: Rows
         3 => by_block::<R, F, 3>(form, sys, rows),
         _ => panic!("half-bandwidth {bw} is wider than the sweeps' windows ({MAX_BANDWIDTH})"),
     }
+    F::ROTATES
 }
 
 /// The lane-major rows the sweeps read and write.
@@ -369,7 +371,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
     for i in 0..n {
         let mut y = rhs[0];
         // y −= K·combo, in mul_add_lanes's order: the diagonal, then each k below and above.
-        let d = -sys.stiffness.lower[i * kw];
+        let d = -k_band[i * kw];
         for l in 0..W {
             y[l] = y[l] + d * combo[BW][l];
         }

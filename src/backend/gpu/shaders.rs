@@ -5,6 +5,7 @@ use crate::backend::gpu::layout::{
     integrator_code, NO_ROW, SYS_AXIAL, SYS_LATERAL_X, SYS_LATERAL_Z, SYS_TORSION,
 };
 use crate::integrate::scheme::Integrator;
+use crate::integrate::system::MAX_BANDWIDTH;
 use crate::observe::slot;
 use crate::rng::stream;
 
@@ -12,6 +13,9 @@ pub const TYPES: &str = include_str!("../../../shaders/types.wgsl");
 pub const RNG: &str = include_str!("../../../shaders/rng.wgsl");
 pub const STEP: &str = include_str!("../../../shaders/step.wgsl");
 pub const RNG_CHECK: &str = include_str!("../../../shaders/rng_check.wgsl");
+
+// step.wgsl's window shifts are written out for this width.
+const _: () = assert!(MAX_BANDWIDTH == 3);
 
 /// The longest system any rod may have: the beam of the finest rod, two DOFs per node.
 pub const MAX_DOFS: u32 = 2 * (crate::model::params::MAX_CELLS + 1);
@@ -30,6 +34,7 @@ pub fn constants() -> String {
         ("INTEGRATOR_HOUBOLT", integrator_code(Integrator::Houbolt)),
         ("NO_ROW", NO_ROW),
         ("MAX_DOFS", MAX_DOFS),
+        ("MAX_BANDWIDTH", MAX_BANDWIDTH as u32),
         ("STREAM_PICK_BASE", stream::PICK_BASE),
         ("SLOT_RADIUS_MAX", slot::RADIUS_MAX as u32),
         ("SLOT_RADIUS_MEAN", slot::RADIUS_MEAN as u32),

@@ -1,8 +1,9 @@
-//! The force passes of the step, the twins of step.wgsl's `base_forces`, `contact_forces`
-//! (the gap element) and `bit_forces`. Each pass is a loop over rod nodes that hands one
-//! node's rows of every lane to a branch-free row function (`base_row`, `contact_row`), so the
-//! inner loop runs over lanes and vectorises: the rows' structs and `&mut` slices keep LLVM's
-//! no-alias facts (one struct of `&mut`s lost a third of the throughput when measured).
+//! The force passes of the step, the twins of step.wgsl's `node_forces` (which runs the base and
+//! contact passes as one loop) and `bit_forces`. Each pass is a loop over rod nodes that hands
+//! one node's rows of every lane to a branch-free row function (`base_row`, `contact_row`); the
+//! row function copies a block of lanes of every input row into local arrays, computes, and
+//! writes the block back (`by_tiers`), so that the loop over a block's lanes vectorises with no
+//! aliasing question left for the compiler, in the widest vector unit the CPU has.
 
 use super::{r, Batch};
 use crate::integrate::scheme::Integrator;
@@ -193,8 +194,7 @@ struct BaseInputs<'a, R> {
     dt: R,
 }
 
-/// `base_forces` on one node's row; its own function for the reason `contact_row` gives.
-#[inline(never)]
+/// `base_forces` on one node's row.
 fn base_row<R: Real>(
     c: &BaseInputs<R>,
     f_t: &mut [R],
@@ -210,15 +210,14 @@ fn base_row<R: Real>(
     by_tiers(lanes, c.integ, &mut kernel);
 }
 
-/// The base forces on lanes l0..l0 + W, into [f_t, f_a, omega_pred, speed_pred] (the tail's
-/// lanes, W = 1, take the integrator from the inputs).
+/// The base forces on lanes l0..l0 + W, into [f_t, f_a, omega_pred, speed_pred].
 #[inline(always)]
 fn base_block<R: Real, const W: usize, const HOUBOLT: bool>(
     c: &BaseInputs<R>,
     l0: usize,
     out: &mut [&mut [R]; 4],
 ) {
-    let integ = block_integrator::<W, HOUBOLT>(c.integ);
+    let integ = block_integrator::<HOUBOLT>();
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let [s, s_dot, s_ddot] = c.drive;
     let (jt, ma, gt, ga) = (c.jt, c.ma, c.gt, c.ga);
@@ -269,12 +268,8 @@ struct ContactInputs<'a, R> {
     tiny: R,
 }
 
-/// The gap element on one node's row, every lane. A function of its own so that each output is
-/// a `&mut` parameter: LLVM then knows they alias nothing and vectorises the loop without runtime
-/// overlap checks (inline, with seven output streams, it gave up: 1.5e6 against 2.2e6
-/// instance-steps/s).
+/// The gap element on one node's row, every lane.
 #[allow(clippy::too_many_arguments)]
-#[inline(never)]
 fn contact_row<R: Real>(
     c: &ContactInputs<R>,
     f_x: &mut [R],
@@ -303,24 +298,22 @@ fn contact_row<R: Real>(
 
 /// A row function's work on one block of lanes, for `by_tiers`.
 trait BlockKernel {
-    /// Lanes l0..l0 + W, the integrator Houbolt's where `HOUBOLT` (W > 1) and the inputs'
-    /// where W = 1.
+    /// Lanes l0..l0 + W, under Houbolt's scheme where `HOUBOLT`, else Newmark's.
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize);
 }
 
-/// The integrator a block of W lanes runs: a constant for the blocks, the inputs' for a lane.
+/// The integrator a block runs, a constant in each copy.
 #[inline(always)]
-fn block_integrator<const W: usize, const HOUBOLT: bool>(inputs: Integrator) -> Integrator {
-    match (W, HOUBOLT) {
-        (1, _) => inputs,
-        (_, true) => Integrator::Houbolt,
-        (_, false) => Integrator::Newmark,
+fn block_integrator<const HOUBOLT: bool>() -> Integrator {
+    if HOUBOLT {
+        Integrator::Houbolt
+    } else {
+        Integrator::Newmark
     }
 }
 
-/// Runs `kernel` on a row of `lanes` lanes: the full and quarter blocks (each block's rows copied
-/// into locals, so that no aliasing question is left for the compiler) in the widest vector
-/// unit with the integrator a constant, then the rest a lane at a time.
+/// Runs `kernel` on a row of `lanes` lanes: the full and quarter blocks in the widest vector unit,
+/// then the rest a lane at a time, each block with the integrator a constant.
 #[inline(always)]
 fn by_tiers<K: BlockKernel>(lanes: usize, integ: Integrator, kernel: &mut K) {
     let [full, quarter] = tiers(lanes);
@@ -329,23 +322,24 @@ fn by_tiers<K: BlockKernel>(lanes: usize, integ: Integrator, kernel: &mut K) {
         #[inline(always)]
         || {
             for l0 in (0..full).step_by(BLOCK) {
-                if houbolt {
-                    kernel.block::<BLOCK, true>(l0);
-                } else {
-                    kernel.block::<BLOCK, false>(l0);
-                }
+                block_of::<K, BLOCK>(kernel, houbolt, l0);
             }
             for l0 in (full..quarter).step_by(BLOCK / 4) {
-                if houbolt {
-                    kernel.block::<{ BLOCK / 4 }, true>(l0);
-                } else {
-                    kernel.block::<{ BLOCK / 4 }, false>(l0);
-                }
+                block_of::<K, { BLOCK / 4 }>(kernel, houbolt, l0);
             }
         },
     );
     for l0 in quarter..lanes {
-        kernel.block::<1, true>(l0);
+        block_of::<K, 1>(kernel, houbolt, l0);
+    }
+}
+
+#[inline(always)]
+fn block_of<K: BlockKernel, const W: usize>(kernel: &mut K, houbolt: bool, l0: usize) {
+    if houbolt {
+        kernel.block::<W, true>(l0);
+    } else {
+        kernel.block::<W, false>(l0);
     }
 }
 
@@ -384,15 +378,14 @@ struct ContactOutputs<'a, R> {
     worst_penetration: &'a mut [R],
 }
 
-/// The gap element on lanes l0..l0 + W (the tail's lanes, W = 1, take the integrator from
-/// the inputs; `HOUBOLT` is then ignored).
+/// The gap element on lanes l0..l0 + W.
 #[inline(always)]
 fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     c: &ContactInputs<R>,
     l0: usize,
     out: &mut ContactOutputs<R>,
 ) {
-    let integ = block_integrator::<W, HOUBOLT>(c.integ);
+    let integ = block_integrator::<HOUBOLT>();
     let dt = c.dt;
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let (xs, zs) = (c.x.map(get), c.z.map(get));

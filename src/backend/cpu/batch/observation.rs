@@ -5,12 +5,24 @@
 //! precision, for the accumulators and the time series alike.
 
 use super::{r, Batch};
-use crate::integrate::system::BLOCK;
+use crate::integrate::system::{tiers, BLOCK};
 use crate::observe::{self, slot, Observables, Sample};
 use crate::real::Real;
-use crate::setup::tables::{DriveState, MeasurePoint};
+use crate::setup::tables::{DriveState, MeasurePoint, Tables};
 
-impl<R: Real> Batch<'_, R> {
+/// What the derived quantities read: the new state's rows and each lane's nominal loads.
+struct Derived<'a, R> {
+    tables: &'a Tables<R>,
+    lanes: usize,
+    x: &'a [R],
+    z: &'a [R],
+    v_axial: &'a [R],
+    v_torsion: &'a [R],
+    bit_weight: &'a [R],
+    bit_torque: &'a [R],
+}
+
+impl<R: Real> Derived<'_, R> {
     /// Lane `l`'s lateral (x, z) offset from its static position at measure point `m`
     /// (WGSL `lateral_offset`).
     fn lateral_offset(&self, l: usize, m: &MeasurePoint) -> (R, R) {
@@ -20,7 +32,7 @@ impl<R: Real> Batch<'_, R> {
         );
         let wt = R::of(m.weight);
         let lerp = |v: &[R]| v[i0] + wt * (v[i1] - v[i0]);
-        (lerp(&self.lateral_x.h[0]), lerp(&self.lateral_z.h[0]))
+        (lerp(self.x), lerp(self.z))
     }
 
     /// Lane `l`'s axial vibration velocity at measure point `m`: the physical speed less the
@@ -29,8 +41,8 @@ impl<R: Real> Batch<'_, R> {
         let t = self.tables;
         let w0 = self.bit_weight[l];
         let (j0, j1) = (m.node * self.lanes + l, (m.node + 1) * self.lanes + l);
-        let v0 = self.v_axial_new[j0] - s_dot * w0 * t.axial_green[m.node];
-        let v1 = self.v_axial_new[j1] - s_dot * w0 * t.axial_green[m.node + 1];
+        let v0 = self.v_axial[j0] - s_dot * w0 * t.axial_green[m.node];
+        let v1 = self.v_axial[j1] - s_dot * w0 * t.axial_green[m.node + 1];
         v0 + R::of(m.weight) * (v1 - v0)
     }
 
@@ -40,8 +52,23 @@ impl<R: Real> Batch<'_, R> {
         let bit = t.nodes - 1;
         let omega_bit = r::<R>(d.s) * t.omega
             - r::<R>(d.s_dot) * self.bit_torque[l] * t.torsion_green[bit]
-            + self.v_torsion_new[bit * self.lanes + l];
+            + self.v_torsion[bit * self.lanes + l];
         omega_bit / t.omega
+    }
+}
+
+impl<R: Real> Batch<'_, R> {
+    fn derived(&self) -> Derived<'_, R> {
+        Derived {
+            tables: self.tables,
+            lanes: self.lanes,
+            x: &self.lateral_x.h[0],
+            z: &self.lateral_z.h[0],
+            v_axial: &self.v_axial_new,
+            v_torsion: &self.v_torsion_new,
+            bit_weight: &self.bit_weight,
+            bit_torque: &self.bit_torque,
+        }
     }
 
     /// Accumulates the observables of step n+1 (`count` = steps observed so far, this one too).
@@ -67,18 +94,24 @@ impl<R: Real> Batch<'_, R> {
                 cells: t.cells,
                 lanes,
             };
-            let full = lanes / BLOCK * BLOCK;
+            let [full, quarter] = tiers(lanes);
             for l0 in (0..full).step_by(BLOCK) {
                 rod_sums_block::<R, BLOCK>(&rows, l0, &mut self.rod_sums);
             }
-            for l0 in full..lanes {
+            for l0 in (full..quarter).step_by(BLOCK / 4) {
+                rod_sums_block::<R, { BLOCK / 4 }>(&rows, l0, &mut self.rod_sums);
+            }
+            for l0 in quarter..lanes {
                 rod_sums_block::<R, 1>(&rows, l0, &mut self.rod_sums);
             }
         }
         // Then slot by slot over all lanes (unit stride: an accumulator's lanes are one row), per
         // lane the operations of the WGSL's `observe` in its order. A diverged lane keeps every
-        // accumulator as it was.
-        let (point_acc, global_acc) = self.acc.split_at_mut(g * lanes);
+        // accumulator as it was. The accumulators are out of the batch while they are written,
+        // so that the derived quantities can read the rest of it.
+        let mut acc = std::mem::take(&mut self.acc);
+        let derived = self.derived();
+        let (point_acc, global_acc) = acc.split_at_mut(g * lanes);
         let global: [&mut [R]; slot::GLOBAL] = {
             let mut rows = global_acc.chunks_exact_mut(lanes);
             std::array::from_fn(|_| rows.next().expect("a global slot's row"))
@@ -86,8 +119,6 @@ impl<R: Real> Batch<'_, R> {
         let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, diverged] =
             global;
         let dead = |l: usize| diverged[l] > R::zero();
-        let x_now = &self.lateral_x.h[0];
-        let z_now = &self.lateral_z.h[0];
         let one = R::one();
         for (p, m) in t.measure.iter().enumerate() {
             let rows =
@@ -96,20 +127,11 @@ impl<R: Real> Batch<'_, R> {
                 let mut it = rows.chunks_exact_mut(lanes);
                 std::array::from_fn(|_| it.next().expect("a point slot's row"))
             };
-            let wt = R::of(m.weight);
-            let (i0, i1) = (2 * m.node * lanes, 2 * (m.node + 1) * lanes);
-            let (j0, j1) = (m.node * lanes, (m.node + 1) * lanes);
-            let (g0, g1) = (t.axial_green[m.node], t.axial_green[m.node + 1]);
             for l in 0..lanes {
                 let keep = dead(l);
-                // lateral_offset and axial_vibration, inline.
-                let x = x_now[i0 + l] + wt * (x_now[i1 + l] - x_now[i0 + l]);
-                let dz = z_now[i0 + l] + wt * (z_now[i1 + l] - z_now[i0 + l]);
+                let (x, dz) = derived.lateral_offset(l, m);
                 let radius = (x * x + dz * dz).sqrt();
-                let w0 = self.bit_weight[l];
-                let v0 = self.v_axial_new[j0 + l] - s_dot * w0 * g0;
-                let v1 = self.v_axial_new[j1 + l] - s_dot * w0 * g1;
-                let v = v0 + wt * (v1 - v0);
+                let v = derived.axial_vibration(l, s_dot, m);
                 let fn_ = self.normal[m.nearest * lanes + l];
                 let pick = |new: R, old: R| if keep { old } else { new };
                 r_max[l] = pick(r_max[l].max(radius), r_max[l]);
@@ -123,46 +145,39 @@ impl<R: Real> Batch<'_, R> {
                 // PointObservables::axial_frequency_hz).
                 let last = a_last[l];
                 let crossed = count > one && v * last < R::zero();
-                a_cross[l] = pick(
-                    if crossed {
-                        a_cross[l] + one
-                    } else {
-                        a_cross[l]
-                    },
-                    a_cross[l],
-                );
+                a_cross[l] = if crossed && !keep {
+                    a_cross[l] + one
+                } else {
+                    a_cross[l]
+                };
                 a_last[l] = pick(v, last);
                 let touching = fn_ > R::zero();
                 let was = in_contact[l] > R::zero();
                 // The first observed step sets the contact state without counting: a node
                 // resting on the wall when observation starts has not hit it.
                 let hit = touching && !was && count > one;
-                impacts[l] = pick(if hit { impacts[l] + one } else { impacts[l] }, impacts[l]);
-                c_steps[l] = pick(
-                    if touching {
-                        c_steps[l] + one
-                    } else {
-                        c_steps[l]
-                    },
-                    c_steps[l],
-                );
+                impacts[l] = if hit && !keep {
+                    impacts[l] + one
+                } else {
+                    impacts[l]
+                };
+                c_steps[l] = if touching && !keep {
+                    c_steps[l] + one
+                } else {
+                    c_steps[l]
+                };
                 in_contact[l] = pick(if touching { one } else { R::zero() }, in_contact[l]);
                 n_peak[l] = pick(n_peak[l].max(fn_), n_peak[l]);
             }
         }
         let [any, pen, friction, normal] = &self.rod_sums;
-        let bit = t.nodes - 1;
-        let omega_g = t.torsion_green[bit];
         for l in 0..lanes {
             if dead(l) {
                 continue;
             }
             any_row[l] = any[l];
             pen_row[l] = pen[l];
-            // bit_speed_ratio, inline.
-            let omega_bit = r::<R>(d.s) * t.omega - s_dot * self.bit_torque[l] * omega_g
-                + self.v_torsion_new[bit * lanes + l];
-            let ratio = omega_bit / t.omega;
+            let ratio = derived.bit_speed_ratio(l, d);
             let mean = speed_mean[l];
             let delta = ratio - mean;
             let mean_new = mean + delta / count;
@@ -175,6 +190,7 @@ impl<R: Real> Batch<'_, R> {
             friction_mean[l] = friction_mean[l] + (friction[l] - friction_mean[l]) / count;
             normal_mean[l] = normal_mean[l] + (normal[l] - normal_mean[l]) / count;
         }
+        self.acc = acc;
     }
 
     /// The observables of every lane so far.
@@ -204,12 +220,12 @@ impl<R: Real> Batch<'_, R> {
             .measure
             .iter()
             .map(|m| {
-                let (x, dz) = self.lateral_offset(0, m);
+                let (x, dz) = self.derived().lateral_offset(0, m);
                 let (i0, i1) = (2 * m.node * self.lanes, 2 * (m.node + 1) * self.lanes);
                 let (z0, z1) = (self.static_lateral[i0], self.static_lateral[i1]);
                 let z = z0 + R::of(m.weight) * (z1 - z0) + dz;
                 let radius = (x * x + dz * dz).sqrt();
-                [x, z, radius, self.axial_vibration(0, s_dot, m)].map(Real::f64)
+                [x, z, radius, self.derived().axial_vibration(0, s_dot, m)].map(Real::f64)
             })
             .collect();
         Sample {
@@ -221,7 +237,9 @@ impl<R: Real> Batch<'_, R> {
 
     /// Lane `l`'s bit angular speed over Ω at the last step.
     pub fn bit_speed_ratio_now(&self, l: usize) -> f64 {
-        self.bit_speed_ratio(l, &self.tables.drive(self.step)).f64()
+        self.derived()
+            .bit_speed_ratio(l, &self.tables.drive(self.step))
+            .f64()
     }
 }
 
