@@ -268,10 +268,12 @@ fn node_forces(d: vec4<f32>) {
         let w = 2u * i;
         let px = predict(SYS_LATERAL_X, w);
         let pz = predict(SYS_LATERAL_Z, w);
-        let x = px.x;
+        // The offset from the hole's centre (a straight hole's x offset is 0).
+        let x = state[at(cfg.static_offset_x + i)] + px.x;
         let vx = px.y;
         let vz = pz.y;
         let z = state[at(cfg.static_lateral + w)] + pz.x;
+        let fx_static = state[at(cfg.static_reaction_x + i)];
         let fz_static = state[at(cfg.static_reaction + i)];
         let surface = contact_surface(i);
         let clr = surface.clearance_m;
@@ -293,7 +295,7 @@ fn node_forces(d: vec4<f32>) {
         let ft_wall = -mu * normal_force * slip * inv_slip;
         let fa_wall = -mu_axial * normal_force * va * inv_slip;
         // The beam's force rows are its displacement DOFs' only: node i's is row i.
-        state[at(f_x + i)] = 0.0 - normal_force * nx + ft_wall * nz;
+        state[at(f_x + i)] = 0.0 - fx_static - normal_force * nx + ft_wall * nz;
         state[at(f_z + i)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
         state[at(tor.force + i)] = ft + ft_wall * radius;
         state[at(ax.force + i)] = fa + fa_wall;
@@ -622,6 +624,11 @@ fn observe(d: vec4<f32>, count: f32) {
     }
     acc_mean(g + SLOT_FRICTION_MEAN, friction, count);
     acc_mean(g + SLOT_NORMAL_SUM_MEAN, normal, count);
+    let bit_w = 2u * (cfg.nodes - 1u);
+    acc_mean(g + SLOT_BIT_OFFSET_X_MEAN, state[hist(SYS_LATERAL_X, 0u, bit_w)], count);
+    acc_mean(g + SLOT_BIT_OFFSET_Z_MEAN, state[hist(SYS_LATERAL_Z, 0u, bit_w)], count);
+    acc_mean(g + SLOT_BIT_TILT_X_MEAN, state[hist(SYS_LATERAL_X, 0u, bit_w + 1u)], count);
+    acc_mean(g + SLOT_BIT_TILT_Z_MEAN, state[hist(SYS_LATERAL_Z, 0u, bit_w + 1u)], count);
 }
 
 fn acc_mean(slot: u32, x: f32, count: f32) {

@@ -62,6 +62,8 @@ struct StepConfig {
     xi_next: u32,
     static_lateral: u32,
     static_reaction: u32,
+    static_offset_x: u32,
+    static_reaction_x: u32,
     bit_damping: u32,
     axial_last_inv: u32,
     bit_speed_pred: u32,
@@ -80,8 +82,6 @@ struct StepConfig {
     pad0: u32,
     pad1: u32,
     pad2: u32,
-    pad3: u32,
-    pad4: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

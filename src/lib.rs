@@ -7,6 +7,7 @@
 pub mod analysis;
 pub mod backend;
 pub mod bench;
+pub mod drill;
 pub mod error;
 pub mod integrate;
 pub mod memory;

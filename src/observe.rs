@@ -52,6 +52,18 @@ pub struct Observables {
     /// Time mean of the sum of the wall's normal forces over the rod's nodes (N).
     #[serde(default)]
     pub mean_total_normal_force_n: f64,
+    /// Time means of the bit's lateral offset from its static position (mm) and of its tilt
+    /// from its static tilt (mrad), in the x and z planes: the vibration's share of the bit's
+    /// side force on the face (the face spring times the offset) and of its axis' direction,
+    /// which the drill-ahead model adds to the static ones.
+    #[serde(default)]
+    pub mean_bit_offset_x_mm: f64,
+    #[serde(default)]
+    pub mean_bit_offset_z_mm: f64,
+    #[serde(default)]
+    pub mean_bit_tilt_x_mrad: f64,
+    #[serde(default)]
+    pub mean_bit_tilt_z_mrad: f64,
     /// When the state left its physical bounds (non-finite, or penetration past
     /// `DIVERGENCE_YIELD_MULTIPLE` wall yields): the instance stopped there and every other
     /// observable is meaningless. None: it stayed healthy.
@@ -76,7 +88,7 @@ pub const POINT_FIELDS: [Named<PointObservables>; 8] = [
 ];
 
 /// The rod-wide observables by name, in the instance table's order.
-pub const ROD_FIELDS: [Named<Observables>; 7] = [
+pub const ROD_FIELDS: [Named<Observables>; 11] = [
     ("max_radius_any_mm", |o| o.max_radius_any_mm),
     ("max_penetration_mm", |o| o.max_penetration_mm),
     ("bit_speed_fluctuation", |o| o.bit_speed_fluctuation),
@@ -84,6 +96,10 @@ pub const ROD_FIELDS: [Named<Observables>; 7] = [
     ("bit_bounce_fraction", |o| o.bit_bounce_fraction),
     ("mean_feed_friction_n", |o| o.mean_feed_friction_n),
     ("mean_total_normal_force_n", |o| o.mean_total_normal_force_n),
+    ("mean_bit_offset_x_mm", |o| o.mean_bit_offset_x_mm),
+    ("mean_bit_offset_z_mm", |o| o.mean_bit_offset_z_mm),
+    ("mean_bit_tilt_x_mrad", |o| o.mean_bit_tilt_x_mrad),
+    ("mean_bit_tilt_z_mrad", |o| o.mean_bit_tilt_z_mrad),
 ];
 
 impl PointObservables {
@@ -121,6 +137,10 @@ impl Observables {
             "bit_bounce_fraction" => &mut self.bit_bounce_fraction,
             "mean_feed_friction_n" => &mut self.mean_feed_friction_n,
             "mean_total_normal_force_n" => &mut self.mean_total_normal_force_n,
+            "mean_bit_offset_x_mm" => &mut self.mean_bit_offset_x_mm,
+            "mean_bit_offset_z_mm" => &mut self.mean_bit_offset_z_mm,
+            "mean_bit_tilt_x_mrad" => &mut self.mean_bit_tilt_x_mrad,
+            "mean_bit_tilt_z_mrad" => &mut self.mean_bit_tilt_z_mrad,
             _ => return None,
         })
     }
@@ -177,9 +197,15 @@ pub mod slot {
     pub const BOUNCE_STEPS: usize = 5;
     pub const FRICTION_MEAN: usize = 6;
     pub const NORMAL_SUM_MEAN: usize = 7;
+    /// Time means of the bit's lateral offset from its static position (x, z) and of its tilt
+    /// (the rotation of its lateral DOFs, x and z planes).
+    pub const BIT_OFFSET_X_MEAN: usize = 8;
+    pub const BIT_OFFSET_Z_MEAN: usize = 9;
+    pub const BIT_TILT_X_MEAN: usize = 10;
+    pub const BIT_TILT_Z_MEAN: usize = 11;
     /// The step at which the state diverged (0: healthy).
-    pub const DIVERGED_STEP: usize = 8;
-    pub const GLOBAL: usize = 9;
+    pub const DIVERGED_STEP: usize = 12;
+    pub const GLOBAL: usize = 13;
 }
 
 /// Accumulator count for `points` measure points.
@@ -222,6 +248,10 @@ pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Obser
         bit_bounce_fraction: acc[g + slot::BOUNCE_STEPS] / n,
         mean_feed_friction_n: acc[g + slot::FRICTION_MEAN],
         mean_total_normal_force_n: acc[g + slot::NORMAL_SUM_MEAN],
+        mean_bit_offset_x_mm: 1e3 * acc[g + slot::BIT_OFFSET_X_MEAN],
+        mean_bit_offset_z_mm: 1e3 * acc[g + slot::BIT_OFFSET_Z_MEAN],
+        mean_bit_tilt_x_mrad: 1e3 * acc[g + slot::BIT_TILT_X_MEAN],
+        mean_bit_tilt_z_mrad: 1e3 * acc[g + slot::BIT_TILT_Z_MEAN],
         diverged_at_s: (acc[g + slot::DIVERGED_STEP] > 0.0)
             .then(|| acc[g + slot::DIVERGED_STEP] * dt),
     }

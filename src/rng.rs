@@ -41,6 +41,9 @@ pub mod stream {
     pub const LHS_BASE: u32 = 0x2000;
     /// Bootstrap resamples of the sensitivity indices (instance slot: the resample).
     pub const BOOTSTRAP: u32 = 0x3000;
+    /// The drill-ahead model's seam thickness (counter 0) and hardness field (counter: station).
+    pub const DRILL_SEAM: u32 = 0x4000;
+    pub const DRILL_HARDNESS: u32 = 0x4001;
 }
 
 /// Four words for (seed, instance, stream, counter).

@@ -5,6 +5,7 @@ mod common;
 
 use auger::backend::cpu::Batch;
 use auger::integrate::scheme::Integrator;
+use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::model::rod::RodMatrices;
 use auger::model::statics;
@@ -17,7 +18,8 @@ fn static_sag_without_wall_matches_clamped_pinned_beam_theory() {
     let mut p = Params::paper();
     p.clearance_m = 1e3; // no wall
     let rod = RodMatrices::new(&p);
-    let z = statics::lateral_equilibrium(&p, &rod, &InstanceParams::new(&p, 1, 0));
+    let straight = HoleShape::straight(rod.nodes);
+    let z = statics::lateral_equilibrium(&p, &rod, &InstanceParams::new(&p, 1, 0), &straight).z;
     let (q, l, ei) = (
         p.mass_per_m() * p.gravity_m_s2,
         p.length_m,
@@ -43,7 +45,7 @@ fn the_rod_rests_on_the_wall_with_small_penetration() {
     let p = Params::paper();
     let rod = RodMatrices::new(&p);
     let inst = InstanceParams::new(&p, 1, 0);
-    let z = statics::lateral_equilibrium(&p, &rod, &inst);
+    let z = statics::lateral_equilibrium(&p, &rod, &inst, &HoleShape::straight(rod.nodes)).z;
     // Far from the chuck the rod lies on the bottom of the hole.
     for i in 10..30 {
         let e = -z[2 * i] - p.clearance_m;

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::backend::cpu::Batch;
 use crate::backend::gpu::{GpuContext, GpuStepper, RunOptions};
 use crate::error::{Error, Result};
+use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{Observables, Sample};
 use crate::setup::Tables;
@@ -183,10 +184,22 @@ impl Engine {
         params: &[InstanceParams],
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<Observables>> {
+        self.run_in_holes(tables, params, &[], progress)
+    }
+
+    /// `run` with instance i in `holes[i]` (its wall's centreline and the face's anchor;
+    /// straight where `holes` is shorter).
+    pub fn run_in_holes(
+        &self,
+        tables: &Tables<f32>,
+        params: &[InstanceParams],
+        holes: &[HoleShape],
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Vec<Observables>> {
         match self {
-            Engine::Cpu { threads } => run_cpu(tables, params, *threads, progress),
+            Engine::Cpu { threads } => run_cpu(tables, params, holes, *threads, progress),
             Engine::Gpu(g) => Ok(g
-                .run(tables, params, &RunOptions::default(), progress)?
+                .run_in_holes(tables, params, holes, &RunOptions::default(), progress)?
                 .observables),
         }
     }
@@ -205,6 +218,7 @@ fn worker_threads(threads: usize) -> usize {
 fn run_cpu(
     tables: &Tables<f32>,
     params: &[InstanceParams],
+    holes: &[HoleShape],
     threads: usize,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<Observables>> {
@@ -213,8 +227,13 @@ fn run_cpu(
         let lanes = cpu_lanes(params.len(), rayon::current_num_threads());
         params
             .par_chunks(lanes)
-            .map(|chunk| {
-                let mut batch = Batch::new(tables, chunk.to_vec());
+            .enumerate()
+            .map(|(b, chunk)| {
+                let first = b * lanes;
+                let holes = holes
+                    .get(first..holes.len().min(first + chunk.len()))
+                    .unwrap_or(&[]);
+                let mut batch = Batch::in_holes(tables, chunk.to_vec(), holes);
                 batch.run_with(tables.steps, |_| {});
                 let n = chunk.len() as u64;
                 progress(done.fetch_add(n, Ordering::Relaxed) + n);

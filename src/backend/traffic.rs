@@ -145,7 +145,8 @@ impl StepTraffic {
         );
         // Per node: both chains' increments (the predicted speed needs no u[n], and the
         // compiled code loads none). Per cell: both planes' histories at the node's
-        // displacement, the static position and reaction.
+        // displacement, the static offset from the hole's centre and the wall's static reaction
+        // in both planes.
         //
         // The CPU runs this as two passes, each of which vectorises: the base pass stores the
         // chains' forces and the predicted speeds (and reads each lane's nominal torque and
@@ -164,13 +165,13 @@ impl StepTraffic {
             );
             pass(
                 "contact_forces",
-                Words::new(cells * (8.0 + 4.0 + 6.0 + 1.0 + 1.0), cells * 7.0 + 1.0),
+                Words::new(cells * (10.0 + 4.0 + 6.0 + 1.0 + 1.0), cells * 7.0 + 1.0),
                 no_tables,
             );
         } else {
             pass(
                 "node_forces",
-                Words::new(n * 4.0 + cells * 8.0, cells * 5.0 + 5.0),
+                Words::new(n * 4.0 + cells * 10.0, cells * 5.0 + 5.0),
                 (Words::new(4.0 * n, 0.0), Reuse::Lane),
             );
         }
@@ -238,7 +239,8 @@ impl StepTraffic {
         // normal force and eight accumulators read and written (the CPU, which goes slot by
         // slot over all lanes, reads and writes all ten, keeping a diverged lane's by a select,
         // and reads the diverged slot again). At the bit: the torsion velocity (the CPU also
-        // the lane's torque), the bouncing flag and five accumulators read and written.
+        // the lane's torque), the bouncing flag and five accumulators read and written; the bit's
+        // lateral offsets and tilts (4) and their four means read and written.
         let mut observe = Words::new(cells * 2.0 + 2.0, 2.0);
         if cpu {
             observe.add(Words::new(cells * 2.0 + 1.0 + 4.0 + 1.0, 4.0));
@@ -249,8 +251,8 @@ impl StepTraffic {
             points * accumulators,
         ));
         observe.add(Words::new(
-            1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0,
-            5.0,
+            1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0 + 8.0,
+            5.0 + 4.0,
         ));
         // Tables: per point its (node, weight, nearest) and two axial Green's values, the bit's
         // torsion Green's value.

@@ -2,6 +2,7 @@
 //! static equilibrium every run starts from.
 
 pub mod bit;
+pub mod hole;
 pub mod instance;
 pub mod limits;
 pub mod params;

@@ -1,9 +1,11 @@
 //! The static equilibrium each run starts from: the rod resting in the hole under gravity.
 //!
-//! Gravity acts in the vertical (z) plane only, so x stays 0 and the z plane is solved with the
-//! wall as a one-sided spring at every rod node, by active-set iteration: free (inside the
-//! clearance), elastic (penetration up to ΔM: force k·e) or yielded (force capped at k·ΔM).
+//! Gravity acts in the vertical (z) plane; the hole's centreline (`HoleShape`) may curve in both.
+//! The wall is a one-sided radial spring about the centreline at every rod node, solved by
+//! active-set iteration: free (inside the clearance), elastic (penetration up to ΔM: force k·e)
+//! or yielded (force capped at k·ΔM).
 
+use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::model::params::Params;
 use crate::model::rod::RodMatrices;
@@ -32,38 +34,91 @@ enum WallState {
     Yielded,
 }
 
-/// The z-plane static deflection (all lateral DOFs) of one instance, in m and rad.
-pub fn lateral_equilibrium(p: &Params, rod: &RodMatrices, inst: &InstanceParams) -> Vec<f64> {
+/// The static deflection of one instance in its hole: every lateral DOF (w, ψ per node) of the
+/// x and z planes, in m and rad from the straight design line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Equilibrium {
+    pub x: Vec<f64>,
+    pub z: Vec<f64>,
+}
+
+/// Node i's offset from the hole's centre and its distance, (dx, dz, r). A node on the z axis
+/// of a straight hole gets r = |dz| exactly, as the one-plane solve had.
+fn offset(x: &[f64], z: &[f64], hole: &HoleShape, i: usize) -> (f64, f64, f64) {
+    let (cx, cz) = hole.at(i);
+    let (dx, dz) = (x[2 * i] - cx, z[2 * i] - cz);
+    let r = if dx == 0.0 { dz.abs() } else { dx.hypot(dz) };
+    (dx, dz, r)
+}
+
+/// The unit vector from the hole's centre to the node (0 for a centred node).
+fn outward(dx: f64, dz: f64, r: f64) -> (f64, f64) {
+    if r > 0.0 {
+        (dx / r, dz / r)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// The static equilibrium of one instance in `hole` (gravity along −z, the face holding the bit
+/// at the hole's centre): the wall as a one-sided radial spring about the centreline at every
+/// rod node, by active-set iteration over the wall states, with each contact's direction taken
+/// from the previous iterate. With the direction fixed the two planes decouple and share one
+/// matrix; a straight hole leaves x at 0 and reduces to the z-plane solve.
+pub fn lateral_equilibrium(
+    p: &Params,
+    rod: &RodMatrices,
+    inst: &InstanceParams,
+    hole: &HoleShape,
+) -> Equilibrium {
     let (gravity, _) = gravity_loads(p, rod);
     let cells = rod.nodes - 1;
+    let dofs = 2 * rod.nodes;
+    let bit = 2 * cells;
     let mut states = vec![WallState::Free; cells];
-    let mut z: Vec<f64> = vec![0.0; 2 * rod.nodes];
+    let (mut x, mut z) = (vec![0.0; dofs], vec![0.0; dofs]);
+    // The directions the states were formed with: a converged solve has the same states and
+    // directions twice.
+    let mut directions = vec![(0.0, 0.0); cells];
     // Elastic states settle first; only then may a node yield (a free first iterate sags
     // metres past the wall, and classifying that as yielded would not converge).
     let mut allow_yield = false;
     for _ in 0..200 {
         let mut k = rod.lateral.stiffness.clone();
-        let mut f = gravity.clone();
+        let (mut fx, mut fz) = (vec![0.0; dofs], gravity.clone());
+        let (bx, bz) = hole.at(rod.nodes - 1);
+        let face = p.face_lateral_stiffness_n_per_m;
+        fx[bit] += face * bx;
+        fz[bit] += face * bz;
         for (i, state) in states.iter().enumerate() {
             let (clr, kw, _, _) = wall_of(inst, i);
-            let side = z[2 * i].signum();
+            let (nx, nz) = directions[i];
+            let (cx, cz) = hole.at(i);
             match state {
                 WallState::Free => {}
                 WallState::Elastic => {
                     k.add(2 * i, 2 * i, kw);
-                    f[2 * i] += side * kw * clr;
+                    fx[2 * i] += nx * kw * clr + kw * cx;
+                    fz[2 * i] += nz * kw * clr + kw * cz;
                 }
-                WallState::Yielded => f[2 * i] -= side * kw * inst.wall_yield_m as f64,
+                WallState::Yielded => {
+                    let cap = inst.wall_yield_m as f64;
+                    fx[2 * i] -= nx * kw * cap;
+                    fz[2 * i] -= nz * kw * cap;
+                }
             }
         }
-        z = k
+        let factor = k
             .factor()
-            .expect("lateral stiffness with wall springs is positive definite")
-            .solve_one(&f);
+            .expect("lateral stiffness with wall springs is positive definite");
+        (x, z) = (factor.solve_one(&fx), factor.solve_one(&fz));
+        let mut next_directions = directions.clone();
         let next: Vec<WallState> = (0..cells)
             .map(|i| {
                 let (clr, _, _, _) = wall_of(inst, i);
-                let e = z[2 * i].abs() - clr;
+                let (dx, dz, r) = offset(&x, &z, hole, i);
+                next_directions[i] = outward(dx, dz, r);
+                let e = r - clr;
                 if e <= 0.0 {
                     WallState::Free
                 } else if !allow_yield || e <= inst.wall_yield_m as f64 {
@@ -73,15 +128,21 @@ pub fn lateral_equilibrium(p: &Params, rod: &RodMatrices, inst: &InstanceParams)
                 }
             })
             .collect();
-        if next == states {
+        // Only a contact's direction matters (a free node's may flip as it passes the centre).
+        let turned = (0..cells).any(|i| {
+            let (a, b) = (directions[i], next_directions[i]);
+            next[i] != WallState::Free && (a.0 - b.0).abs() + (a.1 - b.1).abs() > 1e-12
+        });
+        if next == states && !turned {
             if allow_yield {
                 break;
             }
             allow_yield = true;
         }
         states = next;
+        directions = next_directions;
     }
-    z
+    Equilibrium { x, z }
 }
 
 /// Clearance, stiffness, damping and friction of node i's contact (wall or stabilizer), in f64.
@@ -113,13 +174,21 @@ pub fn axial_equilibrium(p: &Params, rod: &RodMatrices) -> Vec<f64> {
         .solve_one(&axial)
 }
 
-/// The wall's static reaction (z component) on rod node `node` at static deflection `z`.
-pub fn wall_reaction(inst: &InstanceParams, node: usize, z: f64) -> f64 {
+/// The wall's static reaction (x, z) on rod node `node` of the equilibrium `eq` in `hole`.
+pub fn wall_reaction(
+    inst: &InstanceParams,
+    node: usize,
+    eq: &Equilibrium,
+    hole: &HoleShape,
+) -> (f64, f64) {
     let (clr, kw, _, _) = wall_of(inst, node);
-    let e = z.abs() - clr;
+    let (dx, dz, r) = offset(&eq.x, &eq.z, hole, node);
+    let e = r - clr;
     if e <= 0.0 {
-        0.0
+        (0.0, 0.0)
     } else {
-        -z.signum() * kw * e.min(inst.wall_yield_m as f64)
+        let (nx, nz) = outward(dx, dz, r);
+        let e = e.min(inst.wall_yield_m as f64);
+        (-nx * kw * e, -nz * kw * e)
     }
 }

@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 
 use crate::integrate::scheme::Integrator;
+use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::model::statics;
 use crate::observe;
@@ -16,8 +17,14 @@ use crate::setup::tables::Tables;
 /// the perturbations' first knots, the accumulators' start values and the bit's damper terms.
 /// The GPU backend uploads the same vectors.
 pub struct InitialState<R> {
+    /// The static equilibrium's z plane (every lateral DOF), its w rows relative to the hole's
+    /// centre (a straight hole's centre is 0).
     pub static_lateral: Vec<R>,
+    /// The wall's static reaction on each rod node, z.
     pub static_reaction: Vec<R>,
+    /// The static x offset of each rod node from the hole's centre, and the wall's reaction.
+    pub static_offset_x: Vec<R>,
+    pub static_reaction_x: Vec<R>,
     pub xi_prev: Vec<R>,
     pub xi_next: Vec<R>,
     pub acc: Vec<R>,
@@ -43,7 +50,13 @@ fn consistent_history<R: Real>(a0: &[f64], integrator: Integrator, dt: f64) -> [
 }
 
 impl<R: Real> InitialState<R> {
+    /// The batch `params` in straight holes.
     pub fn new(tables: &Tables<R>, params: &[InstanceParams]) -> Self {
+        Self::in_holes(tables, params, &[])
+    }
+
+    /// The batch `params`, lane l in `holes[l]` (straight where `holes` is shorter).
+    pub fn in_holes(tables: &Tables<R>, params: &[InstanceParams], holes: &[HoleShape]) -> Self {
         let lanes = params.len();
         let n = tables.nodes;
         let p = &tables.params;
@@ -56,38 +69,55 @@ impl<R: Real> InitialState<R> {
             }
             out
         };
-        // The equilibrium depends on the wall and stabilizers, not on the seed: solve it once
-        // per distinct instance (grid sweeps and benchmarks repeat them).
-        let key = |ip: &InstanceParams| {
-            let mut k = *ip;
+        // The equilibrium depends on the wall, the stabilizers and the hole, not on the seed:
+        // solve it once per distinct instance (grid sweeps and benchmarks repeat them).
+        let straight = HoleShape::straight(n);
+        let hole_of = |l: usize| holes.get(l).unwrap_or(&straight);
+        let key = |l: usize| {
+            let mut k = params[l];
             (k.seed_lo, k.seed_hi, k.instance) = (0, 0, 0);
-            bytemuck::bytes_of(&k).to_vec()
+            let mut bytes = bytemuck::bytes_of(&k).to_vec();
+            let hole = hole_of(l);
+            for v in hole.x_m.iter().chain(&hole.z_m) {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+            bytes
         };
         let mut distinct: std::collections::HashMap<Vec<u8>, usize> = Default::default();
         let mut firsts = vec![];
-        let which: Vec<usize> = params
-            .iter()
-            .map(|ip| {
-                *distinct.entry(key(ip)).or_insert_with(|| {
-                    firsts.push(*ip);
+        let which: Vec<usize> = (0..lanes)
+            .map(|l| {
+                *distinct.entry(key(l)).or_insert_with(|| {
+                    firsts.push(l);
                     firsts.len() - 1
                 })
             })
             .collect();
-        let solved: Vec<Vec<f64>> = firsts
+        let solved: Vec<statics::Equilibrium> = firsts
             .par_iter()
-            .map(|ip| statics::lateral_equilibrium(p, &tables.rod, ip))
+            .map(|&l| statics::lateral_equilibrium(p, &tables.rod, &params[l], hole_of(l)))
             .collect();
-        let statics: Vec<Vec<f64>> = which.iter().map(|&k| solved[k].clone()).collect();
-        let reactions: Vec<Vec<f64>> = params
-            .iter()
-            .zip(&statics)
-            .map(|(ip, z)| {
-                (0..n - 1)
-                    .map(|i| statics::wall_reaction(ip, i, z[2 * i]))
-                    .collect()
-            })
-            .collect();
+        let cells = n - 1;
+        // The contact reads each node's static offset from the hole's centre, and the wall's
+        // static reaction there (which the dynamic part does not feel again).
+        let mut offset_z = vec![];
+        let mut offset_x = vec![];
+        let mut reaction_z = vec![];
+        let mut reaction_x = vec![];
+        for (l, &k) in which.iter().enumerate() {
+            let (eq, hole) = (&solved[k], hole_of(l));
+            let mut z = eq.z.clone();
+            for (i, c) in hole.z_m.iter().enumerate() {
+                z[2 * i] -= c;
+            }
+            offset_z.push(z);
+            offset_x.push((0..cells).map(|i| eq.x[2 * i] - hole.x_m[i]).collect());
+            let reactions: Vec<(f64, f64)> = (0..cells)
+                .map(|i| statics::wall_reaction(&params[l], i, eq, hole))
+                .collect();
+            reaction_x.push(reactions.iter().map(|r| r.0).collect());
+            reaction_z.push(reactions.iter().map(|r| r.1).collect());
+        }
         let picks = tables.pick_radius.len();
         let mut xi_prev = vec![R::zero(); picks * lanes];
         let mut xi_next = vec![R::zero(); picks * lanes];
@@ -123,8 +153,10 @@ impl<R: Real> InitialState<R> {
         InitialState {
             torsion_history: consistent_history(&a0_torsion, tables.integrator, p.dt_s),
             axial_history: consistent_history(&a0_axial, tables.integrator, p.dt_s),
-            static_lateral: lane_major(&statics, 2 * n),
-            static_reaction: lane_major(&reactions, n - 1),
+            static_lateral: lane_major(&offset_z, 2 * n),
+            static_reaction: lane_major(&reaction_z, cells),
+            static_offset_x: lane_major(&offset_x, cells),
+            static_reaction_x: lane_major(&reaction_x, cells),
             xi_prev,
             xi_next,
             acc,

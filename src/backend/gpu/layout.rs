@@ -76,6 +76,9 @@ pub struct StepConfig {
     pub xi_next: u32,
     pub static_lateral: u32,
     pub static_reaction: u32,
+    /// Each rod node's static x offset from the hole's centre, and the wall's static x reaction.
+    pub static_offset_x: u32,
+    pub static_reaction_x: u32,
     pub bit_damping: u32,
     pub axial_last_inv: u32,
     /// The predicted axial speed at the bit, for `bit_forces`.
@@ -96,8 +99,6 @@ pub struct StepConfig {
     pub pad0: u32,
     pub pad1: u32,
     pub pad2: u32,
-    pub pad3: u32,
-    pub pad4: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -161,10 +162,10 @@ pub fn device_structs() -> Vec<StructLayout> {
             field_offsets!(StepConfig; systems, lanes, active_lanes,
                 settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
-                xi_next, static_lateral, static_reaction, bit_damping, axial_last_inv,
+                xi_next, static_lateral, static_reaction, static_offset_x, static_reaction_x, bit_damping, axial_last_inv,
                 bit_speed_pred, normal, bouncing, acc, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2, pad3, pad4),
+                inv_radius_sum, radial_ratio, pad0, pad1, pad2),
         ),
         (
             "DispatchRange",
@@ -294,6 +295,8 @@ impl DeviceLayout {
             xi_next: rows.take(picks),
             static_lateral: rows.take(2 * n),
             static_reaction: rows.take(n - 1),
+            static_offset_x: rows.take(n - 1),
+            static_reaction_x: rows.take(n - 1),
             bit_damping: rows.take(1),
             axial_last_inv: rows.take(1),
             bit_speed_pred: rows.take(1),

@@ -55,6 +55,10 @@ pub fn constants() -> String {
         ("SLOT_BOUNCE_STEPS", slot::BOUNCE_STEPS as u32),
         ("SLOT_FRICTION_MEAN", slot::FRICTION_MEAN as u32),
         ("SLOT_NORMAL_SUM_MEAN", slot::NORMAL_SUM_MEAN as u32),
+        ("SLOT_BIT_OFFSET_X_MEAN", slot::BIT_OFFSET_X_MEAN as u32),
+        ("SLOT_BIT_OFFSET_Z_MEAN", slot::BIT_OFFSET_Z_MEAN as u32),
+        ("SLOT_BIT_TILT_X_MEAN", slot::BIT_TILT_X_MEAN as u32),
+        ("SLOT_BIT_TILT_Z_MEAN", slot::BIT_TILT_Z_MEAN as u32),
         ("SLOT_DIVERGED_STEP", slot::DIVERGED_STEP as u32),
     ];
     let mut out: String = consts

@@ -11,6 +11,7 @@ use crate::backend::gpu::context::GpuContext;
 use crate::backend::gpu::layout::{self, DeviceLayout, DispatchRange, StepConfig};
 use crate::backend::gpu::shaders::{self, WORKGROUP_SIZE};
 use crate::error::{Error, Result};
+use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, Observables, Sample};
 use crate::setup::InitialState;
@@ -190,6 +191,18 @@ impl GpuStepper {
         opts: &RunOptions,
         progress: &dyn Fn(u64),
     ) -> Result<GpuRun> {
+        self.run_in_holes(tables, params, &[], opts, progress)
+    }
+
+    /// `run` with instance i in `holes[i]` (straight where `holes` is shorter).
+    pub fn run_in_holes(
+        &self,
+        tables: &Tables<f32>,
+        params: &[InstanceParams],
+        holes: &[HoleShape],
+        opts: &RunOptions,
+        progress: &dyn Fn(u64),
+    ) -> Result<GpuRun> {
         let layout = DeviceLayout::new(tables);
         let lanes = self.lanes_per_batch(&layout, params.len() as u32, opts)?;
         let drive = drive_table(tables, &self.ctx.limits)?;
@@ -211,7 +224,18 @@ impl GpuStepper {
             self.ctx
                 .queue
                 .write_buffer(&bufs.uniform, 0, bytemuck::bytes_of(&cfg));
-            self.upload(&cfg, &bufs.state, &bufs.instances, tables, batch)?;
+            let first = b * lanes as usize;
+            let batch_holes = holes
+                .get(first..holes.len().min(first + batch.len()))
+                .unwrap_or(&[]);
+            self.upload(
+                &cfg,
+                &bufs.state,
+                &bufs.instances,
+                tables,
+                batch,
+                batch_holes,
+            )?;
             let batch_progress = |done: u32| {
                 let steps = tables.steps.max(1) as u64;
                 progress(b as u64 * lanes as u64 + batch.len() as u64 * done as u64 / steps);
@@ -423,6 +447,7 @@ impl GpuStepper {
         instances: &wgpu::Buffer,
         tables: &Tables<f32>,
         batch: &[InstanceParams],
+        holes: &[HoleShape],
     ) -> Result<()> {
         let ctx = &self.ctx;
         let lanes = cfg.lanes;
@@ -431,12 +456,14 @@ impl GpuStepper {
         enc.clear_buffer(state, 0, None);
         ctx.queue.submit([enc.finish()]);
         ctx.queue.write_buffer(instances, 0, cast_slice(batch));
-        let init = InitialState::<f32>::new(tables, batch);
+        let init = InitialState::<f32>::in_holes(tables, batch, holes);
         let from = batch.len();
         let to = lanes as usize;
         for (row, v) in [
             (cfg.static_lateral, &init.static_lateral),
             (cfg.static_reaction, &init.static_reaction),
+            (cfg.static_offset_x, &init.static_offset_x),
+            (cfg.static_reaction_x, &init.static_reaction_x),
             (cfg.xi_prev, &init.xi_prev),
             (cfg.xi_next, &init.xi_next),
             (cfg.acc, &init.acc),

@@ -80,7 +80,9 @@ impl<R: Real> Batch<'_, R> {
             let inputs = ContactInputs {
                 x: [xa, xb, xc],
                 z: [za, zb, zc],
+                x_static: &self.static_offset_x[row.clone()],
                 z_static: &self.static_lateral[wrow.clone()],
+                reaction_x: &self.static_reaction_x[row.clone()],
                 reaction: &self.static_reaction[row.clone()],
                 clearance: &c.clearance[row.clone()],
                 stiffness: &c.stiffness[row.clone()],
@@ -251,7 +253,10 @@ struct ContactInputs<'a, R> {
     /// The lateral x and z history rows of the node's w DOF.
     x: [&'a [R]; 3],
     z: [&'a [R]; 3],
+    /// The node's static offset from the hole's centre (x, z) and the wall's static reaction.
+    x_static: &'a [R],
     z_static: &'a [R],
+    reaction_x: &'a [R],
     reaction: &'a [R],
     clearance: &'a [R],
     stiffness: &'a [R],
@@ -389,7 +394,8 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let dt = c.dt;
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let (xs, zs) = (c.x.map(get), c.z.map(get));
-    let (z_static, reaction) = (get(c.z_static), get(c.reaction));
+    let (x_static, z_static) = (get(c.x_static), get(c.z_static));
+    let (reaction_x, reaction) = (get(c.reaction_x), get(c.reaction));
     let (clearance, stiffness, damping) = (get(c.clearance), get(c.stiffness), get(c.damping));
     let (friction, axial_friction, radius_c) =
         (get(c.friction), get(c.axial_friction), get(c.radius));
@@ -398,8 +404,10 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let zero = [R::zero(); W];
     let (mut f_x, mut f_z, mut normal, mut friction_out) = (zero, zero, zero, zero);
     for l in 0..W {
-        let (x, vx) = predict_values(xs[0][l], xs[1][l], xs[2][l], integ, dt);
+        let (dx, vx) = predict_values(xs[0][l], xs[1][l], xs[2][l], integ, dt);
         let (dz, vz) = predict_values(zs[0][l], zs[1][l], zs[2][l], integ, dt);
+        // The offset from the hole's centre (a straight hole's: x_static = 0, exactly dx).
+        let x = x_static[l] + dx;
         let z = z_static[l] + dz;
         let (clr, kw, cw) = (clearance[l], stiffness[l], damping[l]);
         let (mu, mu_axial, radius) = (friction[l], axial_friction[l], radius_c[l]);
@@ -419,7 +427,7 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         let fa = -mu_axial * fn_ * va * inv_slip;
         // The static reaction balanced gravity; only the change acts on the offset.
         // The lateral rows' first writer (from zero, as the WGSL's).
-        f_x[l] = R::zero() - fn_ * nx + ft * nz;
+        f_x[l] = R::zero() - reaction_x[l] - fn_ * nx + ft * nz;
         f_z[l] = R::zero() - reaction[l] - fn_ * nz - ft * nx;
         f_t[l] = f_t[l] + ft * radius;
         f_a[l] = f_a[l] + fa;

@@ -15,6 +15,7 @@ mod observation;
 pub use contact::{contact_surface, Surface};
 
 use crate::integrate::system::{integrate_system, ForceRows, History, Scheme};
+use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, slot};
 use crate::real::Real;
@@ -28,10 +29,14 @@ pub struct Batch<'t, R> {
     pub tables: &'t Tables<R>,
     pub lanes: usize,
     pub params: Vec<InstanceParams>,
-    /// Static lateral z-plane state per lane (all lateral DOFs), the vibration radius's origin.
+    /// Static lateral z-plane state per lane (all lateral DOFs, the w rows from the hole's
+    /// centre), the vibration radius's origin.
     pub static_lateral: Vec<R>,
     /// The wall's static reaction (z) at each rod node per lane, which balanced gravity there.
     pub static_reaction: Vec<R>,
+    /// Each rod node's static x offset from the hole's centre, and the wall's reaction (x).
+    pub static_offset_x: Vec<R>,
+    pub static_reaction_x: Vec<R>,
     pub torsion: History<R>,
     pub axial: History<R>,
     pub lateral_x: History<R>,
@@ -83,13 +88,25 @@ fn r<R: Real>(x: f64) -> R {
 }
 
 impl<'t, R: Real> Batch<'t, R> {
-    /// A batch at rest in static equilibrium under gravity.
+    /// A batch at rest in static equilibrium under gravity, in straight holes.
     pub fn new(tables: &'t Tables<R>, params: Vec<InstanceParams>) -> Self {
+        Self::in_holes(tables, params, &[])
+    }
+
+    /// A batch at rest in static equilibrium under gravity, lane l in `holes[l]` (straight
+    /// where `holes` is shorter).
+    pub fn in_holes(
+        tables: &'t Tables<R>,
+        params: Vec<InstanceParams>,
+        holes: &[HoleShape],
+    ) -> Self {
         let lanes = params.len();
         let n = tables.nodes;
         let InitialState {
             static_lateral,
             static_reaction,
+            static_offset_x,
+            static_reaction_x,
             xi_prev,
             xi_next,
             acc,
@@ -97,7 +114,7 @@ impl<'t, R: Real> Batch<'t, R> {
             axial_last_inv,
             torsion_history,
             axial_history,
-        } = InitialState::new(tables, &params);
+        } = InitialState::in_holes(tables, &params, holes);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
         let contact = ContactRows::new(tables, &params);
         let bit_torque = params
@@ -117,6 +134,8 @@ impl<'t, R: Real> Batch<'t, R> {
             lateral_z: History::at_rest(zeros(2 * n), tables.integrator),
             static_lateral,
             static_reaction,
+            static_offset_x,
+            static_reaction_x,
             params,
             xi_prev,
             xi_next,

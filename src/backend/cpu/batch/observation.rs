@@ -116,7 +116,7 @@ impl<R: Real> Batch<'_, R> {
             let mut rows = global_acc.chunks_exact_mut(lanes);
             std::array::from_fn(|_| rows.next().expect("a global slot's row"))
         };
-        let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, diverged] =
+        let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, bit_x, bit_z, tilt_x, tilt_z, diverged] =
             global;
         let dead = |l: usize| diverged[l] > R::zero();
         let one = R::one();
@@ -189,6 +189,12 @@ impl<R: Real> Batch<'_, R> {
             }
             friction_mean[l] = friction_mean[l] + (friction[l] - friction_mean[l]) / count;
             normal_mean[l] = normal_mean[l] + (normal[l] - normal_mean[l]) / count;
+            let bit_w = 2 * (t.nodes - 1) * lanes + l;
+            let (x, z) = (derived.x, derived.z);
+            bit_x[l] = bit_x[l] + (x[bit_w] - bit_x[l]) / count;
+            bit_z[l] = bit_z[l] + (z[bit_w] - bit_z[l]) / count;
+            tilt_x[l] = tilt_x[l] + (x[bit_w + lanes] - tilt_x[l]) / count;
+            tilt_z[l] = tilt_z[l] + (z[bit_w + lanes] - tilt_z[l]) / count;
         }
         self.acc = acc;
     }

@@ -1,0 +1,396 @@
+//! The drill-ahead model (§4 predicted): rods of growing length drilled section by section, each
+//! section's rod simulated in the hole drilled so far, whose bit then steers the next section.
+//!
+//! Per section, for every hole still in the seam (all of a study's groups in one engine call):
+//! 1. The rod of the hole's current depth L, its stabilizers every s metres back from the bit
+//!    (they are fitted to the rods as the string is made up, so they travel with the bit), the
+//!    coal's hardness where the bit is (a random field along the hole), and the hole's
+//!    centreline as its wall (`HoleShape`): static equilibrium and a vibration run.
+//! 2. The bit's side force on the face (the face spring times the bit's offset from the hole's
+//!    centre, static plus the run's mean) and its tilt from the hole's axis (static plus mean)
+//!    give the next section's curvature in each plane (`SteeringLaw`).
+//! 3. Drilling stops where the hole leaves the seam: its deviation across the seam (which dips
+//!    8° across the hole) reaches the seam's clearance around the bit, (t − D)/2 for a seam of
+//!    thickness t drawn per hole. The feed force then is the bit's weight plus the wall's
+//!    axial friction along the rod (the run's mean), which the drilling pressure reads.
+
+pub mod path;
+pub mod steering;
+
+use serde::Serialize;
+
+use crate::analysis::stats::{summarise, Summary};
+use crate::backend::Engine;
+use crate::error::{Error, Result};
+use crate::model::hole::HoleShape;
+use crate::model::instance::InstanceParams;
+use crate::model::statics;
+use crate::rng;
+use crate::setup::Tables;
+use crate::Params;
+use path::HolePath;
+use steering::SteeringLaw;
+
+/// The seam the holes run along.
+#[derive(Clone, Debug, Serialize)]
+pub struct Seam {
+    /// The seam's dip across the hole (the hole runs along its strike).
+    pub dip_deg: f64,
+    /// Each hole's seam thickness is uniform in [low, high] (m).
+    pub thickness_low_m: f64,
+    pub thickness_high_m: f64,
+}
+
+/// The coal's hardness along each hole: f̄·exp(σ·g(y) − σ²/2), g a unit Gaussian process with
+/// correlation length ℓ (an Ornstein–Uhlenbeck process sampled at the stations).
+#[derive(Clone, Debug, Serialize)]
+pub struct HardnessField {
+    pub mean_f: f64,
+    pub relative_std: f64,
+    pub correlation_m: f64,
+}
+
+/// A drill-ahead study's setup.
+#[derive(Clone, Debug, Serialize)]
+pub struct DrillAhead {
+    /// The rod section drilled per step (the paper's rods: 1.5 m).
+    pub section_m: f64,
+    /// At most this many sections per hole.
+    pub max_sections: u32,
+    /// Holes per stabilizer layout.
+    pub holes: u32,
+    /// Each section's vibration run: its length and settling time (s).
+    pub duration_s: f64,
+    pub settle_s: f64,
+    pub seed: u64,
+    pub steering: SteeringLaw,
+    pub seam: Seam,
+    pub hardness: HardnessField,
+}
+
+/// Why a hole stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum Stop {
+    /// Its deviation across the seam reached the seam's clearance.
+    LeftSeam,
+    /// It was still in the seam at the study's last section.
+    StillInSeam,
+    /// A section's vibration run left its physical bounds; the hole is not counted.
+    Diverged,
+}
+
+/// One section of one hole, as simulated.
+#[derive(Clone, Debug, Serialize)]
+pub struct Section {
+    pub length_m: f64,
+    pub hardness_f: f64,
+    pub weight_on_bit_n: f64,
+    pub feed_friction_n: f64,
+    /// The bit's side force on the face (x, z) and its tilt from the hole's axis (rad).
+    pub side_force_n: [f64; 2],
+    pub tilt_rad: [f64; 2],
+    /// The next section's curvature (x, z), 1/m.
+    pub curvature_per_m: [f64; 2],
+}
+
+impl Section {
+    /// The feed cylinder's load: the bit's weight and the wall's axial friction.
+    pub fn feed_force_n(&self) -> f64 {
+        self.weight_on_bit_n + self.feed_friction_n
+    }
+}
+
+/// One drilled hole.
+#[derive(Clone, Debug, Serialize)]
+pub struct DrilledHole {
+    pub stop: Stop,
+    /// Where it left the seam (m); at `StillInSeam` the depth drilled.
+    pub depth_m: f64,
+    pub seam_clearance_m: f64,
+    pub sections: Vec<Section>,
+    pub path: HolePath,
+}
+
+impl DrilledHole {
+    /// The feed force's rise from the first section to the last (N): the pressure gauge's
+    /// increment times the cylinder's area.
+    pub fn feed_force_increase_n(&self) -> f64 {
+        match (self.sections.first(), self.sections.last()) {
+            (Some(a), Some(b)) => b.feed_force_n() - a.feed_force_n(),
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// One stabilizer layout's holes.
+#[derive(Clone, Debug, Serialize)]
+pub struct DrillGroup {
+    pub spacing_m: Option<f64>,
+    pub holes: Vec<DrilledHole>,
+}
+
+impl DrillGroup {
+    /// The holes that did not diverge.
+    pub fn counted(&self) -> impl Iterator<Item = &DrilledHole> {
+        self.holes.iter().filter(|h| h.stop != Stop::Diverged)
+    }
+
+    /// The reachable depth over the counted holes (m); a hole still in the seam counts at the
+    /// depth drilled, which makes the mean a lower bound when any is (`censored`).
+    pub fn depth(&self) -> Summary {
+        summarise(&self.counted().map(|h| h.depth_m).collect::<Vec<_>>())
+    }
+
+    pub fn censored(&self) -> usize {
+        self.counted()
+            .filter(|h| h.stop == Stop::StillInSeam)
+            .count()
+    }
+
+    pub fn diverged(&self) -> usize {
+        self.holes.len() - self.counted().count()
+    }
+
+    /// The feed force's rise to the stop over the counted holes (N).
+    pub fn feed_force_increase(&self) -> Summary {
+        summarise(
+            &self
+                .counted()
+                .map(|h| h.feed_force_increase_n())
+                .collect::<Vec<_>>(),
+        )
+    }
+}
+
+impl DrillAhead {
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            ("section_m", self.section_m),
+            ("duration_s", self.duration_s),
+            ("steering.bit_length_m", self.steering.bit_length_m),
+            ("seam.thickness_low_m", self.seam.thickness_low_m),
+            ("hardness.mean_f", self.hardness.mean_f),
+            ("hardness.correlation_m", self.hardness.correlation_m),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(name, v, "must be a positive number"));
+            }
+        }
+        if !(self.steering.steerability.is_finite() && self.steering.steerability >= 0.0) {
+            return Err(Error::invalid(
+                "steering.steerability",
+                self.steering.steerability,
+                "must be ≥ 0",
+            ));
+        }
+        if self.seam.thickness_high_m < self.seam.thickness_low_m {
+            return Err(Error::invalid(
+                "seam.thickness_high_m",
+                self.seam.thickness_high_m,
+                "must be ≥ seam.thickness_low_m",
+            ));
+        }
+        if self.max_sections == 0 || self.holes == 0 {
+            return Err(Error::invalid(
+                "max_sections / holes",
+                format!("{} / {}", self.max_sections, self.holes),
+                "must be ≥ 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Hole `i`'s seam thickness (the same hole index has the same seam in every layout: the
+    /// layouts are compared on common random numbers).
+    fn seam_thickness_m(&self, i: u32) -> f64 {
+        let u = rng::unit_f64(rng::block(self.seed, i, rng::stream::DRILL_SEAM, 0));
+        let s = &self.seam;
+        s.thickness_low_m + u * (s.thickness_high_m - s.thickness_low_m)
+    }
+
+    /// Hole `i`'s hardness at stations 0..=max_sections.
+    fn hardness_along(&self, i: u32) -> Vec<f64> {
+        let h = &self.hardness;
+        let rho = (-self.section_m / h.correlation_m).exp();
+        let normal = |k: u32| {
+            let w = rng::block(self.seed, i, rng::stream::DRILL_HARDNESS, k);
+            rng::normal_f32(w[0], w[1]) as f64
+        };
+        let mut g = normal(0);
+        (0..=self.max_sections)
+            .map(|k| {
+                if k > 0 {
+                    g = rho * g + (1.0 - rho * rho).sqrt() * normal(k);
+                }
+                let s = h.relative_std;
+                h.mean_f * (s * g - 0.5 * s * s).exp()
+            })
+            .collect()
+    }
+
+    /// Drills `holes` holes with each stabilizer layout of `spacings_m` (None: no stabilizers)
+    /// from the rod `base` (its length and stabilizers replaced per section).
+    pub fn run(
+        &self,
+        engine: &Engine,
+        base: &Params,
+        spacings_m: &[Option<f64>],
+        log: &dyn Fn(&str),
+    ) -> Result<Vec<DrillGroup>> {
+        self.validate()?;
+        let dip = self.seam.dip_deg.to_radians();
+        struct Drilling {
+            group: usize,
+            hole: u32,
+            hardness: Vec<f64>,
+            clearance_m: f64,
+            path: HolePath,
+            sections: Vec<Section>,
+            stop: Option<(Stop, f64)>,
+        }
+        let mut all: Vec<Drilling> = (0..spacings_m.len())
+            .flat_map(|g| (0..self.holes).map(move |i| (g, i)))
+            .map(|(group, hole)| Drilling {
+                group,
+                hole,
+                hardness: self.hardness_along(hole),
+                clearance_m: 0.5 * (self.seam_thickness_m(hole) - base.bit_diameter_m),
+                path: HolePath::collar(self.section_m),
+                sections: vec![],
+                stop: None,
+            })
+            .collect();
+        for d in &mut all {
+            if d.clearance_m <= 0.0 {
+                return Err(Error::invalid(
+                    "seam.thickness_low_m",
+                    self.seam.thickness_low_m,
+                    "the seam must be thicker than the bit",
+                ));
+            }
+        }
+        for k in 1..=self.max_sections {
+            let length = k as f64 * self.section_m;
+            let p = self.rod(base, length)?;
+            let tables = Tables::<f32>::new(&p);
+            let drilling: Vec<usize> = (0..all.len()).filter(|&j| all[j].stop.is_none()).collect();
+            if drilling.is_empty() {
+                break;
+            }
+            let mut params = Vec::with_capacity(drilling.len());
+            let mut holes = Vec::with_capacity(drilling.len());
+            for &j in &drilling {
+                let d = &all[j];
+                let q = self.hole_rod(&p, spacings_m[d.group], d.hardness[k as usize - 1])?;
+                // The same hole index draws the same pick perturbations in every layout.
+                params.push(InstanceParams::new(&q, self.seed, d.hole * 1000 + k));
+                holes.push(HoleShape::along(&tables.rod.node_y, |y| {
+                    (d.path.x.offset_at(y), d.path.z.offset_at(y))
+                }));
+            }
+            let observed = engine.run_in_holes(&tables, &params, &holes, &|_| {})?;
+            let bit = tables.rod.nodes - 1;
+            let face = p.face_lateral_stiffness_n_per_m;
+            for (((&j, ip), hole), o) in drilling.iter().zip(&params).zip(&holes).zip(&observed) {
+                let d = &mut all[j];
+                if o.diverged() {
+                    d.stop = Some((Stop::Diverged, length));
+                    continue;
+                }
+                let eq = statics::lateral_equilibrium(&p, &tables.rod, ip, hole);
+                let weight = ip.bit_weight_n as f64;
+                let plane = |u: &[f64], offset_mm: f64, tilt_mrad: f64, centre: f64, slope: f64| {
+                    let side = face * (u[2 * bit] + 1e-3 * offset_mm - centre);
+                    let tilt = u[2 * bit + 1] + 1e-3 * tilt_mrad - slope;
+                    (side, tilt, self.steering.curvature(tilt, side, weight))
+                };
+                let (fx, tx, kx) = plane(
+                    &eq.x,
+                    o.mean_bit_offset_x_mm,
+                    o.mean_bit_tilt_x_mrad,
+                    hole.x_m[bit],
+                    d.path.x.slope_at(length),
+                );
+                let (fz, tz, kz) = plane(
+                    &eq.z,
+                    o.mean_bit_offset_z_mm,
+                    o.mean_bit_tilt_z_mrad,
+                    hole.z_m[bit],
+                    d.path.z.slope_at(length),
+                );
+                d.sections.push(Section {
+                    length_m: length,
+                    hardness_f: d.hardness[k as usize - 1],
+                    weight_on_bit_n: weight,
+                    feed_friction_n: o.mean_feed_friction_n,
+                    side_force_n: [fx, fz],
+                    tilt_rad: [tx, tz],
+                    curvature_per_m: [kx, kz],
+                });
+                d.path.x.advance(kx);
+                d.path.z.advance(kz);
+                if let Some(y) = d.path.leaves_seam_in_last_section(dip, d.clearance_m) {
+                    d.stop = Some((Stop::LeftSeam, y));
+                } else if k == self.max_sections {
+                    d.stop = Some((Stop::StillInSeam, d.path.depth_m()));
+                }
+            }
+            log(&format!(
+                "  drill-ahead: section {k} ({length:.1} m), {} holes drilling",
+                drilling.len()
+            ));
+        }
+        let mut groups: Vec<DrillGroup> = spacings_m
+            .iter()
+            .map(|&s| DrillGroup {
+                spacing_m: s,
+                holes: vec![],
+            })
+            .collect();
+        for d in all {
+            let (stop, depth) = d.stop.unwrap_or((Stop::StillInSeam, d.path.depth_m()));
+            groups[d.group].holes.push(DrilledHole {
+                stop,
+                depth_m: depth,
+                seam_clearance_m: d.clearance_m,
+                sections: d.sections,
+                path: d.path,
+            });
+        }
+        Ok(groups)
+    }
+
+    /// The rod of `length_m` drilled so far: cells of about `base`'s length, one measure point
+    /// at mid-length, the section's run length.
+    pub fn rod(&self, base: &Params, length_m: f64) -> Result<Params> {
+        let mut p = base.clone();
+        let cell = base.length_m / base.cells as f64;
+        p.length_m = length_m;
+        p.cells = ((length_m / cell).round() as u32).clamp(4, 128);
+        p.measure_points_m = vec![0.5 * length_m];
+        p.stabilizer_spacing_m = None;
+        p.stabilizer_positions_m = None;
+        p.hardness_f = self.hardness.mean_f;
+        p.duration_s = self.duration_s;
+        p.settle_s = self.settle_s;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// One hole's rod: stabilizers every `spacing_m` back from the bit, the coal at `hardness_f`.
+    fn hole_rod(&self, p: &Params, spacing_m: Option<f64>, hardness_f: f64) -> Result<Params> {
+        let mut q = p.clone();
+        q.hardness_f = hardness_f;
+        if let Some(s) = spacing_m {
+            let mut at: Vec<f64> = (1..)
+                .map(|j| p.length_m - j as f64 * s)
+                .take_while(|&y| y > 0.0)
+                .collect();
+            at.reverse();
+            q.stabilizer_positions_m = Some(at);
+        }
+        q.validate()?;
+        Ok(q)
+    }
+}

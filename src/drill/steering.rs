@@ -1,0 +1,67 @@
+//! The bit/rock steering law: how the bit's side force and tilt turn the hole.
+//!
+//! The bit advances along its axis, tilted φ from the hole's axis, and sideways at the
+//! lateral-to-axial penetration ratio χ·F/W that a side force F gives against the weight on bit
+//! W (χ: the bit's lateral steerability; 1 for a bit that cuts sideways as readily as ahead, 0
+//! for one that cannot; the drill-ahead simulators' penetration ratio and Perneder and
+//! Detournay's bit anisotropy). The bit's body, of length ℓ_b and as wide as the hole, turns
+//! into the direction it cuts over its own length, so the hole's curvature is
+//!
+//! ```text
+//! κ = (φ + χ·F/W) / ℓ_b
+//! ```
+//!
+//! in each plane. The rod sets φ and F (its bending in the hole and the face's reaction), so
+//! a curving hole bends the rod, which tilts and pushes the bit back: the feedback Marck and
+//! Detournay analyse for directional stability with stabilizers.
+
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SteeringLaw {
+    /// χ, the bit's lateral-to-axial steerability (dimensionless).
+    pub steerability: f64,
+    /// ℓ_b, the length over which the bit's body turns into its cut (m): the bit's length.
+    pub bit_length_m: f64,
+}
+
+impl SteeringLaw {
+    /// The hole's curvature (1/m) in one plane for a bit tilted `tilt_rad` from the hole's
+    /// axis, pressing the face sideways with `side_force_n` while it pushes `weight_n` ahead.
+    pub fn curvature(&self, tilt_rad: f64, side_force_n: f64, weight_n: f64) -> f64 {
+        (tilt_rad + self.steerability * side_force_n / weight_n) / self.bit_length_m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drill::path::PlanePath;
+
+    #[test]
+    fn a_constant_side_force_builds_a_constant_curvature_arc() {
+        // A bit kept aligned with the hole (no tilt) under a constant side force: the build
+        // rate is χ·F/(W·ℓ_b) everywhere, so the hole is the arc of that curvature, whatever
+        // the section length it is drilled in.
+        let law = SteeringLaw {
+            steerability: 0.02,
+            bit_length_m: 0.77,
+        };
+        let (f, w) = (1500.0, 50_000.0);
+        let kappa = law.curvature(0.0, f, w);
+        assert!((kappa - 0.02 * 0.03 / 0.77).abs() < 1e-15);
+        for section in [1.5, 0.5] {
+            let mut p = PlanePath::collar(section);
+            while p.depth_m() < 30.0 - 1e-9 {
+                p.advance(law.curvature(0.0, f, w));
+            }
+            // The small-angle arc through the collar: z = κy²/2, slope κy (a 1.3 km radius
+            // differs from it by 1e-7 m over 30 m).
+            let y = 30.0;
+            assert!((p.offset_at(y) - 0.5 * kappa * y * y).abs() < 1e-12);
+            assert!((p.slope_at(y) - kappa * y).abs() < 1e-13);
+        }
+        // The tilt adds its own build: φ/ℓ_b.
+        assert!((law.curvature(1e-3, 0.0, w) - 1e-3 / 0.77).abs() < 1e-15);
+    }
+}

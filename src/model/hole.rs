@@ -1,0 +1,35 @@
+//! A drilled hole's centreline as the rod's wall: where each rod node's contact measures its
+//! penetration from, and where the face holds the bit. Offsets are lateral (x across, z up)
+//! from the straight design line through the chuck, in metres; a straight hole is all zeros.
+
+/// The hole's centre at each lateral node of one rod: rod nodes 0..N−1 and the bit (index N).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HoleShape {
+    pub x_m: Vec<f64>,
+    pub z_m: Vec<f64>,
+}
+
+impl HoleShape {
+    /// The straight hole for a rod of `nodes` lateral nodes.
+    pub fn straight(nodes: usize) -> Self {
+        HoleShape {
+            x_m: vec![0.0; nodes],
+            z_m: vec![0.0; nodes],
+        }
+    }
+
+    /// The hole whose centre at distance y from the chuck is `centre(y)`, at the rod's nodes.
+    pub fn along(node_y: &[f64], centre: impl Fn(f64) -> (f64, f64)) -> Self {
+        let (x_m, z_m) = node_y.iter().map(|&y| centre(y)).unzip();
+        HoleShape { x_m, z_m }
+    }
+
+    pub fn nodes(&self) -> usize {
+        self.x_m.len()
+    }
+
+    /// Node `i`'s centre.
+    pub fn at(&self, i: usize) -> (f64, f64) {
+        (self.x_m[i], self.z_m[i])
+    }
+}
