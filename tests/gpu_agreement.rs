@@ -6,6 +6,7 @@ mod common;
 
 use auger::backend::gpu::{rng_check, RunOptions};
 use auger::backend::Engine;
+use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
 use auger::setup::Tables;
@@ -46,7 +47,30 @@ fn observables(o: &Observables) -> Vec<(String, f64, f64)> {
         o.mean_total_normal_force_n,
         1.0,
     ));
+    v.push(("mean bit offset x mm".into(), o.mean_bit_offset_x_mm, 1e-3));
+    v.push(("mean bit offset z mm".into(), o.mean_bit_offset_z_mm, 1e-3));
+    v.push(("mean bit tilt x mrad".into(), o.mean_bit_tilt_x_mrad, 1e-3));
+    v.push(("mean bit tilt z mrad".into(), o.mean_bit_tilt_z_mrad, 1e-3));
     v
+}
+
+/// Every other case in a curved hole (the drill-ahead model's wall): a tortuous one, waving 15
+/// mm up and down every 8 m and 10 mm sideways every 11 m, so the rod is forced on the wall.
+fn curved_holes(tables: &Tables<f32>, cases: usize) -> Vec<HoleShape> {
+    (0..cases)
+        .map(|k| {
+            if k % 2 == 1 {
+                let wave = |amplitude: f64, length: f64, y: f64| {
+                    amplitude * (std::f64::consts::TAU * y / length).sin()
+                };
+                HoleShape::along(&tables.rod.node_y, |y| {
+                    (wave(0.01, 11.0, y), wave(0.015, 8.0, y))
+                })
+            } else {
+                HoleShape::straight(tables.nodes)
+            }
+        })
+        .collect()
 }
 
 /// Seeds × hardness × stabilizers on one rod (these differ only in InstanceParams).
@@ -117,10 +141,29 @@ fn gpu_and_cpu_agree_on_every_observable() {
     let base = common::short_rod(1.5, 1.0);
     let tables = Tables::<f32>::new(&base);
     let params = cases(&base);
-    let cpu = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
-    let run = gpu
-        .run(&tables, &params, &RunOptions::default(), &|_| {})
+    let holes = curved_holes(&tables, params.len());
+    let cpu = Engine::cpu(0)
+        .run_in_holes(&tables, &params, &holes, &|_| {})
         .unwrap();
+    let run = gpu
+        .run_in_holes(&tables, &params, &holes, &RunOptions::default(), &|_| {})
+        .unwrap();
+    // The curved holes are felt: each curved case differs from the same rod in a straight hole
+    // by far more than the tolerance in some observables, so agreeing there tests the wall.
+    let straight = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
+    for k in (1..params.len()).step_by(2) {
+        let changed: Vec<String> = observables(&cpu[k])
+            .into_iter()
+            .zip(observables(&straight[k]))
+            .filter(|((_, x, floor), (_, y, _))| (x - y).abs() > 0.05 * x.abs().max(*floor))
+            .map(|((name, x, _), (_, y, _))| format!("{name} {y:.3} -> {x:.3}"))
+            .collect();
+        println!("case {k}, curved against straight: {}", changed.join("; "));
+        assert!(
+            changed.len() >= 3,
+            "case {k}: the curved hole changed only {changed:?}"
+        );
+    }
     assert_eq!(run.observables.len(), params.len());
     let mut worst = (0.0f64, String::new());
     for (k, (c, g)) in cpu.iter().zip(&run.observables).enumerate() {

@@ -70,8 +70,8 @@ pub fn calibrate(a: CalibrateArgs) -> Result<()> {
         c.specific_energy_ratio, c.peak_axial_velocity_mm_s, c.iterations
     );
     println!(
-        "field: stop at a {:.1} MPa increment (group 4's), cylinder area {:.3e} m² (group 4 stops at 27 m)",
-        c.field_pressure_limit_mpa, c.field_cylinder_area_m2
+        "field: steerability {:.5} (group 4 leaves the seam at {:.2} m, paper 27; {} runs), cylinder area {:.3e} m² (group 4's friction rise reads 7 MPa)",
+        c.field_steerability, c.field_group4_depth_m, c.field_iterations, c.field_cylinder_area_m2
     );
     println!("wrote {}", out.display());
     Ok(())

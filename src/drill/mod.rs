@@ -6,9 +6,12 @@
 //!    (they are fitted to the rods as the string is made up, so they travel with the bit), the
 //!    coal's hardness where the bit is (a random field along the hole), and the hole's
 //!    centreline as its wall (`HoleShape`): static equilibrium and a vibration run.
-//! 2. The bit's side force on the face (the face spring times the bit's offset from the hole's
-//!    centre, static plus the run's mean) and its tilt from the hole's axis (static plus mean)
-//!    give the next section's curvature in each plane (`SteeringLaw`).
+//! 2. The section is drilled in steps (`steps_per_section`): at each the rod, grown to the
+//!    bit, is solved statically in the hole so far; the bit's side force on the face (the face
+//!    spring times the bit's offset from the hole's centre) and its tilt from the hole's axis,
+//!    each static plus the section's vibration mean, give the step's curvature in each plane
+//!    (`SteeringLaw`). The steps are short against the bit's length, over which the hole
+//!    answers the bit, so the rod's feedback is followed, not overshot.
 //! 3. Drilling stops where the hole leaves the seam: its deviation across the seam (which dips
 //!    8° across the hole) reaches the seam's clearance around the bit, (t − D)/2 for a seam of
 //!    thickness t drawn per hole. The feed force then is the bit's weight plus the wall's
@@ -17,6 +20,7 @@
 pub mod path;
 pub mod steering;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::stats::{summarise, Summary};
@@ -24,6 +28,7 @@ use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
+use crate::model::rod::RodMatrices;
 use crate::model::statics;
 use crate::rng;
 use crate::setup::Tables;
@@ -53,8 +58,11 @@ pub struct HardnessField {
 /// A drill-ahead study's setup.
 #[derive(Clone, Debug, Serialize)]
 pub struct DrillAhead {
-    /// The rod section drilled per step (the paper's rods: 1.5 m).
+    /// The rod section added per vibration run (the paper's rods: 1.5 m).
     pub section_m: f64,
+    /// Steps of the path per section: the rod's statics in the hole (with the section's
+    /// vibration means) is solved again at each, so that the hole turns smoothly.
+    pub steps_per_section: u32,
     /// At most this many sections per hole.
     pub max_sections: u32,
     /// Holes per stabilizer layout.
@@ -82,14 +90,16 @@ pub enum Stop {
 /// One section of one hole, as simulated.
 #[derive(Clone, Debug, Serialize)]
 pub struct Section {
-    pub length_m: f64,
+    /// The hole's depth where the section starts, and the rod's length in its vibration run.
+    pub depth_m: f64,
+    pub rod_length_m: f64,
     pub hardness_f: f64,
     pub weight_on_bit_n: f64,
     pub feed_friction_n: f64,
     /// The bit's side force on the face (x, z) and its tilt from the hole's axis (rad).
     pub side_force_n: [f64; 2],
     pub tilt_rad: [f64; 2],
-    /// The next section's curvature (x, z), 1/m.
+    /// The curvature (x, z) of the section's first step, 1/m.
     pub curvature_per_m: [f64; 2],
 }
 
@@ -98,6 +108,14 @@ impl Section {
     pub fn feed_force_n(&self) -> f64 {
         self.weight_on_bit_n + self.feed_friction_n
     }
+}
+
+/// The bit as the steering law reads it.
+struct BitState {
+    weight_n: f64,
+    side_force_n: [f64; 2],
+    tilt_rad: [f64; 2],
+    curvature_per_m: [f64; 2],
 }
 
 /// One drilled hole.
@@ -112,11 +130,13 @@ pub struct DrilledHole {
 }
 
 impl DrilledHole {
-    /// The feed force's rise from the first section to the last (N): the pressure gauge's
-    /// increment times the cylinder's area.
-    pub fn feed_force_increase_n(&self) -> f64 {
+    /// The wall friction's rise from the first section to the last (N): the feed force's
+    /// trend with depth, which the pressure gauge's increment reads. The weight on bit varies
+    /// with the coal along the hole (a stationary field) and has no trend, so it is left out of
+    /// the rise rather than let one section's coal set it.
+    pub fn friction_rise_n(&self) -> f64 {
         match (self.sections.first(), self.sections.last()) {
-            (Some(a), Some(b)) => b.feed_force_n() - a.feed_force_n(),
+            (Some(a), Some(b)) => b.feed_friction_n - a.feed_friction_n,
             _ => f64::NAN,
         }
     }
@@ -151,12 +171,12 @@ impl DrillGroup {
         self.holes.len() - self.counted().count()
     }
 
-    /// The feed force's rise to the stop over the counted holes (N).
-    pub fn feed_force_increase(&self) -> Summary {
+    /// The wall friction's rise to the stop over the counted holes (N).
+    pub fn friction_rise(&self) -> Summary {
         summarise(
             &self
                 .counted()
-                .map(|h| h.feed_force_increase_n())
+                .map(|h| h.friction_rise_n())
                 .collect::<Vec<_>>(),
         )
     }
@@ -256,7 +276,7 @@ impl DrillAhead {
                 hole,
                 hardness: self.hardness_along(hole),
                 clearance_m: 0.5 * (self.seam_thickness_m(hole) - base.bit_diameter_m),
-                path: HolePath::collar(self.section_m),
+                path: HolePath::collar(self.section_m / self.steps_per_section as f64),
                 sections: vec![],
                 stop: None,
             })
@@ -270,8 +290,12 @@ impl DrillAhead {
                 ));
             }
         }
+        let step_m = self.section_m / self.steps_per_section as f64;
         for k in 1..=self.max_sections {
-            let length = k as f64 * self.section_m;
+            // Section k drills from depth (k − 1)·h with the rod that reaches it (the first
+            // rod, in a hole not yet started, lies along the design line).
+            let depth = (k - 1) as f64 * self.section_m;
+            let length = depth.max(self.section_m);
             let p = self.rod(base, length)?;
             let tables = Tables::<f32>::new(&p);
             let drilling: Vec<usize> = (0..all.len()).filter(|&j| all[j].stop.is_none()).collect();
@@ -290,52 +314,53 @@ impl DrillAhead {
                 }));
             }
             let observed = engine.run_in_holes(&tables, &params, &holes, &|_| {})?;
-            let bit = tables.rod.nodes - 1;
-            let face = p.face_lateral_stiffness_n_per_m;
-            for (((&j, ip), hole), o) in drilling.iter().zip(&params).zip(&holes).zip(&observed) {
-                let d = &mut all[j];
-                if o.diverged() {
-                    d.stop = Some((Stop::Diverged, length));
-                    continue;
-                }
-                let eq = statics::lateral_equilibrium(&p, &tables.rod, ip, hole);
-                let weight = ip.bit_weight_n as f64;
-                let plane = |u: &[f64], offset_mm: f64, tilt_mrad: f64, centre: f64, slope: f64| {
-                    let side = face * (u[2 * bit] + 1e-3 * offset_mm - centre);
-                    let tilt = u[2 * bit + 1] + 1e-3 * tilt_mrad - slope;
-                    (side, tilt, self.steering.curvature(tilt, side, weight))
-                };
-                let (fx, tx, kx) = plane(
-                    &eq.x,
-                    o.mean_bit_offset_x_mm,
-                    o.mean_bit_tilt_x_mrad,
-                    hole.x_m[bit],
-                    d.path.x.slope_at(length),
-                );
-                let (fz, tz, kz) = plane(
-                    &eq.z,
-                    o.mean_bit_offset_z_mm,
-                    o.mean_bit_tilt_z_mrad,
-                    hole.z_m[bit],
-                    d.path.z.slope_at(length),
-                );
-                d.sections.push(Section {
-                    length_m: length,
-                    hardness_f: d.hardness[k as usize - 1],
-                    weight_on_bit_n: weight,
-                    feed_friction_n: o.mean_feed_friction_n,
-                    side_force_n: [fx, fz],
-                    tilt_rad: [tx, tz],
-                    curvature_per_m: [kx, kz],
-                });
-                d.path.x.advance(kx);
-                d.path.z.advance(kz);
-                if let Some(y) = d.path.leaves_seam_in_last_section(dip, d.clearance_m) {
-                    d.stop = Some((Stop::LeftSeam, y));
-                } else if k == self.max_sections {
-                    d.stop = Some((Stop::StillInSeam, d.path.depth_m()));
-                }
+            let mut stepping: Vec<(&mut Drilling, &crate::observe::Observables)> = vec![];
+            let mut rest = all.iter_mut().enumerate().collect::<Vec<_>>();
+            rest.retain(|(j, _)| drilling.contains(j));
+            for ((_, d), o) in rest.into_iter().zip(&observed) {
+                stepping.push((d, o));
             }
+            stepping
+                .par_iter_mut()
+                .try_for_each(|(d, o)| -> Result<()> {
+                    if o.diverged() {
+                        d.stop = Some((Stop::Diverged, length));
+                        return Ok(());
+                    }
+                    let vibration = [
+                        [1e-3 * o.mean_bit_offset_x_mm, 1e-3 * o.mean_bit_tilt_x_mrad],
+                        [1e-3 * o.mean_bit_offset_z_mm, 1e-3 * o.mean_bit_tilt_z_mrad],
+                    ];
+                    let hardness = d.hardness[k as usize - 1];
+                    let spacing = spacings_m[d.group];
+                    for step in 0..self.steps_per_section {
+                        let at = depth + step as f64 * step_m;
+                        let bit =
+                            self.bit_in_hole(base, &d.path, at, spacing, hardness, vibration)?;
+                        if step == 0 {
+                            d.sections.push(Section {
+                                depth_m: depth,
+                                rod_length_m: length,
+                                hardness_f: hardness,
+                                weight_on_bit_n: bit.weight_n,
+                                feed_friction_n: o.mean_feed_friction_n,
+                                side_force_n: bit.side_force_n,
+                                tilt_rad: bit.tilt_rad,
+                                curvature_per_m: bit.curvature_per_m,
+                            });
+                        }
+                        d.path.x.advance(bit.curvature_per_m[0]);
+                        d.path.z.advance(bit.curvature_per_m[1]);
+                        if let Some(y) = d.path.leaves_seam_in_last_step(dip, d.clearance_m) {
+                            d.stop = Some((Stop::LeftSeam, y));
+                            return Ok(());
+                        }
+                    }
+                    if k == self.max_sections {
+                        d.stop = Some((Stop::StillInSeam, d.path.depth_m()));
+                    }
+                    Ok(())
+                })?;
             log(&format!(
                 "  drill-ahead: section {k} ({length:.1} m), {} holes drilling",
                 drilling.len()
@@ -376,6 +401,54 @@ impl DrillAhead {
         p.settle_s = self.settle_s;
         p.validate()?;
         Ok(p)
+    }
+
+    /// The bit of the rod reaching depth `at` in `path` (at least one section long) (stabilizers every `spacing_m` back
+    /// from it, coal at `hardness_f`), solved statically in the hole with the section's
+    /// vibration means (per plane: bit offset, tilt) added.
+    fn bit_in_hole(
+        &self,
+        base: &Params,
+        path: &HolePath,
+        at: f64,
+        spacing_m: Option<f64>,
+        hardness_f: f64,
+        vibration: [[f64; 2]; 2],
+    ) -> Result<BitState> {
+        let length = at.max(self.section_m);
+        let q = self.hole_rod(&self.rod(base, length)?, spacing_m, hardness_f)?;
+        let rod = RodMatrices::new(&q);
+        let ip = InstanceParams::new(&q, self.seed, 0);
+        let hole = HoleShape::along(&rod.node_y, |y| (path.x.offset_at(y), path.z.offset_at(y)));
+        let eq = statics::lateral_equilibrium(&q, &rod, &ip, &hole);
+        let bit = rod.nodes - 1;
+        let weight = ip.bit_weight_n as f64;
+        let gravity = q.gravity_m_s2 * q.incline_deg.to_radians().cos();
+        let mut out = BitState {
+            weight_n: weight,
+            side_force_n: [0.0; 2],
+            tilt_rad: [0.0; 2],
+            curvature_per_m: [0.0; 2],
+        };
+        for (k, (u, plane, centre)) in [
+            (&eq.x, &path.x, hole.x_m[bit]),
+            (&eq.z, &path.z, hole.z_m[bit]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let [offset, tilt] = vibration[k];
+            // The bit's gauge rests on the hole it cut and carries the bit's own weight; what
+            // presses the face sideways is the rod's load on the bit.
+            let own_weight = if k == 1 { q.bit_mass_kg * gravity } else { 0.0 };
+            let side =
+                q.face_lateral_stiffness_n_per_m * (u[2 * bit] + offset - centre) + own_weight;
+            let tilt = u[2 * bit + 1] + tilt - plane.slope_at(length);
+            out.side_force_n[k] = side;
+            out.tilt_rad[k] = tilt;
+            out.curvature_per_m[k] = self.steering.curvature(tilt, side, weight);
+        }
+        Ok(out)
     }
 
     /// One hole's rod: stabilizers every `spacing_m` back from the bit, the coal at `hardness_f`.

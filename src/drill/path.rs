@@ -1,7 +1,7 @@
-//! A hole's path as drilled: stations every section, each with the centre's lateral offset and
-//! slope in one plane, and the constant curvature the steering law gave the section between
+//! A hole's path as drilled: stations every step, each with the centre's lateral offset and
+//! slope in one plane, and the constant curvature the steering law gave the step between
 //! them. Small angles throughout (a hole's deviation is centimetres over tens of metres, its
-//! slope well under 0.1 rad), so along-hole distance and depth are the same and a section of
+//! slope well under 0.1 rad), so along-hole distance and depth are the same and a step of
 //! constant curvature is the parabola offset + slope·d + ½·κ·d².
 
 use serde::Serialize;
@@ -9,19 +9,19 @@ use serde::Serialize;
 /// One plane (x across the hole, or z up) of a hole's path.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct PlanePath {
-    pub section_m: f64,
+    pub step_m: f64,
     /// At each station 0, h, 2h, …: the centre's offset (m) and slope (rad).
     pub offset_m: Vec<f64>,
     pub slope: Vec<f64>,
-    /// Each section's curvature (1/m): one fewer than the stations.
+    /// Each step's curvature (1/m): one fewer than the stations.
     pub curvature_per_m: Vec<f64>,
 }
 
 impl PlanePath {
     /// The collar: a hole started along the design line at the chuck.
-    pub fn collar(section_m: f64) -> Self {
+    pub fn collar(step_m: f64) -> Self {
         PlanePath {
-            section_m,
+            step_m,
             offset_m: vec![0.0],
             slope: vec![0.0],
             curvature_per_m: vec![],
@@ -30,12 +30,12 @@ impl PlanePath {
 
     /// How far the hole goes (m).
     pub fn depth_m(&self) -> f64 {
-        self.curvature_per_m.len() as f64 * self.section_m
+        self.curvature_per_m.len() as f64 * self.step_m
     }
 
-    /// Drills one more section at curvature `kappa`.
+    /// Drills one more step at curvature `kappa`.
     pub fn advance(&mut self, kappa: f64) {
-        let h = self.section_m;
+        let h = self.step_m;
         let (z, s) = (
             self.offset_m[self.offset_m.len() - 1],
             self.slope[self.slope.len() - 1],
@@ -45,30 +45,34 @@ impl PlanePath {
         self.curvature_per_m.push(kappa);
     }
 
-    /// The section holding depth `y` (the last for y at or past the end) and y's distance into it.
-    fn section(&self, y: f64) -> Option<(usize, f64)> {
+    /// The step holding depth `y` and y's distance into it; None past the end.
+    fn step(&self, y: f64) -> Option<(usize, f64)> {
         let n = self.curvature_per_m.len();
-        if n == 0 {
+        if y >= self.depth_m() || n == 0 {
             return None;
         }
-        let j = ((y / self.section_m).floor().max(0.0) as usize).min(n - 1);
-        Some((j, y - j as f64 * self.section_m))
+        let j = ((y / self.step_m).floor().max(0.0) as usize).min(n - 1);
+        Some((j, y - j as f64 * self.step_m))
     }
 
-    /// The centre's offset at depth `y` (m); past the end, the last section continued.
+    /// The centre's offset at depth `y` (m); past the end, straight on along the end's slope
+    /// (the rod's first section, longer than the hole it starts, lies along it).
     pub fn offset_at(&self, y: f64) -> f64 {
-        match self.section(y) {
-            None => self.offset_m[0] + self.slope[0] * y,
+        match self.step(y) {
+            None => {
+                let end = self.offset_m.len() - 1;
+                self.offset_m[end] + self.slope[end] * (y - self.depth_m())
+            }
             Some((j, d)) => {
                 self.offset_m[j] + self.slope[j] * d + 0.5 * self.curvature_per_m[j] * d * d
             }
         }
     }
 
-    /// The centre's slope at depth `y` (rad).
+    /// The centre's slope at depth `y` (rad); past the end, the end's.
     pub fn slope_at(&self, y: f64) -> f64 {
-        match self.section(y) {
-            None => self.slope[0],
+        match self.step(y) {
+            None => self.slope[self.slope.len() - 1],
             Some((j, d)) => self.slope[j] + self.curvature_per_m[j] * d,
         }
     }
@@ -82,10 +86,10 @@ pub struct HolePath {
 }
 
 impl HolePath {
-    pub fn collar(section_m: f64) -> Self {
+    pub fn collar(step_m: f64) -> Self {
         HolePath {
-            x: PlanePath::collar(section_m),
-            z: PlanePath::collar(section_m),
+            x: PlanePath::collar(step_m),
+            z: PlanePath::collar(step_m),
         }
     }
 
@@ -99,15 +103,15 @@ impl HolePath {
         self.z.offset_at(y) * dip_rad.cos() - self.x.offset_at(y) * dip_rad.sin()
     }
 
-    /// The first depth in the last drilled section at which the deviation across the seam
+    /// The first depth in the last drilled step at which the deviation across the seam
     /// reaches `limit_m` either way, to 1 mm of depth; None if it stays inside.
-    pub fn leaves_seam_in_last_section(&self, dip_rad: f64, limit_m: f64) -> Option<f64> {
+    pub fn leaves_seam_in_last_step(&self, dip_rad: f64, limit_m: f64) -> Option<f64> {
         let end = self.depth_m();
-        let start = end - self.z.section_m;
+        let start = end - self.z.step_m;
         let outside = |y: f64| self.across_seam_m(y, dip_rad).abs() >= limit_m;
-        // The deviation is a parabola in the section: sampled at 1 mm it cannot cross and come
+        // The deviation is a parabola in the step: sampled at 1 mm it cannot cross and come
         // back unseen by more than the parabola's change over 1 mm.
-        let steps = (self.z.section_m / 1e-3).ceil() as usize;
+        let steps = (self.z.step_m / 1e-3).ceil() as usize;
         (1..=steps)
             .map(|k| start + (end - start) * k as f64 / steps as f64)
             .find(|&y| outside(y))
@@ -119,7 +123,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn constant_curvature_sections_make_one_parabola() {
+    fn constant_curvature_steps_make_one_parabola() {
         let mut p = PlanePath::collar(1.5);
         for _ in 0..20 {
             p.advance(2e-3);
@@ -137,13 +141,13 @@ mod tests {
     #[test]
     fn the_seam_exit_is_found_where_the_deviation_reaches_the_clearance() {
         let mut h = HolePath::collar(1.5);
-        // z = 1e-3·y²: 0.075 m at y = √75 = 8.660 m, in the sixth section.
+        // z = 1e-3·y²: 0.075 m at y = √75 = 8.660 m, in the sixth step.
         for _ in 0..6 {
             h.x.advance(0.0);
             h.z.advance(2e-3);
         }
-        let y = h.leaves_seam_in_last_section(0.0, 0.075).unwrap();
+        let y = h.leaves_seam_in_last_step(0.0, 0.075).unwrap();
         assert!((y - 75f64.sqrt()).abs() < 1.5e-3, "{y}");
-        assert_eq!(h.leaves_seam_in_last_section(0.0, 0.2), None);
+        assert_eq!(h.leaves_seam_in_last_step(0.0, 0.2), None);
     }
 }

@@ -1,14 +1,16 @@
 //! The bit/rock steering law: how the bit's side force and tilt turn the hole.
 //!
-//! The bit advances along its axis, tilted φ from the hole's axis, and sideways at the
-//! lateral-to-axial penetration ratio χ·F/W that a side force F gives against the weight on bit
-//! W (χ: the bit's lateral steerability; 1 for a bit that cuts sideways as readily as ahead, 0
-//! for one that cannot; the drill-ahead simulators' penetration ratio and Perneder and
-//! Detournay's bit anisotropy). The bit's body, of length ℓ_b and as wide as the hole, turns
-//! into the direction it cuts over its own length, so the hole's curvature is
+//! The bit is loaded along the resultant of its axis, tilted φ from the hole's axis, and its
+//! side force F against the weight on bit W: the angle φ + F/W from the hole's axis. An
+//! isotropic bit would cut along that resultant; a bit whose gauge resists cutting sideways
+//! cuts at the fraction χ of it (χ: the bit's lateral steerability, 1 − the anisotropy index of
+//! Ho's model and of Perneder and Detournay's bit; the drill-ahead simulators' lateral-to-axial
+//! penetration ratio). The tilt acts through χ too: the bit is as wide as the hole, so turning
+//! to its axis needs its gauge to cut sideways. The bit's body, of length ℓ_b, turns into the
+//! direction it cuts over its own length, so the hole's curvature is
 //!
 //! ```text
-//! κ = (φ + χ·F/W) / ℓ_b
+//! κ = χ·(φ + F/W) / ℓ_b
 //! ```
 //!
 //! in each plane. The rod sets φ and F (its bending in the hole and the face's reaction), so
@@ -29,7 +31,7 @@ impl SteeringLaw {
     /// The hole's curvature (1/m) in one plane for a bit tilted `tilt_rad` from the hole's
     /// axis, pressing the face sideways with `side_force_n` while it pushes `weight_n` ahead.
     pub fn curvature(&self, tilt_rad: f64, side_force_n: f64, weight_n: f64) -> f64 {
-        (tilt_rad + self.steerability * side_force_n / weight_n) / self.bit_length_m
+        self.steerability * (tilt_rad + side_force_n / weight_n) / self.bit_length_m
     }
 }
 
@@ -61,7 +63,12 @@ mod tests {
             assert!((p.offset_at(y) - 0.5 * kappa * y * y).abs() < 1e-12);
             assert!((p.slope_at(y) - kappa * y).abs() < 1e-13);
         }
-        // The tilt adds its own build: φ/ℓ_b.
-        assert!((law.curvature(1e-3, 0.0, w) - 1e-3 / 0.77).abs() < 1e-15);
+        // The tilt adds its own build, χ·φ/ℓ_b; an unsteerable bit builds none.
+        assert!((law.curvature(1e-3, 0.0, w) - 0.02 * 1e-3 / 0.77).abs() < 1e-15);
+        let rigid = SteeringLaw {
+            steerability: 0.0,
+            ..law
+        };
+        assert_eq!(rigid.curvature(1e-3, f, w), 0.0);
     }
 }

@@ -4,15 +4,17 @@
 //! 1. The cutting law's scale (`specific_energy_ratio`, ε/σ_c) to the peak axial vibration
 //!    velocity at f = 4.65 (6.474 mm/s) in the deterministic 10 s case: secant iterations on
 //!    log(peak) against log(ratio), the peak being nearly proportional to the load.
-//! 2. The field model's machine constants to group 4 of Table 3 (no stabilizers): the pressure
-//!    increment at which drilling stops is taken as group 4's (7 MPa), and the feed cylinder's
-//!    area is fitted so that group 4 stops at its depth (27 m). See `field.rs`.
+//! 2. The drill-ahead field model to group 4 of Table 3 (no stabilizers) alone: the bit's
+//!    lateral steerability χ so that group 4's holes leave the seam at 27 m on average (secant
+//!    iterations on log depth against log χ), and the feed cylinder's area so that their mean
+//!    friction rise reads group 4's 7 MPa increment. See `field.rs`.
 
 use serde::{Deserialize, Serialize};
 
 use crate::backend::Engine;
+use crate::drill::DrillGroup;
 use crate::error::{Error, Result};
-use crate::reproduce::field::{FieldCurve, FieldModel};
+use crate::reproduce::field::FieldModel;
 use crate::reproduce::{paper, Log};
 use crate::Params;
 
@@ -23,8 +25,11 @@ pub struct Calibration {
     /// The peak axial velocity at f = 4.65 with it (mm/s), and the iterations it took.
     pub peak_axial_velocity_mm_s: f64,
     pub iterations: usize,
-    /// The drilling-pressure increment at which drilling stops (MPa).
-    pub field_pressure_limit_mpa: f64,
+    /// The bit's lateral steerability χ of the drill-ahead model, group 4's mean depth with it
+    /// (m) and the drill-ahead runs it took.
+    pub field_steerability: f64,
+    pub field_group4_depth_m: f64,
+    pub field_iterations: usize,
     /// The feed cylinder's effective area (m²).
     pub field_cylinder_area_m2: f64,
 }
@@ -105,42 +110,85 @@ pub fn fit_cutting_scale(engine: &Engine, duration_s: f64, log: &Log) -> Result<
     ))
 }
 
-/// The field constants from group 4's curve (no stabilizers): (pressure limit, cylinder area).
-pub fn fit_field(curve: &FieldCurve) -> Result<(f64, f64)> {
-    let limit = paper::FIELD_INCREMENT_MPA[3];
-    let increase = curve.increase(paper::FIELD_DEPTH_M[3]);
-    if !(increase.is_finite() && increase > 0.0) {
+/// Fits χ so that group 4's holes (no stabilizers) leave the seam at 27 m on average (to 1 %),
+/// then the cylinder's area from their friction rise; returns (χ, depth, runs, area, group 4).
+pub fn fit_field(
+    engine: &Engine,
+    model: &FieldModel,
+    ratio: f64,
+    log: &Log,
+) -> Result<(f64, f64, usize, f64, DrillGroup)> {
+    let target = paper::FIELD_DEPTH_M[3];
+    let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
+        let group = model.drill(engine, ratio, chi, &[None], &|_| {})?.remove(0);
+        let depth = group.depth().mean;
+        log(&format!(
+            "  field calibration run {k}: steerability {chi:.5} -> group 4 depth {depth:.2} m (target {target})"
+        ));
+        Ok((depth, group))
+    };
+    // The hole's curvature is proportional to χ and its exit depth to about κ^(−1/2).
+    let mut x0: f64 = 0.03;
+    let (mut y0, mut g0) = run(x0, 1)?;
+    let mut x1 = x0 * (y0 / target).powi(2);
+    let (mut y1, mut g1) = run(x1, 2)?;
+    let mut runs = 2;
+    while (y1 / target - 1.0).abs() > 0.01 && runs < 12 {
+        let slope = (y1.ln() - y0.ln()) / (x1.ln() - x0.ln());
+        let slope = if slope.is_finite() && slope < -0.05 {
+            slope
+        } else {
+            -0.5
+        };
+        let x2 = (x1.ln() + (target.ln() - y1.ln()) / slope)
+            .exp()
+            .clamp(1e-5, 10.0);
+        (x0, y0, g0) = (x1, y1, g1);
+        x1 = x2;
+        runs += 1;
+        (y1, g1) = run(x1, runs)?;
+    }
+    let _ = g0;
+    if (y1 / target - 1.0).abs() > 0.03 {
         return Err(Error::invalid(
-            "field_cylinder_area_m2",
-            increase / (limit * 1e6),
-            "the no-stabilizer feed force does not grow from the first section to 27 m",
+            "field_steerability",
+            x1,
+            &format!("calibration did not converge: group 4 depth {y1:.2} m against {target} m"),
         ));
     }
-    // Just under the increase at 27 m, so that the first section reaching it is 27 m itself.
-    Ok((limit, increase * (1.0 - 1e-9) / (limit * 1e6)))
+    let rise = g1.friction_rise().mean;
+    if !(rise.is_finite() && rise > 0.0) {
+        return Err(Error::invalid(
+            "field_cylinder_area_m2",
+            rise,
+            "group 4's wall friction does not rise from the first section to the stop",
+        ));
+    }
+    let area = rise / (paper::FIELD_INCREMENT_MPA[3] * 1e6);
+    Ok((x1, y1, runs, area, g1))
 }
 
-/// Runs both calibrations; also returns the field's force curves (spacings 4, 6, 8 m, none),
-/// which `reproduce` reports.
+/// Runs both calibrations; also returns group 4's holes at the calibrated χ.
 pub fn calibrate(
     engine: &Engine,
     model: &FieldModel,
     duration_s: f64,
     log: &Log,
-) -> Result<(Calibration, Vec<FieldCurve>)> {
+) -> Result<(Calibration, DrillGroup)> {
     log("calibrating the cutting law on the f = 4.65 peak axial velocity");
     let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s, log)?;
     log(&format!(
         "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); field runs"
     ));
-    let curves = model.curves(engine, ratio, log)?;
-    let (limit, area) = fit_field(&curves[3])?;
+    let (chi, depth, runs, area, group4) = fit_field(engine, model, ratio, log)?;
     let calibration = Calibration {
         specific_energy_ratio: ratio,
         peak_axial_velocity_mm_s: peak,
         iterations,
-        field_pressure_limit_mpa: limit,
+        field_steerability: chi,
+        field_group4_depth_m: depth,
+        field_iterations: runs,
         field_cylinder_area_m2: area,
     };
-    Ok((calibration, curves))
+    Ok((calibration, group4))
 }

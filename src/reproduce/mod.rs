@@ -18,7 +18,7 @@ use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::run_range;
 use crate::sweep::schema::parse;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
-use field::{FieldCurve, FieldModel, FieldPrediction};
+use field::{Estimate, FieldModel, FieldPrediction};
 
 /// Where a study's progress lines go (stderr in the CLI); called from worker threads too.
 pub type Log = dyn Fn(&str) + Sync;
@@ -54,6 +54,9 @@ pub struct ReproduceConfig {
     pub radius_limit_mm: f64,
     pub target_probability: f64,
     pub field: FieldModel,
+    /// The drill-ahead spacings of the depth-per-stabilizer trade-off (those of groups 1–3 are
+    /// always drilled).
+    pub tradeoff_spacings_m: Vec<f64>,
 }
 
 impl ReproduceConfig {
@@ -68,12 +71,13 @@ impl ReproduceConfig {
             radius_limit_mm: 25.0,
             target_probability: 0.1,
             field: FieldModel {
-                max_sections: 80,
-                instances: 8,
+                max_sections: 40,
+                holes: 16,
                 duration_s: 2.0,
                 settle_s: 1.0,
                 seed: 4,
             },
+            tradeoff_spacings_m: vec![2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0],
         }
     }
 
@@ -86,9 +90,10 @@ impl ReproduceConfig {
             mc_instances: 12,
             spacing_instances: 12,
             field: FieldModel {
-                instances: 4,
+                holes: 6,
                 ..Self::full().field
             },
+            tradeoff_spacings_m: vec![4.0, 6.0, 8.0],
             ..Self::full()
         }
     }
@@ -161,8 +166,9 @@ pub struct Report {
     pub deterministic: Vec<Case>,
     pub monte_carlo: Vec<Ensemble>,
     pub spacing: Vec<SpacingResult>,
-    pub field_curves: Vec<FieldCurve>,
     pub field: Vec<FieldPrediction>,
+    /// Reachable depth and stabilizers per hole by spacing, against no stabilizers.
+    pub field_tradeoff: Vec<Tradeoff>,
     pub backend: String,
     pub wall_s: f64,
 }
@@ -411,27 +417,91 @@ fn claims(
         holds: rec.windows(2).all(|w| w[1] >= w[0]) && rec.last() > rec.first(),
         evidence: format!("{} m (0: none qualifies)", fmt(&rec)),
     });
-    let depth: Vec<f64> = field
-        .iter()
-        .map(|g| g.depth_m.unwrap_or(f64::INFINITY))
-        .collect();
+    let depth: Vec<f64> = field.iter().map(|g| g.depth_m.mean).collect();
     c.push(Claim {
         claim: "the field depth falls as the stabilizer spacing widens (4, 6, 8 m, none)".into(),
         holds: depth.windows(2).all(|w| w[1] < w[0]),
-        evidence: format!("{} m (inf: beyond the simulated lengths)", fmt(&depth)),
+        evidence: format!(
+            "{} m (drill-ahead means; censored holes: {})",
+            fmt(&depth),
+            field
+                .iter()
+                .map(|g| g.censored.to_string())
+                .collect::<Vec<_>>()
+                .join(" / ")
+        ),
     });
     c
+}
+
+/// One spacing of the economic trade-off: how deep its holes reach and what each stabilizer buys.
+#[derive(Clone, Debug, Serialize)]
+pub struct Tradeoff {
+    pub spacing_m: f64,
+    pub depth_m: Estimate,
+    /// Stabilizers on the string at the mean depth (one every `spacing_m` back from the bit).
+    pub stabilizers: f64,
+    /// Depth gained over no stabilizers per stabilizer fitted (m), on common random numbers.
+    pub gain_per_stabilizer_m: f64,
+}
+
+/// The drill-ahead predictions: groups 1–3 and the trade-off (one run, common random
+/// numbers), group 4 from the calibration.
+fn field_study(
+    engine: &Engine,
+    cfg: &ReproduceConfig,
+    calibration: &Calibration,
+    group4: crate::drill::DrillGroup,
+    log: &Log,
+) -> Result<(Vec<FieldPrediction>, Vec<Tradeoff>)> {
+    let mut spacings: Vec<f64> = cfg.tradeoff_spacings_m.clone();
+    for s in paper::FIELD_SPACINGS_M.iter().flatten() {
+        if !spacings.contains(s) {
+            spacings.push(*s);
+        }
+    }
+    spacings.sort_by(f64::total_cmp);
+    let layouts: Vec<Option<f64>> = spacings.iter().map(|&s| Some(s)).collect();
+    let groups = cfg.field.drill(
+        engine,
+        calibration.specific_energy_ratio,
+        calibration.field_steerability,
+        &layouts,
+        log,
+    )?;
+    let area = calibration.field_cylinder_area_m2;
+    let mut field = vec![];
+    for s in paper::FIELD_SPACINGS_M {
+        let g = match s {
+            None => &group4,
+            Some(v) => &groups[spacings.iter().position(|&x| x == v).expect("drilled")],
+        };
+        field.push(field::predict(g, area));
+    }
+    let none = group4.depth().mean;
+    let tradeoff = groups
+        .iter()
+        .zip(&spacings)
+        .filter(|(_, s)| cfg.tradeoff_spacings_m.contains(s))
+        .map(|(g, &s)| {
+            let depth = Estimate::of(&g.depth());
+            let stabilizers = (depth.mean / s).floor();
+            Tradeoff {
+                spacing_m: s,
+                depth_m: depth,
+                stabilizers,
+                gain_per_stabilizer_m: (depth.mean - none) / stabilizers.max(1.0),
+            }
+        })
+        .collect();
+    Ok((field, tradeoff))
 }
 
 /// Runs everything and returns the report (nothing written).
 pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Report> {
     let start = std::time::Instant::now();
-    let (calibration, curves) = calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log)?;
-    let (ratio, limit, area) = (
-        calibration.specific_energy_ratio,
-        calibration.field_pressure_limit_mpa,
-        calibration.field_cylinder_area_m2,
-    );
+    let (calibration, group4) = calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log)?;
+    let ratio = calibration.specific_energy_ratio;
     log("§3 deterministic cases");
     let det = engine.run_jobs(&paper::HARDNESS, |&f| {
         deterministic(engine, f, cfg, ratio, log)
@@ -440,12 +510,9 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
     let mc = ensembles(engine, cfg, ratio, log)?;
     log("stabilizer spacing study");
     let sp = spacing(engine, cfg, ratio, log)?;
+    log("drill-ahead field groups and the spacing trade-off");
+    let (field, field_tradeoff) = field_study(engine, cfg, &calibration, group4, log)?;
     log(&format!("done in {:.0} s", start.elapsed().as_secs_f64()));
-    let max_m = cfg.field.max_length_m();
-    let field: Vec<FieldPrediction> = curves
-        .iter()
-        .map(|c| field::predict(c, limit, area, max_m))
-        .collect();
     let mut rows = vec![];
     for (k, d) in det.iter().enumerate() {
         rows.push(row(
@@ -486,20 +553,23 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
     let names = ["every 4 m", "every 6 m", "every 8 m", "none"];
     for (k, g) in field.iter().enumerate() {
         let role = if k == 3 { "calibrated" } else { "predicted" };
+        // A group with holes still in the seam at the last section has only a lower bound.
+        let depth = (g.censored == 0).then_some(g.depth_m.mean);
         rows.push(row(
             format!("field depth, stabilizers {} (m)", names[k]),
             paper::FIELD_DEPTH_M[k],
-            g.depth_m,
+            depth,
             role,
         ));
         rows.push(row(
             format!("field pressure increment, stabilizers {} (MPa)", names[k]),
             paper::FIELD_INCREMENT_MPA[k],
-            g.pressure_increment_mpa,
+            Some(g.pressure_increment_mpa.mean),
             role,
         ));
     }
-    let ratio_depth = match (field[0].depth_m, field[3].depth_m) {
+    let depth = |g: &FieldPrediction| (g.censored == 0).then_some(g.depth_m.mean);
+    let ratio_depth = match (depth(&field[0]), depth(&field[3])) {
         (Some(a), Some(b)) => Some(a / b),
         _ => None,
     };
@@ -509,13 +579,8 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         ratio_depth,
         "predicted",
     ));
-    let reduction = match (
-        field[0].pressure_increment_mpa,
-        field[3].pressure_increment_mpa,
-    ) {
-        (Some(a), Some(b)) => Some(1.0 - a / b),
-        _ => None,
-    };
+    let reduction =
+        Some(1.0 - field[0].pressure_increment_mpa.mean / field[3].pressure_increment_mpa.mean);
     rows.push(row(
         "field pressure-increment reduction, every 4 m against none".into(),
         paper::FIELD_INCREMENT_REDUCTION,
@@ -531,8 +596,8 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         deterministic: det,
         monte_carlo: mc,
         spacing: sp,
-        field_curves: curves,
         field,
+        field_tradeoff,
         backend: format!("{} ({})", engine.kind(), engine.device()),
         wall_s: start.elapsed().as_secs_f64(),
     })

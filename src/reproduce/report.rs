@@ -27,8 +27,8 @@ pub fn markdown(r: &Report) -> String {
     let _ = writeln!(
         m,
         "Backend: {}. Wall time {:.1} s. Configuration: §3 cases {} s; Monte Carlo {} rods × {} s \
-         per hardness; spacing study {} rods per cell × {} s; field lengths 1.5–{} m, {} rods \
-         per length and spacing.\n",
+         per hardness; spacing study {} rods per cell × {} s; drill-ahead field model up to {} m, {} \
+         holes per stabilizer layout.\n",
         r.backend,
         r.wall_s,
         r.config.duration_s,
@@ -37,7 +37,7 @@ pub fn markdown(r: &Report) -> String {
         r.config.spacing_instances,
         r.config.spacing_duration_s,
         r.config.field.max_length_m(),
-        r.config.field.instances
+        r.config.field.holes
     );
     let _ = writeln!(m, "## Calibration\n");
     let _ = writeln!(m, "| parameter | fitted to | value |\n| --- | --- | --- |");
@@ -48,12 +48,12 @@ pub fn markdown(r: &Report) -> String {
     );
     let _ = writeln!(
         m,
-        "| field stop: drilling-pressure increment | group 4's increment (taken as the limit) | {:.1} MPa |",
-        c.field_pressure_limit_mpa
+        "| field: the bit's lateral steerability χ | group 4 (no stabilizers) leaves the seam at 27 m on average | {:.5} (group 4 at {:.2} m, {} drill-ahead runs) |",
+        c.field_steerability, c.field_group4_depth_m, c.field_iterations
     );
     let _ = writeln!(
         m,
-        "| field feed-cylinder area | group 4 stops at 27 m | {:.3e} m² |\n",
+        "| field: the feed cylinder's area | group 4's friction rise reads its 7 MPa | {:.3e} m² |\n",
         c.field_cylinder_area_m2
     );
     let _ = writeln!(m, "## Every comparison\n");
@@ -168,20 +168,38 @@ pub fn markdown(r: &Report) -> String {
     );
     let _ = writeln!(
         m,
-        "| stabilizers | depth (m) | paper | pressure increment (MPa) | paper | fit F(L) = F₀ + bL + cL² |\n| --- | --- | --- | --- | --- | --- |"
+        "| stabilizers | depth (m), 95 % interval | paper | friction rise (N) | pressure increment (MPa), 95 % interval | paper | holes (still in seam, diverged) |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
-    for (k, (g, curve)) in r.field.iter().zip(&r.field_curves).enumerate() {
+    let ci = |e: &crate::reproduce::field::Estimate, d: usize| {
+        format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.ci95[0], e.ci95[1])
+    };
+    for (k, g) in r.field.iter().enumerate() {
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {} | {} | {:.0} N + {:.2} N/m·L + {:.4} N/m²·L² |",
+            "| {} | {} | {} | {:.1} | {} | {} | {} ({}, {}) |",
             spacing_label(g.spacing_m),
-            opt(g.depth_m, 1),
+            ci(&g.depth_m, 1),
             paper::FIELD_DEPTH_M[k],
-            opt(g.pressure_increment_mpa, 2),
+            g.friction_rise_n.mean,
+            ci(&g.pressure_increment_mpa, 2),
             paper::FIELD_INCREMENT_MPA[k],
-            curve.coef[0],
-            curve.coef[1],
-            curve.coef[2]
+            g.holes,
+            g.censored,
+            g.diverged
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\n### Reachable depth per stabilizer (drill-ahead, common random numbers)\n\n| spacing (m) | depth (m), 95 % interval | stabilizers at that depth | depth gained over none per stabilizer (m) |\n| --- | --- | --- | --- |"
+    );
+    for t in &r.field_tradeoff {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {:.0} | {:.2} |",
+            t.spacing_m,
+            ci(&t.depth_m, 1),
+            t.stabilizers,
+            t.gain_per_stabilizer_m
         );
     }
     m
@@ -219,28 +237,43 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
             )],
         )?;
     }
-    let series: Vec<(String, Vec<(f64, f64)>)> = r
-        .field_curves
-        .iter()
-        .map(|c| {
-            (
-                format!(
-                    "stabilizers {}: mean wall friction against the feed (N)",
-                    spacing_label(c.spacing_m)
-                ),
-                c.points
-                    .iter()
-                    .map(|p| (p.length_m, p.friction_n))
-                    .collect(),
-            )
-        })
-        .collect();
+    let none = r.field.last().map_or(f64::NAN, |g| g.depth_m.mean);
+    let reach = |f: fn(&crate::reproduce::Tradeoff) -> f64| -> Vec<(f64, f64)> {
+        r.field_tradeoff
+            .iter()
+            .map(|t| (t.spacing_m, f(t)))
+            .collect()
+    };
     plot::lines(
-        &dir.join("field_friction.svg"),
-        "wall friction against the feed vs rod length (f = 2.5)",
-        "rod length (m)",
-        "N",
-        &series,
+        &dir.join("field_depth_per_stabilizer.svg"),
+        "drill-ahead: reachable depth and what each stabilizer buys (f = 2.5)",
+        "stabilizer spacing (m)",
+        "m",
+        &[
+            (
+                "mean depth where the holes leave the seam (m)".into(),
+                reach(|t| t.depth_m.mean),
+            ),
+            (
+                "95 % interval, lower (m)".into(),
+                reach(|t| t.depth_m.ci95[0]),
+            ),
+            (
+                "95 % interval, upper (m)".into(),
+                reach(|t| t.depth_m.ci95[1]),
+            ),
+            (
+                format!("no stabilizers ({none:.1} m)"),
+                r.field_tradeoff
+                    .iter()
+                    .map(|t| (t.spacing_m, none))
+                    .collect(),
+            ),
+            (
+                "depth gained over none per stabilizer (m)".into(),
+                reach(|t| t.gain_per_stabilizer_m),
+            ),
+        ],
     )?;
     let exceed: Vec<plot::ExceedanceSeries> = r
         .spacing

@@ -1,0 +1,134 @@
+//! The drill-ahead model's pieces against known answers: the rod forced into a hole of
+//! constant curvature bends to it (moment EI·κ), a straight hole's equilibrium is the one-plane
+//! solve, and a drill-ahead study is deterministic and independent of the thread count.
+
+use auger::backend::Engine;
+use auger::drill::steering::SteeringLaw;
+use auger::drill::{DrillAhead, HardnessField, Seam};
+use auger::model::hole::HoleShape;
+use auger::model::instance::InstanceParams;
+use auger::model::rod::RodMatrices;
+use auger::model::statics;
+use auger::Params;
+
+#[test]
+fn a_rod_forced_into_a_curved_hole_bends_to_its_curvature() {
+    // No gravity and a 1 mm clearance: the hole's centreline z = κy²/2 (radius 500 m) leaves
+    // the rod, clamped straight at the chuck, no room but to follow it, and a beam bent to
+    // curvature κ carries the moment EI·κ. The same hole turned into the x plane bends x.
+    let mut p = Params::paper();
+    p.gravity_m_s2 = 0.0;
+    p.clearance_m = 1e-3;
+    let rod = RodMatrices::new(&p);
+    let inst = InstanceParams::new(&p, 1, 0);
+    let kappa = 1.0 / 500.0;
+    let ei = p.bending_stiffness_n_m2();
+    for (plane, hole) in [
+        (
+            "z",
+            HoleShape::along(&rod.node_y, |y| (0.0, 0.5 * kappa * y * y)),
+        ),
+        (
+            "x",
+            HoleShape::along(&rod.node_y, |y| (0.5 * kappa * y * y, 0.0)),
+        ),
+    ] {
+        let eq = statics::lateral_equilibrium(&p, &rod, &inst, &hole);
+        let u = if plane == "z" { &eq.z } else { &eq.x };
+        let other = if plane == "z" { &eq.x } else { &eq.z };
+        let n = rod.nodes;
+        let mut worst: f64 = 0.0;
+        // The middle half of the rod, away from the chuck's and the face's boundary layers.
+        for i in n / 4..3 * n / 4 {
+            let curvature = (u[2 * i + 3] - u[2 * i + 1]) / (rod.node_y[i + 1] - rod.node_y[i]);
+            worst = worst.max((ei * curvature - ei * kappa).abs() / (ei * kappa));
+        }
+        println!(
+            "{plane}: EI·κ = {:.1} N·m, worst interior moment error {:.2} %",
+            ei * kappa,
+            100.0 * worst
+        );
+        assert!(worst < 0.05, "{plane}: moment off EI·κ by {worst}");
+        assert!(
+            other.iter().all(|&v| v.abs() < 1e-12),
+            "{plane}: the other plane moved"
+        );
+        // The bit sits at the hole's end, where the face holds it.
+        let end = 0.5 * kappa * p.length_m * p.length_m;
+        assert!(
+            (u[2 * (n - 1)] - end).abs() < 1e-3,
+            "{plane}: bit at {} against {end}",
+            u[2 * (n - 1)]
+        );
+    }
+}
+
+fn study(holes: u32) -> DrillAhead {
+    DrillAhead {
+        section_m: 1.5,
+        steps_per_section: 3,
+        max_sections: 6,
+        holes,
+        duration_s: 0.6,
+        settle_s: 0.3,
+        seed: 11,
+        steering: SteeringLaw {
+            steerability: 0.05,
+            bit_length_m: 0.77,
+        },
+        seam: Seam {
+            dip_deg: 8.0,
+            thickness_low_m: 0.6,
+            thickness_high_m: 0.8,
+        },
+        hardness: HardnessField {
+            mean_f: 2.5,
+            relative_std: 0.15,
+            correlation_m: 3.0,
+        },
+    }
+}
+
+#[test]
+fn a_drill_ahead_study_is_deterministic_and_thread_count_independent() {
+    let mut rod = Params::paper();
+    rod.incline_deg = 0.0;
+    rod.hardness_f = 2.5;
+    let layouts = [Some(4.0), None];
+    let json = |engine: &Engine| {
+        let groups = study(3).run(engine, &rod, &layouts, &|_| {}).unwrap();
+        serde_json::to_string(&groups).unwrap()
+    };
+    let one = json(&Engine::cpu(1));
+    assert_eq!(one, json(&Engine::cpu(1)), "two runs differ");
+    assert_eq!(one, json(&Engine::cpu(2)), "1 and 2 threads differ");
+    // The holes curve (the rod's weight and the coal steer them) and differ from hole to hole.
+    let groups = study(3)
+        .run(&Engine::cpu(0), &rod, &layouts, &|_| {})
+        .unwrap();
+    let ends: Vec<f64> = groups[1]
+        .holes
+        .iter()
+        .map(|h| *h.path.z.offset_m.last().unwrap())
+        .collect();
+    println!("hole ends (z): {ends:?}");
+    assert!(ends.iter().all(|z| z.abs() > 1e-4));
+    assert!(ends.windows(2).all(|w| w[0] != w[1]));
+}
+
+#[test]
+fn bad_drill_ahead_settings_are_refused_by_name() {
+    let mut s = study(1);
+    s.steering.steerability = -1.0;
+    let e = s.validate().unwrap_err().to_string();
+    assert!(e.contains("steering.steerability"), "{e}");
+    let mut s = study(1);
+    s.seam.thickness_low_m = 0.5;
+    s.seam.thickness_high_m = 0.52;
+    let rod = Params::paper();
+    let e = s
+        .run(&Engine::cpu(1), &rod, &[None], &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("seam"), "{e}");
+}
