@@ -5,6 +5,7 @@ use auger::backend::{BackendChoice, Engine};
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod drill;
 mod info;
 mod optimize;
 mod reproduce;
@@ -103,6 +104,9 @@ pub enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// Rerun the calibration alone (cutting-law scale, field constants) and write it as JSON.
     Calibrate(reproduce::CalibrateArgs),
+    /// Drill holes with the drill-ahead field model for a list of stabilizer spacings and none,
+    /// and say what depth each stabilizer buys (from a calibration JSON).
+    DrillAhead(drill::DrillArgs),
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes(simulate::ModesArgs),
 }
@@ -128,6 +132,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Calibrate(a) => reproduce::calibrate(a),
+        Command::DrillAhead(a) => drill::run(a),
         Command::Modes(a) => simulate::modes(a),
     }
 }

@@ -17,6 +17,7 @@
 //!    thickness t drawn per hole. The feed force then is the bit's weight plus the wall's
 //!    axial friction along the rod (the run's mean), which the drilling pressure reads.
 
+pub mod economy;
 pub mod path;
 pub mod steering;
 
@@ -130,6 +131,11 @@ pub struct DrilledHole {
 }
 
 impl DrilledHole {
+    /// Whether the hole counts (its runs stayed within their physical bounds).
+    pub fn counted(&self) -> bool {
+        self.stop != Stop::Diverged
+    }
+
     /// The wall friction's rise from the first section to the last (N): the feed force's
     /// trend with depth, which the pressure gauge's increment reads. The weight on bit varies
     /// with the coal along the hole (a stationary field) and has no trend, so it is left out of
@@ -152,7 +158,7 @@ pub struct DrillGroup {
 impl DrillGroup {
     /// The holes that did not diverge.
     pub fn counted(&self) -> impl Iterator<Item = &DrilledHole> {
-        self.holes.iter().filter(|h| h.stop != Stop::Diverged)
+        self.holes.iter().filter(|h| h.counted())
     }
 
     /// The reachable depth over the counted holes (m); a hole still in the seam counts at the

@@ -34,6 +34,9 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "spacing.svg",
     "sensitivity.csv",
     "sensitivity_*.svg",
+    "drill.json",
+    "drill.md",
+    "depth_per_stabilizer.svg",
     ".*.tmp",
 ];
 

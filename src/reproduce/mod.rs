@@ -12,13 +12,15 @@ use crate::analysis::ensemble::analyse;
 use crate::analysis::fit::ExpFit;
 use crate::analysis::stats::{summarise, Summary};
 use crate::backend::Engine;
+use crate::drill::economy::{tradeoff, Tradeoff};
+use crate::drill::DrillGroup;
 use crate::error::Result;
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::run_range;
 use crate::sweep::schema::parse;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
-use field::{Estimate, FieldModel, FieldPrediction};
+use field::{FieldModel, FieldPrediction};
 
 /// Where a study's progress lines go (stderr in the CLI); called from worker threads too.
 pub type Log = dyn Fn(&str) + Sync;
@@ -434,24 +436,13 @@ fn claims(
     c
 }
 
-/// One spacing of the economic trade-off: how deep its holes reach and what each stabilizer buys.
-#[derive(Clone, Debug, Serialize)]
-pub struct Tradeoff {
-    pub spacing_m: f64,
-    pub depth_m: Estimate,
-    /// Stabilizers on the string at the mean depth (one every `spacing_m` back from the bit).
-    pub stabilizers: f64,
-    /// Depth gained over no stabilizers per stabilizer fitted (m), on common random numbers.
-    pub gain_per_stabilizer_m: f64,
-}
-
 /// The drill-ahead predictions: groups 1–3 and the trade-off (one run, common random
 /// numbers), group 4 from the calibration.
 fn field_study(
     engine: &Engine,
     cfg: &ReproduceConfig,
     calibration: &Calibration,
-    group4: crate::drill::DrillGroup,
+    group4: DrillGroup,
     log: &Log,
 ) -> Result<(Vec<FieldPrediction>, Vec<Tradeoff>)> {
     let mut spacings: Vec<f64> = cfg.tradeoff_spacings_m.clone();
@@ -478,23 +469,14 @@ fn field_study(
         };
         field.push(field::predict(g, area));
     }
-    let none = group4.depth().mean;
-    let tradeoff = groups
-        .iter()
-        .zip(&spacings)
-        .filter(|(_, s)| cfg.tradeoff_spacings_m.contains(s))
-        .map(|(g, &s)| {
-            let depth = Estimate::of(&g.depth());
-            let stabilizers = (depth.mean / s).floor();
-            Tradeoff {
-                spacing_m: s,
-                depth_m: depth,
-                stabilizers,
-                gain_per_stabilizer_m: (depth.mean - none) / stabilizers.max(1.0),
-            }
+    let listed: Vec<DrillGroup> = groups
+        .into_iter()
+        .filter(|g| {
+            g.spacing_m
+                .is_some_and(|s| cfg.tradeoff_spacings_m.contains(&s))
         })
         .collect();
-    Ok((field, tradeoff))
+    Ok((field, tradeoff(&listed, &group4)))
 }
 
 /// Runs everything and returns the report (nothing written).

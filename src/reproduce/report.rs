@@ -190,18 +190,9 @@ pub fn markdown(r: &Report) -> String {
     }
     let _ = writeln!(
         m,
-        "\n### Reachable depth per stabilizer (drill-ahead, common random numbers)\n\n| spacing (m) | depth (m), 95 % interval | stabilizers at that depth | depth gained over none per stabilizer (m) |\n| --- | --- | --- | --- |"
+        "\n### Reachable depth per stabilizer (drill-ahead, common random numbers)\n"
     );
-    for t in &r.field_tradeoff {
-        let _ = writeln!(
-            m,
-            "| {} | {} | {:.0} | {:.2} |",
-            t.spacing_m,
-            ci(&t.depth_m, 1),
-            t.stabilizers,
-            t.gain_per_stabilizer_m
-        );
-    }
+    m.push_str(&crate::drill::economy::markdown(&r.field_tradeoff));
     m
 }
 
@@ -237,43 +228,10 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
             )],
         )?;
     }
-    let none = r.field.last().map_or(f64::NAN, |g| g.depth_m.mean);
-    let reach = |f: fn(&crate::reproduce::Tradeoff) -> f64| -> Vec<(f64, f64)> {
-        r.field_tradeoff
-            .iter()
-            .map(|t| (t.spacing_m, f(t)))
-            .collect()
-    };
-    plot::lines(
+    plot::depth_tradeoff(
         &dir.join("field_depth_per_stabilizer.svg"),
-        "drill-ahead: reachable depth and what each stabilizer buys (f = 2.5)",
-        "stabilizer spacing (m)",
-        "m",
-        &[
-            (
-                "mean depth where the holes leave the seam (m)".into(),
-                reach(|t| t.depth_m.mean),
-            ),
-            (
-                "95 % interval, lower (m)".into(),
-                reach(|t| t.depth_m.ci95[0]),
-            ),
-            (
-                "95 % interval, upper (m)".into(),
-                reach(|t| t.depth_m.ci95[1]),
-            ),
-            (
-                format!("no stabilizers ({none:.1} m)"),
-                r.field_tradeoff
-                    .iter()
-                    .map(|t| (t.spacing_m, none))
-                    .collect(),
-            ),
-            (
-                "depth gained over none per stabilizer (m)".into(),
-                reach(|t| t.gain_per_stabilizer_m),
-            ),
-        ],
+        &r.field_tradeoff,
+        r.field.last().map_or(f64::NAN, |g| g.depth_m.mean),
     )?;
     let exceed: Vec<plot::ExceedanceSeries> = r
         .spacing

@@ -1,0 +1,122 @@
+//! `auger drill-ahead` end to end: a calibration in, the trade-off out (drill.json, drill.md,
+//! the figure), and bad input refused by name with nothing left that looks like a result.
+
+mod common;
+
+use common::{assert_ok, auger, failure_text};
+
+/// A calibration as `auger calibrate` writes it (values of its quick run).
+fn calibration(dir: &std::path::Path) -> std::path::PathBuf {
+    let path = dir.join("calibration.json");
+    let c = serde_json::json!({
+        "specific_energy_ratio": 0.8636,
+        "peak_axial_velocity_mm_s": 6.475,
+        "iterations": 4,
+        "field_steerability": 0.0288,
+        "field_group4_depth_m": 27.0,
+        "field_iterations": 3,
+        "field_cylinder_area_m2": 7.0e-6
+    });
+    std::fs::write(&path, c.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn drill_ahead_writes_the_tradeoff_of_each_spacing_against_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("drill");
+    let cal = calibration(dir.path());
+    let o = auger()
+        .args([
+            "drill-ahead",
+            "--backend",
+            "cpu",
+            "--holes",
+            "3",
+            "--max-sections",
+            "8",
+        ])
+        .args(["--duration", "0.6", "--spacings", "3,6", "--calibration"])
+        .arg(&cal)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_ok(&o);
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("drill.json")).unwrap()).unwrap();
+    let groups = v["groups"].as_array().unwrap();
+    assert_eq!(groups.len(), 3, "3 m, 6 m and none");
+    assert!(groups[2]["spacing_m"].is_null());
+    let rows = v["tradeoff"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for (row, group) in rows.iter().zip(groups) {
+        // The trade-off's depth is the group's, and its gain is paired against none's holes.
+        assert_eq!(row["depth_m"], group["depth_m"]);
+        let holes = v["holes"].as_array().unwrap();
+        let k = rows.iter().position(|r| r == row).unwrap();
+        let gains: Vec<f64> = holes[k]["holes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(holes[2]["holes"].as_array().unwrap())
+            .map(|(a, b)| a["depth_m"].as_f64().unwrap() - b["depth_m"].as_f64().unwrap())
+            .collect();
+        let mean = gains.iter().sum::<f64>() / gains.len() as f64;
+        assert!((row["gain_m"]["mean"].as_f64().unwrap() - mean).abs() < 1e-9);
+    }
+    let md = std::fs::read_to_string(out.join("drill.md")).unwrap();
+    assert!(md.contains("| 3 |") && md.contains("| 6 |"), "{md}");
+    assert!(out.join("depth_per_stabilizer.svg").exists());
+}
+
+#[test]
+fn drill_ahead_refuses_bad_input_by_name_and_leaves_no_stale_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("drill");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("drill.json"), "{}").unwrap();
+    let cal = calibration(dir.path());
+    let run = |extra: &[&str], cal: &std::path::Path| {
+        auger()
+            .args(["drill-ahead", "--backend", "cpu", "--calibration"])
+            .arg(cal)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--spacings", "4,-2"], &cal);
+    assert!(!o.status.success());
+    assert!(
+        failure_text(&o).contains("--spacings: -2"),
+        "{}",
+        failure_text(&o)
+    );
+    let o = run(&[], &dir.path().join("missing.json"));
+    assert!(!o.status.success());
+    assert!(
+        failure_text(&o).contains("--calibration"),
+        "{}",
+        failure_text(&o)
+    );
+    std::fs::write(&cal, "{\"specific_energy_ratio\": 1}").unwrap();
+    let o = run(&[], &cal);
+    assert!(
+        failure_text(&o).contains("not a calibration"),
+        "{}",
+        failure_text(&o)
+    );
+    let o = run(&["--holes", "0"], &calibration(dir.path()));
+    assert!(!o.status.success());
+    let text = failure_text(&o);
+    assert!(
+        text.contains("holes") && text.lines().count() <= 2,
+        "{text}"
+    );
+    assert!(
+        !out.join("drill.json").exists(),
+        "a stale drill.json survived a failed run"
+    );
+}
