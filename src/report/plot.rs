@@ -630,6 +630,46 @@ pub fn histogram(path: &Path, title: &str, x_desc: &str, binned: &Binned) -> Res
     })
 }
 
+/// The drill-ahead trade-off: mean reachable depth (with its 95 % interval) against spacing,
+/// no stabilizers' depth as a level line, and the depth each stabilizer buys.
+pub fn depth_tradeoff(
+    path: &Path,
+    rows: &[crate::drill::economy::Tradeoff],
+    none_depth_m: f64,
+) -> Result<()> {
+    let at = |f: &dyn Fn(&crate::drill::economy::Tradeoff) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|t| (t.spacing_m, f(t))).collect()
+    };
+    lines(
+        path,
+        "drill-ahead: reachable depth and what each stabilizer buys",
+        "stabilizer spacing (m)",
+        "m",
+        &[
+            (
+                "mean depth where the holes leave the seam (m)".into(),
+                at(&|t| t.depth_m.mean),
+            ),
+            (
+                "its 95 % interval, lower (m)".into(),
+                at(&|t| t.depth_m.ci95[0]),
+            ),
+            (
+                "its 95 % interval, upper (m)".into(),
+                at(&|t| t.depth_m.ci95[1]),
+            ),
+            (
+                format!("no stabilizers: {none_depth_m:.1} m"),
+                at(&|_| none_depth_m),
+            ),
+            (
+                "depth gained over none per stabilizer (m)".into(),
+                at(&|t| t.gain_per_stabilizer_m),
+            ),
+        ],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -784,44 +824,4 @@ mod tests {
             .count();
         assert!(wall >= 1, "the wall arc is drawn");
     }
-}
-
-/// The drill-ahead trade-off: mean reachable depth (with its 95 % interval) against spacing,
-/// no stabilizers' depth as a level line, and the depth each stabilizer buys.
-pub fn depth_tradeoff(
-    path: &Path,
-    rows: &[crate::drill::economy::Tradeoff],
-    none_depth_m: f64,
-) -> Result<()> {
-    let at = |f: &dyn Fn(&crate::drill::economy::Tradeoff) -> f64| -> Vec<(f64, f64)> {
-        rows.iter().map(|t| (t.spacing_m, f(t))).collect()
-    };
-    lines(
-        path,
-        "drill-ahead: reachable depth and what each stabilizer buys",
-        "stabilizer spacing (m)",
-        "m",
-        &[
-            (
-                "mean depth where the holes leave the seam (m)".into(),
-                at(&|t| t.depth_m.mean),
-            ),
-            (
-                "its 95 % interval, lower (m)".into(),
-                at(&|t| t.depth_m.ci95[0]),
-            ),
-            (
-                "its 95 % interval, upper (m)".into(),
-                at(&|t| t.depth_m.ci95[1]),
-            ),
-            (
-                format!("no stabilizers: {none_depth_m:.1} m"),
-                at(&|_| none_depth_m),
-            ),
-            (
-                "depth gained over none per stabilizer (m)".into(),
-                at(&|t| t.gain_per_stabilizer_m),
-            ),
-        ],
-    )
 }
