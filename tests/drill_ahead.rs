@@ -3,12 +3,12 @@
 //! solve, and a drill-ahead study is deterministic and independent of the thread count.
 
 use auger::backend::Engine;
-use auger::drill::steering::SteeringLaw;
-use auger::drill::{DrillAhead, HardnessField, Seam};
+use auger::drill::DrillAhead;
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::model::rod::RodMatrices;
 use auger::model::statics;
+use auger::reproduce::field::{drill_ahead, FieldModel};
 use auger::Params;
 
 #[test]
@@ -63,30 +63,18 @@ fn a_rod_forced_into_a_curved_hole_bends_to_its_curvature() {
     }
 }
 
+/// The field's stated setup (`reproduce::field::drill_ahead`), shortened.
 fn study(holes: u32) -> DrillAhead {
-    DrillAhead {
-        section_m: 1.5,
-        steps_per_section: 3,
+    let model = FieldModel {
         max_sections: 6,
         holes,
         duration_s: 0.6,
         settle_s: 0.3,
         seed: 11,
-        steering: SteeringLaw {
-            steerability: 0.05,
-            bit_length_m: 0.77,
-        },
-        seam: Seam {
-            dip_deg: 8.0,
-            thickness_low_m: 0.6,
-            thickness_high_m: 0.8,
-        },
-        hardness: HardnessField {
-            mean_f: 2.5,
-            relative_std: 0.15,
-            correlation_m: 3.0,
-        },
-    }
+    };
+    let mut s = drill_ahead(&model, 0.05);
+    s.steps_per_section = 3;
+    s
 }
 
 #[test]

@@ -511,6 +511,56 @@ fn a_stopping_sweep_on_the_gpu_stops_where_the_cpu_does() {
     }
 }
 
+/// A drill-ahead study on the GPU drills the CPU's holes: the same stops, depths within 1 %
+/// (each section's vibration means enter the steering, so the f32 agreement carries through).
+fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
+    use auger::reproduce::field::{field_rod, FieldModel};
+    let Some(gpu) = gpu_or_skip("drill_ahead_on_the_gpu_drills_the_cpus_holes") else {
+        return;
+    };
+    let model = FieldModel {
+        max_sections: 12,
+        holes: 3,
+        duration_s: 0.6,
+        settle_s: 0.3,
+        seed: 3,
+    };
+    let rod = field_rod(0.8631).unwrap();
+    let layouts = [Some(4.0), None];
+    let drill = |engine: &Engine| {
+        model
+            .drill(engine, rod.specific_energy_ratio, 0.5, &layouts, &|_| {})
+            .unwrap()
+    };
+    let cpu = drill(&Engine::cpu(0));
+    let gpu = drill(&Engine::Gpu(Box::new(gpu)));
+    let mut worst: f64 = 0.0;
+    for (a, b) in cpu.iter().zip(&gpu) {
+        for (x, y) in a.holes.iter().zip(&b.holes) {
+            // χ = 0.5 steers hard enough that every hole leaves the seam within the 18 m.
+            assert_eq!(x.stop, auger::drill::Stop::LeftSeam, "{:?} at {} m", x.stop, x.depth_m);
+            assert_eq!(x.stop, y.stop);
+            let diff = (x.depth_m - y.depth_m).abs();
+            worst = worst.max(diff / x.depth_m);
+            assert!(
+                diff <= 0.01 * x.depth_m + 1e-3,
+                "depth cpu {} gpu {}",
+                x.depth_m,
+                y.depth_m
+            );
+            for (p, q) in x.sections.iter().zip(&y.sections) {
+                let f = (p.feed_friction_n - q.feed_friction_n).abs();
+                assert!(f <= 1.0 || f <= RELATIVE_TOLERANCE * p.feed_friction_n.abs());
+            }
+        }
+    }
+    let depths: Vec<f64> = cpu
+        .iter()
+        .flat_map(|g| g.holes.iter().map(|h| h.depth_m))
+        .collect();
+    println!("drill-ahead: depths {depths:?}, worst relative difference {worst:.2e}");
+}
+
 /// A custom harness (libtest-mimic), so that without an adapter every test here reports as
 /// *ignored*, with the reason printed once, instead of passing vacuously. With
 /// AUGER_REQUIRE_GPU=1 (CI) they run anyway and fail in `gpu_or_skip`.
@@ -525,6 +575,10 @@ fn main() {
         );
     }
     let tests: &[(&str, fn())] = &[
+        (
+            "drill_ahead_on_the_gpu_drills_the_cpus_holes",
+            drill_ahead_on_the_gpu_drills_the_cpus_holes,
+        ),
         (
             "generator_gives_the_same_bits_on_both_sides",
             generator_gives_the_same_bits_on_both_sides,
