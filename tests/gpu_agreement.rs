@@ -538,7 +538,13 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
     for (a, b) in cpu.iter().zip(&gpu) {
         for (x, y) in a.holes.iter().zip(&b.holes) {
             // χ = 0.5 steers hard enough that every hole leaves the seam within the 18 m.
-            assert_eq!(x.stop, auger::drill::Stop::LeftSeam, "{:?} at {} m", x.stop, x.depth_m);
+            assert_eq!(
+                x.stop,
+                auger::drill::Stop::LeftSeam,
+                "{:?} at {} m",
+                x.stop,
+                x.depth_m
+            );
             assert_eq!(x.stop, y.stop);
             let diff = (x.depth_m - y.depth_m).abs();
             worst = worst.max(diff / x.depth_m);
