@@ -111,6 +111,10 @@ fn bad_drill_ahead_settings_are_refused_by_name() {
     let e = s.validate().unwrap_err().to_string();
     assert!(e.contains("steering.steerability"), "{e}");
     let mut s = study(1);
+    s.steps_per_section = 0;
+    let e = s.validate().unwrap_err().to_string();
+    assert!(e.contains("steps_per_section"), "{e}");
+    let mut s = study(1);
     s.seam.thickness_low_m = 0.5;
     s.seam.thickness_high_m = 0.52;
     let rod = Params::paper();

@@ -217,6 +217,16 @@ impl DrillAhead {
                 "must be ≥ seam.thickness_low_m",
             ));
         }
+        if !self.seam.dip_deg.is_finite() || self.seam.dip_deg.abs() >= 90.0 {
+            return Err(Error::invalid(
+                "seam.dip_deg",
+                self.seam.dip_deg,
+                "must be a finite angle under 90°",
+            ));
+        }
+        if self.steps_per_section == 0 {
+            return Err(Error::invalid("steps_per_section", 0, "must be ≥ 1"));
+        }
         if self.max_sections == 0 || self.holes == 0 {
             return Err(Error::invalid(
                 "max_sections / holes",
