@@ -227,6 +227,14 @@ impl DrillAhead {
         if self.steps_per_section == 0 {
             return Err(Error::invalid("steps_per_section", 0, "must be ≥ 1"));
         }
+        // Each section's run keys its pick perturbations by hole·1000 + section (u32).
+        if self.max_sections >= 1000 || self.holes > 4_000_000 {
+            return Err(Error::invalid(
+                "max_sections / holes",
+                format!("{} / {}", self.max_sections, self.holes),
+                "must be under 1000 sections and at most 4 000 000 holes",
+            ));
+        }
         if self.max_sections == 0 || self.holes == 0 {
             return Err(Error::invalid(
                 "max_sections / holes",
@@ -297,7 +305,7 @@ impl DrillAhead {
                 stop: None,
             })
             .collect();
-        for d in &mut all {
+        for d in &all {
             if d.clearance_m <= 0.0 {
                 return Err(Error::invalid(
                     "seam.thickness_low_m",
@@ -330,12 +338,12 @@ impl DrillAhead {
                 }));
             }
             let observed = engine.run_in_holes(&tables, &params, &holes, &|_| {})?;
-            let mut stepping: Vec<(&mut Drilling, &crate::observe::Observables)> = vec![];
-            let mut rest = all.iter_mut().enumerate().collect::<Vec<_>>();
-            rest.retain(|(j, _)| drilling.contains(j));
-            for ((_, d), o) in rest.into_iter().zip(&observed) {
-                stepping.push((d, o));
-            }
+            // The holes still drilling, in the order they were run.
+            let mut stepping: Vec<(&mut Drilling, &crate::observe::Observables)> = all
+                .iter_mut()
+                .filter(|d| d.stop.is_none())
+                .zip(&observed)
+                .collect();
             stepping
                 .par_iter_mut()
                 .try_for_each(|(d, o)| -> Result<()> {
