@@ -124,3 +124,43 @@ fn bad_drill_ahead_settings_are_refused_by_name() {
         .to_string();
     assert!(e.contains("seam"), "{e}");
 }
+
+#[test]
+fn each_rod_runs_in_its_own_hole_whatever_batch_it_lands_in() {
+    // 40 rods, each in a hole of its own curvature: spread over several CPU batches, each
+    // gives the bits it gives alone, so the holes follow their instances through the batching.
+    let mut p = Params::paper();
+    p.length_m = 12.0;
+    p.cells = 10;
+    p.measure_points_m = vec![6.0];
+    p.duration_s = 0.3;
+    p.settle_s = 0.1;
+    let tables = auger::setup::Tables::<f32>::new(&p);
+    let params: Vec<InstanceParams> = (0..40).map(|k| InstanceParams::new(&p, 9, k)).collect();
+    let holes: Vec<HoleShape> = (0..40)
+        .map(|k| {
+            let kappa = (k as f64 - 20.0) * 2e-4;
+            HoleShape::along(&tables.rod.node_y, |y| {
+                (0.3 * kappa * y * y, 0.5 * kappa * y * y)
+            })
+        })
+        .collect();
+    assert!(
+        auger::backend::engine::cpu_lanes(40, 2) < 40,
+        "one batch would test nothing"
+    );
+    let together = Engine::cpu(2)
+        .run_in_holes(&tables, &params, &holes, &|_| {})
+        .unwrap();
+    for k in [0usize, 17, 39] {
+        let alone = Engine::cpu(1)
+            .run_in_holes(&tables, &params[k..k + 1], &holes[k..k + 1], &|_| {})
+            .unwrap();
+        assert_eq!(alone[0], together[k], "rod {k}");
+    }
+    // And the holes matter: the straightest and the most curved differ.
+    assert_ne!(
+        together[20].mean_bit_tilt_z_mrad,
+        together[39].mean_bit_tilt_z_mrad
+    );
+}

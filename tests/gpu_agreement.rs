@@ -148,6 +148,24 @@ fn gpu_and_cpu_agree_on_every_observable() {
     let run = gpu
         .run_in_holes(&tables, &params, &holes, &RunOptions::default(), &|_| {})
         .unwrap();
+    // Batches of 4 lanes carry each rod's hole with it: the same bits as one batch.
+    let small = gpu
+        .run_in_holes(
+            &tables,
+            &params,
+            &holes,
+            &RunOptions {
+                max_lanes: Some(4),
+                ..Default::default()
+            },
+            &|_| {},
+        )
+        .unwrap();
+    assert!(small.batches > 1);
+    assert_eq!(
+        small.observables, run.observables,
+        "batches of 4 against one"
+    );
     // The curved holes are felt: each curved case differs from the same rod in a straight hole
     // by far more than the tolerance in some observables, so agreeing there tests the wall.
     let straight = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
