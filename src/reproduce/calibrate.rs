@@ -110,14 +110,19 @@ pub fn fit_cutting_scale(engine: &Engine, duration_s: f64, log: &Log) -> Result<
     ))
 }
 
+/// The drill-ahead model's fit on group 4.
+pub struct FieldFit {
+    pub steerability: f64,
+    pub group4_depth_m: f64,
+    pub runs: usize,
+    pub cylinder_area_m2: f64,
+    /// Group 4's holes at the fitted χ.
+    pub group4: DrillGroup,
+}
+
 /// Fits χ so that group 4's holes (no stabilizers) leave the seam at 27 m on average (to 1 %),
-/// then the cylinder's area from their friction rise; returns (χ, depth, runs, area, group 4).
-pub fn fit_field(
-    engine: &Engine,
-    model: &FieldModel,
-    ratio: f64,
-    log: &Log,
-) -> Result<(f64, f64, usize, f64, DrillGroup)> {
+/// then the cylinder's area from their friction rise.
+pub fn fit_field(engine: &Engine, model: &FieldModel, ratio: f64, log: &Log) -> Result<FieldFit> {
     let target = paper::FIELD_DEPTH_M[3];
     let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
         let group = model.drill(engine, ratio, chi, &[None], &|_| {})?.remove(0);
@@ -129,7 +134,7 @@ pub fn fit_field(
     };
     // The hole's curvature is proportional to χ and its exit depth to about κ^(−1/2).
     let mut x0: f64 = 0.03;
-    let (mut y0, mut g0) = run(x0, 1)?;
+    let (mut y0, _) = run(x0, 1)?;
     let mut x1 = x0 * (y0 / target).powi(2);
     let (mut y1, mut g1) = run(x1, 2)?;
     let mut runs = 2;
@@ -143,12 +148,11 @@ pub fn fit_field(
         let x2 = (x1.ln() + (target.ln() - y1.ln()) / slope)
             .exp()
             .clamp(1e-5, 10.0);
-        (x0, y0, g0) = (x1, y1, g1);
+        (x0, y0) = (x1, y1);
         x1 = x2;
         runs += 1;
         (y1, g1) = run(x1, runs)?;
     }
-    let _ = g0;
     if (y1 / target - 1.0).abs() > 0.03 {
         return Err(Error::invalid(
             "field_steerability",
@@ -164,8 +168,13 @@ pub fn fit_field(
             "group 4's wall friction does not rise from the first section to the stop",
         ));
     }
-    let area = rise / (paper::FIELD_INCREMENT_MPA[3] * 1e6);
-    Ok((x1, y1, runs, area, g1))
+    Ok(FieldFit {
+        steerability: x1,
+        group4_depth_m: y1,
+        runs,
+        cylinder_area_m2: rise / (paper::FIELD_INCREMENT_MPA[3] * 1e6),
+        group4: g1,
+    })
 }
 
 /// Runs both calibrations; also returns group 4's holes at the calibrated χ.
@@ -178,17 +187,17 @@ pub fn calibrate(
     log("calibrating the cutting law on the f = 4.65 peak axial velocity");
     let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s, log)?;
     log(&format!(
-        "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); field runs"
+        "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); drill-ahead calibration on group 4"
     ));
-    let (chi, depth, runs, area, group4) = fit_field(engine, model, ratio, log)?;
+    let fit = fit_field(engine, model, ratio, log)?;
     let calibration = Calibration {
         specific_energy_ratio: ratio,
         peak_axial_velocity_mm_s: peak,
         iterations,
-        field_steerability: chi,
-        field_group4_depth_m: depth,
-        field_iterations: runs,
-        field_cylinder_area_m2: area,
+        field_steerability: fit.steerability,
+        field_group4_depth_m: fit.group4_depth_m,
+        field_iterations: fit.runs,
+        field_cylinder_area_m2: fit.cylinder_area_m2,
     };
-    Ok((calibration, group4))
+    Ok((calibration, fit.group4))
 }
