@@ -533,14 +533,14 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         ));
     }
     let names = ["every 4 m", "every 6 m", "every 8 m", "none"];
+    // A group with holes still in the seam at the last section has only a lower bound.
+    let depth = |g: &FieldPrediction| (g.censored == 0).then_some(g.depth_m.mean);
     for (k, g) in field.iter().enumerate() {
         let role = if k == 3 { "calibrated" } else { "predicted" };
-        // A group with holes still in the seam at the last section has only a lower bound.
-        let depth = (g.censored == 0).then_some(g.depth_m.mean);
         rows.push(row(
             format!("field depth, stabilizers {} (m)", names[k]),
             paper::FIELD_DEPTH_M[k],
-            depth,
+            depth(g),
             role,
         ));
         rows.push(row(
@@ -550,7 +550,6 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
             role,
         ));
     }
-    let depth = |g: &FieldPrediction| (g.censored == 0).then_some(g.depth_m.mean);
     let ratio_depth = match (depth(&field[0]), depth(&field[3])) {
         (Some(a), Some(b)) => Some(a / b),
         _ => None,
