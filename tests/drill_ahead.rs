@@ -3,7 +3,7 @@
 //! solve, and a drill-ahead study is deterministic and independent of the thread count.
 
 use auger::backend::Engine;
-use auger::drill::DrillAhead;
+use auger::drill::{DrillAhead, HoleCourse};
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::model::rod::RodMatrices;
@@ -71,6 +71,7 @@ fn study(holes: u32) -> DrillAhead {
         duration_s: 0.6,
         settle_s: 0.3,
         seed: 11,
+        course: Default::default(),
     };
     let mut s = drill_ahead(&model, 0.05);
     s.steps_per_section = 3;
@@ -163,4 +164,36 @@ fn each_rod_runs_in_its_own_hole_whatever_batch_it_lands_in() {
         together[20].mean_bit_tilt_z_mrad,
         together[39].mean_bit_tilt_z_mrad
     );
+}
+
+#[test]
+fn an_up_dip_hole_lifts_the_rods_weight_along_its_incline() {
+    // Up the 8° dip the feed lifts the rod and bit: each section's weight along the hole is
+    // the engine's own axial gravity loads summed over the rod's nodes (their masses, the
+    // bit's too), and a level hole along the strike has none.
+    let rod = Params::paper();
+    let mut up = study(2);
+    up.seam.course = HoleCourse::UpDip;
+    let groups = up.run(&Engine::cpu(0), &rod, &[None], &|_| {}).unwrap();
+    for hole in &groups[0].holes {
+        for s in &hole.sections {
+            let p = up.rod(&rod, s.rod_length_m).unwrap();
+            assert_eq!(p.incline_deg, 8.0);
+            let (_, axial) = statics::gravity_loads(&p, &RodMatrices::new(&p));
+            let lifted: f64 = -axial.iter().sum::<f64>();
+            assert!(
+                (s.weight_along_n - lifted).abs() < 1e-9 * lifted,
+                "{} N against the engine's {lifted} N at {} m",
+                s.weight_along_n,
+                s.rod_length_m
+            );
+        }
+    }
+    let level = study(1)
+        .run(&Engine::cpu(0), &rod, &[None], &|_| {})
+        .unwrap();
+    assert!(level[0].holes[0]
+        .sections
+        .iter()
+        .all(|s| s.weight_along_n == 0.0));
 }

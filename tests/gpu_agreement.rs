@@ -542,6 +542,7 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
         duration_s: 0.6,
         settle_s: 0.3,
         seed: 3,
+        course: Default::default(),
     };
     let rod = field_rod(0.8631).unwrap();
     let layouts = [Some(4.0), None];

@@ -78,6 +78,8 @@ pub fn run(a: DrillArgs) -> Result<()> {
         duration_s: a.duration,
         settle_s: 0.5 * a.duration,
         seed: a.seed,
+        // The course the steerability was fitted with.
+        course: calibration.field_hole_course,
     };
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use auger::backend::BackendChoice;
+use auger::drill::HoleCourse;
 
 use auger::reproduce::{self, calibrate, report, ReproduceConfig};
 
@@ -17,6 +18,10 @@ pub struct StudyArgs {
     /// A reduced run (shorter cases, fewer rods), as the test runs it.
     #[arg(long)]
     pub quick: bool,
+    /// The field holes' course in the 8° seam: strike (level, the default) or up-dip (rising
+    /// at the seam's incline, as MODEL.md reads the field experiment).
+    #[arg(long, default_value = "strike")]
+    pub hole_course: HoleCourse,
 }
 
 #[derive(clap::Args, Debug)]
@@ -37,18 +42,20 @@ pub struct CalibrateArgs {
     pub study: StudyArgs,
 }
 
-fn config(quick: bool) -> ReproduceConfig {
-    if quick {
+fn config(study: &StudyArgs) -> ReproduceConfig {
+    let mut cfg = if study.quick {
         ReproduceConfig::quick()
     } else {
         ReproduceConfig::full()
-    }
+    };
+    cfg.field.course = study.hole_course;
+    cfg
 }
 
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let (out, study) = (a.out.as_path(), &a.study);
     let engine = super::engine(study.backend, 0)?;
-    let cfg = config(study.quick);
+    let cfg = config(study);
     let r = reproduce::reproduce(&engine, &cfg, &|s| eprintln!("{s}"))?;
     report::write(out, &r)?;
     println!("{}", report::markdown(&r));
@@ -59,7 +66,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
 pub fn calibrate(a: CalibrateArgs) -> Result<()> {
     let (out, study) = (a.out.as_path(), &a.study);
     let engine = super::engine(study.backend, 0)?;
-    let cfg = config(study.quick);
+    let cfg = config(study);
     let (c, _) = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s, &|s| eprintln!("{s}"))?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         auger::report::atomic::ensure_dir(dir)?;
@@ -70,8 +77,12 @@ pub fn calibrate(a: CalibrateArgs) -> Result<()> {
         c.specific_energy_ratio, c.peak_axial_velocity_mm_s, c.iterations
     );
     println!(
-        "field: steerability {:.5} (group 4 leaves the seam at {:.2} m, paper 27; {} runs), cylinder area {:.3e} m² (group 4's friction rise reads 7 MPa)",
-        c.field_steerability, c.field_group4_depth_m, c.field_iterations, c.field_cylinder_area_m2
+        "field: steerability {:.5} (group 4 leaves the seam at {:.2} m, paper 27; {} runs), cylinder area {:.3e} m² (group 4's feed-force rise reads 7 MPa; holes along the {})",
+        c.field_steerability,
+        c.field_group4_depth_m,
+        c.field_iterations,
+        c.field_cylinder_area_m2,
+        c.field_hole_course
     );
     println!("wrote {}", out.display());
     Ok(())

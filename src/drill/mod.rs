@@ -37,11 +37,47 @@ use crate::Params;
 use path::HolePath;
 use steering::SteeringLaw;
 
-/// The seam the holes run along.
+/// Which way the holes run in the seam.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HoleCourse {
+    /// Level, along the seam's strike: the dip tilts the seam across the hole, and the rod's
+    /// weight has no part along its axis.
+    #[default]
+    Strike,
+    /// Up the seam's dip (MODEL.md's reading: the hole rises at the seam's incline): the seam's
+    /// plane holds the hole's sideways direction, so only the vertical-plane deviation leaves
+    /// it, and the feed also lifts the rod's weight along the incline.
+    UpDip,
+}
+
+impl std::fmt::Display for HoleCourse {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HoleCourse::Strike => "strike",
+            HoleCourse::UpDip => "up-dip",
+        })
+    }
+}
+
+impl std::str::FromStr for HoleCourse {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<Self, String> {
+        match text {
+            "strike" => Ok(HoleCourse::Strike),
+            "up-dip" => Ok(HoleCourse::UpDip),
+            _ => Err("expected strike or up-dip".into()),
+        }
+    }
+}
+
+/// The seam the holes run in.
 #[derive(Clone, Debug, Serialize)]
 pub struct Seam {
-    /// The seam's dip across the hole (the hole runs along its strike).
+    /// The seam's dip.
     pub dip_deg: f64,
+    pub course: HoleCourse,
     /// Each hole's seam thickness is uniform in [low, high] (m).
     pub thickness_low_m: f64,
     pub thickness_high_m: f64,
@@ -97,6 +133,8 @@ pub struct Section {
     pub hardness_f: f64,
     pub weight_on_bit_n: f64,
     pub feed_friction_n: f64,
+    /// The rod's and bit's weight along an inclined hole's axis, which the feed lifts (N).
+    pub weight_along_n: f64,
     /// The bit's side force on the face (x, z) and its tilt from the hole's axis (rad).
     pub side_force_n: [f64; 2],
     pub tilt_rad: [f64; 2],
@@ -105,9 +143,10 @@ pub struct Section {
 }
 
 impl Section {
-    /// The feed cylinder's load: the bit's weight and the wall's axial friction.
+    /// The feed cylinder's load: the bit's weight, the wall's axial friction and, in an inclined
+    /// hole, the rod's weight along it.
     pub fn feed_force_n(&self) -> f64 {
-        self.weight_on_bit_n + self.feed_friction_n
+        self.weight_on_bit_n + self.feed_friction_n + self.weight_along_n
     }
 }
 
@@ -136,13 +175,14 @@ impl DrilledHole {
         self.stop != Stop::Diverged
     }
 
-    /// The wall friction's rise from the first section to the last (N): the feed force's
-    /// trend with depth, which the pressure gauge's increment reads. The weight on bit varies
-    /// with the coal along the hole (a stationary field) and has no trend, so it is left out of
-    /// the rise rather than let one section's coal set it.
-    pub fn friction_rise_n(&self) -> f64 {
+    /// The feed force's rise from the first section to the last (N), which the pressure gauge's
+    /// increment reads: the wall friction's and the weight along the hole's. The weight on bit
+    /// varies with the coal along the hole (a stationary field) and has no trend, so it is left
+    /// out of the rise rather than let one section's coal set it.
+    pub fn feed_rise_n(&self) -> f64 {
+        let trend = |s: &Section| s.feed_friction_n + s.weight_along_n;
         match (self.sections.first(), self.sections.last()) {
-            (Some(a), Some(b)) => b.feed_friction_n - a.feed_friction_n,
+            (Some(a), Some(b)) => trend(b) - trend(a),
             _ => f64::NAN,
         }
     }
@@ -177,14 +217,9 @@ impl DrillGroup {
         self.holes.len() - self.counted().count()
     }
 
-    /// The wall friction's rise to the stop over the counted holes (N).
-    pub fn friction_rise(&self) -> Summary {
-        summarise(
-            &self
-                .counted()
-                .map(|h| h.friction_rise_n())
-                .collect::<Vec<_>>(),
-        )
+    /// The feed force's rise to the stop over the counted holes (N).
+    pub fn feed_rise(&self) -> Summary {
+        summarise(&self.counted().map(|h| h.feed_rise_n()).collect::<Vec<_>>())
     }
 }
 
@@ -283,7 +318,11 @@ impl DrillAhead {
         log: &dyn Fn(&str),
     ) -> Result<Vec<DrillGroup>> {
         self.validate()?;
-        let dip = self.seam.dip_deg.to_radians();
+        // The angle the seam's plane makes with the hole's sideways direction.
+        let dip = match self.seam.course {
+            HoleCourse::Strike => self.seam.dip_deg.to_radians(),
+            HoleCourse::UpDip => 0.0,
+        };
         struct Drilling {
             group: usize,
             hole: u32,
@@ -357,6 +396,9 @@ impl DrillAhead {
                     ];
                     let hardness = d.hardness[k as usize - 1];
                     let spacing = spacings_m[d.group];
+                    let weight_along = (p.mass_per_m() * p.length_m + p.bit_mass_kg)
+                        * p.gravity_m_s2
+                        * p.incline_deg.to_radians().sin();
                     for step in 0..self.steps_per_section {
                         let at = depth + step as f64 * step_m;
                         let bit =
@@ -368,6 +410,7 @@ impl DrillAhead {
                                 hardness_f: hardness,
                                 weight_on_bit_n: bit.weight_n,
                                 feed_friction_n: o.mean_feed_friction_n,
+                                weight_along_n: weight_along,
                                 side_force_n: bit.side_force_n,
                                 tilt_rad: bit.tilt_rad,
                                 curvature_per_m: bit.curvature_per_m,
@@ -420,6 +463,10 @@ impl DrillAhead {
         p.measure_points_m = vec![0.5 * length_m];
         p.stabilizer_spacing_m = None;
         p.stabilizer_positions_m = None;
+        p.incline_deg = match self.seam.course {
+            HoleCourse::Strike => 0.0,
+            HoleCourse::UpDip => self.seam.dip_deg,
+        };
         p.hardness_f = self.hardness.mean_f;
         p.duration_s = self.duration_s;
         p.settle_s = self.settle_s;

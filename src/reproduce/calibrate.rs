@@ -7,12 +7,12 @@
 //! 2. The drill-ahead field model to group 4 of Table 3 (no stabilizers) alone: the bit's
 //!    lateral steerability χ so that group 4's holes leave the seam at 27 m on average (secant
 //!    iterations on log depth against log χ), and the feed cylinder's area so that their mean
-//!    friction rise reads group 4's 7 MPa increment. See `field.rs`.
+//!    feed-force rise reads group 4's 7 MPa increment. See `field.rs`.
 
 use serde::{Deserialize, Serialize};
 
 use crate::backend::Engine;
-use crate::drill::DrillGroup;
+use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::{Error, Result};
 use crate::reproduce::field::FieldModel;
 use crate::reproduce::{paper, Log};
@@ -32,6 +32,9 @@ pub struct Calibration {
     pub field_iterations: usize,
     /// The feed cylinder's effective area (m²).
     pub field_cylinder_area_m2: f64,
+    /// The holes' course in the seam the field model was fitted with.
+    #[serde(default)]
+    pub field_hole_course: HoleCourse,
 }
 
 /// The deterministic case of §3 at hardness `f`: the paper preset, 10 s (or `duration`), seed 1.
@@ -121,7 +124,7 @@ pub struct FieldFit {
 }
 
 /// Fits χ so that group 4's holes (no stabilizers) leave the seam at 27 m on average (to 1 %),
-/// then the cylinder's area from their friction rise.
+/// then the cylinder's area from their feed-force rise.
 pub fn fit_field(engine: &Engine, model: &FieldModel, ratio: f64, log: &Log) -> Result<FieldFit> {
     let target = paper::FIELD_DEPTH_M[3];
     let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
@@ -160,12 +163,12 @@ pub fn fit_field(engine: &Engine, model: &FieldModel, ratio: f64, log: &Log) -> 
             &format!("calibration did not converge: group 4 depth {y1:.2} m against {target} m"),
         ));
     }
-    let rise = g1.friction_rise().mean;
+    let rise = g1.feed_rise().mean;
     if !(rise.is_finite() && rise > 0.0) {
         return Err(Error::invalid(
             "field_cylinder_area_m2",
             rise,
-            "group 4's wall friction does not rise from the first section to the stop",
+            "group 4's feed force does not rise from the first section to the stop",
         ));
     }
     Ok(FieldFit {
@@ -198,6 +201,7 @@ pub fn calibrate(
         field_group4_depth_m: fit.group4_depth_m,
         field_iterations: fit.runs,
         field_cylinder_area_m2: fit.cylinder_area_m2,
+        field_hole_course: model.course,
     };
     Ok((calibration, fit.group4))
 }

@@ -2,7 +2,7 @@
 //! drilled section by section with its stabilizer layout, each section's rod simulated in the
 //! hole drilled so far, and a hole stops where it leaves the seam. The bit's lateral
 //! steerability χ is fitted so that group 4 (no stabilizers) reaches its 27 m on average, and
-//! the feed cylinder's area so that group 4's friction rise reads its 7 MPa (`calibrate.rs`);
+//! the feed cylinder's area so that group 4's feed-force rise reads its 7 MPa (`calibrate.rs`);
 //! groups 1–3's depths and increments are predictions, each with a Monte Carlo interval over
 //! its holes.
 
@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::analysis::stats::Summary;
 use crate::backend::Engine;
 use crate::drill::steering::SteeringLaw;
-use crate::drill::{DrillAhead, DrillGroup, HardnessField, Seam};
+use crate::drill::{DrillAhead, DrillGroup, HardnessField, HoleCourse, Seam};
 use crate::error::Result;
 use crate::reproduce::{paper, Log};
 use crate::Params;
@@ -27,6 +27,8 @@ pub struct FieldModel {
     pub duration_s: f64,
     pub settle_s: f64,
     pub seed: u64,
+    /// Along the seam's strike (the default) or up its dip.
+    pub course: HoleCourse,
 }
 
 /// The field's stated physical values (not fitted): the paper's seam (8° dip, 0.6–0.8 m thick)
@@ -47,6 +49,7 @@ pub fn drill_ahead(m: &FieldModel, steerability: f64) -> DrillAhead {
         },
         seam: Seam {
             dip_deg: 8.0,
+            course: m.course,
             thickness_low_m: 0.6,
             thickness_high_m: 0.8,
         },
@@ -58,11 +61,10 @@ pub fn drill_ahead(m: &FieldModel, steerability: f64) -> DrillAhead {
     }
 }
 
-/// The field's rod: the paper preset with the calibrated cutting law; its holes run level along
-/// the seam's strike, so the seam's dip tilts the seam (`Seam::dip_deg`), not the rod's axis.
+/// The field's rod: the paper preset with the calibrated cutting law (the drill-ahead model sets
+/// its incline from the holes' course).
 pub fn field_rod(specific_energy_ratio: f64) -> Result<Params> {
     let mut p = Params::paper();
-    p.incline_deg = 0.0;
     p.hardness_f = paper::FIELD_HARDNESS;
     p.specific_energy_ratio = specific_energy_ratio;
     p.validate()?;
@@ -122,22 +124,22 @@ pub struct FieldPrediction {
     /// Holes still in the seam at the last section, and holes whose run diverged (left out).
     pub censored: usize,
     pub diverged: usize,
-    /// The wall friction's rise from the first section to the stop (N) and the drilling
+    /// The feed force's rise from the first section to the stop (N) and the drilling
     /// pressure's increment it gives on the calibrated cylinder (MPa).
-    pub friction_rise_n: Estimate,
+    pub feed_rise_n: Estimate,
     pub pressure_increment_mpa: Estimate,
 }
 
 /// Group `g`'s prediction on a cylinder of `area_m2`.
 pub fn predict(g: &DrillGroup, area_m2: f64) -> FieldPrediction {
-    let rise = Estimate::of(&g.friction_rise());
+    let rise = Estimate::of(&g.feed_rise());
     FieldPrediction {
         spacing_m: g.spacing_m,
         depth_m: Estimate::of(&g.depth()),
         holes: g.holes.len(),
         censored: g.censored(),
         diverged: g.diverged(),
-        friction_rise_n: rise,
+        feed_rise_n: rise,
         pressure_increment_mpa: rise.scaled(1e-6 / area_m2),
     }
 }

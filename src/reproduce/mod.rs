@@ -13,7 +13,7 @@ use crate::analysis::fit::ExpFit;
 use crate::analysis::stats::{summarise, Summary};
 use crate::backend::Engine;
 use crate::drill::economy::{tradeoff, Tradeoff};
-use crate::drill::DrillGroup;
+use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::Result;
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
@@ -78,6 +78,7 @@ impl ReproduceConfig {
                 duration_s: 2.0,
                 settle_s: 1.0,
                 seed: 4,
+                course: HoleCourse::Strike,
             },
             tradeoff_spacings_m: vec![2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0],
         }

@@ -53,7 +53,7 @@ pub fn markdown(r: &Report) -> String {
     );
     let _ = writeln!(
         m,
-        "| field: the feed cylinder's area | group 4's friction rise reads its 7 MPa | {:.3e} m² |\n",
+        "| field: the feed cylinder's area | group 4's feed-force rise reads its 7 MPa | {:.3e} m² |\n",
         c.field_cylinder_area_m2
     );
     let _ = writeln!(m, "## Every comparison\n");
@@ -164,11 +164,15 @@ pub fn markdown(r: &Report) -> String {
     }
     let _ = writeln!(
         m,
-        "\n## §4 field experiment (f = 2.5, horizontal holes in an 8° seam)\n"
+        "\n## §4 field experiment (f = 2.5, 8° seam, holes along its {})\n",
+        match r.config.field.course {
+            crate::drill::HoleCourse::Strike => "strike, level",
+            crate::drill::HoleCourse::UpDip => "dip, rising at 8°",
+        }
     );
     let _ = writeln!(
         m,
-        "| stabilizers | depth (m), 95 % interval | paper | friction rise (N) | pressure increment (MPa), 95 % interval | paper | holes (still in seam, diverged) |\n| --- | --- | --- | --- | --- | --- | --- |"
+        "| stabilizers | depth (m), 95 % interval | paper | feed-force rise (N) | pressure increment (MPa), 95 % interval | paper | holes (still in seam, diverged) |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
     let ci = |e: &crate::reproduce::field::Estimate, d: usize| {
         format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.ci95[0], e.ci95[1])
@@ -180,7 +184,7 @@ pub fn markdown(r: &Report) -> String {
             spacing_label(g.spacing_m),
             ci(&g.depth_m, 1),
             paper::FIELD_DEPTH_M[k],
-            g.friction_rise_n.mean,
+            g.feed_rise_n.mean,
             ci(&g.pressure_increment_mpa, 2),
             paper::FIELD_INCREMENT_MPA[k],
             g.holes,
