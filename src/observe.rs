@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Sample {
     pub time_s: f64,
-    /// Per measure point: x, z (absolute, m), radius about the static position (m), axial
-    /// vibration velocity (m/s).
+    /// Per measure point: x, z (m, from the straight hole's axis: time series are recorded in
+    /// straight holes only, `Engine::run_in_holes` records none), radius about the static
+    /// position (m), axial vibration velocity (m/s).
     pub points: Vec<[f64; 4]>,
     pub bit_speed_ratio: f64,
 }
