@@ -120,3 +120,44 @@ fn drill_ahead_refuses_bad_input_by_name_and_leaves_no_stale_result() {
         "a stale drill.json survived a failed run"
     );
 }
+
+#[test]
+fn drill_ahead_runs_the_calibrations_run_length_unless_told_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("calibration.json");
+    let mut c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(calibration(dir.path())).unwrap()).unwrap();
+    c["field_duration_s"] = serde_json::json!(0.6);
+    std::fs::write(&cal, c.to_string()).unwrap();
+    let run = |extra: &[&str]| {
+        let out = dir.path().join("drill");
+        let o = auger()
+            .args([
+                "drill-ahead",
+                "--backend",
+                "cpu",
+                "--holes",
+                "2",
+                "--max-sections",
+                "3",
+            ])
+            .args(["--spacings", "4", "--calibration"])
+            .arg(&cal)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_ok(&o);
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("drill.json")).unwrap()).unwrap();
+        (v, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (v, err) = run(&[]);
+    assert_eq!(v["model"]["duration_s"], 0.6);
+    assert!(!err.contains("note:"), "{err}");
+    let (v, err) = run(&["--duration", "0.4", "--set", "stabilizer_oversize_m=0.03"]);
+    assert_eq!(v["model"]["duration_s"], 0.4);
+    assert_eq!(v["rod"]["stabilizer_oversize_m"], 0.03);
+    assert!(err.contains("note: --duration 0.4 s"), "{err}");
+}

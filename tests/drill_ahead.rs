@@ -71,11 +71,10 @@ fn study(holes: u32) -> DrillAhead {
         duration_s: 0.6,
         settle_s: 0.3,
         seed: 11,
+        steps_per_section: 3,
         course: Default::default(),
     };
-    let mut s = drill_ahead(&model, 0.05);
-    s.steps_per_section = 3;
-    s
+    drill_ahead(&model, 0.05)
 }
 
 #[test]

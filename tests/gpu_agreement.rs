@@ -542,15 +542,12 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
         duration_s: 0.6,
         settle_s: 0.3,
         seed: 3,
+        steps_per_section: 6,
         course: Default::default(),
     };
     let rod = field_rod(0.8631).unwrap();
     let layouts = [Some(4.0), None];
-    let drill = |engine: &Engine| {
-        model
-            .drill(engine, rod.specific_energy_ratio, 0.5, &layouts, &|_| {})
-            .unwrap()
-    };
+    let drill = |engine: &Engine| model.drill(engine, &rod, 0.5, &layouts, &|_| {}).unwrap();
     let cpu = drill(&Engine::cpu(0));
     let gpu = drill(&Engine::Gpu(Box::new(gpu)));
     let mut worst: f64 = 0.0;

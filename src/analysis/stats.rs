@@ -102,6 +102,41 @@ pub fn summarise(values: &[f64]) -> Summary {
     summary_from(n, mean, deviations, &|i| sorted[i])
 }
 
+/// A Monte Carlo mean with its 95 % interval: mean ± 1.96 standard errors (the normal
+/// approximation).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MeanCi {
+    pub mean: f64,
+    pub ci95: [f64; 2],
+}
+
+impl MeanCi {
+    pub fn of(s: &Summary) -> Self {
+        let half = 1.96 * s.mean_se;
+        MeanCi {
+            mean: s.mean,
+            ci95: [s.mean - half, s.mean + half],
+        }
+    }
+
+    /// Mean and interval times `k`.
+    pub fn scaled(self, k: f64) -> Self {
+        MeanCi {
+            mean: self.mean * k,
+            ci95: [self.ci95[0] * k, self.ci95[1] * k],
+        }
+    }
+
+    /// "mean [low, high]" to `digits` decimals.
+    pub fn text(&self, digits: usize) -> String {
+        let d = digits;
+        format!(
+            "{:.d$} [{:.d$}, {:.d$}]",
+            self.mean, self.ci95[0], self.ci95[1]
+        )
+    }
+}
+
 /// Wilson score interval (95 %) for k successes in n trials.
 pub fn wilson95(k: u64, n: u64) -> [f64; 2] {
     wilson_z(k, n, 1.959_963_984_540_054)

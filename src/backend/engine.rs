@@ -229,10 +229,7 @@ fn run_cpu(
             .par_chunks(lanes)
             .enumerate()
             .map(|(b, chunk)| {
-                let first = b * lanes;
-                let holes = holes
-                    .get(first..holes.len().min(first + chunk.len()))
-                    .unwrap_or(&[]);
+                let holes = HoleShape::batch(holes, b * lanes, chunk.len());
                 let mut batch = Batch::in_holes(tables, chunk.to_vec(), holes);
                 batch.run_with(tables.steps, |_| {});
                 let n = chunk.len() as u64;

@@ -12,7 +12,8 @@ use auger::drill::DrillGroup;
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, plot};
 use auger::reproduce::calibrate::Calibration;
-use auger::reproduce::field::{predict, FieldModel, FieldPrediction};
+use auger::reproduce::field::{field_rod, predict, FieldModel, FieldPrediction};
+use auger::reproduce::paper;
 
 #[derive(clap::Args, Debug)]
 pub struct DrillArgs {
@@ -30,9 +31,17 @@ pub struct DrillArgs {
     /// At most this many 1.5 m sections per hole.
     #[arg(long, default_value_t = 40)]
     pub max_sections: u32,
-    /// Each section's vibration run (s), of which the first half settles.
-    #[arg(long, default_value_t = 2.0)]
-    pub duration: f64,
+    /// Each section's vibration run (s), of which the first half settles [default: the
+    /// calibration's, else 2].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Static steps of the path per section.
+    #[arg(long, default_value_t = 6)]
+    pub steps_per_section: u32,
+    /// Any rod parameter by its JSON name, as `simulate --set` (repeatable): e.g.
+    /// stabilizer_oversize_m=0.06.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     #[arg(long, default_value_t = 4)]
     pub seed: u64,
     /// Backend: auto, cpu or gpu.
@@ -50,6 +59,8 @@ pub struct DrillArgs {
 struct DrillReport<'a> {
     calibration: &'a Calibration,
     model: &'a FieldModel,
+    /// The rod drilled, `--set` applied.
+    rod: &'a auger::Params,
     groups: Vec<FieldPrediction>,
     tradeoff: &'a [Tradeoff],
     most_depth_per_stabilizer_m: Option<f64>,
@@ -72,11 +83,27 @@ pub fn run(a: DrillArgs) -> Result<()> {
             a.calibration.display()
         )
     })?;
+    // χ was fitted with runs of the calibration's length: another length is the user's choice,
+    // said once, because it moves the depths (2 → 4 s: +8 % for no stabilizers).
+    let duration = match (a.duration, calibration.field_duration_s) {
+        (Some(d), Some(c)) if d != c => {
+            eprintln!(
+                "note: --duration {d} s, but the steerability was fitted with {c} s runs; the depths are not the calibrated model's"
+            );
+            d
+        }
+        (Some(d), _) => d,
+        (None, c) => c.unwrap_or(2.0),
+    };
+    let mut rod = field_rod(calibration.specific_energy_ratio)?;
+    super::apply_sets(&mut rod, &a.set)?;
+    rod.validate()?;
     let model = FieldModel {
         max_sections: a.max_sections,
         holes: a.holes,
-        duration_s: a.duration,
-        settle_s: 0.5 * a.duration,
+        duration_s: duration,
+        settle_s: 0.5 * duration,
+        steps_per_section: a.steps_per_section,
         seed: a.seed,
         // The course the steerability was fitted with.
         course: calibration.field_hole_course,
@@ -88,7 +115,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
     layouts.push(None);
     let groups = model.drill(
         &engine,
-        calibration.specific_energy_ratio,
+        &rod,
         calibration.field_steerability,
         &layouts,
         &|s| eprintln!("{s}"),
@@ -102,16 +129,21 @@ pub fn run(a: DrillArgs) -> Result<()> {
     let none_depth = predictions[predictions.len() - 1].depth_m.mean;
     let table = format!(
         "# auger drill-ahead\n\nNo stabilizers: {none_depth:.1} m.\n\n{}",
-        economy::markdown(&rows)
+        economy::markdown(&rows, paper::FIELD_SECTION_M)
     );
     plot::depth_tradeoff(&out.join("depth_per_stabilizer.svg"), &rows, none_depth)?;
     atomic::write(&out.join("drill.md"), table.as_bytes())?;
     let report = DrillReport {
         calibration: &calibration,
         model: &model,
+        rod: &rod,
         groups: predictions,
         tradeoff: &rows,
-        most_depth_per_stabilizer_m: economy::most_depth_per_stabilizer(&rows).map(|t| t.spacing_m),
+        most_depth_per_stabilizer_m: economy::most_depth_per_stabilizer(
+            &rows,
+            paper::FIELD_SECTION_M,
+        )
+        .map(|t| t.spacing_m),
         holes: &groups,
         backend: format!("{} ({})", engine.kind(), engine.device()),
         wall_s: start.elapsed().as_secs_f64(),

@@ -51,6 +51,17 @@ pub struct RodArgs {
     pub set: Vec<String>,
 }
 
+/// `--set key=value` flags, each applied by `Params::set` (validation is the caller's).
+pub fn apply_sets(p: &mut auger::Params, sets: &[String]) -> Result<()> {
+    for kv in sets {
+        let (k, v) = kv
+            .split_once('=')
+            .with_context(|| format!("invalid --set {kv:?}: expected key=value"))?;
+        p.set(k.trim(), v.trim())?;
+    }
+    Ok(())
+}
+
 impl RodArgs {
     /// Phase two: the validated parameters.
     pub fn params(&self) -> Result<auger::Params> {
@@ -67,12 +78,7 @@ impl RodArgs {
         if let Some(dt) = self.dt {
             p.set("dt_s", &dt.to_string())?;
         }
-        for kv in &self.set {
-            let (k, v) = kv
-                .split_once('=')
-                .with_context(|| format!("invalid --set {kv:?}: expected key=value"))?;
-            p.set(k.trim(), v.trim())?;
-        }
+        apply_sets(&mut p, &self.set)?;
         p.validate()?;
         for (_, w) in auger::model::limits::check(&p, self.allow_coarse_dt, self.dt.is_some())? {
             eprintln!("warning: {w}");

@@ -5,18 +5,18 @@
 
 use serde::Serialize;
 
+use crate::analysis::stats::{summarise, MeanCi};
 use crate::drill::DrillGroup;
-use crate::reproduce::field::Estimate;
 
 /// One spacing of the trade-off.
 #[derive(Clone, Debug, Serialize)]
 pub struct Tradeoff {
     pub spacing_m: f64,
-    pub depth_m: Estimate,
+    pub depth_m: MeanCi,
     /// Stabilizers on the string at the mean depth (one every `spacing_m` back from the bit).
     pub stabilizers: f64,
     /// The mean depth gained over no stabilizers, hole by hole (m), and per stabilizer.
-    pub gain_m: Estimate,
+    pub gain_m: MeanCi,
     pub gain_per_stabilizer_m: f64,
 }
 
@@ -27,7 +27,7 @@ pub fn tradeoff(groups: &[DrillGroup], none: &DrillGroup) -> Vec<Tradeoff> {
         .iter()
         .filter_map(|g| g.spacing_m.map(|s| (g, s)))
         .map(|(g, s)| {
-            let depth = Estimate::of(&g.depth());
+            let depth = MeanCi::of(&g.depth());
             // Paired by hole index; a diverged hole on either side leaves the pair out.
             let gains: Vec<f64> = g
                 .holes
@@ -36,7 +36,7 @@ pub fn tradeoff(groups: &[DrillGroup], none: &DrillGroup) -> Vec<Tradeoff> {
                 .filter(|(a, b)| a.counted() && b.counted())
                 .map(|(a, b)| a.depth_m - b.depth_m)
                 .collect();
-            let gain = Estimate::of(&crate::analysis::stats::summarise(&gains));
+            let gain = MeanCi::of(&summarise(&gains));
             let stabilizers = (depth.mean / s).floor();
             Tradeoff {
                 spacing_m: s,
@@ -49,23 +49,18 @@ pub fn tradeoff(groups: &[DrillGroup], none: &DrillGroup) -> Vec<Tradeoff> {
         .collect()
 }
 
-/// The least gain over none that counts: one rod section (the field counts depth in rods).
-pub const MIN_GAIN_M: f64 = crate::reproduce::paper::FIELD_SECTION_M;
-
 /// The economic choice: the spacing whose stabilizers buy the most depth each, among those
-/// that gain at least a rod (`MIN_GAIN_M`) over none with the gain's 95 % interval above 0;
-/// None when no layout does.
-pub fn most_depth_per_stabilizer(rows: &[Tradeoff]) -> Option<&Tradeoff> {
+/// that gain at least `min_gain_m` over none (one rod section: the field counts depth in rods)
+/// with the gain's 95 % interval above 0; None when no layout does.
+pub fn most_depth_per_stabilizer(rows: &[Tradeoff], min_gain_m: f64) -> Option<&Tradeoff> {
     rows.iter()
-        .filter(|t| t.gain_m.ci95[0] > 0.0 && t.gain_m.mean >= MIN_GAIN_M && t.stabilizers >= 1.0)
+        .filter(|t| t.gain_m.ci95[0] > 0.0 && t.gain_m.mean >= min_gain_m && t.stabilizers >= 1.0)
         .max_by(|a, b| a.gain_per_stabilizer_m.total_cmp(&b.gain_per_stabilizer_m))
 }
 
 /// The trade-off as a Markdown table, with the economic choice under it.
-pub fn markdown(rows: &[Tradeoff]) -> String {
+pub fn markdown(rows: &[Tradeoff], min_gain_m: f64) -> String {
     use std::fmt::Write as _;
-    let ci =
-        |e: &Estimate, d: usize| format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.ci95[0], e.ci95[1]);
     let mut m = String::from(
         "| spacing (m) | depth (m), 95 % interval | stabilizers at that depth | depth gained over none (m), 95 % interval | gained per stabilizer (m) |\n| --- | --- | --- | --- | --- |\n",
     );
@@ -74,18 +69,18 @@ pub fn markdown(rows: &[Tradeoff]) -> String {
             m,
             "| {} | {} | {:.0} | {} | {:.2} |",
             t.spacing_m,
-            ci(&t.depth_m, 1),
+            t.depth_m.text(1),
             t.stabilizers,
-            ci(&t.gain_m, 2),
+            t.gain_m.text(2),
             t.gain_per_stabilizer_m
         );
     }
     let _ = writeln!(
         m,
         "\n{}",
-        most_depth_per_stabilizer(rows).map_or(
+        most_depth_per_stabilizer(rows, min_gain_m).map_or(
             format!(
-                "No spacing gains a rod ({MIN_GAIN_M} m) over no stabilizers at 95 % confidence."
+                "No spacing gains a rod ({min_gain_m} m) over no stabilizers at 95 % confidence."
             ),
             |t| format!(
                 "Most depth per stabilizer: every {} m ({:.2} m gained each).",
@@ -103,12 +98,12 @@ mod tests {
     fn row(spacing_m: f64, gain: f64, low: f64, stabilizers: f64) -> Tradeoff {
         Tradeoff {
             spacing_m,
-            depth_m: Estimate {
+            depth_m: MeanCi {
                 mean: 30.0,
                 ci95: [29.0, 31.0],
             },
             stabilizers,
-            gain_m: Estimate {
+            gain_m: MeanCi {
                 mean: gain,
                 ci95: [low, 2.0 * gain - low],
             },
@@ -126,7 +121,10 @@ mod tests {
             // Significant, but less than a rod.
             row(12.0, 1.0, 0.5, 1.0),
         ];
-        assert_eq!(most_depth_per_stabilizer(&rows).unwrap().spacing_m, 4.0);
-        assert!(most_depth_per_stabilizer(&rows[2..]).is_none());
+        assert_eq!(
+            most_depth_per_stabilizer(&rows, 1.5).unwrap().spacing_m,
+            4.0
+        );
+        assert!(most_depth_per_stabilizer(&rows[2..], 1.5).is_none());
     }
 }

@@ -223,6 +223,7 @@ impl DrillAhead {
             HoleCourse::Strike => self.seam.dip_deg.to_radians(),
             HoleCourse::UpDip => 0.0,
         };
+        let step_m = self.section_m / self.steps_per_section as f64;
         struct Drilling {
             group: usize,
             hole: u32,
@@ -239,7 +240,7 @@ impl DrillAhead {
                 hole,
                 hardness: self.hardness_along(hole),
                 clearance_m: 0.5 * (self.seam_thickness_m(hole) - base.bit_diameter_m),
-                path: HolePath::collar(self.section_m / self.steps_per_section as f64),
+                path: HolePath::collar(step_m),
                 sections: vec![],
                 stop: None,
             })
@@ -253,28 +254,27 @@ impl DrillAhead {
                 ));
             }
         }
-        let step_m = self.section_m / self.steps_per_section as f64;
         for k in 1..=self.max_sections {
             // Section k drills from depth (k − 1)·h with the rod that reaches it (the first
             // rod, in a hole not yet started, lies along the design line).
             let depth = (k - 1) as f64 * self.section_m;
             let length = depth.max(self.section_m);
+            // The hardness field's station at the section's start.
+            let station = k as usize - 1;
             let p = self.rod(base, length)?;
             let tables = Tables::<f32>::new(&p);
-            let drilling: Vec<usize> = (0..all.len()).filter(|&j| all[j].stop.is_none()).collect();
-            if drilling.is_empty() {
-                break;
-            }
-            let mut params = Vec::with_capacity(drilling.len());
-            let mut holes = Vec::with_capacity(drilling.len());
-            for &j in &drilling {
-                let d = &all[j];
-                let q = self.hole_rod(&p, spacings_m[d.group], d.hardness[k as usize - 1])?;
+            let mut params = vec![];
+            let mut holes = vec![];
+            for d in all.iter().filter(|d| d.stop.is_none()) {
+                let q = self.hole_rod(&p, spacings_m[d.group], d.hardness[station])?;
                 // The same hole index draws the same pick perturbations in every layout.
                 params.push(InstanceParams::new(&q, self.seed, d.hole * 1000 + k));
                 holes.push(HoleShape::along(&tables.rod.node_y, |y| {
                     (d.path.x.offset_at(y), d.path.z.offset_at(y))
                 }));
+            }
+            if params.is_empty() {
+                break;
             }
             let observed = engine.run_in_holes(&tables, &params, &holes, &|_| {})?;
             // The holes still drilling, in the order they were run.
@@ -294,7 +294,7 @@ impl DrillAhead {
                         [1e-3 * o.mean_bit_offset_x_mm, 1e-3 * o.mean_bit_tilt_x_mrad],
                         [1e-3 * o.mean_bit_offset_z_mm, 1e-3 * o.mean_bit_tilt_z_mrad],
                     ];
-                    let hardness = d.hardness[k as usize - 1];
+                    let hardness = d.hardness[station];
                     let spacing = spacings_m[d.group];
                     let weight_along = (p.mass_per_m() * p.length_m + p.bit_mass_kg)
                         * p.gravity_m_s2
@@ -323,14 +323,11 @@ impl DrillAhead {
                             return Ok(());
                         }
                     }
-                    if k == self.max_sections {
-                        d.stop = Some((Stop::StillInSeam, d.path.depth_m()));
-                    }
                     Ok(())
                 })?;
             log(&format!(
                 "  drill-ahead: section {k} ({length:.1} m), {} holes drilling",
-                drilling.len()
+                observed.len()
             ));
         }
         let mut groups: Vec<DrillGroup> = spacings_m
@@ -341,6 +338,7 @@ impl DrillAhead {
             })
             .collect();
         for d in all {
+            // A hole not stopped by the last section is still in the seam at the depth drilled.
             let (stop, depth) = d.stop.unwrap_or((Stop::StillInSeam, d.path.depth_m()));
             groups[d.group].holes.push(DrilledHole {
                 stop,
@@ -374,9 +372,9 @@ impl DrillAhead {
         Ok(p)
     }
 
-    /// The bit of the rod reaching depth `at` in `path` (at least one section long) (stabilizers every `spacing_m` back
-    /// from it, coal at `hardness_f`), solved statically in the hole with the section's
-    /// vibration means (per plane: bit offset, tilt) added.
+    /// The bit of the rod reaching depth `at` in `path` (the rod at least a section long, with
+    /// stabilizers every `spacing_m` back from the bit, coal at `hardness_f`), solved statically
+    /// in the hole with the section's vibration means (per plane: bit offset, tilt) added.
     fn bit_in_hole(
         &self,
         base: &Params,
@@ -394,7 +392,12 @@ impl DrillAhead {
         let eq = statics::lateral_equilibrium(&q, &rod, &ip, &hole);
         let bit = rod.nodes - 1;
         let weight = ip.bit_weight_n as f64;
-        let gravity = q.gravity_m_s2 * q.incline_deg.to_radians().cos();
+        // The bit's gauge rests on the hole it cut and carries the bit's own weight (z only);
+        // what presses the face sideways is the rod's load on the bit.
+        let carried = [
+            0.0,
+            q.bit_mass_kg * q.gravity_m_s2 * q.incline_deg.to_radians().cos(),
+        ];
         let mut out = BitState {
             weight_n: weight,
             side_force_n: [0.0; 2],
@@ -409,11 +412,8 @@ impl DrillAhead {
         .enumerate()
         {
             let [offset, tilt] = vibration[k];
-            // The bit's gauge rests on the hole it cut and carries the bit's own weight; what
-            // presses the face sideways is the rod's load on the bit.
-            let own_weight = if k == 1 { q.bit_mass_kg * gravity } else { 0.0 };
             let side =
-                q.face_lateral_stiffness_n_per_m * (u[2 * bit] + offset - centre) + own_weight;
+                q.face_lateral_stiffness_n_per_m * (u[2 * bit] + offset - centre) + carried[k];
             let tilt = u[2 * bit + 1] + tilt - plane.slope_at(length);
             out.side_force_n[k] = side;
             out.tilt_rad[k] = tilt;

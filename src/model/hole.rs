@@ -28,6 +28,14 @@ impl HoleShape {
         self.x_m.len()
     }
 
+    /// The holes of the batch of instances first..first + len out of `holes` (one per instance,
+    /// or fewer: the instances past its end are in straight holes).
+    pub fn batch(holes: &[HoleShape], first: usize, len: usize) -> &[HoleShape] {
+        holes
+            .get(first..holes.len().min(first + len))
+            .unwrap_or(&[])
+    }
+
     /// Node `i`'s centre.
     pub fn at(&self, i: usize) -> (f64, f64) {
         (self.x_m[i], self.z_m[i])

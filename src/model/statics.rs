@@ -111,7 +111,13 @@ pub fn lateral_equilibrium(
         let factor = k
             .factor()
             .expect("lateral stiffness with wall springs is positive definite");
-        (x, z) = (factor.solve_one(&fx), factor.solve_one(&fz));
+        // A straight hole loads no x (gravity is in z): its x plane stays at 0 unsolved.
+        x = if fx.iter().all(|&f| f == 0.0) {
+            vec![0.0; dofs]
+        } else {
+            factor.solve_one(&fx)
+        };
+        z = factor.solve_one(&fz);
         let mut next_directions = directions.clone();
         let next: Vec<WallState> = (0..cells)
             .map(|i| {

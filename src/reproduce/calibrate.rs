@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::backend::Engine;
 use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::{Error, Result};
-use crate::reproduce::field::FieldModel;
+use crate::reproduce::field::{field_rod, FieldModel};
 use crate::reproduce::{paper, Log};
 use crate::Params;
 
@@ -32,9 +32,12 @@ pub struct Calibration {
     pub field_iterations: usize,
     /// The feed cylinder's effective area (m²).
     pub field_cylinder_area_m2: f64,
-    /// The holes' course in the seam the field model was fitted with.
+    /// The holes' course in the seam the field model was fitted with, and its sections'
+    /// vibration runs (s): χ holds for runs of that length (None: not recorded).
     #[serde(default)]
     pub field_hole_course: HoleCourse,
+    #[serde(default)]
+    pub field_duration_s: Option<f64>,
 }
 
 /// The deterministic case of §3 at hardness `f`: the paper preset, 10 s (or `duration`), seed 1.
@@ -127,8 +130,9 @@ pub struct FieldFit {
 /// then the cylinder's area from their feed-force rise.
 pub fn fit_field(engine: &Engine, model: &FieldModel, ratio: f64, log: &Log) -> Result<FieldFit> {
     let target = paper::FIELD_DEPTH_M[3];
+    let rod = field_rod(ratio)?;
     let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
-        let group = model.drill(engine, ratio, chi, &[None], &|_| {})?.remove(0);
+        let group = model.drill(engine, &rod, chi, &[None], &|_| {})?.remove(0);
         let depth = group.depth().mean;
         log(&format!(
             "  field calibration run {k}: steerability {chi:.5} -> group 4 depth {depth:.2} m (target {target})"
@@ -202,6 +206,7 @@ pub fn calibrate(
         field_iterations: fit.runs,
         field_cylinder_area_m2: fit.cylinder_area_m2,
         field_hole_course: model.course,
+        field_duration_s: Some(model.duration_s),
     };
     Ok((calibration, fit.group4))
 }

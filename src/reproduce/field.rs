@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::stats::Summary;
+use crate::analysis::stats::MeanCi;
 use crate::backend::Engine;
 use crate::drill::steering::SteeringLaw;
 use crate::drill::{DrillAhead, DrillGroup, HardnessField, HoleCourse, Seam};
@@ -26,6 +26,8 @@ pub struct FieldModel {
     /// Each section's vibration run.
     pub duration_s: f64,
     pub settle_s: f64,
+    /// Static steps per section (`DrillAhead::steps_per_section`).
+    pub steps_per_section: u32,
     pub seed: u64,
     /// Along the seam's strike (the default) or up its dip.
     pub course: HoleCourse,
@@ -37,7 +39,7 @@ pub struct FieldModel {
 pub fn drill_ahead(m: &FieldModel, steerability: f64) -> DrillAhead {
     DrillAhead {
         section_m: paper::FIELD_SECTION_M,
-        steps_per_section: 6,
+        steps_per_section: m.steps_per_section,
         max_sections: m.max_sections,
         holes: m.holes,
         duration_s: m.duration_s,
@@ -76,41 +78,17 @@ impl FieldModel {
         self.max_sections as f64 * paper::FIELD_SECTION_M
     }
 
-    /// The holes of every layout in `spacings_m` at steerability χ.
+    /// The holes of every layout in `spacings_m` at steerability χ, with the rod `rod`
+    /// (`field_rod`, or one changed from it).
     pub fn drill(
         &self,
         engine: &Engine,
-        specific_energy_ratio: f64,
+        rod: &Params,
         steerability: f64,
         spacings_m: &[Option<f64>],
         log: &Log,
     ) -> Result<Vec<DrillGroup>> {
-        let rod = field_rod(specific_energy_ratio)?;
-        drill_ahead(self, steerability).run(engine, &rod, spacings_m, &|s| log(s))
-    }
-}
-
-/// A Monte Carlo mean with its 95 % interval (normal, from the standard error).
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct Estimate {
-    pub mean: f64,
-    pub ci95: [f64; 2],
-}
-
-impl Estimate {
-    pub fn of(s: &Summary) -> Self {
-        let half = 1.96 * s.mean_se;
-        Estimate {
-            mean: s.mean,
-            ci95: [s.mean - half, s.mean + half],
-        }
-    }
-
-    fn scaled(self, k: f64) -> Self {
-        Estimate {
-            mean: self.mean * k,
-            ci95: [self.ci95[0] * k, self.ci95[1] * k],
-        }
+        drill_ahead(self, steerability).run(engine, rod, spacings_m, &|s| log(s))
     }
 }
 
@@ -119,23 +97,23 @@ impl Estimate {
 pub struct FieldPrediction {
     pub spacing_m: Option<f64>,
     /// Where the holes left the seam (m): a lower bound when any is `censored`.
-    pub depth_m: Estimate,
+    pub depth_m: MeanCi,
     pub holes: usize,
     /// Holes still in the seam at the last section, and holes whose run diverged (left out).
     pub censored: usize,
     pub diverged: usize,
     /// The feed force's rise from the first section to the stop (N) and the drilling
     /// pressure's increment it gives on the calibrated cylinder (MPa).
-    pub feed_rise_n: Estimate,
-    pub pressure_increment_mpa: Estimate,
+    pub feed_rise_n: MeanCi,
+    pub pressure_increment_mpa: MeanCi,
 }
 
 /// Group `g`'s prediction on a cylinder of `area_m2`.
 pub fn predict(g: &DrillGroup, area_m2: f64) -> FieldPrediction {
-    let rise = Estimate::of(&g.feed_rise());
+    let rise = MeanCi::of(&g.feed_rise());
     FieldPrediction {
         spacing_m: g.spacing_m,
-        depth_m: Estimate::of(&g.depth()),
+        depth_m: MeanCi::of(&g.depth()),
         holes: g.holes.len(),
         censored: g.censored(),
         diverged: g.diverged(),

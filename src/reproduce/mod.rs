@@ -77,6 +77,7 @@ impl ReproduceConfig {
                 holes: 16,
                 duration_s: 2.0,
                 settle_s: 1.0,
+                steps_per_section: 6,
                 seed: 4,
                 course: HoleCourse::Strike,
             },
@@ -456,7 +457,7 @@ fn field_study(
     let layouts: Vec<Option<f64>> = spacings.iter().map(|&s| Some(s)).collect();
     let groups = cfg.field.drill(
         engine,
-        calibration.specific_energy_ratio,
+        &field::field_rod(calibration.specific_energy_ratio)?,
         calibration.field_steerability,
         &layouts,
         log,
@@ -534,8 +535,11 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         ));
     }
     let names = ["every 4 m", "every 6 m", "every 8 m", "none"];
-    // A group with holes still in the seam at the last section has only a lower bound.
-    let depth = |g: &FieldPrediction| (g.censored == 0).then_some(g.depth_m.mean);
+    // A group with holes still in the seam at the last section has only a lower bound; one
+    // whose every hole diverged has no number at all.
+    let counted = |g: &FieldPrediction| g.diverged < g.holes;
+    let depth = |g: &FieldPrediction| (g.censored == 0 && counted(g)).then_some(g.depth_m.mean);
+    let increment = |g: &FieldPrediction| counted(g).then_some(g.pressure_increment_mpa.mean);
     for (k, g) in field.iter().enumerate() {
         let role = if k == 3 { "calibrated" } else { "predicted" };
         rows.push(row(
@@ -547,7 +551,7 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         rows.push(row(
             format!("field pressure increment, stabilizers {} (MPa)", names[k]),
             paper::FIELD_INCREMENT_MPA[k],
-            Some(g.pressure_increment_mpa.mean),
+            increment(g),
             role,
         ));
     }
@@ -561,8 +565,10 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         ratio_depth,
         "predicted",
     ));
-    let reduction =
-        Some(1.0 - field[0].pressure_increment_mpa.mean / field[3].pressure_increment_mpa.mean);
+    let reduction = match (increment(&field[0]), increment(&field[3])) {
+        (Some(a), Some(b)) => Some(1.0 - a / b),
+        _ => None,
+    };
     rows.push(row(
         "field pressure-increment reduction, every 4 m against none".into(),
         paper::FIELD_INCREMENT_REDUCTION,

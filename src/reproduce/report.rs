@@ -174,18 +174,15 @@ pub fn markdown(r: &Report) -> String {
         m,
         "| stabilizers | depth (m), 95 % interval | paper | feed-force rise (N) | pressure increment (MPa), 95 % interval | paper | holes (still in seam, diverged) |\n| --- | --- | --- | --- | --- | --- | --- |"
     );
-    let ci = |e: &crate::reproduce::field::Estimate, d: usize| {
-        format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.ci95[0], e.ci95[1])
-    };
     for (k, g) in r.field.iter().enumerate() {
         let _ = writeln!(
             m,
             "| {} | {} | {} | {:.1} | {} | {} | {} ({}, {}) |",
             spacing_label(g.spacing_m),
-            ci(&g.depth_m, 1),
+            g.depth_m.text(1),
             paper::FIELD_DEPTH_M[k],
             g.feed_rise_n.mean,
-            ci(&g.pressure_increment_mpa, 2),
+            g.pressure_increment_mpa.text(2),
             paper::FIELD_INCREMENT_MPA[k],
             g.holes,
             g.censored,
@@ -196,7 +193,10 @@ pub fn markdown(r: &Report) -> String {
         m,
         "\n### Reachable depth per stabilizer (drill-ahead, common random numbers)\n"
     );
-    m.push_str(&crate::drill::economy::markdown(&r.field_tradeoff));
+    m.push_str(&crate::drill::economy::markdown(
+        &r.field_tradeoff,
+        paper::FIELD_SECTION_M,
+    ));
     m
 }
 

@@ -77,9 +77,11 @@ impl<R: Real> InitialState<R> {
             let mut k = params[l];
             (k.seed_lo, k.seed_hi, k.instance) = (0, 0, 0);
             let mut bytes = bytemuck::bytes_of(&k).to_vec();
-            let hole = hole_of(l);
-            for v in hole.x_m.iter().chain(&hole.z_m) {
-                bytes.extend_from_slice(&v.to_le_bytes());
+            // A lane without a hole of its own is in the straight one: its key is its params.
+            if let Some(hole) = holes.get(l) {
+                for v in hole.x_m.iter().chain(&hole.z_m) {
+                    bytes.extend_from_slice(&v.to_le_bytes());
+                }
             }
             bytes
         };

@@ -224,10 +224,7 @@ impl GpuStepper {
             self.ctx
                 .queue
                 .write_buffer(&bufs.uniform, 0, bytemuck::bytes_of(&cfg));
-            let first = b * lanes as usize;
-            let batch_holes = holes
-                .get(first..holes.len().min(first + batch.len()))
-                .unwrap_or(&[]);
+            let batch_holes = HoleShape::batch(holes, b * lanes as usize, batch.len());
             self.upload(
                 &cfg,
                 &bufs.state,
