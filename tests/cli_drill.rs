@@ -3,10 +3,12 @@
 
 mod common;
 
+use std::path::Path;
+
 use common::{assert_ok, auger, failure_text};
 
 /// A calibration as `auger calibrate` writes it (values of its quick run).
-fn calibration(dir: &std::path::Path) -> std::path::PathBuf {
+fn calibration(dir: &Path) -> std::path::PathBuf {
     let path = dir.join("calibration.json");
     let c = serde_json::json!({
         "specific_energy_ratio": 0.8636,
@@ -21,30 +23,40 @@ fn calibration(dir: &std::path::Path) -> std::path::PathBuf {
     path
 }
 
+/// `auger drill-ahead --backend cpu --calibration CAL --out OUT EXTRA...`.
+fn drill_ahead(cal: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    auger()
+        .args(["drill-ahead", "--backend", "cpu", "--calibration"])
+        .arg(cal)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// The drill.json a run wrote into `out`.
+fn drill_json(out: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(out.join("drill.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn drill_ahead_writes_the_tradeoff_of_each_spacing_against_none() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("drill");
     let cal = calibration(dir.path());
-    let o = auger()
-        .args([
-            "drill-ahead",
-            "--backend",
-            "cpu",
-            "--holes",
-            "3",
-            "--max-sections",
-            "8",
-        ])
-        .args(["--duration", "0.6", "--spacings", "3,6", "--calibration"])
-        .arg(&cal)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_ok(&o);
-    let v: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("drill.json")).unwrap()).unwrap();
+    let extra = [
+        "--holes",
+        "3",
+        "--max-sections",
+        "8",
+        "--duration",
+        "0.6",
+        "--spacings",
+        "3,6",
+    ];
+    assert_ok(&drill_ahead(&cal, &out, &extra));
+    let v = drill_json(&out);
     let groups = v["groups"].as_array().unwrap();
     assert_eq!(groups.len(), 3, "3 m, 6 m and none");
     assert!(groups[2]["spacing_m"].is_null());
@@ -77,16 +89,7 @@ fn drill_ahead_refuses_bad_input_by_name_and_leaves_no_stale_result() {
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("drill.json"), "{}").unwrap();
     let cal = calibration(dir.path());
-    let run = |extra: &[&str], cal: &std::path::Path| {
-        auger()
-            .args(["drill-ahead", "--backend", "cpu", "--calibration"])
-            .arg(cal)
-            .arg("--out")
-            .arg(&out)
-            .args(extra)
-            .output()
-            .unwrap()
-    };
+    let run = |extra: &[&str], cal: &Path| drill_ahead(cal, &out, extra);
     let o = run(&["--spacings", "4,-2"], &cal);
     assert!(!o.status.success());
     assert!(
@@ -129,29 +132,16 @@ fn drill_ahead_runs_the_calibrations_run_length_unless_told_and_says_so() {
         serde_json::from_str(&std::fs::read_to_string(calibration(dir.path())).unwrap()).unwrap();
     c["field_duration_s"] = serde_json::json!(0.6);
     std::fs::write(&cal, c.to_string()).unwrap();
+    let out = dir.path().join("drill");
     let run = |extra: &[&str]| {
-        let out = dir.path().join("drill");
-        let o = auger()
-            .args([
-                "drill-ahead",
-                "--backend",
-                "cpu",
-                "--holes",
-                "2",
-                "--max-sections",
-                "3",
-            ])
-            .args(["--spacings", "4", "--calibration"])
-            .arg(&cal)
-            .arg("--out")
-            .arg(&out)
-            .args(extra)
-            .output()
-            .unwrap();
+        let mut args = vec!["--holes", "2", "--max-sections", "3", "--spacings", "4"];
+        args.extend_from_slice(extra);
+        let o = drill_ahead(&cal, &out, &args);
         assert_ok(&o);
-        let v: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(out.join("drill.json")).unwrap()).unwrap();
-        (v, String::from_utf8_lossy(&o.stderr).into_owned())
+        (
+            drill_json(&out),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
     };
     let (v, err) = run(&[]);
     assert_eq!(v["model"]["duration_s"], 0.6);
