@@ -111,12 +111,24 @@ pub struct MeanCi {
 }
 
 impl MeanCi {
-    pub fn of(s: &Summary) -> Self {
-        let half = 1.96 * s.mean_se;
+    /// The mean of `values` with its interval; with fewer than two values there is no spread
+    /// to estimate, so the interval is NaN (null in JSON, "n/a" in text), never of zero width.
+    pub fn of(values: &[f64]) -> Self {
+        let s = summarise(values);
+        let half = if values.len() < 2 {
+            f64::NAN
+        } else {
+            1.96 * s.mean_se
+        };
         MeanCi {
             mean: s.mean,
             ci95: [s.mean - half, s.mean + half],
         }
+    }
+
+    /// Whether the interval exists (two values or more).
+    pub fn has_interval(&self) -> bool {
+        self.ci95.iter().all(|v| v.is_finite())
     }
 
     /// Mean and interval times `k`.
@@ -127,13 +139,18 @@ impl MeanCi {
         }
     }
 
-    /// "mean [low, high]" to `digits` decimals.
+    /// "mean [low, high]" to `digits` decimals; "n/a" for a mean of no values and for an
+    /// interval of fewer than two.
     pub fn text(&self, digits: usize) -> String {
         let d = digits;
-        format!(
-            "{:.d$} [{:.d$}, {:.d$}]",
-            self.mean, self.ci95[0], self.ci95[1]
-        )
+        match (self.mean.is_finite(), self.has_interval()) {
+            (false, _) => "n/a".into(),
+            (true, false) => format!("{:.d$} [n/a: under 2 samples]", self.mean),
+            (true, true) => format!(
+                "{:.d$} [{:.d$}, {:.d$}]",
+                self.mean, self.ci95[0], self.ci95[1]
+            ),
+        }
     }
 }
 

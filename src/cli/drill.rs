@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Serialize;
 
 use auger::backend::BackendChoice;
@@ -11,8 +11,11 @@ use auger::drill::economy::{self, Tradeoff};
 use auger::drill::DrillGroup;
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, plot};
+use auger::drill::STUDY_PARAMETERS;
 use auger::reproduce::calibrate::Calibration;
-use auger::reproduce::field::{field_rod, predict, FieldModel, FieldPrediction};
+use auger::reproduce::calibration_file;
+use auger::reproduce::field::{drill_ahead, field_rod, predict, FieldModel, FieldPrediction};
+use auger::sweep::estimate;
 use auger::reproduce::paper;
 
 #[derive(clap::Args, Debug)]
@@ -44,6 +47,10 @@ pub struct DrillArgs {
     pub set: Vec<String>,
     #[arg(long, default_value_t = 4)]
     pub seed: u64,
+    /// Run even with a step (`--set dt_s=...`) above the limit that resolves the contact and
+    /// friction (experts: the depths are then not converged in Δt; drill.json says so).
+    #[arg(long)]
+    pub allow_coarse_dt: bool,
     /// Backend: auto, cpu or gpu.
     #[arg(long, default_value = "auto")]
     pub backend: BackendChoice,
@@ -64,6 +71,9 @@ struct DrillReport<'a> {
     groups: Vec<FieldPrediction>,
     tradeoff: &'a [Tradeoff],
     most_depth_per_stabilizer_m: Option<f64>,
+    /// What the conclusions depend on: censored holes, diverged holes, intervals that do not
+    /// exist (each also on the console and in drill.md).
+    warnings: &'a [String],
     holes: &'a [DrillGroup],
     backend: String,
     wall_s: f64,
@@ -75,14 +85,8 @@ pub fn run(a: DrillArgs) -> Result<()> {
             anyhow::bail!("invalid --spacings: {s} (each must be a positive number of metres)");
         }
     }
-    let text = std::fs::read_to_string(&a.calibration)
-        .with_context(|| format!("cannot read --calibration {}", a.calibration.display()))?;
-    let calibration: Calibration = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "--calibration {} is not a calibration from `auger calibrate`",
-            a.calibration.display()
-        )
-    })?;
+    refuse_study_sets(&a.set)?;
+    let calibration = calibration_file::read(&a.calibration)?;
     // χ was fitted with runs of the calibration's length: another length is the user's choice,
     // said once, because it moves the depths (2 → 4 s: +8 % for no stabilizers).
     let duration = match (a.duration, calibration.field_duration_s) {
@@ -108,11 +112,26 @@ pub fn run(a: DrillArgs) -> Result<()> {
         // The course the steerability was fitted with.
         course: calibration.field_hole_course,
     };
+    let mut layouts: Vec<Option<f64>> = a.spacings.iter().map(|&s| Some(s)).collect();
+    layouts.push(None);
+    // Every rod the study will run, checked before any runs, as `sweep` checks its rods.
+    let study = drill_ahead(&model, calibration.field_steerability);
+    let step_chosen = a.set.iter().any(|kv| kv.trim_start().starts_with("dt_s"));
+    for (_, w) in study.preflight(&rod, &layouts, a.allow_coarse_dt, step_chosen)? {
+        eprintln!("warning: {w}");
+    }
+    // What the step limit would have refused, kept to mark the outputs.
+    let coarse = match a.allow_coarse_dt {
+        true => study
+            .preflight(&rod, &layouts, false, false)
+            .err()
+            .map(|e| e.to_string()),
+        false => None,
+    };
+    check_size(&study, &layouts, &rod, &a.out)?;
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     let start = std::time::Instant::now();
-    let mut layouts: Vec<Option<f64>> = a.spacings.iter().map(|&s| Some(s)).collect();
-    layouts.push(None);
     let groups = model.drill(
         &engine,
         &rod,
@@ -126,12 +145,35 @@ pub fn run(a: DrillArgs) -> Result<()> {
         .iter()
         .map(|g| predict(g, calibration.field_cylinder_area_m2))
         .collect();
-    let none_depth = predictions[predictions.len() - 1].depth_m.mean;
+    let baseline = &predictions[predictions.len() - 1];
+    let mut caveats = economy::caveats(&groups, model.max_length_m());
+    if let Some(why) = &coarse {
+        caveats.push(format!(
+            "run with --allow-coarse-dt above the step limit ({why}): the depths are not converged in the step"
+        ));
+    }
+    for c in &caveats {
+        eprintln!("warning: {c}");
+    }
     let table = format!(
-        "# auger drill-ahead\n\nNo stabilizers: {none_depth:.1} m.\n\n{}",
-        economy::markdown(&rows, paper::FIELD_SECTION_M)
+        "# auger drill-ahead\n\nNo stabilizers: {}.\n\n{}{}",
+        economy::depth_text(&baseline.depth_m, baseline.censored, model.max_length_m()),
+        economy::markdown(
+            &rows,
+            baseline.censored,
+            paper::FIELD_SECTION_M,
+            model.max_length_m()
+        ),
+        caveats
+            .iter()
+            .map(|c| format!("\n**Warning:** {c}\n"))
+            .collect::<String>()
     );
-    plot::depth_tradeoff(&out.join("depth_per_stabilizer.svg"), &rows, none_depth)?;
+    plot::depth_tradeoff(
+        &out.join("depth_per_stabilizer.svg"),
+        &rows,
+        baseline.depth_m.mean,
+    )?;
     atomic::write(&out.join("drill.md"), table.as_bytes())?;
     let report = DrillReport {
         calibration: &calibration,
@@ -144,6 +186,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
             paper::FIELD_SECTION_M,
         )
         .map(|t| t.spacing_m),
+        warnings: &caveats,
         holes: &groups,
         backend: format!("{} ({})", engine.kind(), engine.device()),
         wall_s: start.elapsed().as_secs_f64(),
@@ -156,5 +199,61 @@ pub fn run(a: DrillArgs) -> Result<()> {
         report.wall_s,
         engine.kind()
     );
+    Ok(())
+}
+
+/// A `--set` of a parameter the study sets itself would be silently overridden: refused.
+fn refuse_study_sets(sets: &[String]) -> Result<()> {
+    for kv in sets {
+        let key = kv.split_once('=').map_or(kv.as_str(), |(k, _)| k).trim();
+        if STUDY_PARAMETERS.contains(&key) {
+            let instead = match key {
+                "duration_s" | "settle_s" => "use --duration",
+                "specific_energy_ratio" => "it is the calibration's",
+                "stabilizer_spacing_m" | "stabilizer_positions_m" => "use --spacings",
+                _ => "the study sets it per hole and section",
+            };
+            anyhow::bail!(
+                "invalid --set {kv}: drill-ahead sets {key} itself ({instead}); leave it out"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Memory for every hole of every layout, and disk for drill.json, before anything runs.
+fn check_size(
+    study: &auger::drill::DrillAhead,
+    layouts: &[Option<f64>],
+    rod: &auger::Params,
+    out: &std::path::Path,
+) -> Result<()> {
+    let holes = study.holes;
+    let need = study.peak_bytes(layouts.len(), rod);
+    if let Some(have) = estimate::available_memory() {
+        if need as f64 > 0.9 * have as f64 {
+            anyhow::bail!(
+                "invalid --holes = {holes}: {} layouts of {holes} holes need about {:.1} GB of memory, this machine has {:.1} GB available; drill fewer holes or layouts",
+                layouts.len(),
+                need as f64 / 1e9,
+                have as f64 / 1e9
+            );
+        }
+    }
+    let disk = study.report_bytes(layouts.len());
+    let probe = out
+        .ancestors()
+        .find(|d| d.is_dir())
+        .unwrap_or(std::path::Path::new("."));
+    if let Some(free) = estimate::free_disk(probe) {
+        if disk > free {
+            anyhow::bail!(
+                "invalid --holes = {holes}: drill.json needs up to {:.1} GB of disk in {}, which has {:.1} GB free; drill fewer holes",
+                disk as f64 / 1e9,
+                out.display(),
+                free as f64 / 1e9
+            );
+        }
+    }
     Ok(())
 }

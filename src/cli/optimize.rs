@@ -26,7 +26,7 @@ pub struct OptimizeArgs {
 }
 
 pub fn run(a: OptimizeArgs) -> Result<()> {
-    let plan = auger::sweep::load(&a.file)?;
+    let plan = auger::sweep::load_for(&a.file, auger::sweep::sections::Reader::OptimizeSpacing)?;
     let opt = Optimize::of(&plan)?;
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;

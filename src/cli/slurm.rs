@@ -84,7 +84,7 @@ pub fn run(a: SlurmArgs) -> Result<()> {
         bail!("invalid --shards = 0: must be at least 1");
     }
     // Fail here, not in N array tasks, on a bad sweep file or backend.
-    let plan = sweep::load(&a.file)?;
+    let plan = sweep::load_for(&a.file, sweep::sections::Reader::Sweep)?;
     if plan.file.stopping.is_some() {
         bail!(
             "invalid sweep file {}: a [stopping] sweep decides its size as it runs and cannot be cut into shards; run it with auger sweep",

@@ -73,7 +73,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         })
         .transpose()?
         .unwrap_or(Shard { index: 0, count: 1 });
-    let mut plan = sweep::load(&a.file)?;
+    let mut plan = sweep::load_for(&a.file, sweep::sections::Reader::Sweep)?;
     if let Some(expected) = a.expect_fingerprint.as_deref() {
         if plan.fingerprint != expected {
             bail!(

@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::stats::{summarise, MeanCi};
+use crate::analysis::stats::MeanCi;
 use crate::drill::DrillGroup;
 
 /// One spacing of the trade-off.
@@ -18,6 +18,10 @@ pub struct Tradeoff {
     /// The mean depth gained over no stabilizers, hole by hole (m), and per stabilizer.
     pub gain_m: MeanCi,
     pub gain_per_stabilizer_m: f64,
+    /// Holes of this layout still in the seam at the last section (their depth a lower bound)
+    /// and holes whose run diverged (left out).
+    pub censored: usize,
+    pub diverged: usize,
 }
 
 /// The trade-off of each stabilized group in `groups` against `none` (no stabilizers), both
@@ -27,7 +31,7 @@ pub fn tradeoff(groups: &[DrillGroup], none: &DrillGroup) -> Vec<Tradeoff> {
         .iter()
         .filter_map(|g| g.spacing_m.map(|s| (g, s)))
         .map(|(g, s)| {
-            let depth = MeanCi::of(&g.depth());
+            let depth = MeanCi::of(&g.depths());
             // Paired by hole index; a diverged hole on either side leaves the pair out.
             let gains: Vec<f64> = g
                 .holes
@@ -36,7 +40,7 @@ pub fn tradeoff(groups: &[DrillGroup], none: &DrillGroup) -> Vec<Tradeoff> {
                 .filter(|(a, b)| a.counted() && b.counted())
                 .map(|(a, b)| a.depth_m - b.depth_m)
                 .collect();
-            let gain = MeanCi::of(&summarise(&gains));
+            let gain = MeanCi::of(&gains);
             let stabilizers = (depth.mean / s).floor();
             Tradeoff {
                 spacing_m: s,
@@ -44,6 +48,8 @@ pub fn tradeoff(groups: &[DrillGroup], none: &DrillGroup) -> Vec<Tradeoff> {
                 stabilizers,
                 gain_m: gain,
                 gain_per_stabilizer_m: gain.mean / stabilizers.max(1.0),
+                censored: g.censored(),
+                diverged: g.diverged(),
             }
         })
         .collect()
@@ -58,8 +64,74 @@ pub fn most_depth_per_stabilizer(rows: &[Tradeoff], min_gain_m: f64) -> Option<&
         .max_by(|a, b| a.gain_per_stabilizer_m.total_cmp(&b.gain_per_stabilizer_m))
 }
 
-/// The trade-off as a Markdown table, with the economic choice under it.
-pub fn markdown(rows: &[Tradeoff], min_gain_m: f64) -> String {
+/// A layout's depth as text: "≥" before it where holes were censored (still in the seam at
+/// `max_length_m`), which makes the mean a lower bound.
+pub fn depth_text(depth: &MeanCi, censored: usize, max_length_m: f64) -> String {
+    if censored == 0 {
+        return format!("{} m", depth.text(1));
+    }
+    format!(
+        "≥ {} m ({censored} still in the seam at {max_length_m} m)",
+        depth.text(1)
+    )
+}
+
+/// `depth_text` for a table whose column states the unit.
+fn depth_cell(depth: &MeanCi, censored: usize) -> String {
+    match censored {
+        0 => depth.text(1),
+        n => format!("≥ {} ({n} censored)", depth.text(1)),
+    }
+}
+
+/// What the study's conclusions depend on, one sentence each: censored holes, diverged holes,
+/// layouts with too few holes for an interval.
+pub fn caveats(groups: &[DrillGroup], max_length_m: f64) -> Vec<String> {
+    let name = |g: &DrillGroup| g.spacing_m.map_or("none".to_string(), |s| format!("every {s} m"));
+    let list = |count: &dyn Fn(&DrillGroup) -> usize| -> (usize, String) {
+        let parts: Vec<String> = groups
+            .iter()
+            .filter(|g| count(g) > 0)
+            .map(|g| format!("{}: {}", name(g), count(g)))
+            .collect();
+        (groups.iter().map(count).sum(), parts.join(", "))
+    };
+    let mut out = vec![];
+    let (censored, which) = list(&|g| g.censored());
+    if censored > 0 {
+        out.push(format!(
+            "{censored} holes were still in the seam at the last section, {max_length_m} m ({which}): their depths are lower bounds (shown with ≥), and so is every gain and conclusion drawn from them; raise --max-sections to measure them"
+        ));
+    }
+    let (diverged, which) = list(&|g| g.diverged());
+    if diverged > 0 {
+        out.push(format!(
+            "{diverged} holes diverged (a section's vibration run left its physical bounds) and are left out of the depths and gains ({which})"
+        ));
+    }
+    let thin: Vec<String> = groups
+        .iter()
+        .filter(|g| g.counted().count() < 2)
+        .map(|g| format!("{} ({} counted)", name(g), g.counted().count()))
+        .collect();
+    if !thin.is_empty() {
+        out.push(format!(
+            "an interval needs at least two counted holes per layout, and {} have fewer: no conclusion is drawn at 95 % confidence",
+            thin.join(", ")
+        ));
+    }
+    out
+}
+
+/// The trade-off as a Markdown table, with the economic choice under it (and what it rests
+/// on, where holes were censored, `baseline_censored` of them without stabilizers, or
+/// intervals are missing).
+pub fn markdown(
+    rows: &[Tradeoff],
+    baseline_censored: usize,
+    min_gain_m: f64,
+    max_length_m: f64,
+) -> String {
     use std::fmt::Write as _;
     let mut m = String::from(
         "| spacing (m) | depth (m), 95 % interval | stabilizers at that depth | depth gained over none (m), 95 % interval | gained per stabilizer (m) |\n| --- | --- | --- | --- | --- |\n",
@@ -69,25 +141,36 @@ pub fn markdown(rows: &[Tradeoff], min_gain_m: f64) -> String {
             m,
             "| {} | {} | {:.0} | {} | {:.2} |",
             t.spacing_m,
-            t.depth_m.text(1),
+            depth_cell(&t.depth_m, t.censored),
             t.stabilizers,
             t.gain_m.text(2),
             t.gain_per_stabilizer_m
         );
     }
-    let _ = writeln!(
-        m,
-        "\n{}",
+    let censored: usize = baseline_censored + rows.iter().map(|t| t.censored).sum::<usize>();
+    let no_interval = rows.iter().any(|t| !t.gain_m.has_interval());
+    let verdict = if no_interval {
+        "No conclusion: with fewer than two paired holes a gain has no 95 % interval.".to_string()
+    } else {
         most_depth_per_stabilizer(rows, min_gain_m).map_or(
             format!(
                 "No spacing gains a rod ({min_gain_m} m) over no stabilizers at 95 % confidence."
             ),
-            |t| format!(
-                "Most depth per stabilizer: every {} m ({:.2} m gained each).",
-                t.spacing_m, t.gain_per_stabilizer_m
-            )
+            |t| {
+                format!(
+                    "Most depth per stabilizer: every {} m ({:.2} m gained each).",
+                    t.spacing_m, t.gain_per_stabilizer_m
+                )
+            },
         )
-    );
+    };
+    let _ = writeln!(m, "\n{verdict}");
+    if censored > 0 && !no_interval {
+        let _ = writeln!(
+            m,
+            "\nThis rests on {censored} censored holes (still in the seam at {max_length_m} m): their true depths are unknown, so the gains and this conclusion may change with a deeper study (--max-sections)."
+        );
+    }
     m
 }
 
@@ -108,6 +191,8 @@ mod tests {
                 ci95: [low, 2.0 * gain - low],
             },
             gain_per_stabilizer_m: gain / stabilizers,
+            censored: 0,
+            diverged: 0,
         }
     }
 

@@ -89,7 +89,12 @@ impl DrillGroup {
     /// The reachable depth over the counted holes (m); a hole still in the seam counts at the
     /// depth drilled, which makes the mean a lower bound when any is (`censored`).
     pub fn depth(&self) -> Summary {
-        summarise(&self.counted().map(|h| h.depth_m).collect::<Vec<_>>())
+        summarise(&self.depths())
+    }
+
+    /// Each counted hole's depth (m).
+    pub fn depths(&self) -> Vec<f64> {
+        self.counted().map(|h| h.depth_m).collect()
     }
 
     pub fn censored(&self) -> usize {
@@ -104,6 +109,11 @@ impl DrillGroup {
 
     /// The feed force's rise to the stop over the counted holes (N).
     pub fn feed_rise(&self) -> Summary {
-        summarise(&self.counted().map(|h| h.feed_rise_n()).collect::<Vec<_>>())
+        summarise(&self.feed_rises())
+    }
+
+    /// Each counted hole's feed-force rise (N).
+    pub fn feed_rises(&self) -> Vec<f64> {
+        self.counted().map(|h| h.feed_rise_n()).collect()
     }
 }

@@ -24,6 +24,21 @@ pub mod steering;
 
 pub use holes::{DrillGroup, DrilledHole, Section, Stop};
 
+/// The rod parameters a drill-ahead study sets itself, per hole and per section: a `--set` of
+/// one would be overridden, so it is refused (`--duration` sets the run length).
+pub const STUDY_PARAMETERS: &[&str] = &[
+    "length_m",
+    "cells",
+    "measure_points_m",
+    "stabilizer_spacing_m",
+    "stabilizer_positions_m",
+    "incline_deg",
+    "hardness_f",
+    "duration_s",
+    "settle_s",
+    "specific_energy_ratio",
+];
+
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -178,6 +193,68 @@ impl DrillAhead {
             ));
         }
         Ok(())
+    }
+
+    /// Bytes a study of `layouts` stabilizer layouts holds at its peak: every hole's sections,
+    /// path and coal, and one section's engine call over all holes still drilling (parameters,
+    /// wall centreline, observables) for the rod `base` grown to its longest.
+    pub fn peak_bytes(&self, layouts: usize, base: &Params) -> u64 {
+        let holes = layouts as u64 * self.holes as u64;
+        let sections = self.max_sections as u64;
+        let steps = sections * self.steps_per_section as u64 + 1;
+        let cell = base.length_m / base.cells as f64;
+        let nodes = ((sections as f64 * self.section_m / cell).round() as u64).clamp(4, 128) + 1;
+        let per_hole = sections * std::mem::size_of::<Section>() as u64
+            + steps * 2 * 3 * 8
+            + (sections + 1) * 8
+            + crate::sweep::estimate::BYTES_PER_INSTANCE
+            + nodes * 2 * 8;
+        crate::sweep::estimate::BASE_BYTES + holes * per_hole
+    }
+
+    /// Bytes of `drill.json` at most: every section of every hole (about 60 numbers with their
+    /// names) and every path step (6 numbers), as JSON text.
+    pub fn report_bytes(&self, layouts: usize) -> u64 {
+        let holes = layouts as u64 * self.holes as u64;
+        let sections = self.max_sections as u64;
+        holes * sections * (700 + 6 * 24 * self.steps_per_section as u64)
+    }
+
+    /// Every rod the study runs, checked as `sweep` checks its rods before anything runs: the
+    /// shortest and the longest, bare and with each layout's stabilizers, in the mean coal and
+    /// in the hardest the field gives at three standard deviations. Refuses a step above the
+    /// limit or an invalid rod; returns the warnings (implausible values, and an unresolved
+    /// friction step where `step_chosen`, as `limits::check`), each once; none for the
+    /// parameters the study sets itself (`STUDY_PARAMETERS`: its short first rods are its
+    /// choice). `allow_coarse_dt` runs a step above the limit, as in `sweep`.
+    pub fn preflight(
+        &self,
+        base: &Params,
+        spacings_m: &[Option<f64>],
+        allow_coarse_dt: bool,
+        step_chosen: bool,
+    ) -> Result<Vec<(&'static str, String)>> {
+        self.validate()?;
+        let h = &self.hardness;
+        let hardest = h.mean_f * (3.0 * h.relative_std - 0.5 * h.relative_std.powi(2)).exp();
+        let longest = self.max_sections as f64 * self.section_m;
+        let mut warnings: Vec<(&'static str, String)> = vec![];
+        for length in [self.section_m, longest] {
+            let p = self.rod(base, length)?;
+            for &spacing in spacings_m {
+                for f in [h.mean_f, hardest] {
+                    let q = self.hole_rod(&p, spacing, f)?;
+                    let checked = crate::model::limits::check(&q, allow_coarse_dt, step_chosen)?;
+                    for w in checked {
+                        let ours = STUDY_PARAMETERS.contains(&w.0);
+                        if !ours && !warnings.iter().any(|(field, _)| *field == w.0) {
+                            warnings.push(w);
+                        }
+                    }
+                }
+            }
+        }
+        Ok(warnings)
     }
 
     /// Hole `i`'s seam thickness (the same hole index has the same seam in every layout: the

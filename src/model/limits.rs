@@ -257,7 +257,21 @@ pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
         0.3,
         "below the 1.4 m/s surface speed",
     ),
+    (
+        "density_kg_m3",
+        2000.0,
+        20000.0,
+        "the rod's material (steel 7850)",
+    ),
 ];
+
+/// The plausible (low, high) of `field`, where `PLAUSIBLE` lists it.
+pub fn plausible_range(field: &str) -> Option<(f64, f64)> {
+    PLAUSIBLE
+        .iter()
+        .find(|(f, ..)| *f == field)
+        .map(|&(_, low, high, _)| (low, high))
+}
 
 /// Every parameter of `p` outside its plausible range.
 pub fn implausible(p: &Params) -> Vec<Implausible> {
@@ -275,6 +289,17 @@ pub fn implausible(p: &Params) -> Vec<Implausible> {
                 });
             }
         }
+    }
+    // The statistics are taken after settling: a drive still spinning up then is observed as
+    // if at speed.
+    if p.spin_up_s > p.settle_s {
+        out.push(Implausible {
+            field: "spin_up_s",
+            value: p.spin_up_s,
+            low: 0.0,
+            high: p.settle_s,
+            what: "longer than settle_s: the drive is still spinning up while the run is observed",
+        });
     }
     if let Some(s) = p.stabilizer_spacing_m {
         if s < p.cell_length_m() {

@@ -34,6 +34,38 @@ fn svg_file(
     crate::report::atomic::write(path, svg.as_bytes())
 }
 
+/// The largest magnitude an axis may reach: plotters' tick search steps through a range in
+/// decades and never ends on a non-finite or zero-width one, so every axis passes `span`.
+const AXIS_LIMIT: f64 = 1e12;
+
+/// `lo..hi` when it is an axis plotters can tick: finite, within `AXIS_LIMIT`, and wider than
+/// rounding; None otherwise (the caller draws `nothing_to_draw` instead).
+fn span(lo: f64, hi: f64) -> Option<std::ops::Range<f64>> {
+    let finite = lo.is_finite() && hi.is_finite();
+    let bounded = lo.abs() <= AXIS_LIMIT && hi.abs() <= AXIS_LIMIT;
+    let wide = hi - lo > 1e-9 * lo.abs().max(hi.abs()).max(1e-300);
+    (finite && bounded && wide).then_some(lo..hi)
+}
+
+/// An empty chart whose caption says why nothing is drawn (no finite values, or a range no
+/// axis can hold), so a degenerate result still gives a file that says so.
+fn nothing_to_draw<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    path: &Path,
+) -> Result<()> {
+    let text = ("sans-serif", 14).into_font().color(&BLACK);
+    area.draw(&Text::new(title.to_string(), (12, 12), text.clone()))
+        .drawn(path)?;
+    area.draw(&Text::new(
+        "nothing to draw: the values are not finite or span no range".to_string(),
+        (12, 40),
+        text,
+    ))
+    .drawn(path)?;
+    Ok(())
+}
+
 /// Tick labels of a categorical x axis with category k at x = k: its name there, nothing at
 /// the ticks plotters puts in between.
 fn category_label(names: &[String]) -> impl Fn(&f64) -> String + '_ {
@@ -67,14 +99,18 @@ impl CategoryAxes<'_> {
         &self,
         area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
         path: &Path,
-    ) -> Result<Chart<'a, 'b>> {
+    ) -> Result<Option<Chart<'a, 'b>>> {
         let n = self.names.len().max(1) as f64;
+        let Some(y) = span(self.y.start, self.y.end) else {
+            nothing_to_draw(area, self.title, path)?;
+            return Ok(None);
+        };
         let mut chart = ChartBuilder::on(area)
             .caption(self.title, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(52)
-            .build_cartesian_2d(-0.5..n - 0.5, self.y.clone())
+            .build_cartesian_2d(-0.5..n - 0.5, y)
             .drawn(path)?;
         // Ticks only at the categories (plotters picks its own key points on an f64 axis).
         let label_of = category_label(self.names);
@@ -87,7 +123,7 @@ impl CategoryAxes<'_> {
             .y_desc(self.y_desc)
             .draw()
             .drawn(path)?;
-        Ok(chart)
+        Ok(Some(chart))
     }
 }
 
@@ -180,6 +216,11 @@ pub fn trails(
                 .iter()
                 .map(|(x, z)| wall_mm - x.hypot(*z))
                 .fold(f64::INFINITY, f64::min);
+            let (Some(xr), Some(zr)) = (span(cx - half, cx + half), span(cz - half, cz + half))
+            else {
+                nothing_to_draw(panel, label, path)?;
+                continue;
+            };
             let mut chart = ChartBuilder::on(panel)
                 .caption(
                     format!("{label}, smallest gap {gap:.2} mm"),
@@ -188,7 +229,7 @@ pub fn trails(
                 .margin(10)
                 .x_label_area_size(30)
                 .y_label_area_size(52)
-                .build_cartesian_2d(cx - half..cx + half, cz - half..cz + half)
+                .build_cartesian_2d(xr, zr)
                 .drawn(path)?;
             chart
                 .configure_mesh()
@@ -267,12 +308,15 @@ pub fn radius_depth(
             .filter(|v| v.is_finite())
             .fold(1e-3f64.max(fit_top), |a: f64, &b| a.max(b))
             * 1.15;
+        let (Some(xr), Some(yr)) = (span(0.0, x_max), span(0.0, top)) else {
+            return nothing_to_draw(&plot_area, title, path);
+        };
         let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(32)
             .y_label_area_size(48)
-            .build_cartesian_2d(0.0..x_max, 0.0..top)
+            .build_cartesian_2d(xr, yr)
             .drawn(path)?;
         chart
             .configure_mesh()
@@ -383,7 +427,9 @@ pub fn exceedance(
             x_desc: "stabilizer spacing",
             y_desc: &y_desc,
         };
-        let mut chart = axes.chart(&plot_area, path)?;
+        let Some(mut chart) = axes.chart(&plot_area, path)? else {
+            return Ok(());
+        };
         let m = series.len() as f64;
         for (k, s) in series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
@@ -487,7 +533,9 @@ pub fn sensitivity_bars(
             x_desc: "factor (sorted by ST)",
             y_desc: "share of the output's variance",
         };
-        let mut chart = axes.chart(&plot_area, path)?;
+        let Some(mut chart) = axes.chart(&plot_area, path)? else {
+            return Ok(());
+        };
         for (k, (_, s1, st)) in bars.iter().enumerate() {
             let x = k as f64;
             for (e, dx, color) in [(s1, -0.2, s1_color), (st, 0.2, st_color)] {
@@ -547,12 +595,15 @@ pub fn lines(
             x0 -= 1.0;
             x1 += 1.0;
         }
+        let (Some(xr), Some(yr)) = (span(x0, x1), span(y0 * 1.1, y1 * 1.1)) else {
+            return nothing_to_draw(&plot_area, title, path);
+        };
         let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(32)
             .y_label_area_size(52)
-            .build_cartesian_2d(x0..x1, y0 * 1.1..y1 * 1.1)
+            .build_cartesian_2d(xr, yr)
             .drawn(path)?;
         chart
             .configure_mesh()
@@ -563,7 +614,12 @@ pub fn lines(
         for (k, (_, pts)) in series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    pts.iter()
+                        .copied()
+                        .filter(|(x, y)| x.is_finite() && y.is_finite()),
+                    color.stroke_width(2),
+                ))
                 .drawn(path)?;
         }
         draw_key(&key_area, &key).drawn(path)?;
@@ -583,7 +639,7 @@ impl Binned {
     /// Bins over `range` (the values' least and greatest; None, or one value: 0..1).
     pub fn new(range: Option<(f64, f64)>, bins: usize) -> Self {
         let (lo, hi) = match range {
-            Some((lo, hi)) if lo < hi => (lo, hi),
+            Some((lo, hi)) if lo < hi && span(lo, hi).is_some() => (lo, hi),
             _ => (0.0, 1.0),
         };
         Binned {
@@ -607,12 +663,15 @@ pub fn histogram(path: &Path, title: &str, x_desc: &str, binned: &Binned) -> Res
         let (lo, hi, counts) = (binned.lo, binned.hi, &binned.counts);
         let w = (hi - lo) / counts.len() as f64;
         let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
+        let Some(xr) = span(lo, hi) else {
+            return nothing_to_draw(root, title, path);
+        };
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(32)
             .y_label_area_size(48)
-            .build_cartesian_2d(lo..hi, 0.0..top * 1.1)
+            .build_cartesian_2d(xr, 0.0..top * 1.1)
             .drawn(path)?;
         chart
             .configure_mesh()
@@ -823,5 +882,56 @@ mod tests {
             .filter(|l| l.len() > 10)
             .count();
         assert!(wall >= 1, "the wall arc is drawn");
+    }
+
+    /// Runs `draw` on its own thread and fails (instead of hanging the suite) if it has not
+    /// returned within a minute: plotters' tick search never ends on a degenerate axis.
+    fn returns(what: &str, draw: impl FnOnce() -> Result<()> + Send + 'static) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || tx.send(draw()).ok());
+        match rx.recv_timeout(std::time::Duration::from_secs(60)) {
+            Ok(r) => r.unwrap_or_else(|e| panic!("{what}: {e}")),
+            Err(_) => panic!("{what}: the plot did not return (an axis it cannot tick)"),
+        }
+    }
+
+    #[test]
+    fn non_finite_or_degenerate_values_give_a_captioned_empty_chart_not_a_hang() {
+        let dir = tempfile::tempdir().unwrap();
+        let cases: [(&str, Vec<(f64, f64)>); 5] = [
+            ("nan", vec![(f64::NAN, f64::NAN), (2.0, f64::NAN)]),
+            ("inf", vec![(1.0, f64::INFINITY), (2.0, 3.0)]),
+            ("huge", vec![(1.0, 1e300), (2.0, -1e300)]),
+            ("one x", vec![(4.0, 1.0), (4.0, 1.0)]),
+            ("empty", vec![]),
+        ];
+        for (name, pts) in cases {
+            let path = dir.path().join(format!("{name}.svg"));
+            let p = path.clone();
+            returns(name, move || {
+                lines(&p, name, "x", "y", &[("series".into(), pts)])
+            });
+            let svg = std::fs::read_to_string(&path).unwrap();
+            let drawn = texts(&svg);
+            // A single x value widens to a range and still draws; the rest say why not.
+            if name == "one x" {
+                assert!(!drawn.iter().any(|t| t.starts_with("nothing to draw")), "{name}");
+            } else {
+                assert!(
+                    drawn.iter().any(|t| t.starts_with("nothing to draw")),
+                    "{name}: {drawn:?}"
+                );
+            }
+        }
+        let path = dir.path().join("tradeoff.svg");
+        returns("trade-off with no finite depth", move || {
+            depth_tradeoff(&path, &[], f64::NAN)
+        });
+        let path = dir.path().join("hist.svg");
+        returns("histogram of infinite values", move || {
+            let mut b = Binned::new(Some((f64::NEG_INFINITY, f64::INFINITY)), 10);
+            b.add(1.0);
+            histogram(&path, "h", "x", &b)
+        });
     }
 }

@@ -38,6 +38,10 @@ pub struct Calibration {
     pub field_hole_course: HoleCourse,
     #[serde(default)]
     pub field_duration_s: Option<f64>,
+    /// FNV-1a of the other fields as JSON (`calibration_file::seal`): a file edited after
+    /// `calibrate` wrote it is told apart; absent in files written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingerprint: Option<String>,
 }
 
 /// The deterministic case of §3 at hardness `f`: the paper preset, 10 s (or `duration`), seed 1.
@@ -207,6 +211,7 @@ pub fn calibrate(
         field_cylinder_area_m2: fit.cylinder_area_m2,
         field_hole_course: model.course,
         field_duration_s: Some(model.duration_s),
+        fingerprint: None,
     };
-    Ok((calibration, fit.group4))
+    Ok((super::calibration_file::seal(calibration), fit.group4))
 }

@@ -110,10 +110,10 @@ pub struct FieldPrediction {
 
 /// Group `g`'s prediction on a cylinder of `area_m2`.
 pub fn predict(g: &DrillGroup, area_m2: f64) -> FieldPrediction {
-    let rise = MeanCi::of(&g.feed_rise());
+    let rise = MeanCi::of(&g.feed_rises());
     FieldPrediction {
         spacing_m: g.spacing_m,
-        depth_m: MeanCi::of(&g.depth()),
+        depth_m: MeanCi::of(&g.depths()),
         holes: g.holes.len(),
         censored: g.censored(),
         diverged: g.diverged(),

@@ -2,6 +2,7 @@
 //! numbers (`calibrate.rs`) and predicted elsewhere, with every comparison's error.
 
 pub mod calibrate;
+pub mod calibration_file;
 pub mod field;
 pub mod paper;
 pub mod report;

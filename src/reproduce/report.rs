@@ -195,7 +195,9 @@ pub fn markdown(r: &Report) -> String {
     );
     m.push_str(&crate::drill::economy::markdown(
         &r.field_tradeoff,
+        r.field.last().map_or(0, |g| g.censored),
         paper::FIELD_SECTION_M,
+        r.config.field.max_length_m(),
     ));
     m
 }

@@ -7,14 +7,24 @@ pub mod outputs;
 pub mod plan;
 pub mod run;
 pub mod schema;
+pub mod sections;
 pub mod sensitivity;
 pub mod stopping;
 pub mod stream;
 
 pub use plan::{Shard, SweepPlan};
 
-/// Reads and validates a sweep file.
+/// Reads and validates a sweep file (its sections unchecked against a command: `load_for`).
 pub fn load(path: &std::path::Path) -> crate::Result<SweepPlan> {
     let text = std::fs::read_to_string(path).map_err(|e| crate::Error::file(path.display(), e))?;
     SweepPlan::new(schema::parse(&text, &path.display().to_string())?)
+}
+
+/// Reads and validates a sweep file for the command `reader`, refusing the sections it does
+/// not run before anything else (`sections::check`).
+pub fn load_for(path: &std::path::Path, reader: sections::Reader) -> crate::Result<SweepPlan> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::file(path.display(), e))?;
+    let file = schema::parse(&text, &path.display().to_string())?;
+    sections::check(&file, reader)?;
+    SweepPlan::new(file)
 }

@@ -155,7 +155,7 @@ impl SweepPlan {
             dist.validate(name)?;
             random.push((name.clone(), dist.clone()));
         }
-        let sp = &file.spacing_study;
+        let sp = &file.spacing_study.clone().unwrap_or_default();
         if !(sp.radius_limit_mm.is_finite() && sp.radius_limit_mm > 0.0) {
             return Err(Error::invalid(
                 "spacing_study.radius_limit_mm",
@@ -230,7 +230,7 @@ impl SweepPlan {
             instances_per_group,
             seed: s.seed,
             design: s.design,
-            spacing: file.spacing_study.clone(),
+            spacing: file.spacing_study.clone().unwrap_or_default(),
             sensitivity,
             per_group_keys: file.stopping.is_some(),
             fingerprint,
@@ -334,6 +334,7 @@ impl SweepPlan {
         unit: &dyn Fn(usize) -> f64,
         who: &str,
     ) -> Result<(Params, Vec<f64>)> {
+        let undrawn = p.clone();
         let mut drawn = Vec::with_capacity(self.random.len());
         for (d, (name, dist)) in self.random.iter().enumerate() {
             let v = dist.quantile(unit(d));
@@ -341,10 +342,49 @@ impl SweepPlan {
                 .map_err(|e| prefix(e, "random."))?;
             drawn.push(v);
         }
-        p.validate().map_err(|e| {
-            Error::invalid("random", who, &format!("drew an impossible value: {e}"))
-        })?;
+        if let Err(e) = p.validate() {
+            return Err(self.impossible_draw(&undrawn, &drawn, who, e));
+        }
         Ok((p, drawn))
+    }
+
+    /// The refusal of an impossible rod: the draw that alone makes it so, with its value and
+    /// distribution, or else every drawn value, since together they do.
+    fn impossible_draw(&self, undrawn: &Params, drawn: &[f64], who: &str, e: Error) -> Error {
+        let alone = |name: &str, v: f64| {
+            let mut q = undrawn.clone();
+            q.set(name, &format!("{v:e}")).is_ok() && q.validate().is_err()
+        };
+        let culprit = self
+            .random
+            .iter()
+            .zip(drawn)
+            .find(|((name, _), &v)| alone(name, v));
+        match culprit {
+            Some(((name, dist), v)) => Error::invalid(
+                &format!("random.{name}"),
+                v,
+                &format!("drawn for {who} from {dist}, an impossible rod: {e}"),
+            ),
+            None => Error::invalid(
+                "random",
+                who,
+                &format!(
+                    "its draws ({}) together make an impossible rod: {e}",
+                    self.describe_draws(drawn)
+                ),
+            ),
+        }
+    }
+
+    fn describe_draws(&self, drawn: &[f64]) -> String {
+        let parts: Vec<String> = self
+            .random
+            .iter()
+            .zip(drawn)
+            .map(|((n, _), v)| format!("{n} = {v}"))
+            .collect();
+        parts.join(", ")
     }
 }
 
@@ -431,7 +471,8 @@ fn prefix(e: Error, section: &str) -> Error {
     }
 }
 
-fn fnv1a(bytes: &[u8]) -> u64 {
+/// FNV-1a, 64 bits: the fingerprint of a canonical text.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     })

@@ -21,8 +21,11 @@ pub struct SweepFile {
     /// Grid axes: name → levels (crossed with each other and with the random draws).
     #[serde(default)]
     pub grid: BTreeMap<String, Vec<toml::Value>>,
-    #[serde(default)]
-    pub spacing_study: SpacingStudy,
+    /// None where the file has no `[spacing_study]` (the defaults apply to `sweep`;
+    /// `optimize-spacing` refuses). Serialised with the defaults in place of None, so that a
+    /// file's fingerprint does not depend on whether it spelt the defaults out.
+    #[serde(default, serialize_with = "spacing_or_default")]
+    pub spacing_study: Option<SpacingStudy>,
     /// Variance-based sensitivity indices over the `[random.*]` factors (a Saltelli design in
     /// place of independent draws).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -33,6 +36,13 @@ pub struct SweepFile {
     /// `auger optimize-spacing`: the search range and the sequential decisions' settings.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimize: Option<OptimizeSection>,
+}
+
+fn spacing_or_default<S: serde::Serializer>(
+    study: &Option<SpacingStudy>,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    study.clone().unwrap_or_default().serialize(s)
 }
 
 /// `[stopping]`: targets on the precision of every grid point's statistics; rounds add rods
@@ -267,7 +277,18 @@ impl Distribution {
                 high,
             } => {
                 Distribution::Normal { mean, std }.validate(name)?;
-                ordered(low, high)
+                ordered(low, high)?;
+                let mass = truncated_mass(mean, std, low, high);
+                if mass.is_nan() || mass < MIN_TRUNCATED_MASS {
+                    return bad(
+                        "low",
+                        low,
+                        &format!(
+                            "with high = {high} the bounds hold {mass:.1e} of the normal's mass (mean {mean}, std {std}), under {MIN_TRUNCATED_MASS:e}: every draw would sit on a bound; move the bounds or the mean"
+                        ),
+                    );
+                }
+                Ok(())
             }
             Distribution::Lognormal { median, sigma } => {
                 if !(median.is_finite() && median > 0.0) {
@@ -323,13 +344,59 @@ impl Distribution {
     }
 }
 
-/// Parses a sweep file's text; `origin` names it in errors.
+/// The least share of a normal's mass a truncated normal's bounds may hold: below it the
+/// inverse CDF has no digits left between the bounds.
+pub const MIN_TRUNCATED_MASS: f64 = 1e-6;
+
+/// P(low < X < high) for X ~ N(mean, std²), from the tail nearer the bounds so that far tails
+/// keep their digits.
+fn truncated_mass(mean: f64, std: f64, low: f64, high: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let n = Normal::new(0.0, 1.0).expect("standard normal");
+    let (a, b) = ((low - mean) / std, (high - mean) / std);
+    if a > 0.0 {
+        n.sf(a) - n.sf(b)
+    } else {
+        n.cdf(b) - n.cdf(a)
+    }
+}
+
+impl std::fmt::Display for Distribution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Distribution::Fixed { value } => write!(f, "fixed({value})"),
+            Distribution::Uniform { low, high } => write!(f, "uniform({low}, {high})"),
+            Distribution::Normal { mean, std } => write!(f, "normal(mean {mean}, std {std})"),
+            Distribution::TruncatedNormal {
+                mean,
+                std,
+                low,
+                high,
+            } => write!(
+                f,
+                "truncated-normal(mean {mean}, std {std}, low {low}, high {high})"
+            ),
+            Distribution::Lognormal { median, sigma } => {
+                write!(f, "lognormal(median {median}, sigma {sigma})")
+            }
+            Distribution::Triangular { low, mode, high } => {
+                write!(f, "triangular({low}, {mode}, {high})")
+            }
+        }
+    }
+}
+
+/// Parses a sweep file's text; `origin` names it in errors: a syntax error by line and column,
+/// a wrong value by its key path (`sweep.instances`) as well.
 pub fn parse(text: &str, origin: &str) -> Result<SweepFile> {
-    toml::from_str(text).map_err(|e| {
-        let msg = e.message().to_string();
-        Error::file(
-            origin,
-            msg.lines().next().unwrap_or("malformed TOML").to_string(),
-        )
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| Error::file(origin, crate::error::located(text, &e)))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let what = crate::error::located(text, e.inner());
+        match path.as_str() {
+            "" | "." => Error::file(origin, what),
+            _ => Error::file(origin, format!("{path}: {what}")),
+        }
     })
 }
