@@ -474,7 +474,9 @@ fn optimize_spacing_on_the_gpu_matches_the_cpu() {
     let plan = SweepPlan::new(parse(&text, "optimize").unwrap()).unwrap();
     let opt = Optimize::of(&plan).unwrap();
     let decisions = |engine: &Engine| {
-        let found = optimize(&plan, &opt, engine, &|_| {}).unwrap().remove(0);
+        let found = optimize(&plan, &opt, engine, &|_| {}, &|_| {})
+            .unwrap()
+            .remove(0);
         let trials: Vec<_> = found
             .trials
             .iter()

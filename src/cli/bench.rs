@@ -35,6 +35,27 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(n) = a.instances.iter().find(|&&n| n == 0) {
         bail!("invalid --instances = {n}: must be at least 1");
     }
+    // Every rod and size before the machine is measured.
+    for &cells in &a.cells {
+        bench::bench_params(cells, a.steps).map_err(|e| match e {
+            auger::Error::Invalid { reason, .. } => {
+                anyhow::anyhow!("invalid --cells = {cells}: {reason}")
+            }
+            other => other.into(),
+        })?;
+    }
+    let largest = a.instances.iter().copied().max().unwrap_or(0) as u64;
+    let need = auger::sweep::estimate::BASE_BYTES
+        + largest * auger::sweep::estimate::BYTES_PER_INSTANCE;
+    if let Some(have) = auger::sweep::estimate::available_memory() {
+        if need as f64 > 0.9 * have as f64 {
+            bail!(
+                "invalid --instances = {largest}: needs about {:.1} GB of memory, this machine has {:.1} GB available",
+                need as f64 / 1e9,
+                have as f64 / 1e9
+            );
+        }
+    }
     let mut engines = vec![];
     for name in a.backends.split(',').map(str::trim) {
         let choice: BackendChoice = name

@@ -28,10 +28,20 @@ pub struct OptimizeArgs {
 pub fn run(a: OptimizeArgs) -> Result<()> {
     let plan = auger::sweep::load_for(&a.file, auger::sweep::sections::Reader::OptimizeSpacing)?;
     let opt = Optimize::of(&plan)?;
-    let out = OutDir::claim(&a.out)?;
+    for (_, w) in opt.preflight(&plan)? {
+        eprintln!("warning: {w}");
+    }
     let engine = super::engine(a.backend, a.threads)?;
+    opt.check_memory(&plan, &engine)?;
+    let out = OutDir::claim(&a.out)?;
     let start = std::time::Instant::now();
-    let points = optimize::optimize(&plan, &opt, &engine, &|line| eprintln!("{line}"))?;
+    let points = optimize::optimize(
+        &plan,
+        &opt,
+        &engine,
+        &|line| eprintln!("{line}"),
+        &|w| eprintln!("warning: {w}"),
+    )?;
     auger::report::optimize::write(&out.path, &plan, &opt, &points)?;
     let wall = start.elapsed().as_secs_f64();
     println!(

@@ -6,6 +6,7 @@ use anyhow::Result;
 
 use auger::backend::BackendChoice;
 use auger::drill::HoleCourse;
+use auger::report::outdir::{self, OutDir};
 
 use auger::reproduce::{self, calibrate, report, ReproduceConfig};
 
@@ -54,10 +55,13 @@ fn config(study: &StudyArgs) -> ReproduceConfig {
 
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let (out, study) = (a.out.as_path(), &a.study);
+    // The folder is this run's before anything is computed: an earlier report in it is
+    // removed, so an interrupted run leaves nothing that looks complete.
+    let claimed = OutDir::claim(out)?;
     let engine = super::engine(study.backend, 0)?;
     let cfg = config(study);
     let r = reproduce::reproduce(&engine, &cfg, &|s| eprintln!("{s}"))?;
-    report::write(out, &r)?;
+    report::write(&claimed.path, &r)?;
     println!("{}", report::markdown(&r));
     println!("wrote {} (report.json, report.md, SVGs)", out.display());
     Ok(())
@@ -65,12 +69,10 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
 
 pub fn calibrate(a: CalibrateArgs) -> Result<()> {
     let (out, study) = (a.out.as_path(), &a.study);
+    outdir::claim_file(out)?;
     let engine = super::engine(study.backend, 0)?;
     let cfg = config(study);
     let (c, _) = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s, &|s| eprintln!("{s}"))?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        auger::report::atomic::ensure_dir(dir)?;
-    }
     auger::report::atomic::write_json(out, &c)?;
     println!(
         "specific_energy_ratio = {:.4} (peak axial velocity {:.3} mm/s at f = 4.65, paper 6.474; {} runs)",

@@ -37,6 +37,12 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "drill.json",
     "drill.md",
     "depth_per_stabilizer.svg",
+    "report.json",
+    "report.md",
+    "radius_depth_f*.svg",
+    "axial_velocity_f*.svg",
+    "field_depth_per_stabilizer.svg",
+    "spacing_exceedance.svg",
     ".*.tmp",
 ];
 
@@ -102,6 +108,29 @@ impl OutDir {
 
     pub fn join(&self, name: &str) -> PathBuf {
         self.path.join(name)
+    }
+}
+
+/// A run that writes one file (`auger calibrate --out FILE`) owns it as a run owns a folder:
+/// before computing, the folder is made and proven writable and an earlier file at `path` is
+/// removed, so an interrupted run leaves no earlier result that looks like this one's.
+pub fn claim_file(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::file(path.display(), "is a folder; give a file name"));
+    }
+    let dir = match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(d) => d,
+        None => Path::new("."),
+    };
+    atomic::ensure_dir(dir)?;
+    let probe = dir.join(format!(".auger-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .and_then(|_| std::fs::remove_file(&probe))
+        .map_err(|e| Error::file(dir.display(), format!("not writable: {e}")))?;
+    match std::fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(Error::file(path.display(), e)),
     }
 }
 

@@ -199,12 +199,35 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, csv: bool) -> Result<Complet
         &peak_velocity_histogram(plan, &source, 30)?,
     )?;
     // Through a Value: its keys are sorted, as results.json has always had them.
-    let value = serde_json::to_value(&results).expect("results serialise");
+    let mut value = serde_json::to_value(&results).expect("results serialise");
+    if let (Some(mark), Some(obj)) = (coarse_mark(plan), value.as_object_mut()) {
+        obj.insert("coarse_dt".into(), mark);
+    }
     atomic::write_json(&dir.join("results.json"), &value)?;
     Ok(Complete {
         results,
         sensitivity,
     })
+}
+
+/// With `[sweep] allow_coarse_dt`, the mark `results.json` carries: that rods above their
+/// step limit were run, and the grid points whose own parameters are above it.
+fn coarse_mark(plan: &SweepPlan) -> Option<Value> {
+    if !plan.file.sweep.allow_coarse_dt {
+        return None;
+    }
+    let above: Vec<usize> = plan
+        .groups
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| g.params.dt_s > crate::model::limits::step_limit(&g.params).dt_max_s)
+        .map(|(k, _)| k)
+        .collect();
+    Some(serde_json::json!({
+        "allowed": true,
+        "groups_above_step_limit": above,
+        "note": "allow_coarse_dt: rods whose step is above their step limit were run anyway; their results are not converged in the step",
+    }))
 }
 
 /// What a complete run wrote, for the console.

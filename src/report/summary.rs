@@ -12,6 +12,21 @@ use crate::simulate::Simulation;
 
 /// The summary with the names other tools read (see the README).
 pub fn summary_json(sim: &Simulation) -> Value {
+    let mut v = summary_fields(sim);
+    let limit = crate::model::limits::step_limit(&sim.params);
+    if sim.params.dt_s > limit.dt_max_s * (1.0 + 1e-9) {
+        // Only with --allow-coarse-dt: the run says it is not converged in the step.
+        v["coarse_dt"] = json!({
+            "dt_s": sim.params.dt_s,
+            "step_limit_s": limit.dt_max_s,
+            "reason": limit.reason,
+            "note": "run with --allow-coarse-dt above the step limit: not converged in the step",
+        });
+    }
+    v
+}
+
+fn summary_fields(sim: &Simulation) -> Value {
     let o = &sim.observables;
     let per = |f: &dyn Fn(&crate::observe::PointObservables) -> f64| -> Vec<f64> {
         o.points.iter().map(f).collect()

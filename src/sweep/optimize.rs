@@ -18,6 +18,9 @@ use crate::sweep::plan::independent_unit;
 use crate::sweep::schema::OptimizeSection;
 use crate::sweep::SweepPlan;
 
+/// The most candidate spacings a search may list.
+pub const MAX_CANDIDATES: usize = 10_000;
+
 /// The validated `[optimize]` section.
 #[derive(Clone, Debug)]
 pub struct Optimize {
@@ -74,7 +77,17 @@ impl Optimize {
                 &format!("must be > 0 and at most the range ({} m)", hi - lo),
             ));
         }
-        let count = ((hi - lo) / step + 1e-9).floor() as usize + 1;
+        let count = ((hi - lo) / step + 1e-9).floor() + 1.0;
+        if count > MAX_CANDIDATES as f64 {
+            return Err(Error::invalid(
+                "optimize.resolution_m",
+                step,
+                &format!(
+                    "gives {count:.0} candidate spacings over {lo}..{hi} m, more than {MAX_CANDIDATES}; use a coarser resolution"
+                ),
+            ));
+        }
+        let count = count as usize;
         let candidates_m = (0..count).map(|k| lo + k as f64 * step).collect();
         let positive = |field: &str, v: i64| -> Result<u32> {
             u32::try_from(v)
@@ -100,6 +113,63 @@ impl Optimize {
     }
 }
 
+impl Optimize {
+    /// Refuses a search whose look (`round` rods run at once) would not fit this machine's
+    /// memory, before anything runs.
+    pub fn check_memory(&self, plan: &SweepPlan, engine: &Engine) -> Result<()> {
+        let round = self.sequential.round as u64;
+        let e = crate::sweep::estimate::of_sweep(plan, round, engine);
+        match e.shortfall() {
+            Some((need, have)) => Err(Error::invalid(
+                "optimize.round",
+                round,
+                &format!(
+                    "a look runs that many rods at once and needs about {need:.1} GB of memory, this machine has {have:.1} GB available; lower it"
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Every grid point's rod at the narrowest and widest candidate, checked as `sweep` checks
+    /// its instances before any runs: refuses one outside the model or above the step limit,
+    /// returns the warnings (each field once). The rods' draws are checked again as they run.
+    pub fn preflight(&self, plan: &SweepPlan) -> Result<Vec<(&'static str, String)>> {
+        let allow_coarse = plan.file.sweep.allow_coarse_dt;
+        let step_chosen = plan.file.overrides.contains_key("dt_s");
+        let ends = [self.candidates_m[0], *self.candidates_m.last().expect("candidates")];
+        let mut warnings: Vec<(&'static str, String)> = vec![];
+        for g in &plan.groups {
+            for spacing in ends {
+                let mut p = g.params.clone();
+                p.stabilizer_spacing_m = Some(spacing);
+                let checked = limits::check(&p, allow_coarse, step_chosen).map_err(|e| {
+                    Error::invalid(
+                        "rod",
+                        format!("of {} at {spacing} m", g.label()),
+                        &e.to_string(),
+                    )
+                })?;
+                for w in checked {
+                    if !warnings.iter().any(|(f, _)| *f == w.0) {
+                        warnings.push(w);
+                    }
+                }
+            }
+        }
+        Ok(warnings)
+    }
+}
+
+/// What a look's rods gave: how many exceeded, the diverged ones (each with its rod index,
+/// when and the likely cause) and the warnings of their checks.
+#[derive(Default)]
+pub struct Look {
+    pub exceeding: u32,
+    pub diverged: Vec<(u32, f64, String)>,
+    pub warnings: Vec<(&'static str, String)>,
+}
+
 /// One grid point's search.
 #[derive(Clone, Debug, Serialize)]
 pub struct PointResult {
@@ -120,10 +190,12 @@ pub struct PointResult {
     /// What a fixed grid over every candidate would need for intervals as narrow as the
     /// widest-decided one here: candidates × the most rods any tried spacing used.
     pub fixed_grid_rods: u64,
+    /// Rods that diverged (run with `[sweep] allow_diverged`, counted as exceeding).
+    pub diverged: u64,
 }
 
-/// Runs rods `rods` of grid point `group` at `spacing_m`; how many exceeded (a
-/// diverged rod counts as exceeding, the conservative choice).
+/// Runs rods `rods` of grid point `group` at `spacing_m`: how many exceeded (a diverged rod
+/// among them, the conservative choice) and which diverged.
 pub fn count_exceeding(
     plan: &SweepPlan,
     group: usize,
@@ -131,42 +203,85 @@ pub fn count_exceeding(
     rods: std::ops::Range<u32>,
     engine: &Engine,
     tables: &Tables<f32>,
-) -> Result<u32> {
+) -> Result<Look> {
     let allow_coarse = plan.file.sweep.allow_coarse_dt;
     let step_chosen = plan.file.overrides.contains_key("dt_s");
+    let mut look = Look::default();
     let mut params = Vec::with_capacity(rods.len());
-    for i in rods {
+    let mut drawn = Vec::with_capacity(rods.len());
+    for i in rods.clone() {
         let mut p = plan.groups[group].params.clone();
         p.stabilizer_spacing_m = Some(spacing_m);
         // Keyed by the rod alone, whatever the spacing: common random numbers.
         let unit = |d: usize| independent_unit(plan.seed, i, d).clamp(1e-12, 1.0 - 1e-12);
         let (p, _) = plan.draw(p, &unit, &format!("rod {i} at {spacing_m} m"))?;
-        limits::check(&p, allow_coarse, step_chosen)
+        let warnings = limits::check(&p, allow_coarse, step_chosen)
             .map_err(|e| Error::invalid("rod", format!("{i} at {spacing_m} m"), &e.to_string()))?;
+        for w in warnings {
+            if !look.warnings.iter().any(|(f, _)| *f == w.0) {
+                look.warnings.push(w);
+            }
+        }
         params.push(InstanceParams::new(&p, plan.seed, i));
+        drawn.push(p);
     }
     let limit = plan.spacing.radius_limit_mm;
-    Ok(engine
-        .run(tables, &params, &|_| {})?
-        .iter()
-        .filter(|o| o.exceeds(limit))
-        .count() as u32)
+    let observed = engine.run(tables, &params, &|_| {})?;
+    for ((o, i), p) in observed.iter().zip(rods).zip(&drawn) {
+        if let Some(at) = o.diverged_at_s {
+            look.diverged.push((i, at, limits::likely_divergence_cause(p)));
+        }
+        if o.exceeds(limit) {
+            look.exceeding += 1;
+        }
+    }
+    Ok(look)
 }
 
-/// Searches every grid point; `log` gets a line per decision.
+/// Searches every grid point; `log` gets a line per decision, `warn` each rod check's warning
+/// once and each allowed divergence. A diverged rod stops the search with an error unless
+/// `[sweep] allow_diverged`, as in `sweep`.
 pub fn optimize(
     plan: &SweepPlan,
     opt: &Optimize,
     engine: &Engine,
     log: &(dyn Fn(&str) + Sync),
+    warn: &dyn Fn(&str),
 ) -> Result<Vec<PointResult>> {
     let tables = Tables::<f32>::new(&plan.base);
+    let allow_diverged = plan.file.sweep.allow_diverged;
+    let mut warned: Vec<&'static str> = vec![];
     (0..plan.groups.len())
         .map(|g| {
             let label = plan.groups[g].label();
+            let mut diverged = 0u64;
             let mut decide = |spacing: f64| -> Result<Trial> {
                 let t = opt.sequential.decide(spacing, &mut |from, to| {
-                    count_exceeding(plan, g, spacing, from..to, engine, &tables)
+                    let look = count_exceeding(plan, g, spacing, from..to, engine, &tables)?;
+                    for (field, text) in look.warnings {
+                        if !warned.contains(&field) {
+                            warned.push(field);
+                            warn(&text);
+                        }
+                    }
+                    if let Some((rod, at, cause)) = look.diverged.first() {
+                        if !allow_diverged {
+                            return Err(Error::invalid(
+                                "rod",
+                                format!("{rod} of {label} at {spacing} m"),
+                                &format!(
+                                    "its state diverged at t = {at:.4} s ({cause}); {} of rods {from}..{to} diverged and no spacing.json was written; set [sweep] allow_diverged = true to count diverged rods as exceeding",
+                                    look.diverged.len()
+                                ),
+                            ));
+                        }
+                        diverged += look.diverged.len() as u64;
+                        warn(&format!(
+                            "{} rods of {label} at {spacing} m diverged (the first, rod {rod}, at t = {at:.4} s; {cause}); allowed: counted as exceeding",
+                            look.diverged.len()
+                        ));
+                    }
+                    Ok(look.exceeding)
                 })?;
                 log(&format!(
                     "  {label}: {spacing} m: {}/{} exceed, interval [{:.3}, {:.3}] -> {:?}",
@@ -175,6 +290,7 @@ pub fn optimize(
                 Ok(t)
             };
             let found = search(&opt.candidates_m, opt.lookahead, &mut decide)?;
+            drop(decide);
             let rods = found.trials.iter().map(|t| t.rods as u64).sum();
             let most = found
                 .trials
@@ -212,6 +328,7 @@ pub fn optimize(
                 trials: found.trials,
                 rods,
                 fixed_grid_rods: opt.candidates_m.len() as u64 * most,
+                diverged,
             })
         })
         .collect()
