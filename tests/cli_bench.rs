@@ -57,7 +57,7 @@ fn bench_json_has_rows_and_ratios() {
 fn bench_refuses_bad_sizes() {
     for (args, needle) in [
         (vec!["--instances", "0"], "invalid --instances = 0"),
-        (vec!["--cells", "1000"], "invalid cells = 1000"),
+        (vec!["--cells", "1000"], "invalid --cells = 1000"),
         (vec!["--steps", "1"], "invalid --steps = 1"),
         (vec!["--backends", "cpu,tpu"], "invalid --backend = tpu"),
     ] {

@@ -45,8 +45,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         })?;
     }
     let largest = a.instances.iter().copied().max().unwrap_or(0) as u64;
-    let need = auger::sweep::estimate::BASE_BYTES
-        + largest * auger::sweep::estimate::BYTES_PER_INSTANCE;
+    let need =
+        auger::sweep::estimate::BASE_BYTES + largest * auger::sweep::estimate::BYTES_PER_INSTANCE;
     if let Some(have) = auger::sweep::estimate::available_memory() {
         if need as f64 > 0.9 * have as f64 {
             bail!(

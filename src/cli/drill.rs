@@ -9,14 +9,14 @@ use serde::Serialize;
 use auger::backend::BackendChoice;
 use auger::drill::economy::{self, Tradeoff};
 use auger::drill::DrillGroup;
+use auger::drill::STUDY_PARAMETERS;
 use auger::report::outdir::OutDir;
 use auger::report::{atomic, plot};
-use auger::drill::STUDY_PARAMETERS;
 use auger::reproduce::calibrate::Calibration;
 use auger::reproduce::calibration_file;
 use auger::reproduce::field::{drill_ahead, field_rod, predict, FieldModel, FieldPrediction};
-use auger::sweep::estimate;
 use auger::reproduce::paper;
+use auger::sweep::estimate;
 
 #[derive(clap::Args, Debug)]
 pub struct DrillArgs {
@@ -86,7 +86,14 @@ pub fn run(a: DrillArgs) -> Result<()> {
         }
     }
     refuse_study_sets(&a.set)?;
-    let calibration = calibration_file::read(&a.calibration)?;
+    // The folder first, as `sweep` claims it: a refused run leaves no earlier result there.
+    let out = OutDir::claim(&a.out)?;
+    let calibration = calibration_file::read(&a.calibration).map_err(|e| match e {
+        auger::Error::File { path, message } => {
+            anyhow::anyhow!("invalid --calibration = {path}: {message}")
+        }
+        other => other.into(),
+    })?;
     // χ was fitted with runs of the calibration's length: another length is the user's choice,
     // said once, because it moves the depths (2 → 4 s: +8 % for no stabilizers).
     let duration = match (a.duration, calibration.field_duration_s) {
@@ -129,7 +136,6 @@ pub fn run(a: DrillArgs) -> Result<()> {
         false => None,
     };
     check_size(&study, &layouts, &rod, &a.out)?;
-    let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     let start = std::time::Instant::now();
     let groups = model.drill(

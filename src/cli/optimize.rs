@@ -31,17 +31,13 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
     for (_, w) in opt.preflight(&plan)? {
         eprintln!("warning: {w}");
     }
+    let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     opt.check_memory(&plan, &engine)?;
-    let out = OutDir::claim(&a.out)?;
     let start = std::time::Instant::now();
-    let points = optimize::optimize(
-        &plan,
-        &opt,
-        &engine,
-        &|line| eprintln!("{line}"),
-        &|w| eprintln!("warning: {w}"),
-    )?;
+    let points = optimize::optimize(&plan, &opt, &engine, &|line| eprintln!("{line}"), &|w| {
+        eprintln!("warning: {w}")
+    })?;
     auger::report::optimize::write(&out.path, &plan, &opt, &points)?;
     let wall = start.elapsed().as_secs_f64();
     println!(

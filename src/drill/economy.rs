@@ -87,7 +87,10 @@ fn depth_cell(depth: &MeanCi, censored: usize) -> String {
 /// What the study's conclusions depend on, one sentence each: censored holes, diverged holes,
 /// layouts with too few holes for an interval.
 pub fn caveats(groups: &[DrillGroup], max_length_m: f64) -> Vec<String> {
-    let name = |g: &DrillGroup| g.spacing_m.map_or("none".to_string(), |s| format!("every {s} m"));
+    let name = |g: &DrillGroup| {
+        g.spacing_m
+            .map_or("none".to_string(), |s| format!("every {s} m"))
+    };
     let list = |count: &dyn Fn(&DrillGroup) -> usize| -> (usize, String) {
         let parts: Vec<String> = groups
             .iter()

@@ -913,9 +913,13 @@ mod tests {
             });
             let svg = std::fs::read_to_string(&path).unwrap();
             let drawn = texts(&svg);
-            // A single x value widens to a range and still draws; the rest say why not.
-            if name == "one x" {
-                assert!(!drawn.iter().any(|t| t.starts_with("nothing to draw")), "{name}");
+            // A single x value widens to a range and still draws, as do the finite points of a
+            // series with an infinite one; the rest say why nothing is drawn.
+            if name == "one x" || name == "inf" {
+                assert!(
+                    !drawn.iter().any(|t| t.starts_with("nothing to draw")),
+                    "{name}"
+                );
             } else {
                 assert!(
                     drawn.iter().any(|t| t.starts_with("nothing to draw")),

@@ -30,7 +30,10 @@ pub fn parse(text: &str, origin: &str) -> Result<Calibration> {
         let path = e.path().to_string();
         let what = e.inner().to_string();
         match path.as_str() {
-            "" | "." => Error::file(origin, format!("not a calibration from `auger calibrate`: {what}")),
+            "" | "." => Error::file(
+                origin,
+                format!("not a calibration from `auger calibrate`: {what}"),
+            ),
             _ => Error::file(origin, format!("{path}: {what}")),
         }
     })?;
@@ -54,7 +57,11 @@ pub fn check(c: &Calibration, origin: &str) -> Result<()> {
     ];
     for (name, v) in positive {
         if !(v.is_finite() && v > 0.0) {
-            return Err(Error::invalid(&field(name), v, "must be a finite number > 0"));
+            return Err(Error::invalid(
+                &field(name),
+                v,
+                "must be a finite number > 0",
+            ));
         }
     }
     // A fitted cutting-law scale outside the plausible range is a broken file, not a fit.
@@ -73,7 +80,11 @@ pub fn check(c: &Calibration, origin: &str) -> Result<()> {
     ];
     for (name, v) in non_negative {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(Error::invalid(&field(name), v, "must be a finite number >= 0"));
+            return Err(Error::invalid(
+                &field(name),
+                v,
+                "must be a finite number >= 0",
+            ));
         }
     }
     // χ turns the bit's direction into the hole's: above 1 the hole would turn more than the
@@ -87,7 +98,11 @@ pub fn check(c: &Calibration, origin: &str) -> Result<()> {
     }
     if let Some(d) = c.field_duration_s {
         if !(d.is_finite() && d > 0.0) {
-            return Err(Error::invalid(&field("field_duration_s"), d, "must be a finite number > 0"));
+            return Err(Error::invalid(
+                &field("field_duration_s"),
+                d,
+                "must be a finite number > 0",
+            ));
         }
     }
     if let Some(recorded) = &c.fingerprint {
@@ -142,13 +157,41 @@ mod tests {
     #[test]
     fn out_of_range_and_mistyped_fields_are_named() {
         for (key, value, field) in [
-            ("specific_energy_ratio", "0", "calibration.specific_energy_ratio = 0"),
-            ("specific_energy_ratio", "1e6", "calibration.specific_energy_ratio = 1000000"),
-            ("field_steerability", "-0.1", "calibration.field_steerability = -0.1"),
-            ("field_steerability", "5", "calibration.field_steerability = 5"),
-            ("field_cylinder_area_m2", "0", "calibration.field_cylinder_area_m2 = 0"),
-            ("field_duration_s", "-2", "calibration.field_duration_s = -2"),
-            ("field_steerability", "\"a lot\"", "field_steerability: invalid type"),
+            (
+                "specific_energy_ratio",
+                "0",
+                "calibration.specific_energy_ratio = 0",
+            ),
+            (
+                "specific_energy_ratio",
+                "1e6",
+                "calibration.specific_energy_ratio = 1000000",
+            ),
+            (
+                "field_steerability",
+                "-0.1",
+                "calibration.field_steerability = -0.1",
+            ),
+            (
+                "field_steerability",
+                "5",
+                "calibration.field_steerability = 5",
+            ),
+            (
+                "field_cylinder_area_m2",
+                "0",
+                "calibration.field_cylinder_area_m2 = 0",
+            ),
+            (
+                "field_duration_s",
+                "-2",
+                "calibration.field_duration_s = -2",
+            ),
+            (
+                "field_steerability",
+                "\"a lot\"",
+                "field_steerability: invalid type",
+            ),
         ] {
             let mut v = serde_json::to_value(calibration()).unwrap();
             let obj = v.as_object_mut().unwrap();

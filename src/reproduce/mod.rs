@@ -18,7 +18,7 @@ use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::Result;
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
-use crate::sweep::run::run_range;
+use crate::sweep::run::{run_range, InstanceRecord};
 use crate::sweep::schema::parse;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldModel, FieldPrediction};
@@ -263,6 +263,31 @@ fn plan_of(text: &str) -> Result<SweepPlan> {
     SweepPlan::new(parse(text, "reproduce")?)
 }
 
+/// Refuses a study of `what` with a diverged rod, as `sweep` refuses one without
+/// `allow_diverged`: a report whose ensembles or exceedances include rods that left their
+/// physical bounds would pass them off as results.
+fn refuse_diverged(plan: &SweepPlan, records: &[InstanceRecord], what: &str) -> Result<()> {
+    let diverged: Vec<&InstanceRecord> = records
+        .iter()
+        .filter(|r| r.observables.diverged())
+        .collect();
+    let Some(first) = diverged.first() else {
+        return Ok(());
+    };
+    let (p, _) = plan.instance(first.index)?;
+    Err(crate::Error::invalid(
+        what,
+        format!("{} of {} rods diverged", diverged.len(), records.len()),
+        &format!(
+            "the first, instance {} ({}), at t = {:.4} s ({}); no report was written",
+            first.index,
+            plan.describe(first.index, &first.drawn),
+            first.observables.diverged_at_s.unwrap_or(f64::NAN),
+            crate::model::limits::likely_divergence_cause(&p)
+        ),
+    ))
+}
+
 fn ensembles(
     engine: &Engine,
     cfg: &ReproduceConfig,
@@ -280,6 +305,7 @@ fn ensembles(
     let total = plan.total_instances();
     let progress = every_ten_seconds(log, "Monte Carlo", total as u64);
     let records = run_range(&plan, 0..total, engine, &progress)?;
+    refuse_diverged(&plan, &records, "the Monte Carlo ensembles")?;
     let res = analyse(&plan, &records);
     let points = plan.base.measure_points_m.len();
     Ok(plan
@@ -335,6 +361,7 @@ fn spacing(
     let total = plan.total_instances();
     let progress = every_ten_seconds(log, "spacing", total as u64);
     let records = run_range(&plan, 0..total, engine, &progress)?;
+    refuse_diverged(&plan, &records, "the spacing study")?;
     Ok(analyse(&plan, &records)
         .spacing_study
         .into_iter()
@@ -590,4 +617,34 @@ pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Re
         backend: format!("{} ({})", engine.kind(), engine.device()),
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_diverged_rod_refuses_the_study_naming_it() {
+        let plan = plan_of("[sweep]\ninstances = 3\n").unwrap();
+        let record = |index: u32, diverged_at_s: Option<f64>| InstanceRecord {
+            index,
+            group: 0,
+            drawn: vec![],
+            observables: crate::observe::Observables {
+                diverged_at_s,
+                ..Default::default()
+            },
+        };
+        let healthy = [record(0, None), record(1, None)];
+        refuse_diverged(&plan, &healthy, "the ensembles").unwrap();
+        let one = [record(0, None), record(1, Some(0.25)), record(2, Some(0.5))];
+        let e = refuse_diverged(&plan, &one, "the ensembles")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("invalid the ensembles = 2 of 3 rods diverged: the first, instance 1"),
+            "{e}"
+        );
+        assert!(e.contains("t = 0.2500 s") && e.contains("no report"), "{e}");
+    }
 }

@@ -137,7 +137,10 @@ impl Optimize {
     pub fn preflight(&self, plan: &SweepPlan) -> Result<Vec<(&'static str, String)>> {
         let allow_coarse = plan.file.sweep.allow_coarse_dt;
         let step_chosen = plan.file.overrides.contains_key("dt_s");
-        let ends = [self.candidates_m[0], *self.candidates_m.last().expect("candidates")];
+        let ends = [
+            self.candidates_m[0],
+            *self.candidates_m.last().expect("candidates"),
+        ];
         let mut warnings: Vec<(&'static str, String)> = vec![];
         for g in &plan.groups {
             for spacing in ends {
@@ -229,7 +232,8 @@ pub fn count_exceeding(
     let observed = engine.run(tables, &params, &|_| {})?;
     for ((o, i), p) in observed.iter().zip(rods).zip(&drawn) {
         if let Some(at) = o.diverged_at_s {
-            look.diverged.push((i, at, limits::likely_divergence_cause(p)));
+            look.diverged
+                .push((i, at, limits::likely_divergence_cause(p)));
         }
         if o.exceeds(limit) {
             look.exceeding += 1;
@@ -290,7 +294,6 @@ pub fn optimize(
                 Ok(t)
             };
             let found = search(&opt.candidates_m, opt.lookahead, &mut decide)?;
-            drop(decide);
             let rods = found.trials.iter().map(|t| t.rods as u64).sum();
             let most = found
                 .trials

@@ -54,7 +54,8 @@ mod tests {
     use crate::sweep::schema::parse;
 
     const BASE: &str = "[sweep]\ninstances = 2\n";
-    const OPTIMIZE: &str = "[optimize]\nmin_spacing_m = 2.0\nmax_spacing_m = 4.0\nresolution_m = 1.0\n";
+    const OPTIMIZE: &str =
+        "[optimize]\nmin_spacing_m = 2.0\nmax_spacing_m = 4.0\nresolution_m = 1.0\n";
     const STUDY: &str = "[spacing_study]\nradius_limit_mm = 20.0\ntarget_probability = 0.1\n";
 
     fn refusal(text: &str, reader: Reader) -> String {
