@@ -153,7 +153,7 @@ const CALIBRATION: &str = r#"{"specific_energy_ratio":0.8636,"peak_axial_velocit
 const BOUND: Duration = Duration::from_secs(20);
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 4000, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn sweep_files_never_panic_or_hang(

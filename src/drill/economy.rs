@@ -215,4 +215,62 @@ mod tests {
         );
         assert!(most_depth_per_stabilizer(&rows[2..], 1.5).is_none());
     }
+
+    fn group(spacing_m: Option<f64>, holes: &[(crate::drill::Stop, f64)]) -> DrillGroup {
+        DrillGroup {
+            spacing_m,
+            holes: holes
+                .iter()
+                .map(|&(stop, depth_m)| crate::drill::DrilledHole {
+                    stop,
+                    depth_m,
+                    seam_clearance_m: 0.1,
+                    sections: vec![],
+                    path: crate::drill::path::HolePath::collar(0.25),
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn censored_and_diverged_holes_are_counted_and_the_verdict_says_what_it_rests_on() {
+        use crate::drill::Stop::*;
+        let stabilized = group(
+            Some(4.0),
+            &[(LeftSeam, 30.0), (StillInSeam, 45.0), (Diverged, 3.0)],
+        );
+        let none = group(
+            None,
+            &[(LeftSeam, 26.0), (LeftSeam, 27.0), (LeftSeam, 28.0)],
+        );
+        let rows = tradeoff(std::slice::from_ref(&stabilized), &none);
+        assert_eq!((rows[0].censored, rows[0].diverged), (1, 1));
+        // The diverged hole is left out of the depth and of its pair.
+        assert_eq!(rows[0].depth_m.mean, 37.5);
+        assert_eq!(rows[0].gain_m.mean, 0.5 * (4.0 + 18.0));
+        let notes = caveats(&[stabilized, none], 45.0);
+        assert_eq!(notes.len(), 2, "{notes:?}");
+        assert!(
+            notes[0].starts_with("1 holes were still in the seam"),
+            "{notes:?}"
+        );
+        assert!(notes[1].starts_with("1 holes diverged"), "{notes:?}");
+        let md = markdown(&rows, 0, 1.5, 45.0);
+        assert!(md.contains("| ≥ 37.5 ["), "{md}");
+        assert!(md.contains("This rests on 1 censored holes"), "{md}");
+    }
+
+    #[test]
+    fn a_layout_of_one_hole_has_no_interval_and_no_conclusion() {
+        use crate::drill::Stop::*;
+        let rows = tradeoff(
+            &[group(Some(4.0), &[(LeftSeam, 30.0)])],
+            &group(None, &[(LeftSeam, 27.0)]),
+        );
+        assert!(!rows[0].depth_m.has_interval() && !rows[0].gain_m.has_interval());
+        let md = markdown(&rows, 0, 1.5, 45.0);
+        assert!(md.contains("30.0 [n/a: under 2 samples]"), "{md}");
+        assert!(md.contains("No conclusion"), "{md}");
+        assert!(!md.contains("No spacing gains"), "{md}");
+    }
 }
