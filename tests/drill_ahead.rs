@@ -84,7 +84,9 @@ fn a_drill_ahead_study_is_deterministic_and_thread_count_independent() {
     rod.hardness_f = 2.5;
     let layouts = [Some(4.0), None];
     let json = |engine: &Engine| {
-        let groups = study(3).run(engine, &rod, &layouts, &|_| {}).unwrap();
+        let groups = study(3)
+            .run(engine, &rod, &layouts, &|_| {}, &auger::progress::quiet)
+            .unwrap();
         serde_json::to_string(&groups).unwrap()
     };
     let one = json(&Engine::cpu(1));
@@ -92,7 +94,13 @@ fn a_drill_ahead_study_is_deterministic_and_thread_count_independent() {
     assert_eq!(one, json(&Engine::cpu(2)), "1 and 2 threads differ");
     // The holes curve (the rod's weight and the coal steer them) and differ from hole to hole.
     let groups = study(3)
-        .run(&Engine::cpu(0), &rod, &layouts, &|_| {})
+        .run(
+            &Engine::cpu(0),
+            &rod,
+            &layouts,
+            &|_| {},
+            &auger::progress::quiet,
+        )
         .unwrap();
     let ends: Vec<f64> = groups[1]
         .holes
@@ -119,7 +127,13 @@ fn bad_drill_ahead_settings_are_refused_by_name() {
     s.seam.thickness_high_m = 0.52;
     let rod = Params::paper();
     let e = s
-        .run(&Engine::cpu(1), &rod, &[None], &|_| {})
+        .run(
+            &Engine::cpu(1),
+            &rod,
+            &[None],
+            &|_| {},
+            &auger::progress::quiet,
+        )
         .unwrap_err()
         .to_string();
     assert!(e.contains("seam"), "{e}");
@@ -173,7 +187,15 @@ fn an_up_dip_hole_lifts_the_rods_weight_along_its_incline() {
     let rod = Params::paper();
     let mut up = study(2);
     up.seam.course = HoleCourse::UpDip;
-    let groups = up.run(&Engine::cpu(0), &rod, &[None], &|_| {}).unwrap();
+    let groups = up
+        .run(
+            &Engine::cpu(0),
+            &rod,
+            &[None],
+            &|_| {},
+            &auger::progress::quiet,
+        )
+        .unwrap();
     for hole in &groups[0].holes {
         for s in &hole.sections {
             let p = up.rod(&rod, s.rod_length_m).unwrap();
@@ -189,7 +211,13 @@ fn an_up_dip_hole_lifts_the_rods_weight_along_its_incline() {
         }
     }
     let level = study(1)
-        .run(&Engine::cpu(0), &rod, &[None], &|_| {})
+        .run(
+            &Engine::cpu(0),
+            &rod,
+            &[None],
+            &|_| {},
+            &auger::progress::quiet,
+        )
         .unwrap();
     assert!(level[0].holes[0]
         .sections

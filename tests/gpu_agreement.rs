@@ -474,7 +474,7 @@ fn optimize_spacing_on_the_gpu_matches_the_cpu() {
     let plan = SweepPlan::new(parse(&text, "optimize").unwrap()).unwrap();
     let opt = Optimize::of(&plan).unwrap();
     let decisions = |engine: &Engine| {
-        let found = optimize(&plan, &opt, engine, &|_| {}, &|_| {})
+        let found = optimize(&plan, &opt, engine, &|_| {}, &|_| {}, &|_| {})
             .unwrap()
             .remove(0);
         let trials: Vec<_> = found
@@ -549,7 +549,18 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
     };
     let rod = field_rod(0.8631).unwrap();
     let layouts = [Some(4.0), None];
-    let drill = |engine: &Engine| model.drill(engine, &rod, 0.5, &layouts, &|_| {}).unwrap();
+    let drill = |engine: &Engine| {
+        model
+            .drill(
+                engine,
+                &rod,
+                0.5,
+                &layouts,
+                &|_| {},
+                &auger::progress::quiet,
+            )
+            .unwrap()
+    };
     let cpu = drill(&Engine::cpu(0));
     let gpu = drill(&Engine::Gpu(Box::new(gpu)));
     let mut worst: f64 = 0.0;

@@ -57,6 +57,8 @@ pub struct DrillArgs {
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
     /// Output folder for drill.json, drill.md and depth_per_stabilizer.svg.
     #[arg(long, default_value = "out/drill")]
     pub out: PathBuf,
@@ -138,13 +140,16 @@ pub fn run(a: DrillArgs) -> Result<()> {
     check_size(&study, &layouts, &rod, &a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     let start = std::time::Instant::now();
+    let show = super::progress::Renderer::new(&a.progress);
     let groups = model.drill(
         &engine,
         &rod,
         calibration.field_steerability,
         &layouts,
-        &|s| eprintln!("{s}"),
+        &|s| show.say(s),
+        &|t| show.tick(t),
     )?;
+    show.finish();
     let (stabilized, none) = groups.split_at(groups.len() - 1);
     let rows = economy::tradeoff(stabilized, &none[0]);
     let predictions: Vec<FieldPrediction> = groups

@@ -8,6 +8,7 @@ mod bench;
 mod drill;
 mod info;
 mod optimize;
+mod progress;
 mod reproduce;
 mod simulate;
 mod slurm;

@@ -20,6 +20,8 @@ pub struct OptimizeArgs {
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
     /// Output folder for spacing.json and spacing.svg.
     #[arg(long, default_value = "out/optimize")]
     pub out: PathBuf,
@@ -35,9 +37,16 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
     let engine = super::engine(a.backend, a.threads)?;
     opt.check_memory(&plan, &engine)?;
     let start = std::time::Instant::now();
-    let points = optimize::optimize(&plan, &opt, &engine, &|line| eprintln!("{line}"), &|w| {
-        eprintln!("warning: {w}")
-    })?;
+    let show = super::progress::Renderer::new(&a.progress);
+    let points = optimize::optimize(
+        &plan,
+        &opt,
+        &engine,
+        &|line| show.say(line),
+        &|w| show.say(&format!("warning: {w}")),
+        &|t| show.tick(t),
+    )?;
+    show.finish();
     auger::report::optimize::write(&out.path, &plan, &opt, &points)?;
     let wall = start.elapsed().as_secs_f64();
     println!(

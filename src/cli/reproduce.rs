@@ -23,6 +23,8 @@ pub struct StudyArgs {
     /// at the seam's incline, as MODEL.md reads the field experiment).
     #[arg(long, default_value = "strike")]
     pub hole_course: HoleCourse,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
 }
 
 #[derive(clap::Args, Debug)]
@@ -60,7 +62,9 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     let claimed = OutDir::claim(out)?;
     let engine = super::engine(study.backend, 0)?;
     let cfg = config(study);
-    let r = reproduce::reproduce(&engine, &cfg, &|s| eprintln!("{s}"))?;
+    let show = super::progress::Renderer::new(&study.progress);
+    let r = reproduce::reproduce(&engine, &cfg, &|s| show.say(s), &|t| show.tick(t))?;
+    show.finish();
     report::write(&claimed.path, &r)?;
     println!("{}", report::markdown(&r));
     println!("wrote {} (report.json, report.md, SVGs)", out.display());
@@ -72,7 +76,15 @@ pub fn calibrate(a: CalibrateArgs) -> Result<()> {
     outdir::claim_file(out)?;
     let engine = super::engine(study.backend, 0)?;
     let cfg = config(study);
-    let (c, _) = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s, &|s| eprintln!("{s}"))?;
+    let show = super::progress::Renderer::new(&study.progress);
+    let (c, _) = calibrate::calibrate(
+        &engine,
+        &cfg.field,
+        cfg.duration_s,
+        &|s| show.say(s),
+        &|t| show.tick(t),
+    )?;
+    show.finish();
     auger::report::atomic::write_json(out, &c)?;
     println!(
         "specific_energy_ratio = {:.4} (peak axial velocity {:.3} mm/s at f = 4.65, paper 6.474; {} runs)",

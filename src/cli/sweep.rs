@@ -1,6 +1,5 @@
 //! `auger sweep` and `auger merge`.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Result};
@@ -43,6 +42,8 @@ pub struct SweepArgs {
     /// Instances per checkpointed chunk [default: 16384 on the CPU, 131072 on a GPU].
     #[arg(long)]
     pub checkpoint_every: Option<u32>,
+    #[command(flatten)]
+    pub progress: super::progress::ProgressArgs,
     /// Refuse unless the file's fingerprint is this (what `auger slurm` submitted).
     #[arg(long, hide = true)]
     pub expect_fingerprint: Option<String>,
@@ -106,7 +107,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let engine = super::engine(a.backend, a.threads)?;
     let (plan, stop_report) = match &stopping {
         Some(stop) => {
-            let (plan, report) = run_stopping(&plan, stop, &engine, &out)?;
+            let show = super::progress::Renderer::new(&a.progress);
+            let (plan, report) = run_stopping(&plan, stop, &engine, &out, &show)?;
+            show.finish();
             (plan, Some(report))
         }
         None => {
@@ -167,6 +170,7 @@ fn run_stopping(
     stop: &Stopping,
     engine: &auger::backend::Engine,
     out: &OutDir,
+    show: &super::progress::Renderer,
 ) -> Result<(SweepPlan, stopping::StoppingReport)> {
     // Memory for the cap, before anything runs.
     let groups = plan.groups.len() as u64;
@@ -188,7 +192,15 @@ fn run_stopping(
     let (plan, records, report) =
         stopping::run(&plan.file, stop, engine, &mut |plan, records, report| {
             let r = report.rounds.last().expect("a round");
-            eprintln!("round {}: {r}: running on", report.rounds.len());
+            show.say(&format!("round {}: {r}: running on", report.rounds.len()));
+            let cap = plan.groups.len() as u64 * stop.max_instances as u64;
+            show.tick(&auger::progress::Tick {
+                stage: "stopping (rods at most the cap)",
+                done: records.len() as u64,
+                total: cap.max(records.len() as u64),
+                diverged: records.iter().filter(|r| r.observables.diverged()).count() as u64,
+                chunk: None,
+            });
             // The last complete round, labelled as partial: not results.json.
             let partial = serde_json::json!({
                 "final": false,
@@ -239,40 +251,15 @@ fn run_fixed(
     if estimate.worth_printing() {
         eprintln!("{estimate}");
     }
-    let start = std::time::Instant::now();
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(count);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} instances  {per_sec}  ETA {eta}",
-            )
-            .expect("template"),
-        );
-        b
-    });
-    // Without a terminal (logs, Slurm): a line every 10 s, and at the end.
-    let last = std::sync::Mutex::new(0.0f64);
-    let progress = |n: u64| match &bar {
-        Some(b) => b.set_position(n),
-        None => {
-            let now = start.elapsed().as_secs_f64();
-            let mut last = last.lock().expect("progress clock");
-            if now - *last >= 10.0 || n == count {
-                *last = now;
-                eprintln!("{n}/{count} instances, {now:.1} s");
-            }
-        }
-    };
+    let show = super::progress::Renderer::new(&a.progress);
     let opts = stream::Options {
         shard,
         resume: a.resume,
         chunk,
     };
-    let warn = |w: &str| eprintln!("warning: {w}");
-    let done = stream::run(plan, engine, &out.path, &opts, &warn, &progress)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let warn = |w: &str| show.say(&format!("warning: {w}"));
+    let done = stream::run(plan, engine, &out.path, &opts, &warn, &|t| show.tick(t))?;
+    show.finish();
     if done.resumed > 0 {
         eprintln!(
             "resumed: {} of {count} instances were done in {}",

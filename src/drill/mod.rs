@@ -286,15 +286,20 @@ impl DrillAhead {
     }
 
     /// Drills `holes` holes with each stabilizer layout of `spacings_m` (None: no stabilizers)
-    /// from the rod `base` (its length and stabilizers replaced per section).
+    /// from the rod `base` (its length and stabilizers replaced per section); `progress` gets
+    /// the section runs done after each section (out of the most, every hole to the end).
     pub fn run(
         &self,
         engine: &Engine,
         base: &Params,
         spacings_m: &[Option<f64>],
         log: &dyn Fn(&str),
+        progress: &crate::progress::OnTick<'_>,
     ) -> Result<Vec<DrillGroup>> {
         self.validate()?;
+        // Every hole drilled to the last section: the most section runs the study can take.
+        let most = (spacings_m.len() * self.holes as usize * self.max_sections as usize) as u64;
+        let mut ran = 0u64;
         // The angle the seam's plane makes with the hole's sideways direction.
         let dip = match self.seam.course {
             HoleCourse::Strike => self.seam.dip_deg.to_radians(),
@@ -406,6 +411,18 @@ impl DrillAhead {
                 "  drill-ahead: section {k} ({length:.1} m), {} holes drilling",
                 observed.len()
             ));
+            ran += observed.len() as u64;
+            let diverged = all
+                .iter()
+                .filter(|d| matches!(d.stop, Some((Stop::Diverged, _))))
+                .count() as u64;
+            progress(&crate::progress::Tick {
+                stage: "drill-ahead (section runs at most)",
+                done: ran,
+                total: most,
+                diverged,
+                chunk: None,
+            });
         }
         let mut groups: Vec<DrillGroup> = spacings_m
             .iter()

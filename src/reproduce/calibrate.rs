@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::backend::Engine;
 use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::{Error, Result};
+use crate::progress::OnTick;
 use crate::reproduce::field::{field_rod, FieldModel};
 use crate::reproduce::{paper, Log};
 use crate::Params;
@@ -81,7 +82,11 @@ pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f
 }
 
 /// Fits `specific_energy_ratio` so that the f = 4.65 case peaks at 6.474 mm/s (to 0.5 %).
-pub fn fit_cutting_scale(engine: &Engine, duration_s: f64, log: &Log) -> Result<(f64, f64, usize)> {
+pub fn fit_cutting_scale(
+    engine: &Engine,
+    duration_s: f64,
+    log: &Log<'_>,
+) -> Result<(f64, f64, usize)> {
     let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
     let f = paper::HARDNESS[0];
     let mut x0 = Params::paper().specific_energy_ratio;
@@ -132,11 +137,19 @@ pub struct FieldFit {
 
 /// Fits χ so that group 4's holes (no stabilizers) leave the seam at 27 m on average (to 1 %),
 /// then the cylinder's area from their feed-force rise.
-pub fn fit_field(engine: &Engine, model: &FieldModel, ratio: f64, log: &Log) -> Result<FieldFit> {
+pub fn fit_field(
+    engine: &Engine,
+    model: &FieldModel,
+    ratio: f64,
+    log: &Log<'_>,
+    progress: &OnTick<'_>,
+) -> Result<FieldFit> {
     let target = paper::FIELD_DEPTH_M[3];
     let rod = field_rod(ratio)?;
     let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
-        let group = model.drill(engine, &rod, chi, &[None], &|_| {})?.remove(0);
+        let group = model
+            .drill(engine, &rod, chi, &[None], &|_| {}, progress)?
+            .remove(0);
         let depth = group.depth().mean;
         log(&format!(
             "  field calibration run {k}: steerability {chi:.5} -> group 4 depth {depth:.2} m (target {target})"
@@ -193,14 +206,15 @@ pub fn calibrate(
     engine: &Engine,
     model: &FieldModel,
     duration_s: f64,
-    log: &Log,
+    log: &Log<'_>,
+    progress: &OnTick<'_>,
 ) -> Result<(Calibration, DrillGroup)> {
     log("calibrating the cutting law on the f = 4.65 peak axial velocity");
     let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s, log)?;
     log(&format!(
         "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); drill-ahead calibration on group 4"
     ));
-    let fit = fit_field(engine, model, ratio, log)?;
+    let fit = fit_field(engine, model, ratio, log, progress)?;
     let calibration = Calibration {
         specific_energy_ratio: ratio,
         peak_axial_velocity_mm_s: peak,

@@ -86,9 +86,10 @@ impl FieldModel {
         rod: &Params,
         steerability: f64,
         spacings_m: &[Option<f64>],
-        log: &Log,
+        log: &Log<'_>,
+        progress: &crate::progress::OnTick<'_>,
     ) -> Result<Vec<DrillGroup>> {
-        drill_ahead(self, steerability).run(engine, rod, spacings_m, &|s| log(s))
+        drill_ahead(self, steerability).run(engine, rod, spacings_m, &|s| log(s), progress)
     }
 }
 

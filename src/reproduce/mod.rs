@@ -16,6 +16,7 @@ use crate::backend::Engine;
 use crate::drill::economy::{tradeoff, Tradeoff};
 use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::Result;
+use crate::progress::{OnTick, Tick};
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::run::{run_range, InstanceRecord};
@@ -24,23 +25,18 @@ use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldModel, FieldPrediction};
 
 /// Where a study's progress lines go (stderr in the CLI); called from worker threads too.
-pub type Log = dyn Fn(&str) + Sync;
+pub type Log<'a> = dyn Fn(&str) + Sync + 'a;
 
-/// A run's progress callback: `label: n/total` at most every 10 s, and at the end.
-pub(crate) fn every_ten_seconds<'a>(
-    log: &'a Log,
-    label: &'a str,
-    total: u64,
-) -> impl Fn(u64) + Sync + 'a {
-    let start = std::time::Instant::now();
-    let last = std::sync::Mutex::new(0.0f64);
-    move |n| {
-        let now = start.elapsed().as_secs_f64();
-        let mut last = last.lock().expect("progress clock");
-        if now - *last >= 10.0 || n == total {
-            *last = now;
-            log(&format!("  {label}: {n}/{total}, {now:.0} s"));
-        }
+/// A stage's progress as ticks: `stage`'s rods done of `total` (run_range's callback).
+fn ticking<'a>(progress: &'a OnTick<'a>, stage: &'a str, total: u64) -> impl Fn(u64) + Sync + 'a {
+    move |done| {
+        progress(&Tick {
+            stage,
+            done,
+            total,
+            diverged: 0,
+            chunk: None,
+        })
     }
 }
 
@@ -193,7 +189,7 @@ fn deterministic(
     f: f64,
     cfg: &ReproduceConfig,
     ratio: f64,
-    log: &Log,
+    log: &Log<'_>,
 ) -> Result<Case> {
     let p = paper_case(f, cfg.duration_s, ratio)?;
     let sim = simulate(&p, 1, 25, engine)?;
@@ -292,7 +288,7 @@ fn ensembles(
     engine: &Engine,
     cfg: &ReproduceConfig,
     ratio: f64,
-    log: &Log,
+    progress: &OnTick<'_>,
 ) -> Result<Vec<Ensemble>> {
     let plan = plan_of(&sweep_text(
         cfg.mc_instances,
@@ -303,8 +299,12 @@ fn ensembles(
         cfg,
     ))?;
     let total = plan.total_instances();
-    let progress = every_ten_seconds(log, "Monte Carlo", total as u64);
-    let records = run_range(&plan, 0..total, engine, &progress)?;
+    let records = run_range(
+        &plan,
+        0..total,
+        engine,
+        &ticking(progress, "§3 Monte Carlo ensembles", total as u64),
+    )?;
     refuse_diverged(&plan, &records, "the Monte Carlo ensembles")?;
     let res = analyse(&plan, &records);
     let points = plan.base.measure_points_m.len();
@@ -348,7 +348,7 @@ fn spacing(
     engine: &Engine,
     cfg: &ReproduceConfig,
     ratio: f64,
-    log: &Log,
+    progress: &OnTick<'_>,
 ) -> Result<Vec<SpacingResult>> {
     let plan = plan_of(&sweep_text(
         cfg.spacing_instances,
@@ -359,8 +359,12 @@ fn spacing(
         cfg,
     ))?;
     let total = plan.total_instances();
-    let progress = every_ten_seconds(log, "spacing", total as u64);
-    let records = run_range(&plan, 0..total, engine, &progress)?;
+    let records = run_range(
+        &plan,
+        0..total,
+        engine,
+        &ticking(progress, "stabilizer spacing study", total as u64),
+    )?;
     refuse_diverged(&plan, &records, "the spacing study")?;
     Ok(analyse(&plan, &records)
         .spacing_study
@@ -473,7 +477,8 @@ fn field_study(
     cfg: &ReproduceConfig,
     calibration: &Calibration,
     group4: DrillGroup,
-    log: &Log,
+    log: &Log<'_>,
+    progress: &OnTick<'_>,
 ) -> Result<(Vec<FieldPrediction>, Vec<Tradeoff>)> {
     let mut spacings: Vec<f64> = cfg.tradeoff_spacings_m.clone();
     for s in paper::FIELD_SPACINGS_M.iter().flatten() {
@@ -489,6 +494,7 @@ fn field_study(
         calibration.field_steerability,
         &layouts,
         log,
+        progress,
     )?;
     let area = calibration.field_cylinder_area_m2;
     let mut field = vec![];
@@ -510,20 +516,27 @@ fn field_study(
 }
 
 /// Runs everything and returns the report (nothing written).
-pub fn reproduce(engine: &Engine, cfg: &ReproduceConfig, log: &Log) -> Result<Report> {
+/// The whole reproduction; `log` gets its stages in words, `progress` the rods of each.
+pub fn reproduce(
+    engine: &Engine,
+    cfg: &ReproduceConfig,
+    log: &Log<'_>,
+    progress: &OnTick<'_>,
+) -> Result<Report> {
     let start = std::time::Instant::now();
-    let (calibration, group4) = calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log)?;
+    let (calibration, group4) =
+        calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log, progress)?;
     let ratio = calibration.specific_energy_ratio;
     log("§3 deterministic cases");
     let det = engine.run_jobs(&paper::HARDNESS, |&f| {
         deterministic(engine, f, cfg, ratio, log)
     })?;
     log("§3 Monte Carlo ensembles");
-    let mc = ensembles(engine, cfg, ratio, log)?;
+    let mc = ensembles(engine, cfg, ratio, progress)?;
     log("stabilizer spacing study");
-    let sp = spacing(engine, cfg, ratio, log)?;
+    let sp = spacing(engine, cfg, ratio, progress)?;
     log("drill-ahead field groups and the spacing trade-off");
-    let (field, field_tradeoff) = field_study(engine, cfg, &calibration, group4, log)?;
+    let (field, field_tradeoff) = field_study(engine, cfg, &calibration, group4, log, progress)?;
     log(&format!("done in {:.0} s", start.elapsed().as_secs_f64()));
     let mut rows = vec![];
     for (k, d) in det.iter().enumerate() {

@@ -243,7 +243,8 @@ pub fn count_exceeding(
 }
 
 /// Searches every grid point; `log` gets a line per decision, `warn` each rod check's warning
-/// once and each allowed divergence. A diverged rod stops the search with an error unless
+/// once and each allowed divergence, `progress` the rods run after each look (out of the most
+/// the search could run). A diverged rod stops the search with an error unless
 /// `[sweep] allow_diverged`, as in `sweep`.
 pub fn optimize(
     plan: &SweepPlan,
@@ -251,9 +252,14 @@ pub fn optimize(
     engine: &Engine,
     log: &(dyn Fn(&str) + Sync),
     warn: &dyn Fn(&str),
+    progress: &crate::progress::OnTick<'_>,
 ) -> Result<Vec<PointResult>> {
     let tables = Tables::<f32>::new(&plan.base);
     let allow_diverged = plan.file.sweep.allow_diverged;
+    // The most rods the search can run: every candidate of every grid point to its cap.
+    let most =
+        plan.groups.len() as u64 * opt.candidates_m.len() as u64 * opt.sequential.max_rods as u64;
+    let (mut run_so_far, mut diverged_so_far) = (0u64, 0u64);
     let mut warned: Vec<&'static str> = vec![];
     (0..plan.groups.len())
         .map(|g| {
@@ -262,6 +268,15 @@ pub fn optimize(
             let mut decide = |spacing: f64| -> Result<Trial> {
                 let t = opt.sequential.decide(spacing, &mut |from, to| {
                     let look = count_exceeding(plan, g, spacing, from..to, engine, &tables)?;
+                    run_so_far += (to - from) as u64;
+                    diverged_so_far += look.diverged.len() as u64;
+                    progress(&crate::progress::Tick {
+                        stage: "optimize-spacing (rods at most)",
+                        done: run_so_far,
+                        total: most,
+                        diverged: diverged_so_far,
+                        chunk: None,
+                    });
                     for (field, text) in look.warnings {
                         if !warned.contains(&field) {
                             warned.push(field);

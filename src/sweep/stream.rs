@@ -136,7 +136,7 @@ pub fn run(
     out: &Path,
     opts: &Options,
     warn: &dyn Fn(&str),
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &crate::progress::OnTick<'_>,
 ) -> Result<Streamed> {
     let shard = opts.shard;
     let range = shard.range(plan.total_instances());
@@ -185,6 +185,9 @@ pub fn run(
     let table = InstanceTable::new(plan);
     let start = std::time::Instant::now();
     let mut ran = 0u64;
+    let mut diverged = 0u64;
+    let chunks = (range.end - range.start).div_ceil(step) as u64;
+    let total = (range.end - range.start) as u64;
     let mut first = range.start;
     while first < range.end {
         let end = (first as u64 + step as u64).min(range.end as u64) as u32;
@@ -198,7 +201,16 @@ pub fn run(
         }
         let prepared = run::prepare_indices(plan, (first..end).collect())?;
         let offset = done_before + ran;
-        let records = run::run_prepared(plan, prepared, engine, &|n| progress(offset + n))?;
+        let done_chunks = state.chunks.len() as u64;
+        let tick = |n: u64, diverged: u64| crate::progress::Tick {
+            stage: "sweep",
+            done: offset + n,
+            total,
+            diverged,
+            chunk: Some([done_chunks, chunks]),
+        };
+        let records = run::run_prepared(plan, prepared, engine, &|n| progress(&tick(n, diverged)))?;
+        diverged += records.iter().filter(|r| r.observables.diverged()).count() as u64;
         let file = format!("{first:010}-{end:010}.parquet");
         let mut w = TableWriter::create(&dir.join(&file), &table)?;
         // A row group's rows at a time: the chunk's records are the only copy held whole.
@@ -216,6 +228,13 @@ pub fn run(
         state.chunks.sort_by_key(|c| c.first);
         atomic::write_json(&dir.join(PROGRESS), &state)?;
         ran += (end - first) as u64;
+        progress(&crate::progress::Tick {
+            stage: "sweep",
+            done: done_before + ran,
+            total,
+            diverged,
+            chunk: Some([state.chunks.len() as u64, chunks]),
+        });
         first = end;
         crate::memory::release_freed_memory();
     }
