@@ -44,6 +44,13 @@ pub struct SweepArgs {
     pub checkpoint_every: Option<u32>,
     #[command(flatten)]
     pub progress: super::progress::ProgressArgs,
+    /// Validate the file and every instance, estimate the run, print it and stop: nothing is
+    /// run and --out is not touched.
+    #[arg(long)]
+    pub check: bool,
+    /// With --check: print the plan as JSON on stdout.
+    #[arg(long, requires = "check")]
+    pub json: bool,
     /// Refuse unless the file's fingerprint is this (what `auger slurm` submitted).
     #[arg(long, hide = true)]
     pub expect_fingerprint: Option<String>,
@@ -103,6 +110,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
     if stopping.is_some() && a.resume {
         bail!("invalid --resume: a [stopping] sweep holds its rounds in memory and cannot resume; run it again");
     }
+    if a.check {
+        return check(&plan, shard, stopping.as_ref(), &a);
+    }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     let (plan, stop_report) = match &stopping {
@@ -159,6 +169,88 @@ pub fn run(a: SweepArgs) -> Result<()> {
             shard.count,
             a.out.display()
         );
+    }
+    Ok(())
+}
+
+/// `--check`: the validated plan, every instance of this shard drawn and checked, and the
+/// run's estimate, printed (JSON with `--json`) without running or touching the output folder.
+fn check(plan: &SweepPlan, shard: Shard, stopping: Option<&Stopping>, a: &SweepArgs) -> Result<()> {
+    let range = shard.range(plan.total_instances());
+    let warnings = auger::sweep::run::check_range(plan, range.clone())?;
+    // The CPU's estimate: a check does not start a GPU.
+    let engine = auger::backend::Engine::cpu(a.threads);
+    let count = (range.end - range.start) as u64;
+    let estimate = match stopping {
+        Some(stop) => {
+            let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
+            estimate::of_sweep(&capped, capped.total_instances() as u64, &engine)
+        }
+        None => {
+            let chunk = a
+                .checkpoint_every
+                .unwrap_or_else(|| stream::default_chunk(&engine));
+            let probe = a
+                .out
+                .ancestors()
+                .find(|d| d.is_dir())
+                .unwrap_or(Path::new("."));
+            estimate::of_streamed(plan, count, chunk as u64, &engine, probe, a.csv)
+        }
+    };
+    estimate.check()?;
+    let groups: Vec<serde_json::Value> = plan
+        .groups
+        .iter()
+        .map(|g| {
+            serde_json::json!({
+                "label": g.label(),
+                "values": g.values.iter().map(|(k, v)| (k.clone(), *v)).collect::<std::collections::BTreeMap<_, _>>(),
+            })
+        })
+        .collect();
+    let report = serde_json::json!({
+        "ok": true,
+        "file": a.file.display().to_string(),
+        "fingerprint": plan.fingerprint,
+        "seed": plan.seed,
+        "instances_per_group": plan.instances_per_group,
+        "total_instances": plan.total_instances(),
+        "shard": {"index": shard.index, "count": shard.count, "instances": count},
+        "random": plan.random.iter().map(|(n, d)| serde_json::json!({"name": n, "distribution": d.to_string()})).collect::<Vec<_>>(),
+        "groups": groups,
+        "sensitivity": plan.sensitivity.is_some(),
+        "stopping": stopping.is_some(),
+        "estimate": {
+            "instances": estimate.instances,
+            "instance_steps": estimate.instance_steps,
+            "memory_bytes": estimate.bytes,
+            "available_memory_bytes": estimate.available_bytes,
+            "cpu_seconds": estimate.seconds,
+            "disk_bytes": estimate.disk.map(|d| d.0),
+            "disk_free_bytes": estimate.disk.and_then(|d| d.1),
+        },
+        "warnings": warnings,
+    });
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("a plan as JSON")
+        );
+    } else {
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+        println!(
+            "{}: valid, fingerprint {}; {} grid points × {} instances = {} in all ({} in this shard)",
+            a.file.display(),
+            plan.fingerprint,
+            plan.groups.len(),
+            plan.instances_per_group,
+            plan.total_instances(),
+            count
+        );
+        println!("{estimate}");
     }
     Ok(())
 }
