@@ -115,6 +115,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
+    let started = std::time::Instant::now();
     let (plan, stop_report) = match &stopping {
         Some(stop) => {
             let show = super::progress::Renderer::new(&a.progress);
@@ -146,7 +147,22 @@ pub fn run(a: SweepArgs) -> Result<()> {
             atomic::write_json(&out.join("stopping.json"), report)?;
             let _ = std::fs::remove_file(out.join("round.json"));
         }
-        let done = results::write_complete(&out.path, &plan, a.csv)?;
+        let info = auger::report::pages::RunInfo {
+            input_name: a.file.display().to_string(),
+            input_text: std::fs::read_to_string(&a.file).unwrap_or_default(),
+            backend: format!("{} ({})", engine.kind(), engine.device()),
+            wall_s: Some(started.elapsed().as_secs_f64()),
+            stopped: stop_report.as_ref().and_then(|r| {
+                r.rounds.last().map(|last| {
+                    format!(
+                        "The [stopping] sweep stopped by {} after {} rounds at {last}.",
+                        r.stopped_by,
+                        r.rounds.len()
+                    )
+                })
+            }),
+        };
+        let done = results::write_complete(&out.path, &plan, a.csv, &info)?;
         stream::remove_checkpoint(&out.path)?;
         print_summary(&plan, &done, &out.path);
         if let Some(report) = &stop_report {
@@ -388,7 +404,14 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
     }
     drop(source);
-    let done = results::write_complete(&out.path, &plan, a.csv)?;
+    let info = auger::report::pages::RunInfo {
+        input_name: "the merged sweep (its canonical form)".into(),
+        input_text: toml::to_string(&plan.file).unwrap_or_default(),
+        backend: format!("merged from {} shard folders", a.dirs.len()),
+        wall_s: None,
+        stopped: None,
+    };
+    let done = results::write_complete(&out.path, &plan, a.csv, &info)?;
     print_summary(&plan, &done, &out.path);
     Ok(())
 }

@@ -39,12 +39,18 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "depth_per_stabilizer.svg",
     "report.json",
     "report.md",
+    "report.html",
     "radius_depth_f*.svg",
     "axial_velocity_f*.svg",
     "field_depth_per_stabilizer.svg",
     "spacing_exceedance.svg",
     ".*.tmp",
 ];
+
+/// Whether `name` is one of the names auger writes into an output folder.
+pub fn is_output_name(name: &str) -> bool {
+    OUTPUT_NAMES.iter().any(|pat| matches(pat, name))
+}
 
 fn matches(pattern: &str, name: &str) -> bool {
     match pattern.split_once('*') {

@@ -141,8 +141,14 @@ fn peak_velocity_histogram(
 }
 
 /// All outputs of a complete run from its `instances.parquet` in `dir` (`instances.csv` with
-/// `csv`, `sensitivity.*` with `[sensitivity]`); `results.json` last, so it means "complete".
-pub fn write_complete(dir: &Path, plan: &SweepPlan, csv: bool) -> Result<Complete> {
+/// `csv`, `sensitivity.*` with `[sensitivity]`, `report.html` with what `info` says ran);
+/// `results.json` last, so it means "complete".
+pub fn write_complete(
+    dir: &Path,
+    plan: &SweepPlan,
+    csv: bool,
+    info: &crate::report::pages::RunInfo,
+) -> Result<Complete> {
     let source = FileSource::open(plan, &dir.join(PART))?;
     if csv {
         write_instances_csv(&dir.join("instances.csv"), &source)?;
@@ -203,6 +209,8 @@ pub fn write_complete(dir: &Path, plan: &SweepPlan, csv: bool) -> Result<Complet
     if let (Some(mark), Some(obj)) = (coarse_mark(plan), value.as_object_mut()) {
         obj.insert("coarse_dt".into(), mark);
     }
+    let page = crate::report::pages::sweep(dir, plan, &results, sensitivity.as_ref(), info)?;
+    crate::report::html::write(dir, &page)?;
     atomic::write_json(&dir.join("results.json"), &value)?;
     Ok(Complete {
         results,

@@ -1,0 +1,220 @@
+//! What each command's `report.html` says (`html::Page`), from the same values its JSON
+//! holds: a sweep's `results.json`, optimize-spacing's `spacing.json`, drill-ahead's
+//! `drill.json` and reproduce's `report.json`.
+
+use std::path::Path;
+
+use crate::analysis::ensemble::SweepResults;
+use crate::error::Result;
+use crate::report::html::{self, num, Page, Table};
+use crate::sweep::plan::SweepPlan;
+
+/// What ran, as the command knows it.
+#[derive(Clone, Debug, Default)]
+pub struct RunInfo {
+    /// The input file's name and text (a sweep file, a calibration), shown verbatim.
+    pub input_name: String,
+    pub input_text: String,
+    /// "cpu (CPU, 2 threads)", "gpu (…)", "merged from 4 shards".
+    pub backend: String,
+    pub wall_s: Option<f64>,
+    /// What stopped a `[stopping]` sweep, in words.
+    pub stopped: Option<String>,
+}
+
+fn ran_rows(info: &RunInfo, extra: Vec<(String, String)>) -> Vec<(String, String)> {
+    let mut rows = vec![("version".to_string(), html::version())];
+    rows.extend(extra);
+    rows.push(("backend".into(), info.backend.clone()));
+    if let Some(w) = info.wall_s {
+        rows.push(("wall time".into(), format!("{w:.1} s")));
+    }
+    rows
+}
+
+/// The page of a complete sweep (or merge) in `dir`, before `results.json` is written.
+pub fn sweep(
+    dir: &Path,
+    plan: &SweepPlan,
+    res: &SweepResults,
+    sensitivity: Option<&serde_json::Value>,
+    info: &RunInfo,
+) -> Result<Page> {
+    let mut page = Page {
+        title: format!("auger sweep: {}", info.input_name),
+        subtitle: format!(
+            "{} rods over {} grid points, {} diverged",
+            res.instances,
+            res.groups.len(),
+            res.diverged
+        ),
+        rerun: html::rerun_command(),
+        input_name: info.input_name.clone(),
+        input_text: info.input_text.clone(),
+        ..Default::default()
+    };
+    for s in &res.spacing_study {
+        let at = s
+            .spacings_m
+            .iter()
+            .position(|v| *v == s.recommended_spacing_m);
+        let evidence = at.map_or(String::new(), |k| {
+            format!(
+                ": P(radius > {} mm) = {} [{}, {}] on {} rods, target at most {}",
+                s.radius_limit_mm,
+                num(s.exceedance_probability[k], 3),
+                num(s.exceedance_ci95[k][0], 3),
+                num(s.exceedance_ci95[k][1], 3),
+                s.instances[k],
+                s.target_probability
+            )
+        });
+        page.verdict.push(format!(
+            "Spacing study ({}): recommended {}{evidence}.",
+            s.label(),
+            s.recommendation
+        ));
+    }
+    if let Some(stopped) = &info.stopped {
+        page.verdict.push(stopped.clone());
+    }
+    if let Some(sens) = sensitivity {
+        page.verdict.extend(sensitivity_ranking(sens));
+    }
+    if page.verdict.is_empty() {
+        page.verdict.push(format!(
+            "{} rods run; the ensemble statistics per grid point are below.",
+            res.instances
+        ));
+    }
+    if res.diverged > 0 {
+        page.warnings.push(format!(
+            "{} rods diverged (allowed by allow_diverged): left out of every statistic and fit, counted as exceeding in the spacing study",
+            res.diverged
+        ));
+    }
+    if plan.file.sweep.allow_coarse_dt {
+        page.warnings.push("allow_coarse_dt: rods above their step limit were run; their results are not converged in the step".into());
+    }
+    for g in &plan.groups {
+        if let Some(w) = crate::model::limits::friction_warning(&g.params) {
+            if plan.file.overrides.contains_key("dt_s") {
+                page.warnings.push(w);
+                break;
+            }
+        }
+    }
+    if plan.sensitivity.is_some() {
+        page.warnings.push("A Sobol' design's rods are not independent draws: read the ensemble means, not their standard errors.".into());
+    }
+    let points = &plan.base.measure_points_m;
+    let mut header = vec!["grid point".to_string(), "rods (diverged)".into()];
+    header.extend(points.iter().map(|y| format!("max radius at {y} m (mm), mean ± SE")));
+    header.push("fit b (1/m), 95 % interval".into());
+    let rows = res
+        .groups
+        .iter()
+        .zip(&plan.groups)
+        .map(|(r, g)| {
+            let mut row = vec![g.label(), format!("{} ({})", r.instances, r.diverged)];
+            row.extend((0..points.len()).map(|k| {
+                format!(
+                    "{} ± {}",
+                    num(r.max_radius_mm.mean[k], 1),
+                    num(r.max_radius_mm.mean_se[k], 2)
+                )
+            }));
+            row.push(r.fit.as_ref().map_or("n/a".into(), |f| match f.b_ci95 {
+                Some([lo, hi]) => format!("{} [{}, {}]", num(f.b_per_m, 4), num(lo, 4), num(hi, 4)),
+                None => num(f.b_per_m, 4),
+            }));
+            row
+        })
+        .collect();
+    page.tables.push(Table {
+        caption: "Ensemble statistics per grid point".into(),
+        header,
+        rows,
+    });
+    for s in &res.spacing_study {
+        page.tables.push(Table {
+            caption: format!(
+                "Exceedance, {}: P(radius > {} mm anywhere), Wilson 95 % interval",
+                s.label(),
+                s.radius_limit_mm
+            ),
+            header: vec!["spacing".into(), "rods".into(), "P".into(), "95 % interval".into()],
+            rows: s
+                .spacings_m
+                .iter()
+                .enumerate()
+                .map(|(k, v)| {
+                    vec![
+                        v.as_f64().map_or("none".into(), |x| format!("{x} m")),
+                        s.instances[k].to_string(),
+                        num(s.exceedance_probability[k], 3),
+                        format!(
+                            "[{}, {}]",
+                            num(s.exceedance_ci95[k][0], 3),
+                            num(s.exceedance_ci95[k][1], 3)
+                        ),
+                    ]
+                })
+                .collect(),
+        });
+    }
+    let mut figures: Vec<(String, String)> = (0..res.groups.len())
+        .map(|g| {
+            (
+                format!("radius_depth_group{g}.svg"),
+                format!("Max vibration radius against depth, {}", plan.groups[g].label()),
+            )
+        })
+        .collect();
+    figures.push(("exceedance.svg".into(), "Exceedance probability by stabilizer spacing".into()));
+    figures.push(("peak_axial_velocity.svg".into(), "Histogram of each rod's peak axial vibration velocity".into()));
+    let names: Vec<(&str, &str)> = figures.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    page.add_figures(dir, &names)?;
+    page.ran = ran_rows(
+        info,
+        vec![
+            ("fingerprint".into(), plan.fingerprint.clone()),
+            ("seed".into(), plan.seed.to_string()),
+            ("rods".into(), res.instances.to_string()),
+        ],
+    );
+    page.add_files(dir, &["results.json", "report.html"])?;
+    page.completion = "results.json is written after this page: its presence marks the run complete.".into();
+    Ok(page)
+}
+
+/// Each output's factors by total index (the first three), in words.
+fn sensitivity_ranking(sens: &serde_json::Value) -> Vec<String> {
+    let mut out = vec![];
+    for gp in sens["grid_points"].as_array().into_iter().flatten() {
+        for o in gp["outputs"].as_array().into_iter().flatten() {
+            let Some(name) = o["output"].as_str() else { continue };
+            let mut f: Vec<(&str, f64)> = o["factors"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|x| Some((x["factor"].as_str()?, x["ST"].as_f64()?)))
+                .collect();
+            f.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let top: Vec<String> = f
+                .iter()
+                .take(3)
+                .map(|(n, st)| format!("{n} (ST {})", num(*st, 2)))
+                .collect();
+            let label = gp["label"].as_str().unwrap_or("");
+            if !top.is_empty() {
+                out.push(format!(
+                    "Sensitivity of {name}{}: {}.",
+                    if label.is_empty() { String::new() } else { format!(" ({label})") },
+                    top.join(", ")
+                ));
+            }
+        }
+    }
+    out
+}
