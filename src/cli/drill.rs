@@ -186,6 +186,29 @@ pub fn run(a: DrillArgs) -> Result<()> {
         baseline.depth_m.mean,
     )?;
     atomic::write(&out.join("drill.md"), table.as_bytes())?;
+    let info = auger::report::pages::RunInfo {
+        input_name: a.calibration.display().to_string(),
+        input_text: std::fs::read_to_string(&a.calibration).unwrap_or_default(),
+        backend: format!("{} ({})", engine.kind(), engine.device()),
+        wall_s: Some(start.elapsed().as_secs_f64()),
+        stopped: None,
+    };
+    let verdict = economy::verdict(
+        &rows,
+        baseline.censored,
+        paper::FIELD_SECTION_M,
+        model.max_length_m(),
+    );
+    let page = auger::report::pages::drill(
+        &out.path,
+        &rows,
+        baseline,
+        &verdict,
+        &caveats,
+        &info,
+        model.max_length_m(),
+    )?;
+    auger::report::html::write(&out.path, &page)?;
     let report = DrillReport {
         calibration: &calibration,
         model: &model,

@@ -47,8 +47,15 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
         &|t| show.tick(t),
     )?;
     show.finish();
-    auger::report::optimize::write(&out.path, &plan, &opt, &points)?;
     let wall = start.elapsed().as_secs_f64();
+    let info = auger::report::pages::RunInfo {
+        input_name: a.file.display().to_string(),
+        input_text: std::fs::read_to_string(&a.file).unwrap_or_default(),
+        backend: format!("{} ({})", engine.kind(), engine.device()),
+        wall_s: Some(wall),
+        stopped: None,
+    };
+    auger::report::optimize::write(&out.path, &plan, &opt, &points, &info)?;
     println!(
         "wrote {} ({wall:.1} s on the {} backend: {})",
         out.join("spacing.json").display(),

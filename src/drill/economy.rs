@@ -64,6 +64,38 @@ pub fn most_depth_per_stabilizer(rows: &[Tradeoff], min_gain_m: f64) -> Option<&
         .max_by(|a, b| a.gain_per_stabilizer_m.total_cmp(&b.gain_per_stabilizer_m))
 }
 
+/// The study's conclusion in words: the economic choice, or that no spacing gains a rod, or
+/// that no conclusion exists (fewer than two paired holes); followed by what it rests on where
+/// holes were censored (`baseline_censored` of them without stabilizers).
+pub fn verdict(
+    rows: &[Tradeoff],
+    baseline_censored: usize,
+    min_gain_m: f64,
+    max_length_m: f64,
+) -> String {
+    let censored: usize = baseline_censored + rows.iter().map(|t| t.censored).sum::<usize>();
+    let no_interval = rows.iter().any(|t| !t.gain_m.has_interval());
+    if no_interval {
+        return "No conclusion: with fewer than two paired holes a gain has no 95 % interval."
+            .to_string();
+    }
+    let choice = most_depth_per_stabilizer(rows, min_gain_m).map_or(
+        format!("No spacing gains a rod ({min_gain_m} m) over no stabilizers at 95 % confidence."),
+        |t| {
+            format!(
+                "Most depth per stabilizer: every {} m ({:.2} m gained each).",
+                t.spacing_m, t.gain_per_stabilizer_m
+            )
+        },
+    );
+    if censored == 0 {
+        return choice;
+    }
+    format!(
+        "{choice} This rests on {censored} censored holes (still in the seam at {max_length_m} m): their true depths are unknown, so the gains and this conclusion may change with a deeper study (--max-sections)."
+    )
+}
+
 /// A layout's depth as text: "≥" before it where holes were censored (still in the seam at
 /// `max_length_m`), which makes the mean a lower bound.
 pub fn depth_text(depth: &MeanCi, censored: usize, max_length_m: f64) -> String {
@@ -150,30 +182,12 @@ pub fn markdown(
             t.gain_per_stabilizer_m
         );
     }
-    let censored: usize = baseline_censored + rows.iter().map(|t| t.censored).sum::<usize>();
-    let no_interval = rows.iter().any(|t| !t.gain_m.has_interval());
-    let verdict = if no_interval {
-        "No conclusion: with fewer than two paired holes a gain has no 95 % interval.".to_string()
-    } else {
-        most_depth_per_stabilizer(rows, min_gain_m).map_or(
-            format!(
-                "No spacing gains a rod ({min_gain_m} m) over no stabilizers at 95 % confidence."
-            ),
-            |t| {
-                format!(
-                    "Most depth per stabilizer: every {} m ({:.2} m gained each).",
-                    t.spacing_m, t.gain_per_stabilizer_m
-                )
-            },
-        )
-    };
-    let _ = writeln!(m, "\n{verdict}");
-    if censored > 0 && !no_interval {
-        let _ = writeln!(
-            m,
-            "\nThis rests on {censored} censored holes (still in the seam at {max_length_m} m): their true depths are unknown, so the gains and this conclusion may change with a deeper study (--max-sections)."
-        );
-    }
+    let _ = writeln!(
+        m,
+        "\n{}",
+        verdict(rows, baseline_censored, min_gain_m, max_length_m)
+            .replace(" This rests", "\n\nThis rests")
+    );
     m
 }
 

@@ -104,7 +104,14 @@ pub fn clean_svg(text: &str) -> std::result::Result<String, String> {
     let start = text.find("<svg").ok_or("not an SVG")?;
     let svg = &text[start..];
     let lower = svg.to_ascii_lowercase();
-    for bad in ["<script", "javascript:", " onload", " onclick", "href=\"http", "<foreignobject"] {
+    for bad in [
+        "<script",
+        "javascript:",
+        " onload",
+        " onclick",
+        "href=\"http",
+        "<foreignobject",
+    ] {
         if lower.contains(bad) {
             return Err(format!("the figure holds {bad:?}: not inlined"));
         }

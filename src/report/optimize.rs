@@ -10,7 +10,13 @@ use crate::sweep::optimize::{Optimize, PointResult};
 use crate::sweep::SweepPlan;
 
 /// Writes the plot, then `spacing.json` (last: its presence means the search completed).
-pub fn write(dir: &Path, plan: &SweepPlan, opt: &Optimize, points: &[PointResult]) -> Result<()> {
+pub fn write(
+    dir: &Path,
+    plan: &SweepPlan,
+    opt: &Optimize,
+    points: &[PointResult],
+    info: &crate::report::pages::RunInfo,
+) -> Result<()> {
     let series: Vec<plot::ExceedanceSeries> = points
         .iter()
         .map(|p| {
@@ -47,5 +53,7 @@ pub fn write(dir: &Path, plan: &SweepPlan, opt: &Optimize, points: &[PointResult
         "resolution_m": opt.resolution_m,
         "grid_points": points,
     });
+    let page = crate::report::pages::optimize(dir, plan, opt, points, info)?;
+    crate::report::html::write(dir, &page)?;
     atomic::write_json(&dir.join("spacing.json"), &value)
 }

@@ -109,7 +109,11 @@ pub fn sweep(
     }
     let points = &plan.base.measure_points_m;
     let mut header = vec!["grid point".to_string(), "rods (diverged)".into()];
-    header.extend(points.iter().map(|y| format!("max radius at {y} m (mm), mean ± SE")));
+    header.extend(
+        points
+            .iter()
+            .map(|y| format!("max radius at {y} m (mm), mean ± SE")),
+    );
     header.push("fit b (1/m), 95 % interval".into());
     let rows = res
         .groups
@@ -143,7 +147,12 @@ pub fn sweep(
                 s.label(),
                 s.radius_limit_mm
             ),
-            header: vec!["spacing".into(), "rods".into(), "P".into(), "95 % interval".into()],
+            header: vec![
+                "spacing".into(),
+                "rods".into(),
+                "P".into(),
+                "95 % interval".into(),
+            ],
             rows: s
                 .spacings_m
                 .iter()
@@ -167,13 +176,25 @@ pub fn sweep(
         .map(|g| {
             (
                 format!("radius_depth_group{g}.svg"),
-                format!("Max vibration radius against depth, {}", plan.groups[g].label()),
+                format!(
+                    "Max vibration radius against depth, {}",
+                    plan.groups[g].label()
+                ),
             )
         })
         .collect();
-    figures.push(("exceedance.svg".into(), "Exceedance probability by stabilizer spacing".into()));
-    figures.push(("peak_axial_velocity.svg".into(), "Histogram of each rod's peak axial vibration velocity".into()));
-    let names: Vec<(&str, &str)> = figures.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+    figures.push((
+        "exceedance.svg".into(),
+        "Exceedance probability by stabilizer spacing".into(),
+    ));
+    figures.push((
+        "peak_axial_velocity.svg".into(),
+        "Histogram of each rod's peak axial vibration velocity".into(),
+    ));
+    let names: Vec<(&str, &str)> = figures
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
     page.add_figures(dir, &names)?;
     page.ran = ran_rows(
         info,
@@ -184,7 +205,8 @@ pub fn sweep(
         ],
     );
     page.add_files(dir, &["results.json", "report.html"])?;
-    page.completion = "results.json is written after this page: its presence marks the run complete.".into();
+    page.completion =
+        "results.json is written after this page: its presence marks the run complete.".into();
     Ok(page)
 }
 
@@ -193,7 +215,9 @@ fn sensitivity_ranking(sens: &serde_json::Value) -> Vec<String> {
     let mut out = vec![];
     for gp in sens["grid_points"].as_array().into_iter().flatten() {
         for o in gp["outputs"].as_array().into_iter().flatten() {
-            let Some(name) = o["output"].as_str() else { continue };
+            let Some(name) = o["output"].as_str() else {
+                continue;
+            };
             let mut f: Vec<(&str, f64)> = o["factors"]
                 .as_array()
                 .into_iter()
@@ -210,11 +234,272 @@ fn sensitivity_ranking(sens: &serde_json::Value) -> Vec<String> {
             if !top.is_empty() {
                 out.push(format!(
                     "Sensitivity of {name}{}: {}.",
-                    if label.is_empty() { String::new() } else { format!(" ({label})") },
+                    if label.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({label})")
+                    },
                     top.join(", ")
                 ));
             }
         }
     }
     out
+}
+
+/// The page of a complete `optimize-spacing` search in `dir`, before `spacing.json`.
+pub fn optimize(
+    dir: &Path,
+    plan: &SweepPlan,
+    opt: &crate::sweep::optimize::Optimize,
+    points: &[crate::sweep::optimize::PointResult],
+    info: &RunInfo,
+) -> Result<Page> {
+    let limit = plan.spacing.radius_limit_mm;
+    let mut page = Page {
+        title: format!("auger optimize-spacing: {}", info.input_name),
+        subtitle: format!(
+            "the widest spacing in {}–{} m (every {} m) with P(radius > {limit} mm) at most {}, decided at {} % confidence",
+            opt.candidates_m[0],
+            opt.candidates_m.last().copied().unwrap_or(f64::NAN),
+            opt.resolution_m,
+            opt.sequential.target,
+            100.0 * opt.sequential.confidence
+        ),
+        rerun: html::rerun_command(),
+        input_name: info.input_name.clone(),
+        input_text: info.input_text.clone(),
+        ..Default::default()
+    };
+    for p in points {
+        let at = p
+            .trials
+            .iter()
+            .find(|t| Some(t.spacing_m) == p.recommended_spacing_m)
+            .map_or(String::new(), |t| {
+                format!(
+                    ": P = {} [{}, {}] on {} rods",
+                    num(t.probability, 3),
+                    num(t.ci[0], 3),
+                    num(t.ci[1], 3),
+                    t.rods
+                )
+            });
+        page.verdict.push(format!(
+            "{}: recommended {}{at}.",
+            p.label, p.recommendation
+        ));
+        if !p.narrower_above_m.is_empty() {
+            let list: Vec<String> = p
+                .narrower_above_m
+                .iter()
+                .map(|s| format!("{s} m"))
+                .collect();
+            page.warnings.push(format!(
+                "{}: narrower spacings exceed the target ({}): the exceedance is not monotone in the spacing",
+                p.label,
+                list.join(", ")
+            ));
+        }
+        if p.diverged > 0 {
+            page.warnings.push(format!(
+                "{}: {} rods diverged (allowed by allow_diverged) and were counted as exceeding",
+                p.label, p.diverged
+            ));
+        }
+        page.tables.push(Table {
+            caption: format!("{}: the spacings tried, in order", p.label),
+            header: vec![
+                "spacing (m)".into(),
+                "rods".into(),
+                "exceeding".into(),
+                "P".into(),
+                "interval (corrected level)".into(),
+                "decision".into(),
+            ],
+            rows: p
+                .trials
+                .iter()
+                .map(|t| {
+                    vec![
+                        t.spacing_m.to_string(),
+                        t.rods.to_string(),
+                        t.exceeding.to_string(),
+                        num(t.probability, 3),
+                        format!("[{}, {}]", num(t.ci[0], 3), num(t.ci[1], 3)),
+                        format!("{:?}", t.decision),
+                    ]
+                })
+                .collect(),
+        });
+    }
+    page.add_figures(
+        dir,
+        &[(
+            "spacing.svg",
+            "Exceedance at the spacings tried, with the decisions' intervals",
+        )],
+    )?;
+    page.ran = ran_rows(
+        info,
+        vec![
+            ("fingerprint".into(), plan.fingerprint.clone()),
+            ("seed".into(), plan.seed.to_string()),
+            (
+                "rods".into(),
+                points.iter().map(|p| p.rods).sum::<u64>().to_string(),
+            ),
+        ],
+    );
+    page.add_files(dir, &["spacing.json", "report.html"])?;
+    page.completion =
+        "spacing.json is written after this page: its presence marks the search complete.".into();
+    Ok(page)
+}
+
+/// The page of a complete `drill-ahead` study in `dir`, before `drill.json`.
+pub fn drill(
+    dir: &Path,
+    rows: &[crate::drill::economy::Tradeoff],
+    baseline: &crate::reproduce::field::FieldPrediction,
+    verdict: &str,
+    caveats: &[String],
+    info: &RunInfo,
+    max_length_m: f64,
+) -> Result<Page> {
+    use crate::drill::economy::depth_text;
+    let mut page = Page {
+        title: "auger drill-ahead: reachable depth per stabilizer layout".into(),
+        subtitle: format!(
+            "no stabilizers: {}",
+            depth_text(&baseline.depth_m, baseline.censored, max_length_m)
+        ),
+        verdict: vec![verdict.to_string()],
+        warnings: caveats.to_vec(),
+        rerun: html::rerun_command(),
+        input_name: info.input_name.clone(),
+        input_text: info.input_text.clone(),
+        ..Default::default()
+    };
+    page.tables.push(Table {
+        caption:
+            "Depth where the holes leave the seam, and what each stabilizer buys (paired holes)"
+                .into(),
+        header: vec![
+            "spacing (m)".into(),
+            "depth (m), 95 % interval".into(),
+            "holes censored".into(),
+            "holes diverged".into(),
+            "stabilizers at that depth".into(),
+            "gained over none (m), 95 % interval".into(),
+            "gained per stabilizer (m)".into(),
+        ],
+        rows: rows
+            .iter()
+            .map(|t| {
+                vec![
+                    t.spacing_m.to_string(),
+                    format!(
+                        "{}{}",
+                        if t.censored > 0 { "≥ " } else { "" },
+                        t.depth_m.text(1)
+                    ),
+                    t.censored.to_string(),
+                    t.diverged.to_string(),
+                    format!("{:.0}", t.stabilizers),
+                    t.gain_m.text(2),
+                    num(t.gain_per_stabilizer_m, 2),
+                ]
+            })
+            .collect(),
+    });
+    page.add_figures(
+        dir,
+        &[(
+            "depth_per_stabilizer.svg",
+            "Mean reachable depth and the depth each stabilizer buys, by spacing",
+        )],
+    )?;
+    page.ran = ran_rows(info, vec![]);
+    page.add_files(dir, &["drill.json", "report.html"])?;
+    page.completion =
+        "drill.json is written after this page: its presence marks the study complete.".into();
+    Ok(page)
+}
+
+/// The page of a complete `reproduce` in `dir`, before `report.json`.
+pub fn reproduce(dir: &Path, r: &crate::reproduce::Report) -> Result<Page> {
+    let mut page = Page {
+        title: "auger reproduce: the paper's results, calibrated and predicted".into(),
+        subtitle: "\"Coupling vibration analysis of auger drilling system\": §3's cases and §4's field experiment".into(),
+        rerun: html::rerun_command(),
+        ..Default::default()
+    };
+    for c in &r.claims {
+        page.verdict.push(format!(
+            "{}: {} ({})",
+            c.claim,
+            if c.holds { "holds" } else { "fails" },
+            c.evidence
+        ));
+    }
+    page.tables.push(Table {
+        caption: "Every number compared with the paper".into(),
+        header: vec![
+            "quantity".into(),
+            "paper".into(),
+            "auger".into(),
+            "relative error".into(),
+            "role".into(),
+        ],
+        rows: r
+            .rows
+            .iter()
+            .map(|row| {
+                vec![
+                    row.quantity.clone(),
+                    format!("{}", row.paper),
+                    row.auger.map_or("n/a".into(), |a| num(a, 3)),
+                    row.relative_error
+                        .map_or("n/a".into(), |e| format!("{} %", num(100.0 * e, 1))),
+                    row.role.to_string(),
+                ]
+            })
+            .collect(),
+    });
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| crate::Error::file(dir.display(), e))?
+        .flatten()
+        .filter_map(|e| e.file_name().to_str().map(str::to_string))
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    names.sort();
+    let captions: Vec<(String, String)> = names
+        .iter()
+        .map(|n| (n.clone(), n.trim_end_matches(".svg").replace('_', " ")))
+        .collect();
+    let refs: Vec<(&str, &str)> = captions
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    page.add_figures(dir, &refs)?;
+    page.ran = vec![
+        ("version".into(), html::version()),
+        ("backend".into(), r.backend.clone()),
+        ("wall time".into(), format!("{:.1} s", r.wall_s)),
+        (
+            "calibrated".into(),
+            format!(
+                "specific_energy_ratio {:.4}, steerability {:.5}, cylinder area {:.3e} m²",
+                r.calibration.specific_energy_ratio,
+                r.calibration.field_steerability,
+                r.calibration.field_cylinder_area_m2
+            ),
+        ),
+    ];
+    page.add_files(dir, &["report.json", "report.html"])?;
+    page.completion =
+        "report.json is written after this page: its presence marks the reproduction complete."
+            .into();
+    Ok(page)
 }

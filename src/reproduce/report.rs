@@ -261,6 +261,8 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
         &exceed,
     )?;
     atomic::write(&dir.join("report.md"), markdown(r).as_bytes())?;
+    let page = crate::report::pages::reproduce(dir, r)?;
+    crate::report::html::write(dir, &page)?;
     atomic::write_json(&dir.join("report.json"), r)?;
     Ok(())
 }
