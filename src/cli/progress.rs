@@ -21,9 +21,8 @@ pub enum Mode {
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct ProgressArgs {
-    /// How progress is shown on stderr: auto (a bar on a terminal, else a line every 10 s),
-    /// bar, log (key=value lines), json (one JSON object a line), none.
-    #[arg(long, value_enum, default_value = "auto")]
+    /// Progress on stderr (auto: a bar on a terminal, else log lines).
+    #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
     pub progress: Mode,
 }
 

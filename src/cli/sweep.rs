@@ -44,8 +44,7 @@ pub struct SweepArgs {
     pub checkpoint_every: Option<u32>,
     #[command(flatten)]
     pub progress: super::progress::ProgressArgs,
-    /// Validate the file and every instance, estimate the run, print it and stop: nothing is
-    /// run and --out is not touched.
+    /// Validate and estimate only: run nothing, leave --out alone.
     #[arg(long)]
     pub check: bool,
     /// With --check: print the plan as JSON on stdout.
