@@ -240,3 +240,20 @@ fn a_real_browser_renders_the_tables_and_every_figure() {
     );
     eprintln!("screenshot: {}", shot.display());
 }
+
+#[test]
+fn the_runs_warnings_are_on_its_page() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "[sweep]\ninstances = 2\n[overrides]\nduration_s = 0.6\nsettle_s = 0.2\nwall_friction = 0.9\n";
+    let (o, out) = common::sweep_text(dir.path(), "odd", text, &[]);
+    assert_ok(&o);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let warnings = html
+        .split("<h2>Warnings</h2>")
+        .nth(1)
+        .expect("a warnings section");
+    assert!(
+        warnings.contains("wall_friction = 0.9 is outside the plausible range"),
+        "{warnings}"
+    );
+}

@@ -126,8 +126,9 @@ pub fn run(a: DrillArgs) -> Result<()> {
     // Every rod the study will run, checked before any runs, as `sweep` checks its rods.
     let study = drill_ahead(&model, calibration.field_steerability);
     let step_chosen = a.set.iter().any(|kv| kv.trim_start().starts_with("dt_s"));
+    let show = super::progress::Renderer::new(&a.progress);
     for (_, w) in study.preflight(&rod, &layouts, a.allow_coarse_dt, step_chosen)? {
-        eprintln!("warning: {w}");
+        show.warn(&w);
     }
     // What the step limit would have refused, kept to mark the outputs.
     let coarse = match a.allow_coarse_dt {
@@ -140,7 +141,6 @@ pub fn run(a: DrillArgs) -> Result<()> {
     check_size(&study, &layouts, &rod, &a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     let start = std::time::Instant::now();
-    let show = super::progress::Renderer::new(&a.progress);
     let groups = model.drill(
         &engine,
         &rod,
@@ -192,6 +192,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
         backend: format!("{} ({})", engine.kind(), engine.device()),
         wall_s: Some(start.elapsed().as_secs_f64()),
         stopped: None,
+        warnings: show.warnings(),
     };
     let verdict = economy::verdict(
         &rows,

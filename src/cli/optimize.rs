@@ -30,20 +30,20 @@ pub struct OptimizeArgs {
 pub fn run(a: OptimizeArgs) -> Result<()> {
     let plan = auger::sweep::load_for(&a.file, auger::sweep::sections::Reader::OptimizeSpacing)?;
     let opt = Optimize::of(&plan)?;
+    let show = super::progress::Renderer::new(&a.progress);
     for (_, w) in opt.preflight(&plan)? {
-        eprintln!("warning: {w}");
+        show.warn(&w);
     }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     opt.check_memory(&plan, &engine)?;
     let start = std::time::Instant::now();
-    let show = super::progress::Renderer::new(&a.progress);
     let points = optimize::optimize(
         &plan,
         &opt,
         &engine,
         &|line| show.say(line),
-        &|w| show.say(&format!("warning: {w}")),
+        &|w| show.warn(w),
         &|t| show.tick(t),
     )?;
     show.finish();
@@ -54,6 +54,7 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
         backend: format!("{} ({})", engine.kind(), engine.device()),
         wall_s: Some(wall),
         stopped: None,
+        warnings: show.warnings(),
     };
     auger::report::optimize::write(&out.path, &plan, &opt, &points, &info)?;
     println!(

@@ -38,6 +38,8 @@ struct Stage {
 /// Renders `Tick`s in one mode.
 pub struct Renderer {
     mode: Mode,
+    /// The run's warnings, as said: report.html lists them.
+    warned: Mutex<Vec<String>>,
     stage: Mutex<Option<Stage>>,
     /// When the last tick came (or the renderer was made): a stage's work began then, since
     /// its first tick reports work already done.
@@ -66,6 +68,7 @@ impl Renderer {
         };
         Renderer {
             mode,
+            warned: Mutex::new(vec![]),
             stage: Mutex::new(None),
             last_tick: Mutex::new(Instant::now()),
         }
@@ -162,6 +165,17 @@ impl Renderer {
                 b.finish_and_clear();
             }
         }
+    }
+
+    /// A warning: said on stderr as `warning: ...`, and kept for the run's report.
+    pub fn warn(&self, text: &str) {
+        self.say(&format!("warning: {text}"));
+        self.warned.lock().expect("warnings").push(text.to_string());
+    }
+
+    /// Every warning said so far.
+    pub fn warnings(&self) -> Vec<String> {
+        self.warned.lock().expect("warnings").clone()
     }
 
     /// A line for stderr that does not tear the bar.

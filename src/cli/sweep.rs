@@ -115,16 +115,16 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
     let started = std::time::Instant::now();
-    let (plan, stop_report) = match &stopping {
+    let (plan, stop_report, mut warned) = match &stopping {
         Some(stop) => {
             let show = super::progress::Renderer::new(&a.progress);
             let (plan, report) = run_stopping(&plan, stop, &engine, &out, &show)?;
             show.finish();
-            (plan, Some(report))
+            (plan, Some(report), show.warnings())
         }
         None => {
-            run_fixed(&plan, shard, &engine, &out, &a)?;
-            (plan, None)
+            let warned = run_fixed(&plan, shard, &engine, &out, &a)?;
+            (plan, None, warned)
         }
     };
     let source = FileSource::open(&plan, &out.join(PART))?;
@@ -139,6 +139,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
             );
         }
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
+        warned.push(format!(
+            "{report}; allowed: left out of the statistics, counted as exceeding"
+        ));
     }
     drop(source);
     if shard.count == 1 {
@@ -160,6 +163,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
                     )
                 })
             }),
+            warnings: warned,
         };
         let done = results::write_complete(&out.path, &plan, a.csv, &info)?;
         stream::remove_checkpoint(&out.path)?;
@@ -346,7 +350,7 @@ fn run_fixed(
     engine: &auger::backend::Engine,
     out: &OutDir,
     a: &SweepArgs,
-) -> Result<()> {
+) -> Result<Vec<String>> {
     let range = shard.range(plan.total_instances());
     let count = (range.end - range.start) as u64;
     let chunk = a
@@ -364,7 +368,7 @@ fn run_fixed(
         resume: a.resume,
         chunk,
     };
-    let warn = |w: &str| show.say(&format!("warning: {w}"));
+    let warn = |w: &str| show.warn(w);
     let done = stream::run(plan, engine, &out.path, &opts, &warn, &|t| show.tick(t))?;
     show.finish();
     if done.resumed > 0 {
@@ -376,7 +380,7 @@ fn run_fixed(
     }
     report_speed(plan, done.ran, done.wall_s, engine);
     Manifest::write(plan, shard, &out.path)?;
-    Ok(())
+    Ok(show.warnings())
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {
@@ -409,6 +413,7 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         backend: format!("merged from {} shard folders", a.dirs.len()),
         wall_s: None,
         stopped: None,
+        warnings: vec![],
     };
     let done = results::write_complete(&out.path, &plan, a.csv, &info)?;
     print_summary(&plan, &done, &out.path);

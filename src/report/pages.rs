@@ -20,6 +20,8 @@ pub struct RunInfo {
     pub wall_s: Option<f64>,
     /// What stopped a `[stopping]` sweep, in words.
     pub stopped: Option<String>,
+    /// The warnings the run said (plausible ranges, allowed divergence, unresolved steps).
+    pub warnings: Vec<String>,
 }
 
 fn ran_rows(info: &RunInfo, extra: Vec<(String, String)>) -> Vec<(String, String)> {
@@ -87,7 +89,8 @@ pub fn sweep(
             res.instances
         ));
     }
-    if res.diverged > 0 {
+    page.warnings.extend(info.warnings.iter().cloned());
+    if res.diverged > 0 && info.warnings.is_empty() {
         page.warnings.push(format!(
             "{} rods diverged (allowed by allow_diverged): left out of every statistic and fit, counted as exceeding in the spacing study",
             res.diverged
@@ -271,6 +274,7 @@ pub fn optimize(
         input_text: info.input_text.clone(),
         ..Default::default()
     };
+    page.warnings.extend(info.warnings.iter().cloned());
     for p in points {
         let at = p
             .trials
@@ -375,7 +379,7 @@ pub fn drill(
             depth_text(&baseline.depth_m, baseline.censored, max_length_m)
         ),
         verdict: vec![verdict.to_string()],
-        warnings: caveats.to_vec(),
+        warnings: info.warnings.iter().chain(caveats).cloned().collect(),
         rerun: html::rerun_command(),
         input_name: info.input_name.clone(),
         input_text: info.input_text.clone(),
