@@ -372,6 +372,17 @@ fn sweep_file_errors_name_the_key_line_and_value() {
     }
 }
 
+/// `auger simulate` of a 0.4 s rod (0.1 s settling) on the CPU into `out`, with `extra` flags.
+fn short_simulate(extra: &[&str], out: &Path) -> Output {
+    let mut c = auger();
+    c.args(["simulate", "--backend", "cpu", "--duration", "0.4"])
+        .args(["--set", "settle_s=0.1"])
+        .args(extra)
+        .arg("--out")
+        .arg(out);
+    bounded(c, LIMIT)
+}
+
 /// Implausible values a user sets are warned about; a coarse step run anyway is marked in
 /// the outputs.
 #[test]
@@ -381,19 +392,7 @@ fn implausible_settings_warn_and_coarse_steps_are_marked() {
         ("density_kg_m3=1e-9", "density_kg_m3"),
         ("spin_up_s=0.3", "spin_up_s"),
     ] {
-        let mut c = auger();
-        c.args([
-            "simulate",
-            "--backend",
-            "cpu",
-            "--duration",
-            "0.4",
-            "--set",
-            "settle_s=0.1",
-        ])
-        .args(["--set", set, "--out"])
-        .arg(dir.path().join(field));
-        let o = bounded(c, LIMIT);
+        let o = short_simulate(&["--set", set], &dir.path().join(field));
         assert!(
             stderr(&o).contains(&format!("warning: {field} = ")),
             "{set}: {}",
@@ -401,19 +400,10 @@ fn implausible_settings_warn_and_coarse_steps_are_marked() {
         );
     }
     let out = dir.path().join("coarse");
-    let mut c = auger();
-    c.args([
-        "simulate",
-        "--backend",
-        "cpu",
-        "--duration",
-        "0.4",
-        "--set",
-        "settle_s=0.1",
-    ])
-    .args(["--dt", "0.001", "--allow-coarse-dt", "--out"])
-    .arg(&out);
-    assert_ok(&bounded(c, LIMIT));
+    assert_ok(&short_simulate(
+        &["--dt", "0.001", "--allow-coarse-dt"],
+        &out,
+    ));
     let v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(v["coarse_dt"]["dt_s"], 0.001, "{}", v["coarse_dt"]);

@@ -187,15 +187,7 @@ fn an_up_dip_hole_lifts_the_rods_weight_along_its_incline() {
     let rod = Params::paper();
     let mut up = study(2);
     up.seam.course = HoleCourse::UpDip;
-    let groups = up
-        .run(
-            &Engine::cpu(0),
-            &rod,
-            &[None],
-            &|_| {},
-            &auger::progress::quiet,
-        )
-        .unwrap();
+    let groups = unstabilized(&up, &rod);
     for hole in &groups[0].holes {
         for s in &hole.sections {
             let p = up.rod(&rod, s.rod_length_m).unwrap();
@@ -210,17 +202,22 @@ fn an_up_dip_hole_lifts_the_rods_weight_along_its_incline() {
             );
         }
     }
-    let level = study(1)
-        .run(
-            &Engine::cpu(0),
-            &rod,
-            &[None],
-            &|_| {},
-            &auger::progress::quiet,
-        )
-        .unwrap();
+    let level = unstabilized(&study(1), &rod);
     assert!(level[0].holes[0]
         .sections
         .iter()
         .all(|s| s.weight_along_n == 0.0));
+}
+
+/// `study`'s holes without stabilizers, on the CPU, quietly.
+fn unstabilized(study: &DrillAhead, rod: &Params) -> Vec<auger::drill::DrillGroup> {
+    study
+        .run(
+            &Engine::cpu(0),
+            rod,
+            &[None],
+            &|_| {},
+            &auger::progress::quiet,
+        )
+        .unwrap()
 }

@@ -64,16 +64,12 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
         engine.device()
     );
     for p in &points {
-        let at = p
-            .trials
-            .iter()
-            .find(|t| Some(t.spacing_m) == p.recommended_spacing_m)
-            .map_or(String::new(), |t| {
-                format!(
-                    ", P = {:.3} [{:.3}, {:.3}] on {} rods",
-                    t.probability, t.ci[0], t.ci[1], t.rods
-                )
-            });
+        let at = p.recommended_trial().map_or(String::new(), |t| {
+            format!(
+                ", P = {:.3} [{:.3}, {:.3}] on {} rods",
+                t.probability, t.ci[0], t.ci[1], t.rods
+            )
+        });
         println!(
             "  {}: recommended {}{at}; {} spacings tried, {} rods (a fixed grid: {})",
             p.label,

@@ -276,19 +276,15 @@ pub fn optimize(
     };
     page.warnings.extend(info.warnings.iter().cloned());
     for p in points {
-        let at = p
-            .trials
-            .iter()
-            .find(|t| Some(t.spacing_m) == p.recommended_spacing_m)
-            .map_or(String::new(), |t| {
-                format!(
-                    ": P = {} [{}, {}] on {} rods",
-                    num(t.probability, 3),
-                    num(t.ci[0], 3),
-                    num(t.ci[1], 3),
-                    t.rods
-                )
-            });
+        let at = p.recommended_trial().map_or(String::new(), |t| {
+            format!(
+                ": P = {} [{}, {}] on {} rods",
+                num(t.probability, 3),
+                num(t.ci[0], 3),
+                num(t.ci[1], 3),
+                t.rods
+            )
+        });
         page.verdict.push(format!(
             "{}: recommended {}{at}.",
             p.label, p.recommendation

@@ -164,6 +164,15 @@ impl Optimize {
     }
 }
 
+impl PointResult {
+    /// The trial of the recommended spacing, where there is one.
+    pub fn recommended_trial(&self) -> Option<&Trial> {
+        self.trials
+            .iter()
+            .find(|t| Some(t.spacing_m) == self.recommended_spacing_m)
+    }
+}
+
 /// What a look's rods gave: how many exceeded, the diverged ones (each with its rod index,
 /// when and the likely cause) and the warnings of their checks.
 #[derive(Default)]
