@@ -1,6 +1,7 @@
 //! The physical model: parameters, the rod's operators, the bit–coal law, stabilizers, and the
 //! static equilibrium every run starts from.
 
+pub mod bha;
 pub mod bit;
 pub mod hole;
 pub mod instance;
