@@ -217,3 +217,68 @@ fn a_clamped_bit_does_not_tilt() {
     let pinned = run(|s| s.weight_on_bit_n = 0.0);
     assert!(clamped.bit_side_force_n.z < pinned.bit_side_force_n.z);
 }
+
+mod common;
+
+/// `auger statics --json` gives the closed forms, by the names the users read.
+#[test]
+fn the_statics_command_reports_the_closed_forms_and_refuses_bad_keys() {
+    for (w, force, tilt, tangency) in [
+        ("0", -1396.0, 0.02285, 4.376),
+        ("49500", -599.0, 0.0258, 3.878),
+    ] {
+        let o = common::auger()
+            .args(["statics", "--json", "--set"])
+            .arg(format!("weight_on_bit_n={w}"))
+            .output()
+            .unwrap();
+        common::assert_ok(&o);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        within(
+            v["bit_side_force_n"]["z"].as_f64().unwrap(),
+            force,
+            0.03,
+            "side force",
+        );
+        assert_eq!(v["bit_side_force_n"]["x"], 0.0);
+        within(v["bit_tilt_rad"]["z"].as_f64().unwrap(), tilt, 0.03, "tilt");
+        within(
+            v["tangency_from_bit_m"].as_f64().unwrap(),
+            tangency,
+            0.03,
+            "tangency",
+        );
+        assert!(v["first_contact_from_bit_m"].as_f64().unwrap() < tangency);
+        assert_eq!(
+            v["axial_load_at_bit_n"].as_f64().unwrap(),
+            w.parse::<f64>().unwrap()
+        );
+    }
+    let table = common::auger()
+        .args(["statics", "--spacing", "4"])
+        .output()
+        .unwrap();
+    common::assert_ok(&table);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("bit side force") && text.contains("4, 8, 12"),
+        "{text}"
+    );
+    for (kv, field) in [
+        ("element_m=0", "element_m = 0"),
+        ("weight_on_bit_n=-5", "weight_on_bit_n = -5"),
+        ("geometric_stiffness=maybe", "geometric_stiffness = maybe"),
+        (
+            "stabilizer_positions_from_bit_m=[99]",
+            "stabilizer_positions_from_bit_m = 99",
+        ),
+    ] {
+        let o = common::auger()
+            .args(["statics", "--set", kv])
+            .output()
+            .unwrap();
+        let err = common::failure_text(&o);
+        assert_eq!(err.trim().lines().count(), 1, "{kv}: {err}");
+        assert!(err.contains(field), "{kv}: {err}");
+    }
+}

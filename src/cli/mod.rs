@@ -12,6 +12,7 @@ mod progress;
 mod reproduce;
 mod simulate;
 mod slurm;
+mod statics;
 mod sweep;
 
 #[derive(Parser, Debug)]
@@ -116,6 +117,9 @@ pub enum Command {
     DrillAhead(drill::DrillArgs),
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes(simulate::ModesArgs),
+    /// The BHA analysis: the rod at rest in a straight hole, its bit's side force and tilt, and
+    /// where it first touches the wall (beam-column, on a fine mesh of its own).
+    Statics(statics::StaticsArgs),
 }
 
 /// Phase two of `--backend`: the ready engine, with auto's fallback said in one line.
@@ -141,5 +145,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Calibrate(a) => reproduce::calibrate(a),
         Command::DrillAhead(a) => drill::run(a),
         Command::Modes(a) => simulate::modes(a),
+        Command::Statics(a) => statics::run(a),
     }
 }

@@ -47,11 +47,19 @@ pub struct BhaResult {
     /// wall the rod touches earlier, over a zone about (4·EI/k)^¼ long.
     pub tangency_from_bit_m: Option<f64>,
     pub axial_load_at_bit_n: f64,
-    /// Every node in contact: (distance from the bit, the wall's force on the rod in z, N).
-    pub contacts: Vec<(f64, f64)>,
+    /// Every node in contact, nearest the bit first.
+    pub contacts: Vec<ContactForce>,
     pub bending_stiffness_n_m2: f64,
     pub weight_per_m_n: f64,
     pub elements: usize,
+}
+
+/// One node's contact: its distance from the bit and the wall's (or stabilizer's) force on the
+/// rod, z up (N).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ContactForce {
+    pub from_bit_m: f64,
+    pub force_z_n: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -225,13 +233,9 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
         let node = node.clamp(1, n - 1);
         support[node] = (setup.stabilizer_clearance_m, p.stabilizer_stiffness_n_per_m);
     }
-    // Start on the low wall everywhere (a compressed free rod cannot be factored), then let
-    // nodes lift off where the wall would pull.
-    let mut state = vec![Contact::Low; n + 1];
-    state[bit] = Contact::Free;
-    let mut w = vec![0.0; 2 * n];
-    let mut converged = false;
-    for _ in 0..500 {
+    // The system with the contacts of `state`: its factor (None where a free span buckles)
+    // and load.
+    let system = |state: &[Contact]| {
         let mut k = base.clone();
         let mut f = load.clone();
         for node in 1..n {
@@ -248,14 +252,17 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
                 }
             }
         }
-        let Some(factor) = k.factor() else {
-            return Err(Error::invalid(
-                "weight_on_bit_n",
-                setup.weight_on_bit_n,
-                "buckles a free span of the rod: no stable equilibrium (lower it, or add stabilizers)",
-            ));
-        };
-        w = factor.solve_one(&f);
+        k.factor().map(|factor| factor.solve_one(&f))
+    };
+    // Start on the low wall everywhere (a compressed free rod cannot be factored), then let
+    // nodes lift off where the wall would pull. A release that would leave a free span
+    // buckled is taken in part: the nodes pulled hardest first, halving until the span holds,
+    // so that a compressed rod bows onto the wall between its supports instead.
+    let mut state = vec![Contact::Low; n + 1];
+    state[bit] = Contact::Free;
+    let mut w = system(&state).ok_or_else(|| buckled(setup))?;
+    let mut converged = false;
+    for _ in 0..2000 {
         let next: Vec<Contact> = (0..=n)
             .map(|node| {
                 if node == 0 || node == bit {
@@ -276,13 +283,43 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
             converged = true;
             break;
         }
-        state = next;
+        if let Some(solved) = system(&next) {
+            (state, w) = (next, solved);
+            continue;
+        }
+        // The releases, hardest pulled first; every new contact is kept.
+        let mut releases: Vec<(usize, f64)> = (1..n)
+            .filter(|&node| state[node] != Contact::Free && next[node] == Contact::Free)
+            .map(|node| (node, (w[dof(node)].abs() - support[node].0).abs()))
+            .collect();
+        releases.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let mut partial = next.clone();
+        for &(node, _) in &releases {
+            partial[node] = state[node];
+        }
+        let mut taken = None;
+        let mut count = releases.len() / 2;
+        while count > 0 {
+            let mut trial = partial.clone();
+            for &(node, _) in &releases[..count] {
+                trial[node] = Contact::Free;
+            }
+            if let Some(solved) = system(&trial) {
+                taken = Some((trial, solved));
+                break;
+            }
+            count /= 2;
+        }
+        match taken.or_else(|| system(&partial).map(|solved| (partial.clone(), solved))) {
+            Some((trial, solved)) if trial != state => (state, w) = (trial, solved),
+            _ => return Err(buckled(setup)),
+        }
     }
     if !converged {
         return Err(Error::invalid(
             "rod",
             "in the hole",
-            "the contact iteration did not settle in 500 steps",
+            "the contact iteration did not settle in 2000 steps",
         ));
     }
     let mut contacts = vec![];
@@ -294,9 +331,12 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
             Contact::Low => -kw * (z + c),
             Contact::High => -kw * (z - c),
         };
-        contacts.push(((n - node) as f64 * h, force));
+        contacts.push(ContactForce {
+            from_bit_m: (n - node) as f64 * h,
+            force_z_n: force,
+        });
     }
-    let tangency = tangency(&contacts, q * h);
+    let tangency = tangency(&contacts, q * h, h);
     let w_bit = w[dof(bit)];
     Ok(BhaResult {
         // The face holds the bit at the centre with its spring: the rock pushes the bit by
@@ -309,7 +349,7 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
             x: 0.0,
             z: w[dof(bit) + 1],
         },
-        first_contact_from_bit_m: contacts.first().map(|c| c.0),
+        first_contact_from_bit_m: contacts.first().map(|c| c.from_bit_m),
         tangency_from_bit_m: tangency,
         axial_load_at_bit_n: setup.weight_on_bit_n,
         contacts,
@@ -322,18 +362,14 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
 /// The centroid of the first contact zone's reaction above `carried` (the weight one node
 /// carries where the rod lies on the wall), over the nodes from the first contact until the
 /// reaction, past its peak, falls back to `carried`.
-fn tangency(contacts: &[(f64, f64)], carried: f64) -> Option<f64> {
-    let first = contacts.first()?;
+fn tangency(contacts: &[ContactForce], carried: f64, h: f64) -> Option<f64> {
+    let first = contacts.first()?.from_bit_m;
     let (mut moment, mut total, mut peaked) = (0.0, 0.0, false);
-    let mut last = first.0;
-    for &(s, f) in contacts {
+    let mut last = first;
+    for c in contacts {
+        let (s, f) = (c.from_bit_m, c.force_z_n);
         // The zone is contiguous: a gap in the contacts ends it.
-        if s - last
-            > 1.5
-                * (contacts.get(1).map_or(1.0, |c| c.0 - first.0))
-                    .abs()
-                    .max(1e-9)
-        {
+        if s - last > 1.5 * h {
             break;
         }
         last = s;
@@ -348,5 +384,13 @@ fn tangency(contacts: &[(f64, f64)], carried: f64) -> Option<f64> {
         moment += s * excess;
         total += excess;
     }
-    (total > 0.0).then(|| moment / total).or(Some(first.0))
+    (total > 0.0).then(|| moment / total).or(Some(first))
+}
+
+fn buckled(setup: &BhaSetup) -> Error {
+    Error::invalid(
+        "weight_on_bit_n",
+        setup.weight_on_bit_n,
+        "the axial load buckles a free span of the rod, which no wall contact holds (lower it, or fit stabilizers closer)",
+    )
 }
