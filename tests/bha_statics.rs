@@ -203,10 +203,9 @@ fn weight_on_bit_lessens_the_drop_and_raises_the_build() {
 /// A clamped bit carries a moment: its tilt vanishes, and so does a pinned bit's bound.
 #[test]
 fn a_clamped_bit_does_not_tilt() {
-    let clamped = run(|s| {
-        s.weight_on_bit_n = 0.0;
-        s.bit_rotational_stiffness_n_m_per_rad = 1e12;
-    });
+    let mut p = paper();
+    p.bit_rotational_stiffness_n_m_per_rad = 1e12;
+    let clamped = run_on(&p, |s| s.weight_on_bit_n = 0.0);
     assert!(
         clamped.bit_tilt_rad.z.abs() < 1e-6,
         "{:?}",
@@ -281,4 +280,20 @@ fn the_statics_command_reports_the_closed_forms_and_refuses_bad_keys() {
         assert_eq!(err.trim().lines().count(), 1, "{kv}: {err}");
         assert!(err.contains(field), "{kv}: {err}");
     }
+}
+
+/// The same restraint holds the bit in the vibration model: a clamped bit's mean tilt over a
+/// run (the vibration's share) is a small fraction of a pinned one's.
+#[test]
+fn the_dynamics_bit_is_restrained_as_the_statics() {
+    let mut p = common::short_rod(0.4, 0.1);
+    let pinned = common::run_one::<f32>(&p, 1);
+    p.bit_rotational_stiffness_n_m_per_rad = 1e12;
+    let clamped = common::run_one::<f32>(&p, 1);
+    let (a, b) = (pinned.mean_bit_tilt_z_mrad, clamped.mean_bit_tilt_z_mrad);
+    assert!(a.abs() > 0.1, "a pinned bit tilts: {a} mrad");
+    assert!(
+        b.abs() < 0.01 * a.abs(),
+        "clamped {b} mrad against pinned {a} mrad"
+    );
 }

@@ -73,6 +73,7 @@ fn study(holes: u32) -> DrillAhead {
         seed: 11,
         steps_per_section: 3,
         course: Default::default(),
+        tilt_weight: 1.0,
     };
     drill_ahead(&model, 0.05)
 }

@@ -546,6 +546,7 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
         seed: 3,
         steps_per_section: 6,
         course: Default::default(),
+        tilt_weight: 1.0,
     };
     let rod = field_rod(0.8631).unwrap();
     let layouts = [Some(4.0), None];

@@ -38,6 +38,10 @@ pub struct DrillArgs {
     /// calibration's, else 2].
     #[arg(long)]
     pub duration: Option<f64>,
+    /// The steering law's tilt weight w: κ = χ·(w·φ + F/W)/ℓ_b (1: as calibrated; 1/χ: Ho's
+    /// bit, cutting along its axis; 0: the side force alone).
+    #[arg(long, default_value_t = 1.0)]
+    pub tilt_weight: f64,
     /// Static steps of the path per section.
     #[arg(long, default_value_t = 6)]
     pub steps_per_section: u32,
@@ -88,6 +92,12 @@ pub fn run(a: DrillArgs) -> Result<()> {
         }
     }
     refuse_study_sets(&a.set)?;
+    if !(a.tilt_weight.is_finite() && a.tilt_weight >= 0.0) {
+        anyhow::bail!(
+            "invalid --tilt-weight = {}: must be a finite number >= 0",
+            a.tilt_weight
+        );
+    }
     // The folder first, as `sweep` claims it: a refused run leaves no earlier result there.
     let out = OutDir::claim(&a.out)?;
     let calibration = calibration_file::read(&a.calibration).map_err(|e| match e {
@@ -108,6 +118,12 @@ pub fn run(a: DrillArgs) -> Result<()> {
         (Some(d), _) => d,
         (None, c) => c.unwrap_or(2.0),
     };
+    if a.tilt_weight != 1.0 {
+        eprintln!(
+            "note: --tilt-weight {}: the steerability was calibrated with w = 1, so group 4's depth is no longer the calibrated 27 m",
+            a.tilt_weight
+        );
+    }
     let mut rod = field_rod(calibration.specific_energy_ratio)?;
     super::apply_sets(&mut rod, &a.set)?;
     rod.validate()?;
@@ -120,6 +136,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
         seed: a.seed,
         // The course the steerability was fitted with.
         course: calibration.field_hole_course,
+        tilt_weight: a.tilt_weight,
     };
     let mut layouts: Vec<Option<f64>> = a.spacings.iter().map(|&s| Some(s)).collect();
     layouts.push(None);

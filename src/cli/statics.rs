@@ -11,8 +11,8 @@ use super::RodArgs;
 
 #[derive(clap::Args, Debug)]
 pub struct StaticsArgs {
-    /// The rod flags; --set also takes the analysis's own keys: weight_on_bit_n,
-    /// geometric_stiffness, bit_rotational_stiffness_n_m_per_rad,
+    /// The rod flags (bit_rotational_stiffness_n_m_per_rad among the rod's keys); --set also
+    /// takes the analysis's own: weight_on_bit_n, geometric_stiffness,
     /// stabilizer_positions_from_bit_m (a list), stabilizer_clearance_m, element_m.
     #[command(flatten)]
     pub rod: RodArgs,
@@ -25,7 +25,6 @@ pub struct StaticsArgs {
 const ANALYSIS_KEYS: &[&str] = &[
     "weight_on_bit_n",
     "geometric_stiffness",
-    "bit_rotational_stiffness_n_m_per_rad",
     "stabilizer_positions_from_bit_m",
     "stabilizer_clearance_m",
     "element_m",
@@ -73,9 +72,6 @@ pub fn run(a: StaticsArgs) -> Result<()> {
         };
         match key {
             "weight_on_bit_n" => setup.weight_on_bit_n = number()?,
-            "bit_rotational_stiffness_n_m_per_rad" => {
-                setup.bit_rotational_stiffness_n_m_per_rad = number()?
-            }
             "stabilizer_clearance_m" => setup.stabilizer_clearance_m = number()?,
             "element_m" => setup.element_m = number()?,
             "geometric_stiffness" => {
@@ -134,10 +130,13 @@ pub fn run(a: StaticsArgs) -> Result<()> {
         r.elements,
         p.length_m / r.elements as f64,
         if setup.geometric_stiffness { "on" } else { "off" },
-        if setup.bit_rotational_stiffness_n_m_per_rad == 0.0 {
+        if p.bit_rotational_stiffness_n_m_per_rad == 0.0 {
             "pinned".to_string()
         } else {
-            format!("restrained by {:e} N·m/rad", setup.bit_rotational_stiffness_n_m_per_rad)
+            format!(
+                "restrained by {:e} N·m/rad",
+                p.bit_rotational_stiffness_n_m_per_rad
+            )
         }
     )?;
     writeln!(

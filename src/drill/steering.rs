@@ -10,10 +10,16 @@
 //! direction it cuts over its own length, so the hole's curvature is
 //!
 //! ```text
-//! κ = χ·(φ + F/W) / ℓ_b
+//! κ = χ·(w·φ + F/W) / ℓ_b
 //! ```
 //!
-//! in each plane. The rod sets φ and F (its bending in the hole and the face's reaction), so
+//! in each plane, where the tilt weight w sets the tilt's response apart from the side
+//! force's. w = 1 (the default, the law as first built) gives tilt and side force one
+//! steerability; Ho's anisotropic-bit model (SPE 16658), where the bit cuts along its axis and
+//! only the side force's share is scaled by the anisotropy, is w = 1/χ; a bit that only the
+//! side force steers is w = 0. Perneder and Detournay's bit–rock interaction law likewise gives
+//! the tilt and the side force separate responses. Which holds for the auger bit is a
+//! measurement the paper does not report: tilt and side-force tests of the bit on its test bed. The rod sets φ and F (its bending in the hole and the face's reaction), so
 //! a curving hole bends the rod, which tilts and pushes the bit back: the feedback Marck and
 //! Detournay analyse for directional stability with stabilizers.
 
@@ -25,13 +31,17 @@ pub struct SteeringLaw {
     pub steerability: f64,
     /// ℓ_b, the length over which the bit's body turns into its cut (m): the bit's length.
     pub bit_length_m: f64,
+    /// w, the tilt's weight against the side force's (1: one steerability for both; 1/χ:
+    /// Ho's bit, cutting along its axis; 0: the side force alone).
+    pub tilt_weight: f64,
 }
 
 impl SteeringLaw {
     /// The hole's curvature (1/m) in one plane for a bit tilted `tilt_rad` from the hole's
     /// axis, pressing the face sideways with `side_force_n` while it pushes `weight_n` ahead.
     pub fn curvature(&self, tilt_rad: f64, side_force_n: f64, weight_n: f64) -> f64 {
-        self.steerability * (tilt_rad + side_force_n / weight_n) / self.bit_length_m
+        self.steerability * (self.tilt_weight * tilt_rad + side_force_n / weight_n)
+            / self.bit_length_m
     }
 }
 
@@ -48,6 +58,7 @@ mod tests {
         let law = SteeringLaw {
             steerability: 0.02,
             bit_length_m: 0.77,
+            tilt_weight: 1.0,
         };
         let (f, w) = (1500.0, 50_000.0);
         let kappa = law.curvature(0.0, f, w);
@@ -70,5 +81,22 @@ mod tests {
             ..law
         };
         assert_eq!(rigid.curvature(1e-3, f, w), 0.0);
+    }
+
+    #[test]
+    fn the_tilt_weight_scales_the_tilt_alone() {
+        let law = |tilt_weight| SteeringLaw {
+            steerability: 0.025,
+            bit_length_m: 0.77,
+            tilt_weight,
+        };
+        let (phi, f, w) = (0.0229, -1396.0, 49_500.0);
+        // Side force only.
+        assert_eq!(law(0.0).curvature(phi, f, w), 0.025 * (f / w) / 0.77);
+        // Ho's bit (w = 1/χ): the tilt turns the hole unscaled, the side force through χ.
+        let ho = law(1.0 / 0.025).curvature(phi, f, w);
+        assert!((ho - (phi + 0.025 * f / w) / 0.77).abs() < 1e-15);
+        // The sign of the net turn can hang on w: here w = 1 drops and Ho's law builds.
+        assert!(law(1.0).curvature(phi, f, w) < 0.0 && ho > 0.0);
     }
 }

@@ -22,8 +22,6 @@ pub struct BhaSetup {
     pub weight_on_bit_n: f64,
     /// Whether the compression's geometric stiffness is in the beam (false: a plain beam).
     pub geometric_stiffness: bool,
-    /// The bit's rotational restraint (N·m/rad): 0 a pinned bit, a large value a clamped one.
-    pub bit_rotational_stiffness_n_m_per_rad: f64,
     /// Stabilizers' distances from the bit (m) and their radial clearance to the wall (m).
     pub stabilizers_from_bit_m: Vec<f64>,
     pub stabilizer_clearance_m: f64,
@@ -92,13 +90,12 @@ fn beam_element(ei: f64, l: f64) -> [[f64; 4]; 4] {
 
 impl BhaSetup {
     /// The defaults for rod `p`: the cutting law's nominal weight on bit, geometric stiffness on,
-    /// a pinned bit, no stabilizers (the model's stabilizer clearance for any given), 5 cm
+    /// no stabilizers (the model's stabilizer clearance for any given), 5 cm
     /// elements.
     pub fn of(p: &Params) -> Self {
         BhaSetup {
             weight_on_bit_n: crate::model::bit::CuttingLaw::new(p).weight_on_bit_n,
             geometric_stiffness: true,
-            bit_rotational_stiffness_n_m_per_rad: 0.0,
             stabilizers_from_bit_m: vec![],
             stabilizer_clearance_m: p.clearance_m - 0.5 * p.stabilizer_oversize_m,
             element_m: 0.05,
@@ -111,14 +108,6 @@ impl BhaSetup {
                 "weight_on_bit_n",
                 self.weight_on_bit_n,
                 "must be a finite number >= 0",
-            ));
-        }
-        let k = self.bit_rotational_stiffness_n_m_per_rad;
-        if !(k.is_finite() && k >= 0.0) {
-            return Err(Error::invalid(
-                "bit_rotational_stiffness_n_m_per_rad",
-                k,
-                "must be a finite number >= 0 (0: pinned; 1e12: clamped)",
             ));
         }
         if !(self.element_m.is_finite()
@@ -217,7 +206,7 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
     base.add(
         dof(bit) + 1,
         dof(bit) + 1,
-        setup.bit_rotational_stiffness_n_m_per_rad,
+        p.bit_rotational_stiffness_n_m_per_rad,
     );
     // Gravity, lumped: q·h on interior nodes, half at the bit.
     let mut load = vec![0.0; 2 * n];

@@ -33,6 +33,10 @@ pub struct Params {
     pub drive_torsional_stiffness_n_m_per_rad: f64,
     pub drive_axial_stiffness_n_per_m: f64,
     pub face_lateral_stiffness_n_per_m: f64,
+    /// The face's rotational restraint of the bit (N·m/rad): 0 a pinned bit (the paper's, free
+    /// to rotate), a large value (1e12) one clamped by its full-gauge body.
+    #[serde(default)]
+    pub bit_rotational_stiffness_n_m_per_rad: f64,
     // Drive and seam.
     pub rotary_speed_rpm: f64,
     pub feed_speed_m_per_min: f64,
@@ -119,6 +123,7 @@ impl Params {
             drive_torsional_stiffness_n_m_per_rad: 1.0e7,
             drive_axial_stiffness_n_per_m: 1.0e9,
             face_lateral_stiffness_n_per_m: 1.0e8,
+            bit_rotational_stiffness_n_m_per_rad: 0.0,
             rotary_speed_rpm: 60.0,
             feed_speed_m_per_min: 1.0,
             // Steady start (see the README): a spin-up rings the 1.7 %-damped first axial mode.
@@ -299,6 +304,10 @@ impl Params {
             ("specific_energy_ratio", self.specific_energy_ratio),
             ("flight_mass_kg_per_m", self.flight_mass_kg_per_m),
             ("spin_up_s", self.spin_up_s),
+            (
+                "bit_rotational_stiffness_n_m_per_rad",
+                self.bit_rotational_stiffness_n_m_per_rad,
+            ),
             ("cutting_force_ratio", self.cutting_force_ratio),
             ("pick_radial_force_ratio", self.pick_radial_force_ratio),
             ("perturbation_std", self.perturbation_std),

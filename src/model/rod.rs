@@ -105,6 +105,12 @@ impl RodMatrices {
             }
         }
         k.add(2 * cells, 2 * cells, p.face_lateral_stiffness_n_per_m);
+        // 0 (the pinned bit) adds nothing: the matrix, and every result, as without it.
+        k.add(
+            2 * cells + 1,
+            2 * cells + 1,
+            p.bit_rotational_stiffness_n_m_per_rad,
+        );
         let inertia = 0.5 * p.polar_moment_m4;
         let mut mass = Vec::with_capacity(2 * n);
         for _ in 0..cells {

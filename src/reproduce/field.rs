@@ -31,6 +31,8 @@ pub struct FieldModel {
     pub seed: u64,
     /// Along the seam's strike (the default) or up its dip.
     pub course: HoleCourse,
+    /// The steering law's tilt weight w (`SteeringLaw::tilt_weight`; 1 as calibrated).
+    pub tilt_weight: f64,
 }
 
 /// The field's stated physical values (not fitted): the paper's seam (8° dip, 0.6–0.8 m thick)
@@ -48,6 +50,7 @@ pub fn drill_ahead(m: &FieldModel, steerability: f64) -> DrillAhead {
         steering: SteeringLaw {
             steerability,
             bit_length_m: 0.77,
+            tilt_weight: m.tilt_weight,
         },
         seam: Seam {
             dip_deg: 8.0,

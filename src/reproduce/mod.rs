@@ -77,6 +77,7 @@ impl ReproduceConfig {
                 steps_per_section: 6,
                 seed: 4,
                 course: HoleCourse::Strike,
+                tilt_weight: 1.0,
             },
             tradeoff_spacings_m: vec![2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0],
         }
