@@ -73,7 +73,8 @@ fn study(holes: u32) -> DrillAhead {
         seed: 11,
         steps_per_section: 3,
         course: Default::default(),
-        tilt_weight: 1.0,
+        tilt_weight: auger::drill::steering::TiltWeight::Fixed(1.0),
+        first_stabilizer_m: None,
     };
     drill_ahead(&model, 0.05)
 }

@@ -546,7 +546,8 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
         seed: 3,
         steps_per_section: 6,
         course: Default::default(),
-        tilt_weight: 1.0,
+        tilt_weight: auger::drill::steering::TiltWeight::Fixed(1.0),
+        first_stabilizer_m: None,
     };
     let rod = field_rod(0.8631).unwrap();
     let layouts = [Some(4.0), None];

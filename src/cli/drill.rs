@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use auger::backend::BackendChoice;
 use auger::drill::economy::{self, Tradeoff};
+use auger::drill::steering::TiltWeight;
 use auger::drill::DrillGroup;
 use auger::drill::STUDY_PARAMETERS;
 use auger::report::outdir::OutDir;
@@ -40,8 +41,12 @@ pub struct DrillArgs {
     pub duration: Option<f64>,
     /// The steering law's tilt weight w: κ = χ·(w·φ + F/W)/ℓ_b (1: as calibrated; 1/χ: Ho's
     /// bit, cutting along its axis; 0: the side force alone).
-    #[arg(long, default_value_t = 1.0)]
-    pub tilt_weight: f64,
+    #[arg(long, default_value = "1")]
+    pub tilt_weight: TiltWeight,
+    /// The first stabilizer's distance from the bit (m), e.g. 0.77 (the first rod joint);
+    /// the others follow every spacing [default: one spacing back].
+    #[arg(long)]
+    pub first_stabilizer_m: Option<f64>,
     /// Static steps of the path per section.
     #[arg(long, default_value_t = 6)]
     pub steps_per_section: u32,
@@ -61,6 +66,12 @@ pub struct DrillArgs {
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Bracket the verdict: drill every combination of the choices the paper does not fix
+    /// (tilt weight 1, 1/χ, 0; bit pinned or clamped; E printed or steel's; first stabilizer
+    /// one spacing back or at the first joint), each with χ recalibrated on group 4, and
+    /// claim a sign only where all agree (bracket.json, bracket.md).
+    #[arg(long)]
+    pub bracket: bool,
     #[command(flatten)]
     pub progress: super::progress::ProgressArgs,
     /// Output folder for drill.json, drill.md and depth_per_stabilizer.svg.
@@ -92,11 +103,12 @@ pub fn run(a: DrillArgs) -> Result<()> {
         }
     }
     refuse_study_sets(&a.set)?;
-    if !(a.tilt_weight.is_finite() && a.tilt_weight >= 0.0) {
-        anyhow::bail!(
-            "invalid --tilt-weight = {}: must be a finite number >= 0",
-            a.tilt_weight
-        );
+    if let Some(d) = a.first_stabilizer_m {
+        if !(d.is_finite() && d > 0.0) {
+            anyhow::bail!(
+                "invalid --first-stabilizer-m = {d}: a positive distance from the bit in m"
+            );
+        }
     }
     // The folder first, as `sweep` claims it: a refused run leaves no earlier result there.
     let out = OutDir::claim(&a.out)?;
@@ -118,9 +130,9 @@ pub fn run(a: DrillArgs) -> Result<()> {
         (Some(d), _) => d,
         (None, c) => c.unwrap_or(2.0),
     };
-    if a.tilt_weight != 1.0 {
+    if a.tilt_weight != TiltWeight::Fixed(1.0) {
         eprintln!(
-            "note: --tilt-weight {}: the steerability was calibrated with w = 1, so group 4's depth is no longer the calibrated 27 m",
+            "note: --tilt-weight: {} but the steerability was calibrated with w = 1, so group 4's depth is no longer the calibrated 27 m",
             a.tilt_weight
         );
     }
@@ -137,6 +149,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
         // The course the steerability was fitted with.
         course: calibration.field_hole_course,
         tilt_weight: a.tilt_weight,
+        first_stabilizer_m: a.first_stabilizer_m,
     };
     let mut layouts: Vec<Option<f64>> = a.spacings.iter().map(|&s| Some(s)).collect();
     layouts.push(None);
@@ -156,6 +169,9 @@ pub fn run(a: DrillArgs) -> Result<()> {
         false => None,
     };
     check_size(&study, &layouts, &rod, &a.out)?;
+    if a.bracket {
+        return run_bracket(&a, &model, &calibration, &out);
+    }
     let engine = super::engine(a.backend, a.threads)?;
     let start = std::time::Instant::now();
     let groups = model.drill(
@@ -251,6 +267,55 @@ pub fn run(a: DrillArgs) -> Result<()> {
         report.wall_s,
         engine.kind()
     );
+    Ok(())
+}
+
+/// `--bracket`: every combination of the open choices, recalibrated, and the verdict per layout.
+fn run_bracket(
+    a: &DrillArgs,
+    model: &FieldModel,
+    calibration: &Calibration,
+    out: &OutDir,
+) -> Result<()> {
+    use auger::reproduce::bracket::{self, Choice};
+    if !a.set.is_empty()
+        || a.tilt_weight != TiltWeight::Fixed(1.0)
+        || a.first_stabilizer_m.is_some()
+    {
+        anyhow::bail!(
+            "invalid --bracket with --set, --tilt-weight or --first-stabilizer-m: the bracket sets the choices itself"
+        );
+    }
+    let engine = super::engine(a.backend, a.threads)?;
+    let show = super::progress::Renderer::new(&a.progress);
+    let start = std::time::Instant::now();
+    let b = bracket::bracket(
+        &engine,
+        model,
+        calibration.specific_energy_ratio,
+        &a.spacings,
+        &Choice::all(),
+        &|s| show.say(s),
+        &|t| show.tick(t),
+    )?;
+    show.finish();
+    let md = format!(
+        "# auger drill-ahead --bracket\n\n{}",
+        bracket::markdown(&b, &a.spacings)
+    );
+    atomic::write(&out.join("bracket.md"), md.as_bytes())?;
+    atomic::write_json(
+        &out.join("bracket.json"),
+        &serde_json::json!({
+            "model": model,
+            "calibration": calibration,
+            "bracket": b,
+            "backend": format!("{} ({})", engine.kind(), engine.device()),
+            "wall_s": start.elapsed().as_secs_f64(),
+        }),
+    )?;
+    println!("{md}");
+    println!("wrote {}", out.join("bracket.json").display());
     Ok(())
 }
 

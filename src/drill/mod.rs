@@ -125,6 +125,9 @@ pub struct DrillAhead {
     pub duration_s: f64,
     pub settle_s: f64,
     pub seed: u64,
+    /// The first stabilizer's distance from the bit (m; a rod joint sits 0.77 + 1.5·k m from
+    /// the face); None: one spacing back, as every other.
+    pub first_stabilizer_m: Option<f64>,
     pub steering: SteeringLaw,
     pub seam: Seam,
     pub hardness: HardnessField,
@@ -521,8 +524,9 @@ impl DrillAhead {
         let mut q = p.clone();
         q.hardness_f = hardness_f;
         if let Some(s) = spacing_m {
-            let mut at: Vec<f64> = (1..)
-                .map(|j| p.length_m - j as f64 * s)
+            let first = self.first_stabilizer_m.unwrap_or(s);
+            let mut at: Vec<f64> = (0..)
+                .map(|j| p.length_m - first - j as f64 * s)
                 .take_while(|&y| y > 0.0)
                 .collect();
             at.reverse();

@@ -25,6 +25,48 @@
 
 use serde::Serialize;
 
+/// How a study sets the tilt weight w: a number, or Ho's bit (w = 1/χ, so that the tilt turns
+/// the hole unscaled whatever the calibrated χ).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TiltWeight {
+    Fixed(f64),
+    Ho,
+}
+
+impl TiltWeight {
+    /// w for steerability χ.
+    pub fn at(self, steerability: f64) -> f64 {
+        match self {
+            TiltWeight::Fixed(w) => w,
+            TiltWeight::Ho => 1.0 / steerability.max(1e-12),
+        }
+    }
+}
+
+impl std::fmt::Display for TiltWeight {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TiltWeight::Fixed(w) => write!(f, "w = {w}"),
+            TiltWeight::Ho => f.write_str("w = 1/χ (Ho)"),
+        }
+    }
+}
+
+impl std::str::FromStr for TiltWeight {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<Self, String> {
+        if text == "ho" {
+            return Ok(TiltWeight::Ho);
+        }
+        match text.parse::<f64>() {
+            Ok(w) if w.is_finite() && w >= 0.0 => Ok(TiltWeight::Fixed(w)),
+            _ => Err("expected a number >= 0 or ho".into()),
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SteeringLaw {
     /// χ, the bit's lateral-to-axial steerability (dimensionless).

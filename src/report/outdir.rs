@@ -37,6 +37,8 @@ pub const OUTPUT_NAMES: &[&str] = &[
     "drill.json",
     "drill.md",
     "depth_per_stabilizer.svg",
+    "bracket.json",
+    "bracket.md",
     "report.json",
     "report.md",
     "report.html",

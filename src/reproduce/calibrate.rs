@@ -144,11 +144,21 @@ pub fn fit_field(
     log: &Log<'_>,
     progress: &OnTick<'_>,
 ) -> Result<FieldFit> {
+    fit_field_rod(engine, model, &field_rod(ratio)?, log, progress)
+}
+
+/// `fit_field` for the rod `rod` (the field rod with a choice of the bracket changed).
+pub fn fit_field_rod(
+    engine: &Engine,
+    model: &FieldModel,
+    rod: &crate::Params,
+    log: &Log<'_>,
+    progress: &OnTick<'_>,
+) -> Result<FieldFit> {
     let target = paper::FIELD_DEPTH_M[3];
-    let rod = field_rod(ratio)?;
     let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
         let group = model
-            .drill(engine, &rod, chi, &[None], &|_| {}, progress)?
+            .drill(engine, rod, chi, &[None], &|_| {}, progress)?
             .remove(0);
         let depth = group.depth().mean;
         log(&format!(

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::analysis::stats::MeanCi;
 use crate::backend::Engine;
-use crate::drill::steering::SteeringLaw;
+use crate::drill::steering::{SteeringLaw, TiltWeight};
 use crate::drill::{DrillAhead, DrillGroup, HardnessField, HoleCourse, Seam};
 use crate::error::Result;
 use crate::reproduce::{paper, Log};
@@ -32,7 +32,9 @@ pub struct FieldModel {
     /// Along the seam's strike (the default) or up its dip.
     pub course: HoleCourse,
     /// The steering law's tilt weight w (`SteeringLaw::tilt_weight`; 1 as calibrated).
-    pub tilt_weight: f64,
+    pub tilt_weight: TiltWeight,
+    /// The first stabilizer's distance from the bit (m); None: one spacing back, as the others.
+    pub first_stabilizer_m: Option<f64>,
 }
 
 /// The field's stated physical values (not fitted): the paper's seam (8° dip, 0.6–0.8 m thick)
@@ -47,10 +49,11 @@ pub fn drill_ahead(m: &FieldModel, steerability: f64) -> DrillAhead {
         duration_s: m.duration_s,
         settle_s: m.settle_s,
         seed: m.seed,
+        first_stabilizer_m: m.first_stabilizer_m,
         steering: SteeringLaw {
             steerability,
             bit_length_m: 0.77,
-            tilt_weight: m.tilt_weight,
+            tilt_weight: m.tilt_weight.at(steerability),
         },
         seam: Seam {
             dip_deg: 8.0,

@@ -1,6 +1,7 @@
 //! `auger reproduce`: the paper's §3 simulations and §4 field experiment, calibrated on stated
 //! numbers (`calibrate.rs`) and predicted elsewhere, with every comparison's error.
 
+pub mod bracket;
 pub mod calibrate;
 pub mod calibration_file;
 pub mod field;
@@ -77,7 +78,8 @@ impl ReproduceConfig {
                 steps_per_section: 6,
                 seed: 4,
                 course: HoleCourse::Strike,
-                tilt_weight: 1.0,
+                tilt_weight: crate::drill::steering::TiltWeight::Fixed(1.0),
+                first_stabilizer_m: None,
             },
             tradeoff_spacings_m: vec![2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0],
         }

@@ -1,0 +1,315 @@
+//! The field verdict, bracketed: the drill-ahead study run over every combination of the
+//! modelling choices the paper does not fix, each with its steerability χ recalibrated on group
+//! 4 alone (as `calibrate` does), and a sign claimed for a layout only where it holds in every
+//! combination. Otherwise the verdict is "undecidable from the stated data", with the choice
+//! that flips it named: the measurement a user must make.
+//!
+//! The choices: the steering law's tilt weight (w = 1, Ho's w = 1/χ, or the side force alone),
+//! the bit pinned or clamped, E from the paper's printed G or steel's 207 GPa, and the first
+//! stabilizer one spacing back or at the first rod joint (0.77 m). The axial load's geometric
+//! stiffness is not yet among them (the vibration runs do not carry it).
+
+use serde::Serialize;
+
+use crate::analysis::stats::MeanCi;
+use crate::backend::Engine;
+use crate::drill::economy;
+use crate::drill::steering::TiltWeight;
+use crate::error::Result;
+use crate::progress::OnTick;
+use crate::reproduce::calibrate::fit_field_rod;
+use crate::reproduce::field::{field_rod, FieldModel};
+use crate::reproduce::{paper, Log};
+
+/// Steel's Young's modulus (Pa), the bracket's other end of E.
+pub const STEEL_YOUNG_MODULUS_PA: f64 = 2.07e11;
+/// The first rod joint behind the bit (m): the bit's 0.77 m body.
+pub const FIRST_JOINT_M: f64 = 0.77;
+/// A clamped bit's rotational restraint (N·m/rad).
+pub const CLAMPED_BIT_N_M_PER_RAD: f64 = 1e12;
+
+/// One combination of the choices.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Choice {
+    pub tilt_weight: TiltWeight,
+    pub bit_clamped: bool,
+    pub steel_young_modulus: bool,
+    pub first_stabilizer_at_joint: bool,
+}
+
+impl Choice {
+    /// Every combination.
+    pub fn all() -> Vec<Choice> {
+        let mut out = vec![];
+        for tilt_weight in [
+            TiltWeight::Fixed(1.0),
+            TiltWeight::Ho,
+            TiltWeight::Fixed(0.0),
+        ] {
+            for bit_clamped in [false, true] {
+                for steel_young_modulus in [false, true] {
+                    for first_stabilizer_at_joint in [false, true] {
+                        out.push(Choice {
+                            tilt_weight,
+                            bit_clamped,
+                            steel_young_modulus,
+                            first_stabilizer_at_joint,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The choice in words.
+    pub fn label(&self) -> String {
+        format!(
+            "{}, bit {}, E {}, first stabilizer {}",
+            self.tilt_weight,
+            if self.bit_clamped {
+                "clamped"
+            } else {
+                "pinned"
+            },
+            if self.steel_young_modulus {
+                "steel's"
+            } else {
+                "from the printed G"
+            },
+            if self.first_stabilizer_at_joint {
+                "at the first joint"
+            } else {
+                "one spacing back"
+            }
+        )
+    }
+
+    /// The names of the dimensions in which `self` and `other` differ.
+    fn differs(&self, other: &Choice) -> Vec<&'static str> {
+        let mut d = vec![];
+        if self.tilt_weight != other.tilt_weight {
+            d.push("the steering law's tilt weight");
+        }
+        if self.bit_clamped != other.bit_clamped {
+            d.push("the bit's rotational restraint");
+        }
+        if self.steel_young_modulus != other.steel_young_modulus {
+            d.push("the rod's Young's modulus");
+        }
+        if self.first_stabilizer_at_joint != other.first_stabilizer_at_joint {
+            d.push("the first stabilizer's position");
+        }
+        d
+    }
+}
+
+/// One combination's study.
+#[derive(Clone, Debug, Serialize)]
+pub struct Combination {
+    pub choice: Choice,
+    pub label: String,
+    /// χ recalibrated on group 4; None where no χ brings group 4 to its 27 m (the combination
+    /// is then left out of the verdict, and said to be).
+    pub steerability: Option<f64>,
+    pub why_not_calibrated: Option<String>,
+    pub none_depth_m: Option<MeanCi>,
+    /// Per stabilizer spacing: its depth and paired gain over none.
+    pub layouts: Vec<economy::Tradeoff>,
+}
+
+/// A layout's verdict over the combinations.
+#[derive(Clone, Debug, Serialize)]
+pub struct LayoutVerdict {
+    pub spacing_m: f64,
+    /// "deeper", "shallower", "no difference" (every combination agrees) or "undecidable".
+    pub verdict: String,
+    /// Per calibrated combination: +1 (gains at 95 %), −1 (loses), 0 (neither).
+    pub signs: Vec<i8>,
+    /// Where undecidable: the choice whose change alone flips the sign.
+    pub flipped_by: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Bracket {
+    pub combinations: Vec<Combination>,
+    pub verdicts: Vec<LayoutVerdict>,
+}
+
+/// The sign of a paired gain: +1 or −1 where its 95 % interval excludes 0, else 0 (also where
+/// it has no interval).
+fn sign(gain: &MeanCi) -> i8 {
+    if !gain.has_interval() {
+        0
+    } else if gain.ci95[0] > 0.0 {
+        1
+    } else if gain.ci95[1] < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Runs the study of `model` for stabilizer `spacings_m` (and none) in every combination of
+/// `choices`, each recalibrated, with the cutting law's `ratio`.
+pub fn bracket(
+    engine: &Engine,
+    model: &FieldModel,
+    ratio: f64,
+    spacings_m: &[f64],
+    choices: &[Choice],
+    log: &Log<'_>,
+    progress: &OnTick<'_>,
+) -> Result<Bracket> {
+    let mut combinations = vec![];
+    for (k, choice) in choices.iter().enumerate() {
+        let mut rod = field_rod(ratio)?;
+        if choice.steel_young_modulus {
+            rod.young_modulus_pa = STEEL_YOUNG_MODULUS_PA;
+        }
+        if choice.bit_clamped {
+            rod.bit_rotational_stiffness_n_m_per_rad = CLAMPED_BIT_N_M_PER_RAD;
+        }
+        rod.validate()?;
+        let m = FieldModel {
+            tilt_weight: choice.tilt_weight,
+            first_stabilizer_m: choice.first_stabilizer_at_joint.then_some(FIRST_JOINT_M),
+            ..model.clone()
+        };
+        log(&format!(
+            "bracket {}/{}: {}",
+            k + 1,
+            choices.len(),
+            choice.label()
+        ));
+        let fit = match fit_field_rod(engine, &m, &rod, &|_| {}, progress) {
+            Ok(fit) => fit,
+            Err(e) => {
+                combinations.push(Combination {
+                    choice: *choice,
+                    label: choice.label(),
+                    steerability: None,
+                    why_not_calibrated: Some(e.to_string()),
+                    none_depth_m: None,
+                    layouts: vec![],
+                });
+                continue;
+            }
+        };
+        let layouts: Vec<Option<f64>> = spacings_m.iter().map(|&s| Some(s)).collect();
+        let groups = m.drill(engine, &rod, fit.steerability, &layouts, &|_| {}, progress)?;
+        combinations.push(Combination {
+            choice: *choice,
+            label: choice.label(),
+            steerability: Some(fit.steerability),
+            why_not_calibrated: None,
+            none_depth_m: Some(MeanCi::of(&fit.group4.depths())),
+            layouts: economy::tradeoff(&groups, &fit.group4),
+        });
+    }
+    let calibrated: Vec<&Combination> = combinations
+        .iter()
+        .filter(|c| c.steerability.is_some())
+        .collect();
+    let verdicts = spacings_m
+        .iter()
+        .enumerate()
+        .map(|(j, &s)| {
+            let signs: Vec<i8> = calibrated
+                .iter()
+                .map(|c| sign(&c.layouts[j].gain_m))
+                .collect();
+            let all = |v: i8| !signs.is_empty() && signs.iter().all(|&x| x == v);
+            let verdict = if signs.is_empty() {
+                "no combination calibrated"
+            } else if all(1) {
+                "deeper"
+            } else if all(-1) {
+                "shallower"
+            } else if all(0) {
+                "no difference"
+            } else {
+                "undecidable"
+            };
+            // The flipping choice: a pair of combinations differing in one choice alone whose
+            // signs differ.
+            let flipped_by = (verdict == "undecidable")
+                .then(|| {
+                    calibrated.iter().zip(&signs).find_map(|(a, &sa)| {
+                        calibrated.iter().zip(&signs).find_map(|(b, &sb)| {
+                            let d = a.choice.differs(&b.choice);
+                            (sa != sb && d.len() == 1).then(|| d[0].to_string())
+                        })
+                    })
+                })
+                .flatten()
+                .or_else(|| (verdict == "undecidable").then(|| "several choices together".into()));
+            LayoutVerdict {
+                spacing_m: s,
+                verdict: verdict.into(),
+                signs,
+                flipped_by,
+            }
+        })
+        .collect();
+    Ok(Bracket {
+        combinations,
+        verdicts,
+    })
+}
+
+/// The bracket as Markdown: a row per combination (χ, depth without stabilizers, each layout's
+/// depth and paired gain), then each layout's verdict.
+pub fn markdown(b: &Bracket, spacings_m: &[f64]) -> String {
+    use std::fmt::Write as _;
+    let mut m = String::from("| combination | χ | no stabilizers (m) |");
+    for s in spacings_m {
+        let _ = write!(m, " every {s} m: depth, gain (m) |");
+    }
+    m.push_str("\n| --- | --- | --- |");
+    for _ in spacings_m {
+        m.push_str(" --- |");
+    }
+    m.push('\n');
+    for c in &b.combinations {
+        match (c.steerability, &c.none_depth_m) {
+            (Some(chi), Some(none)) => {
+                let _ = write!(m, "| {} | {chi:.4} | {} |", c.label, none.text(1));
+                for t in &c.layouts {
+                    let _ = write!(m, " {}; {} |", t.depth_m.text(1), t.gain_m.text(2));
+                }
+            }
+            _ => {
+                let _ = write!(
+                    m,
+                    "| {} | not calibrated: {} | |",
+                    c.label,
+                    c.why_not_calibrated.as_deref().unwrap_or("")
+                );
+                for _ in spacings_m {
+                    m.push_str(" |");
+                }
+            }
+        }
+        m.push('\n');
+    }
+    let _ = writeln!(
+        m,
+        "\nA sign is claimed only where every calibrated combination's paired gain has it at 95 % confidence ({} of {} combinations calibrated to group 4's {} m).\n",
+        b.combinations.iter().filter(|c| c.steerability.is_some()).count(),
+        b.combinations.len(),
+        paper::FIELD_DEPTH_M[3]
+    );
+    for v in &b.verdicts {
+        let _ = writeln!(
+            m,
+            "- every {} m against none: **{}**{}",
+            v.spacing_m,
+            v.verdict,
+            v.flipped_by.as_ref().map_or(String::new(), |f| format!(
+                " from the stated data: {f} flips it (measure it to decide)"
+            ))
+        );
+    }
+    m
+}
