@@ -207,11 +207,20 @@ pub fn bracket(
             layouts: economy::tradeoff(&groups, &fit.group4),
         });
     }
+    let verdicts = verdicts(&combinations, spacings_m);
+    Ok(Bracket {
+        combinations,
+        verdicts,
+    })
+}
+
+/// Each layout's verdict over the calibrated combinations (layout j of each is spacing j).
+pub fn verdicts(combinations: &[Combination], spacings_m: &[f64]) -> Vec<LayoutVerdict> {
     let calibrated: Vec<&Combination> = combinations
         .iter()
         .filter(|c| c.steerability.is_some())
         .collect();
-    let verdicts = spacings_m
+    spacings_m
         .iter()
         .enumerate()
         .map(|(j, &s)| {
@@ -251,11 +260,7 @@ pub fn bracket(
                 flipped_by,
             }
         })
-        .collect();
-    Ok(Bracket {
-        combinations,
-        verdicts,
-    })
+        .collect()
 }
 
 /// The bracket as Markdown: a row per combination (χ, depth without stabilizers, each layout's
@@ -312,4 +317,78 @@ pub fn markdown(b: &Bracket, spacings_m: &[f64]) -> String {
         );
     }
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A combination whose one layout gains `gain` m with the interval `ci`.
+    fn combo(choice: Choice, gain: f64, ci: [f64; 2]) -> Combination {
+        Combination {
+            choice,
+            label: choice.label(),
+            steerability: Some(0.02),
+            why_not_calibrated: None,
+            none_depth_m: None,
+            layouts: vec![economy::Tradeoff {
+                spacing_m: 4.0,
+                depth_m: MeanCi {
+                    mean: 30.0,
+                    ci95: [29.0, 31.0],
+                },
+                stabilizers: 7.0,
+                gain_m: MeanCi {
+                    mean: gain,
+                    ci95: ci,
+                },
+                gain_per_stabilizer_m: gain / 7.0,
+                censored: 0,
+                diverged: 0,
+            }],
+        }
+    }
+
+    #[test]
+    fn a_sign_is_claimed_only_where_every_combination_has_it() {
+        let all = Choice::all();
+        let (base, steel) = (all[0], all[2]);
+        assert_eq!(base.differs(&steel), ["the rod's Young's modulus"]);
+        let agree = [combo(base, 2.0, [1.0, 3.0]), combo(steel, 1.0, [0.5, 1.5])];
+        let v = &verdicts(&agree, &[4.0])[0];
+        assert_eq!(
+            (v.verdict.as_str(), v.flipped_by.as_deref()),
+            ("deeper", None)
+        );
+        let disagree = [
+            combo(base, -2.0, [-3.0, -1.0]),
+            combo(steel, 1.0, [0.5, 1.5]),
+        ];
+        let v = &verdicts(&disagree, &[4.0])[0];
+        assert_eq!(v.verdict, "undecidable");
+        assert_eq!(v.flipped_by.as_deref(), Some("the rod's Young's modulus"));
+        // An interval across 0 is no sign at all.
+        let unsure = [
+            combo(base, 0.2, [-0.1, 0.5]),
+            combo(steel, 0.1, [-0.2, 0.4]),
+        ];
+        assert_eq!(verdicts(&unsure, &[4.0])[0].verdict, "no difference");
+        let mut none = combo(base, 1.0, [0.5, 1.5]);
+        none.steerability = None;
+        assert_eq!(
+            verdicts(&[none], &[4.0])[0].verdict,
+            "no combination calibrated"
+        );
+    }
+
+    #[test]
+    fn the_combinations_cover_every_choice_once() {
+        let all = Choice::all();
+        assert_eq!(all.len(), 24);
+        for (i, a) in all.iter().enumerate() {
+            for b in &all[i + 1..] {
+                assert!(!a.differs(b).is_empty(), "{} twice", a.label());
+            }
+        }
+    }
 }
