@@ -151,3 +151,19 @@ fn drill_ahead_runs_the_calibrations_run_length_unless_told_and_says_so() {
     assert_eq!(v["rod"]["stabilizer_oversize_m"], 0.03);
     assert!(err.contains("note: --duration 0.4 s"), "{err}");
 }
+
+#[test]
+fn the_bracket_refuses_choices_it_sets_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let cal = calibration(dir.path());
+    for extra in [
+        &["--bracket", "--tilt-weight", "0"][..],
+        &["--bracket", "--set", "wall_friction=0.3"][..],
+        &["--bracket", "--first-stabilizer-m", "0.77"][..],
+    ] {
+        let o = drill_ahead(&cal, &dir.path().join("b"), extra);
+        let err = failure_text(&o);
+        assert!(err.contains("invalid --bracket"), "{extra:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}

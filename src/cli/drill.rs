@@ -103,6 +103,14 @@ pub fn run(a: DrillArgs) -> Result<()> {
         }
     }
     refuse_study_sets(&a.set)?;
+    let chosen = !a.set.is_empty()
+        || a.tilt_weight != TiltWeight::Fixed(1.0)
+        || a.first_stabilizer_m.is_some();
+    if a.bracket && chosen {
+        anyhow::bail!(
+            "invalid --bracket with --set, --tilt-weight or --first-stabilizer-m: the bracket sets the choices itself"
+        );
+    }
     if let Some(d) = a.first_stabilizer_m {
         if !(d.is_finite() && d > 0.0) {
             anyhow::bail!(
@@ -278,14 +286,6 @@ fn run_bracket(
     out: &OutDir,
 ) -> Result<()> {
     use auger::reproduce::bracket::{self, Choice};
-    if !a.set.is_empty()
-        || a.tilt_weight != TiltWeight::Fixed(1.0)
-        || a.first_stabilizer_m.is_some()
-    {
-        anyhow::bail!(
-            "invalid --bracket with --set, --tilt-weight or --first-stabilizer-m: the bracket sets the choices itself"
-        );
-    }
     let engine = super::engine(a.backend, a.threads)?;
     let show = super::progress::Renderer::new(&a.progress);
     let start = std::time::Instant::now();

@@ -32,6 +32,10 @@ pub struct ReproduceArgs {
     /// Output folder for report.md, report.json and the figures.
     #[arg(long, default_value = "out/reproduce")]
     pub out: PathBuf,
+    /// Bracket the field order over the choices the paper does not fix (24 recalibrated
+    /// drill-ahead studies: minutes more).
+    #[arg(long)]
+    pub bracket: bool,
     #[command(flatten)]
     pub study: StudyArgs,
 }
@@ -61,7 +65,8 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     // removed, so an interrupted run leaves nothing that looks complete.
     let claimed = OutDir::claim(out)?;
     let engine = super::engine(study.backend, 0)?;
-    let cfg = config(study);
+    let mut cfg = config(study);
+    cfg.bracket = a.bracket;
     let show = super::progress::Renderer::new(&study.progress);
     let r = reproduce::reproduce(&engine, &cfg, &|s| show.say(s), &|t| show.tick(t))?;
     show.finish();

@@ -439,7 +439,9 @@ pub fn reproduce(dir: &Path, r: &crate::reproduce::Report) -> Result<Page> {
         page.verdict.push(format!(
             "{}: {} ({})",
             c.claim,
-            if c.holds { "holds" } else { "fails" },
+            c.verdict
+                .as_deref()
+                .unwrap_or(if c.holds { "holds" } else { "fails" }),
             c.evidence
         ));
     }

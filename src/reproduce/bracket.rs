@@ -263,6 +263,23 @@ pub fn verdicts(combinations: &[Combination], spacings_m: &[f64]) -> Vec<LayoutV
         .collect()
 }
 
+/// The field order's claim (stabilizers deepen the holes, the closer the deeper) over the
+/// bracket: "holds" where every layout is deeper in every combination, "fails" where every
+/// combination agrees that one is not, else "undecidable".
+pub fn order_verdict(b: &Bracket) -> &'static str {
+    if b.verdicts.iter().all(|v| v.verdict == "deeper") {
+        "holds"
+    } else if b
+        .verdicts
+        .iter()
+        .any(|v| v.verdict == "shallower" || v.verdict == "no difference")
+    {
+        "fails"
+    } else {
+        "undecidable"
+    }
+}
+
 /// The bracket as Markdown: a row per combination (χ, depth without stabilizers, each layout's
 /// depth and paired gain), then each layout's verdict.
 pub fn markdown(b: &Bracket, spacings_m: &[f64]) -> String {
@@ -390,5 +407,25 @@ mod tests {
                 assert!(!a.differs(b).is_empty(), "{} twice", a.label());
             }
         }
+    }
+
+    #[test]
+    fn the_field_order_holds_only_where_every_layout_is_deeper_everywhere() {
+        let layout = |verdict: &str| LayoutVerdict {
+            spacing_m: 4.0,
+            verdict: verdict.into(),
+            signs: vec![],
+            flipped_by: None,
+        };
+        let of = |v: &[&str]| Bracket {
+            combinations: vec![],
+            verdicts: v.iter().map(|x| layout(x)).collect(),
+        };
+        assert_eq!(order_verdict(&of(&["deeper", "deeper"])), "holds");
+        assert_eq!(
+            order_verdict(&of(&["deeper", "undecidable"])),
+            "undecidable"
+        );
+        assert_eq!(order_verdict(&of(&["undecidable", "shallower"])), "fails");
     }
 }

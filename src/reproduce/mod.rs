@@ -57,6 +57,10 @@ pub struct ReproduceConfig {
     /// The drill-ahead spacings of the depth-per-stabilizer trade-off (those of groups 1–3 are
     /// always drilled).
     pub tradeoff_spacings_m: Vec<f64>,
+    /// Bracket the field order over the choices the paper does not fix (`bracket`): 24
+    /// recalibrated drill-ahead studies, minutes of work.
+    #[serde(default)]
+    pub bracket: bool,
 }
 
 impl ReproduceConfig {
@@ -82,6 +86,7 @@ impl ReproduceConfig {
                 first_stabilizer_m: None,
             },
             tradeoff_spacings_m: vec![2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 12.0],
+            bracket: false,
         }
     }
 
@@ -120,6 +125,10 @@ pub struct Claim {
     pub claim: String,
     pub holds: bool,
     pub evidence: String,
+    /// "holds", "fails" or "undecidable" where the claim was bracketed over the choices the
+    /// paper does not fix (the field order, with `bracket`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<String>,
 }
 
 /// §3's deterministic case at one hardness.
@@ -173,6 +182,9 @@ pub struct Report {
     pub field: Vec<FieldPrediction>,
     /// Reachable depth and stabilizers per hole by spacing, against no stabilizers.
     pub field_tradeoff: Vec<Tradeoff>,
+    /// The field study over every combination of the open choices, with `bracket`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bracket: Option<bracket::Bracket>,
     pub backend: String,
     pub wall_s: f64,
 }
@@ -408,6 +420,7 @@ fn claims(
         .map(|d| d.fit.as_ref().map_or(f64::NAN, |f| f.b_per_m))
         .collect();
     c.push(Claim {
+        verdict: None,
         claim: "the maximum radius grows exponentially with depth (fit b > 0 at every f)".into(),
         holds: bs.iter().all(|&b| b > 0.0),
         evidence: format!("b = {} /m at f = 4.65 / 3.7 / 2.7", fmt(&bs)),
@@ -416,6 +429,7 @@ fn claims(
         .iter()
         .all(|d| d.max_radius_mm[1..].iter().all(|&r| r > d.max_radius_mm[0]));
     c.push(Claim {
+        verdict: None,
         claim: "measure point 1 (4 m) has the smallest maximum radius".into(),
         holds: smallest,
         evidence: det
@@ -429,18 +443,21 @@ fn claims(
         .map(|e| e.max_radius_mm.iter().map(|s| s.mean).sum::<f64>() / e.max_radius_mm.len() as f64)
         .collect();
     c.push(Claim {
+        verdict: None,
         claim: "the vibration radius falls with f (Monte Carlo mean over the points)".into(),
         holds: falls(&mean_r),
         evidence: format!("{} mm at f = 4.65 / 3.7 / 2.7", fmt(&mean_r)),
     });
     let peaks: Vec<f64> = det.iter().map(|d| d.peak_axial_velocity_mm_s).collect();
     c.push(Claim {
+        verdict: None,
         claim: "the peak axial vibration velocity falls with f".into(),
         holds: falls(&peaks),
         evidence: format!("{} mm/s (deterministic)", fmt(&peaks)),
     });
     let freq: Vec<f64> = mc.iter().map(|e| e.axial_frequency_hz.mean).collect();
     c.push(Claim {
+        verdict: None,
         claim: "the axial vibration frequency falls with f (Monte Carlo mean)".into(),
         holds: falls(&freq),
         evidence: format!("{} Hz", fmt(&freq)),
@@ -450,6 +467,7 @@ fn claims(
         .map(|s| s.recommended_spacing_m.unwrap_or(0.0))
         .collect();
     c.push(Claim {
+        verdict: None,
         claim:
             "the recommended spacing widens as f falls (never narrower, wider at 2.7 than at 4.65)"
                 .into(),
@@ -458,6 +476,7 @@ fn claims(
     });
     let depth: Vec<f64> = field.iter().map(|g| g.depth_m.mean).collect();
     c.push(Claim {
+        verdict: None,
         claim: "the field depth falls as the stabilizer spacing widens (4, 6, 8 m, none)".into(),
         holds: depth.windows(2).all(|w| w[1] < w[0]),
         evidence: format!(
@@ -619,8 +638,40 @@ pub fn reproduce(
         reduction,
         "predicted",
     ));
-    let claims = claims(&det, &mc, &sp, &field);
+    let mut claims = claims(&det, &mc, &sp, &field);
+    let bracket = match cfg.bracket {
+        false => None,
+        true => {
+            log("the field order, bracketed over the open choices");
+            let spacings: Vec<f64> = paper::FIELD_SPACINGS_M.iter().flatten().copied().collect();
+            let b = bracket::bracket(
+                engine,
+                &cfg.field,
+                ratio,
+                &spacings,
+                &bracket::Choice::all(),
+                log,
+                progress,
+            )?;
+            if let Some(c) = claims
+                .iter_mut()
+                .find(|c| c.claim.starts_with("the field depth"))
+            {
+                c.verdict = Some(bracket::order_verdict(&b).into());
+                c.evidence.push_str(&format!(
+                    "; bracketed: {}",
+                    b.verdicts
+                        .iter()
+                        .map(|v| format!("every {} m {}", v.spacing_m, v.verdict))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            Some(b)
+        }
+    };
     Ok(Report {
+        bracket,
         config: cfg.clone(),
         calibration,
         rows,

@@ -80,7 +80,9 @@ pub fn markdown(r: &Report) -> String {
             m,
             "| {} | {} | {} |",
             cl.claim,
-            if cl.holds { "yes" } else { "no" },
+            cl.verdict
+                .as_deref()
+                .unwrap_or(if cl.holds { "yes" } else { "no" }),
             cl.evidence
         );
     }
@@ -199,6 +201,14 @@ pub fn markdown(r: &Report) -> String {
         paper::FIELD_SECTION_M,
         r.config.field.max_length_m(),
     ));
+    if let Some(b) = &r.bracket {
+        let spacings: Vec<f64> = paper::FIELD_SPACINGS_M.iter().flatten().copied().collect();
+        let _ = writeln!(
+            m,
+            "\n### The field order, bracketed over the choices the paper does not fix\n"
+        );
+        m.push_str(&crate::reproduce::bracket::markdown(b, &spacings));
+    }
     m
 }
 
