@@ -78,15 +78,9 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
             p.rods,
             p.fixed_grid_rods
         );
-        if !p.narrower_above_m.is_empty() {
-            let list: Vec<String> = p
-                .narrower_above_m
-                .iter()
-                .map(|s| format!("{s} m"))
-                .collect();
+        if let Some(list) = p.narrower_above_text() {
             println!(
-                "    warning: narrower spacings exceed the target: {} (the exceedance is not monotone in the spacing)",
-                list.join(", ")
+                "    warning: narrower spacings exceed the target: {list} (the exceedance is not monotone in the spacing)"
             );
         }
     }

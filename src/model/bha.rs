@@ -14,6 +14,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::integrate::banded::BandedMatrix;
 use crate::model::params::Params;
+use crate::model::rod::beam_element;
 
 /// What the analysis takes beyond the rod's parameters.
 #[derive(Clone, Debug, Serialize)]
@@ -75,16 +76,6 @@ fn geometric_element(p: f64, l: f64) -> [[f64; 4]; 4] {
         [3.0 * l * c, 4.0 * l * l * c, -3.0 * l * c, -l * l * c],
         [-36.0 * c, -3.0 * l * c, 36.0 * c, -3.0 * l * c],
         [3.0 * l * c, -l * l * c, -3.0 * l * c, 4.0 * l * l * c],
-    ]
-}
-
-fn beam_element(ei: f64, l: f64) -> [[f64; 4]; 4] {
-    let c = ei / (l * l * l);
-    [
-        [12.0 * c, 6.0 * l * c, -12.0 * c, 6.0 * l * c],
-        [6.0 * l * c, 4.0 * l * l * c, -6.0 * l * c, 2.0 * l * l * c],
-        [-12.0 * c, -6.0 * l * c, 12.0 * c, -6.0 * l * c],
-        [6.0 * l * c, 2.0 * l * l * c, -6.0 * l * c, 4.0 * l * l * c],
     ]
 }
 

@@ -48,7 +48,7 @@ fn chain(cells: usize, cell_k: f64, drive_k: f64, node_mass: f64, bit_mass: f64)
 }
 
 /// Euler–Bernoulli Hermite element stiffness on (w1, ψ1, w2, ψ2).
-fn beam_element(ei: f64, l: f64) -> [[f64; 4]; 4] {
+pub fn beam_element(ei: f64, l: f64) -> [[f64; 4]; 4] {
     let c = ei / (l * l * l);
     [
         [12.0 * c, 6.0 * l * c, -12.0 * c, 6.0 * l * c],

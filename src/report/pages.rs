@@ -289,16 +289,10 @@ pub fn optimize(
             "{}: recommended {}{at}.",
             p.label, p.recommendation
         ));
-        if !p.narrower_above_m.is_empty() {
-            let list: Vec<String> = p
-                .narrower_above_m
-                .iter()
-                .map(|s| format!("{s} m"))
-                .collect();
+        if let Some(list) = p.narrower_above_text() {
             page.warnings.push(format!(
-                "{}: narrower spacings exceed the target ({}): the exceedance is not monotone in the spacing",
-                p.label,
-                list.join(", ")
+                "{}: narrower spacings exceed the target ({list}): the exceedance is not monotone in the spacing",
+                p.label
             ));
         }
         if p.diverged > 0 {

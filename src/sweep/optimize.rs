@@ -165,6 +165,17 @@ impl Optimize {
 }
 
 impl PointResult {
+    /// The narrower spacings decided above the target, as "4 m, 6 m"; None where there are
+    /// none.
+    pub fn narrower_above_text(&self) -> Option<String> {
+        let list: Vec<String> = self
+            .narrower_above_m
+            .iter()
+            .map(|s| format!("{s} m"))
+            .collect();
+        (!list.is_empty()).then(|| list.join(", "))
+    }
+
     /// The trial of the recommended spacing, where there is one.
     pub fn recommended_trial(&self) -> Option<&Trial> {
         self.trials
