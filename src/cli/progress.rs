@@ -127,7 +127,11 @@ impl Renderer {
                         .chunk
                         .as_ref()
                         .map_or(String::new(), |c| format!(" · chunk {c}"));
-                    b.set_message(format!("diverged {}{chunk}", t.diverged));
+                    b.set_message(format!(
+                        "{} rods/s · diverged {}{chunk}",
+                        rate_text(line.rods_per_s),
+                        t.diverged
+                    ));
                 }
             }
             Mode::Json => {
@@ -197,10 +201,19 @@ fn new_bar(t: &Tick) -> indicatif::ProgressBar {
     let b = indicatif::ProgressBar::new(t.total);
     b.set_style(
         indicatif::ProgressStyle::with_template(
-            "{prefix} {bar:30} {human_pos}/{human_len} rods {per_sec} {elapsed}<{eta} {msg}",
+            "{prefix} {bar:30} {human_pos}/{human_len} rods {elapsed}<{eta} {msg}",
         )
         .expect("template"),
     );
     b.set_prefix(t.stage.to_string());
     b
+}
+
+/// A rate to three significant figures.
+fn rate_text(rate: f64) -> String {
+    match rate {
+        r if r >= 100.0 => format!("{r:.0}"),
+        r if r >= 10.0 => format!("{r:.1}"),
+        r => format!("{r:.2}"),
+    }
 }
