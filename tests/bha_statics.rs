@@ -297,3 +297,56 @@ fn the_dynamics_bit_is_restrained_as_the_statics() {
         "clamped {b} mrad against pinned {a} mrad"
     );
 }
+
+/// The smallest uniform compression at which `k − P·kg` stops being positive definite, by
+/// bisection on its factorisation (relative 1e-9).
+fn buckling_load(
+    k: &auger::integrate::banded::BandedMatrix,
+    kg: &auger::integrate::banded::BandedMatrix,
+    guess: f64,
+) -> f64 {
+    let stable = |p: f64| k.combine(1.0, kg, -p).factor().is_some();
+    let (mut lo, mut hi) = (0.0, guess);
+    while stable(hi) {
+        hi *= 2.0;
+    }
+    while hi - lo > 1e-9 * hi {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The rod as the model discretises it (40 cells, clamped at the chuck, held at the hole's
+/// centre by the face and free to rotate at the bit) buckles at Euler's clamped–pinned load
+/// 2.0457·π²·EI/L², and its lateral frequencies fall with a uniform compression as Galef's
+/// column formula ω²(P) = ω²(0)·(1 − P/P_cr) says: exact for pinned ends, and for these
+/// clamped–pinned ones within 1 % of ω²(0) (0.506 at half the load, 0.255 at three quarters).
+#[test]
+fn the_discretised_rod_buckles_at_eulers_load_and_softens_as_the_column_formula_says() {
+    use auger::model::rod::{LinearSystem, RodMatrices};
+    let p = paper();
+    let rod = RodMatrices::new(&p);
+    let unit = rod.lateral_geometric_stiffness(&vec![1.0; rod.nodes]);
+    let euler =
+        2.0457 * std::f64::consts::PI.powi(2) * p.bending_stiffness_n_m2() / p.length_m.powi(2);
+    let pcr = buckling_load(&rod.lateral.stiffness, &unit, euler);
+    within(pcr, euler, 0.01, "clamped–pinned buckling load");
+    let f0 = rod.lateral.natural_frequencies_hz()[0];
+    for share in [0.25, 0.5, 0.75] {
+        let compressed = LinearSystem {
+            mass: rod.lateral.mass.clone(),
+            stiffness: rod.lateral.stiffness.combine(1.0, &unit, -share * pcr),
+        };
+        let f = compressed.natural_frequencies_hz()[0];
+        let ratio = (f / f0).powi(2);
+        assert!(
+            (ratio - (1.0 - share)).abs() < 0.01,
+            "ω²/ω²(0) = {ratio} at {share}·P_cr"
+        );
+    }
+}

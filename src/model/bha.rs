@@ -14,7 +14,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::integrate::banded::BandedMatrix;
 use crate::model::params::Params;
-use crate::model::rod::beam_element;
+use crate::model::rod::{beam_element, geometric_element};
 
 /// What the analysis takes beyond the rod's parameters.
 #[derive(Clone, Debug, Serialize)]
@@ -65,18 +65,6 @@ pub struct ContactForce {
 pub struct Plane {
     pub x: f64,
     pub z: f64,
-}
-
-/// Consistent geometric stiffness of a Hermite element of length l under compression P, on
-/// (w1, ψ1, w2, ψ2), to be subtracted from the elastic stiffness.
-fn geometric_element(p: f64, l: f64) -> [[f64; 4]; 4] {
-    let c = p / (30.0 * l);
-    [
-        [36.0 * c, 3.0 * l * c, -36.0 * c, 3.0 * l * c],
-        [3.0 * l * c, 4.0 * l * l * c, -3.0 * l * c, -l * l * c],
-        [-36.0 * c, -3.0 * l * c, 36.0 * c, -3.0 * l * c],
-        [3.0 * l * c, -l * l * c, -3.0 * l * c, 4.0 * l * l * c],
-    ]
 }
 
 impl BhaSetup {

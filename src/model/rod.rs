@@ -58,6 +58,46 @@ pub fn beam_element(ei: f64, l: f64) -> [[f64; 4]; 4] {
     ]
 }
 
+/// Consistent geometric stiffness of a Hermite element of length l under compression P, on
+/// (w1, ψ1, w2, ψ2), to be subtracted from the elastic stiffness.
+pub fn geometric_element(p: f64, l: f64) -> [[f64; 4]; 4] {
+    let c = p / (30.0 * l);
+    [
+        [36.0 * c, 3.0 * l * c, -36.0 * c, 3.0 * l * c],
+        [3.0 * l * c, 4.0 * l * l * c, -3.0 * l * c, -l * l * c],
+        [-36.0 * c, -3.0 * l * c, 36.0 * c, -3.0 * l * c],
+        [3.0 * l * c, -l * l * c, -3.0 * l * c, 4.0 * l * l * c],
+    ]
+}
+
+impl RodMatrices {
+    /// The lateral beam's geometric stiffness under the axial compression `compression_n[e]`
+    /// of each element (element 0 from the chuck to node 0, element e from node e − 1 to node
+    /// e), in the lateral DOF layout: K − this is the beam-column's stiffness. Not yet in the
+    /// time step (see docs/VALIDATION.md); the BHA statics and these matrices' checks use it.
+    pub fn lateral_geometric_stiffness(&self, compression_n: &[f64]) -> BandedMatrix {
+        let n = self.nodes;
+        assert_eq!(compression_n.len(), n, "one compression per element");
+        let mut k = BandedMatrix::zeros(2 * n, 3);
+        let first = geometric_element(compression_n[0], self.node_y[0]);
+        for a in 0..2 {
+            for b in 0..=a {
+                k.add(a, b, first[2 + a][2 + b]);
+            }
+        }
+        for e in 1..n {
+            let ke = geometric_element(compression_n[e], self.node_y[e] - self.node_y[e - 1]);
+            let dofs = [2 * (e - 1), 2 * (e - 1) + 1, 2 * e, 2 * e + 1];
+            for a in 0..4 {
+                for b in 0..=a {
+                    k.add(dofs[a], dofs[b], ke[a][b]);
+                }
+            }
+        }
+        k
+    }
+}
+
 impl RodMatrices {
     pub fn new(p: &Params) -> Self {
         let cells = p.cells as usize;
