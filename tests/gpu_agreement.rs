@@ -667,5 +667,13 @@ fn main() {
             .with_ignored_flag(missing.is_some() && !required)
         })
         .collect();
-    libtest_mimic::run(&args, trials).exit();
+    let failed = libtest_mimic::run(&args, trials).has_failed();
+    // Leave without the C exit handlers: Mesa's software driver tears its devices down there
+    // while wgpu's are still being dropped, and now and then aborts the finished run with a
+    // "double free" (seen once in five full runs); the results are already reported.
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    // SAFETY: _exit ends the process at once; nothing of this process is used after it.
+    unsafe { libc::_exit(if failed { 101 } else { 0 }) }
 }
