@@ -50,12 +50,12 @@ class _Bar:
             self.bar = None
 
 
-def run(args, progress=True, capture_stdout=True):
+def run(args, progress=True):
     """Runs `auger ARGS --progress json`-style commands; returns stdout. `args` must already
     hold `--progress json` where the command takes it."""
     proc = subprocess.Popen(
         [binary(), *args],
-        stdout=subprocess.PIPE if capture_stdout else None,
+        stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
@@ -65,10 +65,8 @@ def run(args, progress=True, capture_stdout=True):
     def read_stdout():
         out_chunks.append(proc.stdout.read())
 
-    reader = None
-    if capture_stdout:
-        reader = threading.Thread(target=read_stdout, daemon=True)
-        reader.start()
+    reader = threading.Thread(target=read_stdout, daemon=True)
+    reader.start()
     try:
         for raw in proc.stderr:
             line = raw.rstrip("\n")
@@ -92,8 +90,7 @@ def run(args, progress=True, capture_stdout=True):
         raise
     finally:
         bar.close()
-        if reader is not None:
-            reader.join()
+        reader.join()
     if proc.returncode != 0:
         message = next((e for e in reversed(errors) if e), f"auger exited with {proc.returncode}")
         raise AugerError(message)

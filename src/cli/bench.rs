@@ -47,14 +47,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let largest = a.instances.iter().copied().max().unwrap_or(0) as u64;
     let need =
         auger::sweep::estimate::BASE_BYTES + largest * auger::sweep::estimate::BYTES_PER_INSTANCE;
-    if let Some(have) = auger::sweep::estimate::available_memory() {
-        if need as f64 > 0.9 * have as f64 {
-            bail!(
-                "invalid --instances = {largest}: needs about {:.1} GB of memory, this machine has {:.1} GB available",
-                need as f64 / 1e9,
-                have as f64 / 1e9
-            );
-        }
+    use auger::sweep::estimate::{available_memory, memory_shortfall};
+    if let Some((need, have)) = memory_shortfall(need, available_memory()) {
+        bail!(
+            "invalid --instances = {largest}: needs about {need:.1} GB of memory, this machine has {have:.1} GB available"
+        );
     }
     let mut engines = vec![];
     for name in a.backends.split(',').map(str::trim) {

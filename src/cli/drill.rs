@@ -347,15 +347,11 @@ fn check_size(
 ) -> Result<()> {
     let holes = study.holes;
     let need = study.peak_bytes(layouts.len(), rod);
-    if let Some(have) = estimate::available_memory() {
-        if need as f64 > 0.9 * have as f64 {
-            anyhow::bail!(
-                "invalid --holes = {holes}: {} layouts of {holes} holes need about {:.1} GB of memory, this machine has {:.1} GB available; drill fewer holes or layouts",
-                layouts.len(),
-                need as f64 / 1e9,
-                have as f64 / 1e9
-            );
-        }
+    if let Some((need, have)) = estimate::memory_shortfall(need, estimate::available_memory()) {
+        anyhow::bail!(
+            "invalid --holes = {holes}: {} layouts of {holes} holes need about {need:.1} GB of memory, this machine has {have:.1} GB available; drill fewer holes or layouts",
+            layouts.len()
+        );
     }
     let disk = study.report_bytes(layouts.len());
     let probe = out

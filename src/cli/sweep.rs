@@ -299,6 +299,10 @@ fn run_stopping(
             stop.max_instances
         );
     }
+    // The first round's rods checked as a fixed sweep's are, their warnings said once.
+    for w in auger::sweep::run::check_range(plan, 0..plan.total_instances())? {
+        show.warn(&w);
+    }
     let start = std::time::Instant::now();
     let (plan, records, report) =
         stopping::run(&plan.file, stop, engine, &mut |plan, records, report| {
@@ -400,11 +404,15 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     let plan = results::merge_shards(&a.dirs, &out.path)?;
     Manifest::write(&plan, Shard { index: 0, count: 1 }, &out.path)?;
     let source = FileSource::open(&plan, &out.join(PART))?;
+    let mut warned = vec![];
     if let Some(report) = results::diverged_report(&plan, &source)? {
         if !plan.file.sweep.allow_diverged {
             bail!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them");
         }
         eprintln!("warning: {report}; allowed: left out of the statistics, counted as exceeding");
+        warned.push(format!(
+            "{report}; allowed: left out of the statistics, counted as exceeding"
+        ));
     }
     drop(source);
     let info = auger::report::pages::RunInfo {
@@ -413,7 +421,7 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         backend: format!("merged from {} shard folders", a.dirs.len()),
         wall_s: None,
         stopped: None,
-        warnings: vec![],
+        warnings: warned,
     };
     let done = results::write_complete(&out.path, &plan, a.csv, &info)?;
     print_summary(&plan, &done, &out.path);

@@ -89,23 +89,10 @@ pub fn sweep(
             res.instances
         ));
     }
+    // The run's own warnings: plausible ranges, an unresolved friction step, allowed divergence.
     page.warnings.extend(info.warnings.iter().cloned());
-    if res.diverged > 0 && info.warnings.is_empty() {
-        page.warnings.push(format!(
-            "{} rods diverged (allowed by allow_diverged): left out of every statistic and fit, counted as exceeding in the spacing study",
-            res.diverged
-        ));
-    }
     if plan.file.sweep.allow_coarse_dt {
         page.warnings.push("allow_coarse_dt: rods above their step limit were run; their results are not converged in the step".into());
-    }
-    for g in &plan.groups {
-        if let Some(w) = crate::model::limits::friction_warning(&g.params) {
-            if plan.file.overrides.contains_key("dt_s") {
-                page.warnings.push(w);
-                break;
-            }
-        }
     }
     if plan.sensitivity.is_some() {
         page.warnings.push("A Sobol' design's rods are not independent draws: read the ensemble means, not their standard errors.".into());

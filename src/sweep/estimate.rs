@@ -92,6 +92,13 @@ pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
     }
 }
 
+/// (GB needed, GB available) where `bytes` would not fit in 90 % of `available` (None: the
+/// machine's memory is unknown, and nothing is refused). Every command's memory refusal.
+pub fn memory_shortfall(bytes: u64, available: Option<u64>) -> Option<(f64, f64)> {
+    let avail = available?;
+    (bytes as f64 > 0.9 * avail as f64).then(|| (bytes as f64 / 1e9, avail as f64 / 1e9))
+}
+
 /// MemAvailable from /proc/meminfo (Linux); None elsewhere.
 pub fn available_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
@@ -136,9 +143,7 @@ impl Estimate {
 
     /// (GB needed, GB available) where the run would not fit in 90 % of what is available.
     pub fn shortfall(&self) -> Option<(f64, f64)> {
-        let avail = self.available_bytes?;
-        (self.bytes as f64 > 0.9 * avail as f64)
-            .then(|| (self.bytes as f64 / 1e9, avail as f64 / 1e9))
+        memory_shortfall(self.bytes, self.available_bytes)
     }
 }
 
