@@ -47,6 +47,8 @@ pub fn run(a: StaticsArgs) -> Result<()> {
     // A spacing means stabilizers every s m back from the bit, as the drill-ahead model fits
     // them; the rod itself is analysed bare.
     let spacing = rod_args.spacing.take();
+    // A static analysis takes no time step: the step limit is not its to refuse.
+    rod_args.allow_coarse_dt = true;
     let p = rod_args.params()?;
     let mut setup = BhaSetup::of(&p);
     if let Some(s) = spacing.filter(|s| s != "none") {

@@ -109,7 +109,7 @@ pub fn depth_text(depth: &MeanCi, censored: usize, max_length_m: f64) -> String 
 }
 
 /// `depth_text` for a table whose column states the unit.
-fn depth_cell(depth: &MeanCi, censored: usize) -> String {
+pub fn depth_cell(depth: &MeanCi, censored: usize) -> String {
     match censored {
         0 => depth.text(1),
         n => format!("≥ {} ({n} censored)", depth.text(1)),

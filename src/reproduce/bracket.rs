@@ -114,6 +114,8 @@ pub struct Combination {
     pub steerability: Option<f64>,
     pub why_not_calibrated: Option<String>,
     pub none_depth_m: Option<MeanCi>,
+    /// Group 4's holes still in the seam at the last section (its depth then a lower bound).
+    pub none_censored: usize,
     /// Per stabilizer spacing: its depth and paired gain over none.
     pub layouts: Vec<economy::Tradeoff>,
 }
@@ -191,6 +193,7 @@ pub fn bracket(
                     steerability: None,
                     why_not_calibrated: Some(e.to_string()),
                     none_depth_m: None,
+                    none_censored: 0,
                     layouts: vec![],
                 });
                 continue;
@@ -204,6 +207,7 @@ pub fn bracket(
             steerability: Some(fit.steerability),
             why_not_calibrated: None,
             none_depth_m: Some(MeanCi::of(&fit.group4.depths())),
+            none_censored: fit.group4.censored(),
             layouts: economy::tradeoff(&groups, &fit.group4),
         });
     }
@@ -296,9 +300,11 @@ pub fn markdown(b: &Bracket, spacings_m: &[f64]) -> String {
     for c in &b.combinations {
         match (c.steerability, &c.none_depth_m) {
             (Some(chi), Some(none)) => {
-                let _ = write!(m, "| {} | {chi:.4} | {} |", c.label, none.text(1));
+                let none = economy::depth_cell(none, c.none_censored);
+                let _ = write!(m, "| {} | {chi:.4} | {none} |", c.label);
                 for t in &c.layouts {
-                    let _ = write!(m, " {}; {} |", t.depth_m.text(1), t.gain_m.text(2));
+                    let depth = economy::depth_cell(&t.depth_m, t.censored);
+                    let _ = write!(m, " {depth}; {} |", t.gain_m.text(2));
                 }
             }
             _ => {
@@ -322,6 +328,17 @@ pub fn markdown(b: &Bracket, spacings_m: &[f64]) -> String {
         b.combinations.len(),
         paper::FIELD_DEPTH_M[3]
     );
+    let censored: usize = b
+        .combinations
+        .iter()
+        .map(|c| c.none_censored + c.layouts.iter().map(|t| t.censored).sum::<usize>())
+        .sum();
+    if censored > 0 {
+        let _ = writeln!(
+            m,
+            "{censored} holes were still in the seam at the last section (≥): their depths and gains are lower bounds, and so is every sign drawn from them.\n"
+        );
+    }
     for v in &b.verdicts {
         let _ = writeln!(
             m,
@@ -348,6 +365,7 @@ mod tests {
             steerability: Some(0.02),
             why_not_calibrated: None,
             none_depth_m: None,
+            none_censored: 0,
             layouts: vec![economy::Tradeoff {
                 spacing_m: 4.0,
                 depth_m: MeanCi {
