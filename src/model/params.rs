@@ -37,6 +37,11 @@ pub struct Params {
     /// to rotate), a large value (1e12) one clamped by its full-gauge body.
     #[serde(default)]
     pub bit_rotational_stiffness_n_m_per_rad: f64,
+    /// Whether the axial force's geometric stiffness acts on the lateral beam (beam-column):
+    /// the compression of each element, from the axial state, times its consistent geometric
+    /// matrix on the rod's deflection. `false` is the model before it (a plain beam).
+    #[serde(default = "geometric_stiffness_default")]
+    pub geometric_stiffness: bool,
     // Drive and seam.
     pub rotary_speed_rpm: f64,
     pub feed_speed_m_per_min: f64,
@@ -92,6 +97,11 @@ pub const MAX_MEASURE_POINTS: usize = 8;
 /// Largest number of picks on the bit.
 pub const MAX_PICKS: u32 = 16;
 
+/// A file written before the switch existed describes the model as it now is: on.
+fn geometric_stiffness_default() -> bool {
+    true
+}
+
 impl Default for Params {
     fn default() -> Self {
         Self::paper()
@@ -124,6 +134,7 @@ impl Params {
             drive_axial_stiffness_n_per_m: 1.0e9,
             face_lateral_stiffness_n_per_m: 1.0e8,
             bit_rotational_stiffness_n_m_per_rad: 0.0,
+            geometric_stiffness: true,
             rotary_speed_rpm: 60.0,
             feed_speed_m_per_min: 1.0,
             // Steady start (see the README): a spin-up rings the 1.7 %-damped first axial mode.

@@ -25,6 +25,9 @@ pub struct InitialState<R> {
     /// The static x offset of each rod node from the hole's centre, and the wall's reaction.
     pub static_offset_x: Vec<R>,
     pub static_reaction_x: Vec<R>,
+    /// The static deflection from the straight design line, every lateral DOF, the x plane's
+    /// 2n rows then the z plane's: what the axial compression's geometric stiffness bends.
+    pub static_shape: Vec<R>,
     pub xi_prev: Vec<R>,
     pub xi_next: Vec<R>,
     pub acc: Vec<R>,
@@ -106,8 +109,10 @@ impl<R: Real> InitialState<R> {
         let mut offset_x = vec![];
         let mut reaction_z = vec![];
         let mut reaction_x = vec![];
+        let mut shape = vec![];
         for (l, &k) in which.iter().enumerate() {
             let (eq, hole) = (&solved[k], hole_of(l));
+            shape.push(eq.x.iter().chain(&eq.z).copied().collect::<Vec<f64>>());
             let mut z = eq.z.clone();
             for (i, c) in hole.z_m.iter().enumerate() {
                 z[2 * i] -= c;
@@ -159,6 +164,7 @@ impl<R: Real> InitialState<R> {
             static_reaction: lane_major(&reaction_z, cells),
             static_offset_x: lane_major(&offset_x, cells),
             static_reaction_x: lane_major(&reaction_x, cells),
+            static_shape: lane_major(&shape, 4 * n),
             xi_prev,
             xi_next,
             acc,

@@ -43,6 +43,14 @@ pub struct Tables<R> {
     /// K⁻¹·e_bit of torsion and axial: the quasi-static shape the nominal bit load ramps along.
     pub torsion_green: Vec<R>,
     pub axial_green: Vec<R>,
+    /// Whether the axial compression's geometric stiffness acts on the lateral beam.
+    pub geometric: bool,
+    /// Each lateral element's axial spring k_e (element 0 joins the drive to node 0, element e
+    /// node e − 1 to node e): its compression is s·W₀ + k_e·(q̂_{e−1} − q̂_e).
+    pub axial_spring: Vec<R>,
+    /// Each element's geometric matrix per newton of compression, by its four distinct entries
+    /// (6/(5l), 1/10, 2l/15, −l/30): see `geometric_coefficients`.
+    pub geometric_unit: Vec<R>,
     pub omega: R,
     pub feed: R,
     pub rod_radius: R,
@@ -95,6 +103,9 @@ impl<R: Real> Tables<R> {
             torsion: system(&rod.torsion),
             axial: system(&rod.axial),
             lateral: system(&rod.lateral),
+            geometric: p.geometric_stiffness,
+            axial_spring: cast(&axial_springs(&rod)),
+            geometric_unit: cast(&geometric_coefficients(&rod)),
             torsion_green: cast(&rod.torsion.green(cells)),
             axial_green: cast(&rod.axial.green(cells)),
             omega: R::of(p.omega_rad_s()),
@@ -119,6 +130,34 @@ impl<R: Real> Tables<R> {
     pub fn drive(&self, step: u32) -> DriveState {
         drive_state(&self.params, step)
     }
+}
+
+/// The axial chain's spring behind each node (the lateral elements' order): the drive's (in
+/// series with the first cell) from K's first diagonal less its neighbour's, the others from
+/// the off-diagonal.
+fn axial_springs(rod: &RodMatrices) -> Vec<f64> {
+    let k = &rod.axial.stiffness;
+    let n = rod.nodes;
+    let mut out = vec![k.get(0, 0) + k.get(0, 1)];
+    out.extend((1..n).map(|e| -k.get(e - 1, e)));
+    out
+}
+
+/// `rod::geometric_element(1, l)` of each lateral element by its distinct entries [36, 3l, 4l²,
+/// −l²]/(30l): the step forms N·G·w from them (tests/geometric_dynamics.rs checks them against
+/// the matrix).
+pub fn geometric_coefficients(rod: &RodMatrices) -> Vec<f64> {
+    let mut out = vec![];
+    for e in 0..rod.nodes {
+        let l = if e == 0 {
+            rod.node_y[0]
+        } else {
+            rod.node_y[e] - rod.node_y[e - 1]
+        };
+        let g = crate::model::rod::geometric_element(1.0, l);
+        out.extend([g[0][0], g[0][1], g[1][1], g[1][3]]);
+    }
+    out
 }
 
 /// s(t) = ½(1 − cos(π t/t_r)) for t < t_r, then 1; phase = Ω·∫₀ᵗ s.

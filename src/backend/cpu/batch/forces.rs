@@ -49,8 +49,9 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.axial_speed_pred[row],
             );
         }
-        // The contact pass writes the cells' lateral rows; the bit's only gets the bit's load.
-        let bit_row = bit * lanes..n * lanes;
+        // The contact pass writes the cells' lateral w rows; the bit's only gets the bit's load
+        // (and the geometric stiffness's).
+        let bit_row = 2 * bit * lanes..(2 * bit + 1) * lanes;
         self.f_x[bit_row.clone()].fill(R::zero());
         self.f_z[bit_row].fill(R::zero());
     }
@@ -74,7 +75,6 @@ impl<R: Real> Batch<'_, R> {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
             let wrow = w * lanes..(w + 1) * lanes;
-            // The beam's force rows are its displacement DOFs' only: node i's is row i.
             let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
             let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
             let inputs = ContactInputs {
@@ -100,8 +100,8 @@ impl<R: Real> Batch<'_, R> {
             };
             contact_row(
                 &inputs,
-                &mut self.f_x[row.clone()],
-                &mut self.f_z[row.clone()],
+                &mut self.f_x[wrow.clone()],
+                &mut self.f_z[wrow.clone()],
                 &mut self.f_torsion[row.clone()],
                 &mut self.f_axial[row.clone()],
                 &mut self.normal[row.clone()],
@@ -170,8 +170,9 @@ impl<R: Real> Batch<'_, R> {
                 + s * w0 * xi_sum * inv_picks;
             self.f_axial[k] = self.f_axial[k] - explicit_weight;
             self.f_torsion[k] = self.f_torsion[k] - torque;
-            self.f_x[k] = self.f_x[k] + fx;
-            self.f_z[k] = self.f_z[k] + fz;
+            let w = 2 * bit * lanes + l;
+            self.f_x[w] = self.f_x[w] + fx;
+            self.f_z[w] = self.f_z[w] + fz;
         }
     }
 }
@@ -302,14 +303,14 @@ fn contact_row<R: Real>(
 }
 
 /// A row function's work on one block of lanes, for `by_tiers`.
-trait BlockKernel {
+pub(super) trait BlockKernel {
     /// Lanes l0..l0 + W, under Houbolt's scheme where `HOUBOLT`, else Newmark's.
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize);
 }
 
 /// The integrator a block runs, a constant in each copy.
 #[inline(always)]
-fn block_integrator<const HOUBOLT: bool>() -> Integrator {
+pub(super) fn block_integrator<const HOUBOLT: bool>() -> Integrator {
     if HOUBOLT {
         Integrator::Houbolt
     } else {
@@ -320,7 +321,7 @@ fn block_integrator<const HOUBOLT: bool>() -> Integrator {
 /// Runs `kernel` on a row of `lanes` lanes: the full and quarter blocks in the widest vector unit,
 /// then the rest a lane at a time, each block with the integrator a constant.
 #[inline(always)]
-fn by_tiers<K: BlockKernel>(lanes: usize, integ: Integrator, kernel: &mut K) {
+pub(super) fn by_tiers<K: BlockKernel>(lanes: usize, integ: Integrator, kernel: &mut K) {
     let [full, quarter] = tiers(lanes);
     let houbolt = integ == Integrator::Houbolt;
     crate::simd::widest(

@@ -10,6 +10,7 @@
 
 mod contact;
 mod forces;
+mod geometric;
 mod observation;
 
 pub use contact::{contact_surface, Surface};
@@ -37,6 +38,9 @@ pub struct Batch<'t, R> {
     /// Each rod node's static x offset from the hole's centre, and the wall's reaction (x).
     pub static_offset_x: Vec<R>,
     pub static_reaction_x: Vec<R>,
+    /// The static deflection from the design line (x plane's 2n rows, then z's), which the
+    /// geometric stiffness bends with the vibration's.
+    pub static_shape: Vec<R>,
     pub torsion: History<R>,
     pub axial: History<R>,
     pub lateral_x: History<R>,
@@ -107,6 +111,7 @@ impl<'t, R: Real> Batch<'t, R> {
             static_reaction,
             static_offset_x,
             static_reaction_x,
+            static_shape,
             xi_prev,
             xi_next,
             acc,
@@ -136,6 +141,7 @@ impl<'t, R: Real> Batch<'t, R> {
             static_reaction,
             static_offset_x,
             static_reaction_x,
+            static_shape,
             params,
             xi_prev,
             xi_next,
@@ -143,8 +149,10 @@ impl<'t, R: Real> Batch<'t, R> {
             step: 0,
             f_torsion: zeros(n),
             f_axial: zeros(n),
-            f_x: zeros(n),
-            f_z: zeros(n),
+            // Every lateral DOF's row: the geometric stiffness loads the rotations too (without
+            // it their rows stay zero, the same sums as having none).
+            f_x: zeros(2 * n),
+            f_z: zeros(2 * n),
             pivoted: zeros(2 * n),
             omega_pred: zeros(n),
             axial_speed_pred: zeros(n),
@@ -170,6 +178,7 @@ impl<'t, R: Real> Batch<'t, R> {
         self.advance_perturbations(target);
         self.base_forces(&drive);
         self.contact_forces();
+        self.geometric_forces(&drive);
         self.bit_forces(&drive);
         let t = self.tables;
         let lanes = self.lanes;
@@ -215,7 +224,7 @@ impl<'t, R: Real> Batch<'t, R> {
                 &t.lateral,
                 ForceRows {
                     rows: force,
-                    every: 2,
+                    every: 1,
                 },
                 &mut self.pivoted,
                 None,
