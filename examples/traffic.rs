@@ -3,7 +3,7 @@
 //! every byte the step reads and writes in each heap block (the batch's state and scratch, the
 //! rod's shared tables).
 //!
-//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark]
+//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric]
 
 use auger::backend::cpu::Batch;
 use auger::bench::{bench_instances, bench_params};
@@ -12,7 +12,7 @@ use auger::setup::Tables;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark]";
+    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark] [geometric]";
     let [lanes, steps, cells] = match &args[..args.len().min(3)] {
         [a, b, c] => [a.parse::<u32>()?, b.parse()?, c.parse()?],
         _ => return Err(usage.into()),
@@ -22,6 +22,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None | Some("houbolt") => Integrator::Houbolt,
         Some("newmark") => Integrator::Newmark,
         Some(other) => return Err(format!("integrator {other:?}: {usage}").into()),
+    };
+    p.geometric_stiffness = match args.get(4).map(String::as_str) {
+        None => false,
+        Some("geometric") => true,
+        Some(other) => return Err(format!("{other:?}: {usage}").into()),
     };
     let tables = Tables::<f32>::new(&p);
     let mut batch = Batch::new(&tables, bench_instances(&p, lanes));

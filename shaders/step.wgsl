@@ -13,6 +13,8 @@
 //   node_forces                           backend/cpu/batch/forces.rs    Batch::base_forces, base_row, then
 //                                                                        Batch::contact_forces, contact_row
 //   contact_surface                       backend/cpu/batch/contact.rs   contact_surface (per batch, in ContactRows)
+//   geometric_forces, geometric_plane     backend/cpu/batch/geometric.rs Batch::geometric_forces,
+//                                                                        geometric_block
 //   bit_forces                            backend/cpu/batch/forces.rs    Batch::bit_forces
 //   predict, integrate_system, entry      integrate/system.rs            predict, integrate_system, enter
 //   observe, lateral_offset,              backend/cpu/batch/observation.rs  Batch::observe, lateral_offset,
@@ -118,6 +120,7 @@ fn step_to(next: u32) {
     parity = select(0u, (next - 1u) % 2u, cfg.integrator == INTEGRATOR_HOUBOLT);
     advance_perturbations(next);
     node_forces(d);
+    geometric_forces(d);
     bit_forces(d, next);
     integrate_system(SYS_TORSION, false);
     integrate_system(SYS_AXIAL, true);
@@ -258,8 +261,8 @@ fn node_forces(d: vec4<f32>) {
             state[at(cfg.bit_speed_pred)] = speed_pred;
             state[at(tor.force + i)] = ft;
             state[at(ax.force + i)] = fa;
-            state[at(f_x + i)] = 0.0;
-            state[at(f_z + i)] = 0.0;
+            state[at(f_x + 2u * i)] = 0.0;
+            state[at(f_z + 2u * i)] = 0.0;
             continue;
         }
         // The dynamic gap element (contact_row), branch-free: off the wall the normal force is
@@ -294,9 +297,9 @@ fn node_forces(d: vec4<f32>) {
         let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
         let ft_wall = -mu * normal_force * slip * inv_slip;
         let fa_wall = -mu_axial * normal_force * va * inv_slip;
-        // The beam's force rows are its displacement DOFs' only: node i's is row i.
-        state[at(f_x + i)] = 0.0 - fx_static - normal_force * nx + ft_wall * nz;
-        state[at(f_z + i)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
+        // Node i's w row; its ψ row is the geometric stiffness's alone.
+        state[at(f_x + w)] = 0.0 - fx_static - normal_force * nx + ft_wall * nz;
+        state[at(f_z + w)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
         state[at(tor.force + i)] = ft + ft_wall * radius;
         state[at(ax.force + i)] = fa + fa_wall;
         state[at(cfg.normal + i)] = normal_force;
@@ -307,6 +310,67 @@ fn node_forces(d: vec4<f32>) {
             worst_penetration = e;
         }
     }
+}
+
+// The axial compression's geometric stiffness (geometric.rs): element by element from the chuck,
+// N_e = s·W₀ + k_e·(q̂_{e−1} − q̂_e) at the predicted state times the element's consistent
+// geometric matrix on the deflection from the design line, added to the lateral rows.
+fn geometric_forces(d: vec4<f32>) {
+    if cfg.geometric == 0u {
+        return;
+    }
+    let n = cfg.nodes;
+    let s = d.x;
+    let w0 = ip.bit_weight_n;
+    let f_x = cfg.systems[SYS_LATERAL_X].force;
+    let f_z = cfg.systems[SYS_LATERAL_Z].force;
+    for (var e = 0u; e < n; e++) {
+        let first = e == 0u;
+        var behind = 0.0;
+        var left = 0u;
+        if !first {
+            behind = predict(SYS_AXIAL, e - 1u).x;
+            left = 2u * (e - 1u);
+        }
+        let ahead = predict(SYS_AXIAL, e).x;
+        let compression = s * w0 + tables[cfg.axial_spring + e] * (behind - ahead);
+        let u = cfg.geometric_unit + 4u * e;
+        let unit = vec4<f32>(tables[u], tables[u + 1u], tables[u + 2u], tables[u + 3u]);
+        geometric_plane(SYS_LATERAL_X, f_x, 0u, left, 2u * e, first, compression, unit);
+        geometric_plane(SYS_LATERAL_Z, f_z, 2u * n, left, 2u * e, first, compression, unit);
+    }
+}
+
+// One plane of one element: `unit` is (a, b, c, d) of G = [[a, b, −a, b], [b, c, −b, d], …].
+fn geometric_plane(
+    sys: u32,
+    force: u32,
+    shape: u32,
+    left: u32,
+    right: u32,
+    first: bool,
+    compression: f32,
+    unit: vec4<f32>
+) {
+    let base = cfg.static_shape + shape;
+    var w1 = 0.0;
+    var p1 = 0.0;
+    if !first {
+        w1 = state[at(base + left)] + predict(sys, left).x;
+        p1 = state[at(base + left + 1u)] + predict(sys, left + 1u).x;
+    }
+    let w2 = state[at(base + right)] + predict(sys, right).x;
+    let p2 = state[at(base + right + 1u)] + predict(sys, right + 1u).x;
+    let dw = w1 - w2;
+    let g0 = unit.x * dw + unit.y * (p1 + p2);
+    let g1 = unit.y * dw + unit.z * p1 + unit.w * p2;
+    let g3 = unit.y * dw + unit.w * p1 + unit.z * p2;
+    if !first {
+        state[at(force + left)] = state[at(force + left)] + compression * g0;
+        state[at(force + left + 1u)] = state[at(force + left + 1u)] + compression * g1;
+    }
+    state[at(force + right)] = state[at(force + right)] - compression * g0;
+    state[at(force + right + 1u)] = compression * g3;
 }
 
 fn bit_forces(d: vec4<f32>, next: u32) {
@@ -358,8 +422,8 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     state[k_a] = state[k_a] - explicit_weight;
     let k_t = at(cfg.systems[SYS_TORSION].force + bit);
     state[k_t] = state[k_t] - torque;
-    let k_x = at(cfg.systems[SYS_LATERAL_X].force + bit);
-    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + bit);
+    let k_x = at(cfg.systems[SYS_LATERAL_X].force + 2u * bit);
+    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + 2u * bit);
     state[k_x] = state[k_x] + fx;
     state[k_z] = state[k_z] + fz;
 }

@@ -182,12 +182,47 @@ fn gpu_and_cpu_agree_on_every_observable() {
             "case {k}: the curved hole changed only {changed:?}"
         );
     }
-    assert_eq!(run.observables.len(), params.len());
+    let worst = assert_agree(&cpu, &run.observables);
+    println!(
+        "{} instances, worst relative difference {:.2e} ({})",
+        params.len(),
+        worst.0,
+        worst.1
+    );
+}
+
+/// Every observable of every instance within the tolerance; the worst (relative, where).
+fn assert_agree(cpu: &[Observables], gpu: &[Observables]) -> (f64, String) {
+    assert_agree_within(cpu, gpu, &[])
+}
+
+/// `assert_agree`, each observable's tolerance widened to three times how far it moves on the
+/// CPU when the instance's hardness moves by 10⁻⁷ to 10⁻⁵ (`twins`, runs of the same
+/// instances so perturbed), where that is more than the tolerance: near the buckling load a
+/// peak moves by about 1 % under a perturbation of f32 rounding's size, so the two backends'
+/// roundings may part by as much.
+fn assert_agree_within(
+    cpu: &[Observables],
+    gpu: &[Observables],
+    twins: &[Vec<Observables>],
+) -> (f64, String) {
+    assert_eq!(cpu.len(), gpu.len());
     let mut worst = (0.0f64, String::new());
-    for (k, (c, g)) in cpu.iter().zip(&run.observables).enumerate() {
-        for ((name, x, floor), (_, y, _)) in observables(c).into_iter().zip(observables(g)) {
+    for (k, (c, g)) in cpu.iter().zip(gpu).enumerate() {
+        let mut drift = vec![0.0f64; observables(c).len()];
+        for twin in twins {
+            for (d, ((_, x, floor), (_, y, _))) in drift
+                .iter_mut()
+                .zip(observables(c).into_iter().zip(observables(&twin[k])))
+            {
+                *d = d.max((x - y).abs() / x.abs().max(floor));
+            }
+        }
+        for (((name, x, floor), (_, y, _)), drift) in
+            observables(c).into_iter().zip(observables(g)).zip(drift)
+        {
             let diff = (x - y).abs();
-            let rel = diff / x.abs().max(floor);
+            let rel = diff / x.abs().max(floor) / (3.0 * drift / RELATIVE_TOLERANCE).max(1.0);
             if rel > worst.0 {
                 worst = (rel, format!("case {k} {name}: cpu {x} gpu {y}"));
             }
@@ -197,8 +232,64 @@ fn gpu_and_cpu_agree_on_every_observable() {
             );
         }
     }
+    worst
+}
+
+/// The axial compression's geometric stiffness on both sides (geometric.rs and WGSL's
+/// `geometric_forces`): coal at f = 2.7 and 3.7, whose weight on bit stays under the rod's
+/// Dawson–Paslay load, with and without stabilizers, straight and curved holes. The term is
+/// felt (each case differs from the plain beam by far more than the tolerance somewhere).
+fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
+    let Some(gpu) = gpu_or_skip("gpu_and_cpu_agree_with_the_geometric_stiffness") else {
+        return;
+    };
+    let mut base = common::short_rod(1.5, 1.0);
+    base.geometric_stiffness = true;
+    let tables = Tables::<f32>::new(&base);
+    let mut plain_base = base.clone();
+    plain_base.geometric_stiffness = false;
+    let plain_tables = Tables::<f32>::new(&plain_base);
+    let instances = |relative: f64| -> Vec<InstanceParams> {
+        (0..cases(&base).len())
+            .map(|k| {
+                let mut p = base.clone();
+                p.hardness_f = [2.7, 3.7][k % 2] * (1.0 + relative);
+                p.stabilizer_spacing_m = [None, Some(4.0)][(k / 2) % 2];
+                p.validate().unwrap();
+                InstanceParams::new(&p, 3 + k as u64, k as u32)
+            })
+            .collect()
+    };
+    let params = instances(0.0);
+    let holes = curved_holes(&tables, params.len());
+    let cpu = Engine::cpu(0)
+        .run_in_holes(&tables, &params, &holes, &|_| {})
+        .unwrap();
+    let plain = Engine::cpu(0)
+        .run_in_holes(&plain_tables, &params, &holes, &|_| {})
+        .unwrap();
+    for (k, (on, off)) in cpu.iter().zip(&plain).enumerate() {
+        let changed = observables(on)
+            .into_iter()
+            .zip(observables(off))
+            .filter(|((_, x, floor), (_, y, _))| (x - y).abs() > 0.05 * x.abs().max(*floor))
+            .count();
+        assert!(changed >= 3, "case {k}: the geometric stiffness changed only {changed} observables");
+    }
+    let run = gpu
+        .run_in_holes(&tables, &params, &holes, &RunOptions::default(), &|_| {})
+        .unwrap();
+    let twins: Vec<Vec<Observables>> = [1e-7, -1e-7, 1e-6, -1e-6, 1e-5, -1e-5]
+        .iter()
+        .map(|&r| {
+            Engine::cpu(0)
+                .run_in_holes(&tables, &instances(r), &holes, &|_| {})
+                .unwrap()
+        })
+        .collect();
+    let worst = assert_agree_within(&cpu, &run.observables, &twins);
     println!(
-        "{} instances, worst relative difference {:.2e} ({})",
+        "geometric stiffness (tolerance widened to 3× the twins' spread): {} instances, worst relative difference {:.2e} ({})",
         params.len(),
         worst.0,
         worst.1
@@ -623,6 +714,10 @@ fn main() {
         (
             "gpu_and_cpu_agree_on_every_observable",
             gpu_and_cpu_agree_on_every_observable,
+        ),
+        (
+            "gpu_and_cpu_agree_with_the_geometric_stiffness",
+            gpu_and_cpu_agree_with_the_geometric_stiffness,
         ),
         (
             "dispatch_chunking_and_batch_size_do_not_change_gpu_results",

@@ -40,6 +40,7 @@ fn dhat_state_bytes(
     steps: u32,
     cells: u32,
     integrator: &str,
+    geometric: bool,
 ) -> (f64, f64) {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let out = dir.path().join("dhat.json");
@@ -49,6 +50,7 @@ fn dhat_state_bytes(
         .arg(exe)
         .args([lanes, steps, cells].map(|v| v.to_string()))
         .arg(integrator)
+        .args(geometric.then_some("geometric"))
         .output()
         .expect("valgrind runs");
     assert!(status.status.success(), "{status:?}");
@@ -83,11 +85,16 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
         println!("skipped: valgrind is not installed (apt-get install valgrind)");
         return;
     }
-    // Full and quarter blocks and a tail lane, both integrators, two rods.
-    for (lanes, cells, integrator) in [(37, 10, "houbolt"), (32, 20, "newmark")] {
+    // Full and quarter blocks and a tail lane, both integrators, two rods, the geometric
+    // stiffness off and on.
+    for (lanes, cells, integrator, geometric) in [
+        (37, 10, "houbolt", false),
+        (32, 20, "newmark", false),
+        (37, 10, "houbolt", true),
+    ] {
         let (s0, s1) = (10, 30);
-        let (r0, w0) = dhat_state_bytes(&exe, lanes, s0, cells, integrator);
-        let (r1, w1) = dhat_state_bytes(&exe, lanes, s1, cells, integrator);
+        let (r0, w0) = dhat_state_bytes(&exe, lanes, s0, cells, integrator, geometric);
+        let (r1, w1) = dhat_state_bytes(&exe, lanes, s1, cells, integrator, geometric);
         let per = (lanes * (s1 - s0)) as f64;
         let (read, written) = ((r1 - r0) / per, (w1 - w0) / per);
         let mut p = bench_params(cells, s1).unwrap();
@@ -95,6 +102,7 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
             "houbolt" => Integrator::Houbolt,
             _ => Integrator::Newmark,
         };
+        p.geometric_stiffness = geometric;
         let tables = Tables::<f32>::new(&p);
         let counted = StepTraffic::of(
             &tables,
@@ -104,7 +112,7 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
         );
         let (cr, cw) = counted.state_bytes();
         println!(
-            "{cells} cells, {lanes} lanes, {integrator}: DHAT {read:.1} B read, {written:.1} B \
+            "{cells} cells, {lanes} lanes, {integrator}, geometric {geometric}: DHAT {read:.1} B read, {written:.1} B \
              written per instance-step; counted {cr:.1}, {cw:.1}"
         );
         for (what, measured, count) in [("read", read, cr), ("written", written, cw)] {

@@ -175,6 +175,22 @@ impl StepTraffic {
                 (Words::new(4.0 * n, 0.0), Reuse::Lane),
             );
         }
+        // The geometric stiffness, where it is on: per element both ends' axial history and
+        // both planes' four DOFs' history and static shape, the lane's weight on bit, the left
+        // end's two rows and the right end's w row read back and all four stored per plane
+        // (element 0, whose left end is the chuck, half of it); tables: its spring and four
+        // entries.
+        if t.geometric {
+            let per_element = Words::new(6.0 + 24.0 + 8.0 + 1.0 + 6.0, 8.0);
+            let first = Words::new(3.0 + 12.0 + 4.0 + 1.0 + 2.0, 4.0);
+            let mut state = per_element.scaled(n - 1.0);
+            state.add(first);
+            pass(
+                "geometric_forces",
+                state,
+                (Words::new(5.0 * n, 0.0), Reuse::Row),
+            );
+        }
         // The bit: its damper and predicted speed, the bouncing flag (a byte on the CPU), the
         // torsion history at the bit, each pick's two knots, four forces read and written.
         let flag = if cpu { 0.25 } else { 1.0 };
@@ -186,8 +202,8 @@ impl StepTraffic {
         for (name, sys, velocity, damper, force_every) in [
             ("integrate_torsion", &t.torsion, true, false, 1.0),
             ("integrate_axial", &t.axial, true, true, 1.0),
-            ("integrate_lateral_x", &t.lateral, false, false, 2.0),
-            ("integrate_lateral_z", &t.lateral, false, false, 2.0),
+            ("integrate_lateral_x", &t.lateral, false, false, 1.0),
+            ("integrate_lateral_z", &t.lateral, false, false, 1.0),
         ] {
             let dofs = sys.mass.len() as f64;
             // Forward: the history and the force entering the window, the pivoted row stored

@@ -39,8 +39,10 @@ pub struct Params {
     pub bit_rotational_stiffness_n_m_per_rad: f64,
     /// Whether the axial force's geometric stiffness acts on the lateral beam (beam-column):
     /// the compression of each element, from the axial state, times its consistent geometric
-    /// matrix on the rod's deflection. `false` is the model before it (a plain beam).
-    #[serde(default = "geometric_stiffness_default")]
+    /// matrix on the rod's deflection. Off in the paper preset (a plain beam, as the paper's
+    /// model): at its assumed ζ the weight on bit exceeds the rod's Dawson–Paslay buckling load
+    /// at f = 4.65 (docs/VALIDATION.md, "The axial load's geometric stiffness").
+    #[serde(default)]
     pub geometric_stiffness: bool,
     // Drive and seam.
     pub rotary_speed_rpm: f64,
@@ -97,11 +99,6 @@ pub const MAX_MEASURE_POINTS: usize = 8;
 /// Largest number of picks on the bit.
 pub const MAX_PICKS: u32 = 16;
 
-/// A file written before the switch existed describes the model as it now is: on.
-fn geometric_stiffness_default() -> bool {
-    true
-}
-
 impl Default for Params {
     fn default() -> Self {
         Self::paper()
@@ -134,7 +131,7 @@ impl Params {
             drive_axial_stiffness_n_per_m: 1.0e9,
             face_lateral_stiffness_n_per_m: 1.0e8,
             bit_rotational_stiffness_n_m_per_rad: 0.0,
-            geometric_stiffness: true,
+            geometric_stiffness: false,
             rotary_speed_rpm: 60.0,
             feed_speed_m_per_min: 1.0,
             // Steady start (see the README): a spin-up rings the 1.7 %-damped first axial mode.

@@ -86,6 +86,13 @@ pub struct StepConfig {
     pub normal: u32,
     pub bouncing: u32,
     pub acc: u32,
+    /// The static deflection from the design line (x plane's 2n rows, then z's).
+    pub static_shape: u32,
+    /// Table offsets of each element's axial spring and geometric entries (Tables).
+    pub axial_spring: u32,
+    pub geometric_unit: u32,
+    /// 1: the axial compression's geometric stiffness acts on the beam.
+    pub geometric: u32,
     // The rod's scalars.
     pub dt: f32,
     pub damping: f32,
@@ -163,7 +170,8 @@ pub fn device_structs() -> Vec<StructLayout> {
                 settle_steps, cells, nodes, picks, points, integrator, series_every,
                 torsion_green, axial_green, pick_radius, pick_cos0, pick_sin0, measure, xi_prev,
                 xi_next, static_lateral, static_reaction, static_offset_x, static_reaction_x, bit_damping, axial_last_inv,
-                bit_speed_pred, normal, bouncing, acc, dt,
+                bit_speed_pred, normal, bouncing, acc, static_shape, axial_spring, geometric_unit,
+                geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
                 inv_radius_sum, radial_ratio, pad0, pad1, pad2),
         ),
@@ -212,10 +220,11 @@ const CHAIN_ROWS: SystemRows = SystemRows {
     with_velocity: true,
     force_stride: 1,
 };
-/// The beam planes': a force per node (the displacement DOFs), no velocity (nothing reads it).
+/// The beam planes': a force per DOF (the geometric stiffness loads the rotations), no
+/// velocity (nothing reads it).
 const BEAM_ROWS: SystemRows = SystemRows {
     with_velocity: false,
-    force_stride: 2,
+    force_stride: 1,
 };
 
 fn push_system(
@@ -303,6 +312,10 @@ impl DeviceLayout {
             normal: rows.take(n),
             bouncing: rows.take(1),
             acc: rows.take(observe::slots(points)),
+            static_shape: rows.take(4 * n),
+            axial_spring: push(&mut tables, &t.axial_spring),
+            geometric_unit: push(&mut tables, &t.geometric_unit),
+            geometric: t.geometric as u32,
             dt: t.dt,
             damping: t.damping,
             omega: t.omega,
@@ -348,7 +361,8 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
         + run(picks)
         + c.systems.iter().map(system).sum::<u64>()
         + run(points)
-        + run(cells);
+        + run(cells)
+        + if c.geometric != 0 { run(nodes) } else { 0 };
     step
 }
 

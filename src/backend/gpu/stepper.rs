@@ -461,6 +461,7 @@ impl GpuStepper {
             (cfg.static_reaction, &init.static_reaction),
             (cfg.static_offset_x, &init.static_offset_x),
             (cfg.static_reaction_x, &init.static_reaction_x),
+            (cfg.static_shape, &init.static_shape),
             (cfg.xi_prev, &init.xi_prev),
             (cfg.xi_next, &init.xi_next),
             (cfg.acc, &init.acc),

@@ -140,9 +140,10 @@ fn geometric_block<R: Real, const W: usize, const HOUBOLT: bool>(
         let at = |row: usize| row * lanes + l0..row * lanes + l0 + W;
         // The span's rows: the left end's (w, ψ) then the right end's, element 0 only the right.
         let base = if c.first { 0 } else { 2 };
-        let mut left_w = if c.first { zero } else { get(&rows[at(0)]) };
-        let mut left_psi = if c.first { zero } else { get(&rows[at(1)]) };
-        let mut right_w = get(&rows[at(base)]);
+        let row = |k: usize| -> [R; W] { rows[at(k)].try_into().expect("W lanes") };
+        let mut left_w = if c.first { zero } else { row(0) };
+        let mut left_psi = if c.first { zero } else { row(1) };
+        let mut right_w = row(base);
         let mut right_psi = zero;
         for l in 0..W {
             let n = compression[l];
