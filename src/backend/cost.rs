@@ -12,6 +12,8 @@ pub struct StepCost {
     pub base_forces: u64,
     pub contact: u64,
     pub bit: u64,
+    /// The axial load's geometric stiffness (0 where it is off).
+    pub geometric: u64,
     pub integrate: u64,
     pub observe: u64,
 }
@@ -35,6 +37,14 @@ impl StepCost {
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.
         let bit = 20 + 2 * predict + picks * 20;
+        // Per element: two axial displacement predictions (3 each) and the compression (4);
+        // per plane four predictions, four shape additions, the difference, the three entries
+        // (4, 5, 5) and the four row updates (7).
+        let geometric = if t.geometric {
+            nodes * (2 * 3 + 4 + 2 * (4 * 3 + 4 + 1 + 14 + 7))
+        } else {
+            0
+        };
         // Per DOF of a system with half-bandwidth b: right-hand side 10, K·x 3(1+2b), LDLᵀ solve
         // 4b+1, update 6.
         let system = |dofs: u64, b: u64| dofs * (10 + 3 * (1 + 2 * b) + 4 * b + 1 + 6);
@@ -50,12 +60,13 @@ impl StepCost {
             base_forces,
             contact,
             bit,
+            geometric,
             integrate,
             observe,
         }
     }
 
     pub fn total(&self) -> u64 {
-        self.base_forces + self.contact + self.bit + self.integrate + self.observe
+        self.base_forces + self.contact + self.bit + self.geometric + self.integrate + self.observe
     }
 }

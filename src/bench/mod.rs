@@ -24,6 +24,8 @@ pub struct BenchRow {
     pub instances: u32,
     pub cells: u32,
     pub steps: u32,
+    /// Whether the step carried the axial load's geometric stiffness.
+    pub geometric_stiffness: bool,
     /// Upload, every step and the read-back (and, on the CPU, the batches' set-up).
     pub wall_s: f64,
     pub instance_steps_per_s: f64,
@@ -75,12 +77,20 @@ pub fn bench_instances(p: &Params, instances: u32) -> Vec<InstanceParams> {
         .collect()
 }
 
-/// Runs `engine` once on `instances` instances of a `cells`-cell rod for `steps` steps.
-pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Result<BenchRow> {
+/// Runs `engine` once on `instances` instances of a `cells`-cell rod for `steps` steps, with
+/// the axial load's geometric stiffness where `geometric`.
+pub fn measure(
+    engine: &Engine,
+    instances: u32,
+    cells: u32,
+    steps: u32,
+    geometric: bool,
+) -> Result<BenchRow> {
     if instances == 0 {
         return Err(Error::invalid("instances", 0, "must be at least 1"));
     }
-    let p = bench_params(cells, steps)?;
+    let mut p = bench_params(cells, steps)?;
+    p.geometric_stiffness = geometric;
     let tables = Tables::<f32>::new(&p);
     let params = bench_instances(&p, instances);
     let start = Instant::now();
@@ -98,6 +108,7 @@ pub fn measure(engine: &Engine, instances: u32, cells: u32, steps: u32) -> Resul
         instances,
         cells,
         steps,
+        geometric_stiffness: geometric,
         wall_s: wall,
         instance_steps_per_s: rate,
         flops_per_instance_step: flops,

@@ -22,6 +22,9 @@ pub struct BenchArgs {
     /// CPU worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Step with the axial load's geometric stiffness (off in the paper preset).
+    #[arg(long)]
+    pub geometric_stiffness: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -73,7 +76,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     for &cells in &a.cells {
         for &n in &a.instances {
             for e in &engines {
-                let row = bench::measure(e, n, cells, a.steps)?;
+                let row = bench::measure(e, n, cells, a.steps, a.geometric_stiffness)?;
                 if !a.json {
                     eprintln!(
                         "{} {} instances × {} cells: {:.3e} instance-steps/s",
