@@ -175,20 +175,15 @@ impl StepTraffic {
                 (Words::new(4.0 * n, 0.0), Reuse::Lane),
             );
         }
-        // The geometric stiffness, where it is on: per element both ends' axial history and
-        // both planes' four DOFs' history and static shape, the lane's weight on bit, the left
-        // end's two rows and the right end's w row read back and all four stored per plane
-        // (element 0, whose left end is the chuck, half of it); tables: its spring and four
-        // entries.
+        // The geometric stiffness, where it is on: each lane block walks the elements with the
+        // node behind in registers, so per node it reads the axial history, both planes' two
+        // DOFs' history and static shape and the contact's w row, and stores the node's four
+        // rows; per lane the weight on bit. Tables: each element's spring and four entries.
         if t.geometric {
-            let per_element = Words::new(6.0 + 24.0 + 8.0 + 1.0 + 6.0, 8.0);
-            let first = Words::new(3.0 + 12.0 + 4.0 + 1.0 + 2.0, 4.0);
-            let mut state = per_element.scaled(n - 1.0);
-            state.add(first);
             pass(
                 "geometric_forces",
-                state,
-                (Words::new(5.0 * n, 0.0), Reuse::Row),
+                Words::new(n * (3.0 + 12.0 + 4.0 + 2.0) + 1.0, n * 4.0),
+                (Words::new(5.0 * n, 0.0), Reuse::Block),
             );
         }
         // The bit: its damper and predicted speed, the bouncing flag (a byte on the CPU), the

@@ -67,9 +67,10 @@ pub struct DrillArgs {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Bracket the verdict: drill every combination of the choices the paper does not fix
-    /// (tilt weight 1, 1/χ, 0; bit pinned or clamped; E printed or steel's; first stabilizer
-    /// one spacing back or at the first joint), each with χ recalibrated on group 4, and
-    /// claim a sign only where all agree (bracket.json, bracket.md).
+    /// (geometric stiffness on or off; tilt weight 1, 1/χ, 0; bit pinned or clamped; E printed
+    /// or steel's; first stabilizer one spacing back or at the first joint), each with χ
+    /// recalibrated on group 4, and claim a sign only where all agree (bracket.json,
+    /// bracket.md).
     #[arg(long)]
     pub bracket: bool,
     #[command(flatten)]

@@ -4,10 +4,11 @@
 //! combination. Otherwise the verdict is "undecidable from the stated data", with the choice
 //! that flips it named: the measurement a user must make.
 //!
-//! The choices: the steering law's tilt weight (w = 1, Ho's w = 1/χ, or the side force alone),
-//! the bit pinned or clamped, E from the paper's printed G or steel's 207 GPa, and the first
-//! stabilizer one spacing back or at the first rod joint (0.77 m). The axial load's geometric
-//! stiffness is not yet among them (the vibration runs do not carry it).
+//! The choices: the axial load's geometric stiffness on or off (in the vibration runs, whose
+//! mean bit offset and tilt the drill-ahead statics adds), the steering law's tilt weight (w = 1,
+//! Ho's w = 1/χ, or the side force alone), the bit pinned or clamped, E from the paper's printed
+//! G or steel's 207 GPa, and the first stabilizer one spacing back or at the first rod joint
+//! (0.77 m).
 
 use serde::Serialize;
 
@@ -31,6 +32,7 @@ pub const CLAMPED_BIT_N_M_PER_RAD: f64 = 1e12;
 /// One combination of the choices.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Choice {
+    pub geometric_stiffness: bool,
     pub tilt_weight: TiltWeight,
     pub bit_clamped: bool,
     pub steel_young_modulus: bool,
@@ -41,20 +43,23 @@ impl Choice {
     /// Every combination.
     pub fn all() -> Vec<Choice> {
         let mut out = vec![];
-        for tilt_weight in [
-            TiltWeight::Fixed(1.0),
-            TiltWeight::Ho,
-            TiltWeight::Fixed(0.0),
-        ] {
-            for bit_clamped in [false, true] {
-                for steel_young_modulus in [false, true] {
-                    for first_stabilizer_at_joint in [false, true] {
-                        out.push(Choice {
-                            tilt_weight,
-                            bit_clamped,
-                            steel_young_modulus,
-                            first_stabilizer_at_joint,
-                        });
+        for geometric_stiffness in [false, true] {
+            for tilt_weight in [
+                TiltWeight::Fixed(1.0),
+                TiltWeight::Ho,
+                TiltWeight::Fixed(0.0),
+            ] {
+                for bit_clamped in [false, true] {
+                    for steel_young_modulus in [false, true] {
+                        for first_stabilizer_at_joint in [false, true] {
+                            out.push(Choice {
+                                geometric_stiffness,
+                                tilt_weight,
+                                bit_clamped,
+                                steel_young_modulus,
+                                first_stabilizer_at_joint,
+                            });
+                        }
                     }
                 }
             }
@@ -65,7 +70,12 @@ impl Choice {
     /// The choice in words.
     pub fn label(&self) -> String {
         format!(
-            "{}, bit {}, E {}, first stabilizer {}",
+            "{}, {}, bit {}, E {}, first stabilizer {}",
+            if self.geometric_stiffness {
+                "beam-column"
+            } else {
+                "plain beam"
+            },
             self.tilt_weight,
             if self.bit_clamped {
                 "clamped"
@@ -88,6 +98,9 @@ impl Choice {
     /// The names of the dimensions in which `self` and `other` differ.
     fn differs(&self, other: &Choice) -> Vec<&'static str> {
         let mut d = vec![];
+        if self.geometric_stiffness != other.geometric_stiffness {
+            d.push("the axial load's geometric stiffness");
+        }
         if self.tilt_weight != other.tilt_weight {
             d.push("the steering law's tilt weight");
         }
@@ -172,6 +185,7 @@ pub fn bracket(
         if choice.bit_clamped {
             rod.bit_rotational_stiffness_n_m_per_rad = CLAMPED_BIT_N_M_PER_RAD;
         }
+        rod.geometric_stiffness = choice.geometric_stiffness;
         rod.validate()?;
         let m = FieldModel {
             tilt_weight: choice.tilt_weight,
@@ -419,7 +433,7 @@ mod tests {
     #[test]
     fn the_combinations_cover_every_choice_once() {
         let all = Choice::all();
-        assert_eq!(all.len(), 24);
+        assert_eq!(all.len(), 48);
         for (i, a) in all.iter().enumerate() {
             for b in &all[i + 1..] {
                 assert!(!a.differs(b).is_empty(), "{} twice", a.label());

@@ -57,7 +57,7 @@ pub struct ReproduceConfig {
     /// The drill-ahead spacings of the depth-per-stabilizer trade-off (those of groups 1–3 are
     /// always drilled).
     pub tradeoff_spacings_m: Vec<f64>,
-    /// Bracket the field order over the choices the paper does not fix (`bracket`): 24
+    /// Bracket the field order over the choices the paper does not fix (`bracket`): 48
     /// recalibrated drill-ahead studies, minutes of work.
     #[serde(default)]
     pub bracket: bool,
