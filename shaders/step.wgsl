@@ -13,7 +13,7 @@
 //   node_forces                           backend/cpu/batch/forces.rs    Batch::base_forces, base_row, then
 //                                                                        Batch::contact_forces, contact_row
 //   contact_surface                       backend/cpu/batch/contact.rs   contact_surface (per batch, in ContactRows)
-//   geometric_forces, geometric_plane     backend/cpu/batch/geometric.rs Batch::geometric_forces,
+//   geometric_forces                      backend/cpu/batch/geometric.rs Batch::geometric_forces,
 //                                                                        geometric_block
 //   bit_forces                            backend/cpu/batch/forces.rs    Batch::bit_forces
 //   predict, integrate_system, entry      integrate/system.rs            predict, integrate_system, enter
@@ -314,7 +314,9 @@ fn node_forces(d: vec4<f32>) {
 
 // The axial compression's geometric stiffness (geometric.rs): element by element from the chuck,
 // N_e = s·W₀ + k_e·(q̂_{e−1} − q̂_e) at the predicted state times the element's consistent
-// geometric matrix on the deflection from the design line, added to the lateral rows.
+// geometric matrix on the deflection from the design line, added to the lateral rows. The node
+// behind the element stays in registers (its deflection and its two rows per plane), so every
+// row is read and written once, as on the CPU.
 fn geometric_forces(d: vec4<f32>) {
     if cfg.geometric == 0u {
         return;
@@ -322,55 +324,46 @@ fn geometric_forces(d: vec4<f32>) {
     let n = cfg.nodes;
     let s = d.x;
     let w0 = ip.bit_weight_n;
-    let f_x = cfg.systems[SYS_LATERAL_X].force;
-    let f_z = cfg.systems[SYS_LATERAL_Z].force;
+    var behind = 0.0;
+    // Per plane (x, z): the node behind's deflection (w, ψ) and its rows still taking forces.
+    var back_w = array<vec2<f32>, 2>(vec2<f32>(0.0), vec2<f32>(0.0));
+    var back_f = array<vec2<f32>, 2>(vec2<f32>(0.0), vec2<f32>(0.0));
     for (var e = 0u; e < n; e++) {
-        let first = e == 0u;
-        var behind = 0.0;
-        var left = 0u;
-        if !first {
-            behind = predict(SYS_AXIAL, e - 1u).x;
-            left = 2u * (e - 1u);
-        }
         let ahead = predict(SYS_AXIAL, e).x;
         let compression = s * w0 + tables[cfg.axial_spring + e] * (behind - ahead);
         let u = cfg.geometric_unit + 4u * e;
         let unit = vec4<f32>(tables[u], tables[u + 1u], tables[u + 2u], tables[u + 3u]);
-        geometric_plane(SYS_LATERAL_X, f_x, 0u, left, 2u * e, first, compression, unit);
-        geometric_plane(SYS_LATERAL_Z, f_z, 2u * n, left, 2u * e, first, compression, unit);
+        for (var plane = 0u; plane < 2u; plane++) {
+            let sys = select(SYS_LATERAL_X, SYS_LATERAL_Z, plane == 1u);
+            let force = cfg.systems[sys].force;
+            let shape = cfg.static_shape + 2u * n * plane;
+            let front = vec2<f32>(
+                state[at(shape + 2u * e)] + predict(sys, 2u * e).x,
+                state[at(shape + 2u * e + 1u)] + predict(sys, 2u * e + 1u).x
+            );
+            let w1 = back_w[plane].x;
+            let p1 = back_w[plane].y;
+            let dw = w1 - front.x;
+            let g0 = unit.x * dw + unit.y * (p1 + front.y);
+            let g1 = unit.y * dw + unit.z * p1 + unit.w * front.y;
+            let g3 = unit.y * dw + unit.w * p1 + unit.z * front.y;
+            let left = back_f[plane] + compression * vec2<f32>(g0, g1);
+            if e > 0u {
+                state[at(force + 2u * e - 2u)] = left.x;
+                state[at(force + 2u * e - 1u)] = left.y;
+            }
+            back_w[plane] = front;
+            back_f[plane] = vec2<f32>(state[at(force + 2u * e)] - compression * g0, compression * g3);
+        }
+        behind = ahead;
     }
-}
-
-// One plane of one element: `unit` is (a, b, c, d) of G = [[a, b, −a, b], [b, c, −b, d], …].
-fn geometric_plane(
-    sys: u32,
-    force: u32,
-    shape: u32,
-    left: u32,
-    right: u32,
-    first: bool,
-    compression: f32,
-    unit: vec4<f32>
-) {
-    let base = cfg.static_shape + shape;
-    var w1 = 0.0;
-    var p1 = 0.0;
-    if !first {
-        w1 = state[at(base + left)] + predict(sys, left).x;
-        p1 = state[at(base + left + 1u)] + predict(sys, left + 1u).x;
+    // The bit's node has no element ahead of it.
+    let bit = 2u * (n - 1u);
+    for (var plane = 0u; plane < 2u; plane++) {
+        let force = cfg.systems[select(SYS_LATERAL_X, SYS_LATERAL_Z, plane == 1u)].force;
+        state[at(force + bit)] = back_f[plane].x;
+        state[at(force + bit + 1u)] = back_f[plane].y;
     }
-    let w2 = state[at(base + right)] + predict(sys, right).x;
-    let p2 = state[at(base + right + 1u)] + predict(sys, right + 1u).x;
-    let dw = w1 - w2;
-    let g0 = unit.x * dw + unit.y * (p1 + p2);
-    let g1 = unit.y * dw + unit.z * p1 + unit.w * p2;
-    let g3 = unit.y * dw + unit.w * p1 + unit.z * p2;
-    if !first {
-        state[at(force + left)] = state[at(force + left)] + compression * g0;
-        state[at(force + left + 1u)] = state[at(force + left + 1u)] + compression * g1;
-    }
-    state[at(force + right)] = state[at(force + right)] - compression * g0;
-    state[at(force + right + 1u)] = compression * g3;
 }
 
 fn bit_forces(d: vec4<f32>, next: u32) {

@@ -274,7 +274,10 @@ fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
             .zip(observables(off))
             .filter(|((_, x, floor), (_, y, _))| (x - y).abs() > 0.05 * x.abs().max(*floor))
             .count();
-        assert!(changed >= 3, "case {k}: the geometric stiffness changed only {changed} observables");
+        assert!(
+            changed >= 3,
+            "case {k}: the geometric stiffness changed only {changed} observables"
+        );
     }
     let run = gpu
         .run_in_holes(&tables, &params, &holes, &RunOptions::default(), &|_| {})

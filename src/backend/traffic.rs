@@ -178,11 +178,15 @@ impl StepTraffic {
         // The geometric stiffness, where it is on: each lane block walks the elements with the
         // node behind in registers, so per node it reads the axial history, both planes' two
         // DOFs' history and static shape and the contact's w row, and stores the node's four
-        // rows; per lane the weight on bit. Tables: each element's spring and four entries.
+        // rows; per lane the weight on bit (the GPU has it in registers). Tables: each
+        // element's spring and four entries. The WGSL twin walks the elements the same way.
         if t.geometric {
             pass(
                 "geometric_forces",
-                Words::new(n * (3.0 + 12.0 + 4.0 + 2.0) + 1.0, n * 4.0),
+                Words::new(
+                    n * (3.0 + 12.0 + 4.0 + 2.0) + if cpu { 1.0 } else { 0.0 },
+                    n * 4.0,
+                ),
                 (Words::new(5.0 * n, 0.0), Reuse::Block),
             );
         }

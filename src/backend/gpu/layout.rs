@@ -362,7 +362,11 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
         + c.systems.iter().map(system).sum::<u64>()
         + run(points)
         + run(cells)
-        + if c.geometric != 0 { run(nodes) } else { 0 };
+        + if c.geometric != 0 {
+            run(nodes) + nodes * run(2) + run(2)
+        } else {
+            0
+        };
     step
 }
 
