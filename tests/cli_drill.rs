@@ -10,16 +10,7 @@ use common::{assert_ok, auger, failure_text};
 /// A calibration as `auger calibrate` writes it (values of its quick run).
 fn calibration(dir: &Path) -> std::path::PathBuf {
     let path = dir.join("calibration.json");
-    let c = serde_json::json!({
-        "specific_energy_ratio": 0.8636,
-        "peak_axial_velocity_mm_s": 6.475,
-        "iterations": 4,
-        "field_steerability": 0.0288,
-        "field_group4_depth_m": 27.0,
-        "field_iterations": 3,
-        "field_cylinder_area_m2": 7.0e-6
-    });
-    std::fs::write(&path, c.to_string()).unwrap();
+    std::fs::write(&path, common::quick_calibration().to_string()).unwrap();
     path
 }
 

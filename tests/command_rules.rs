@@ -53,16 +53,8 @@ const LIMIT: Duration = Duration::from_secs(120);
 
 /// A calibration file with `field` replaced by `value` (JSON text), without a fingerprint.
 fn calibration(dir: &Path, name: &str, field: &str, value: &str) -> PathBuf {
-    let mut c = serde_json::json!({
-        "specific_energy_ratio": 0.8636,
-        "peak_axial_velocity_mm_s": 6.475,
-        "iterations": 4,
-        "field_steerability": 0.0288,
-        "field_group4_depth_m": 27.0,
-        "field_iterations": 3,
-        "field_cylinder_area_m2": 7.0e-6,
-        "field_duration_s": 0.6
-    });
+    let mut c = common::quick_calibration();
+    c["field_duration_s"] = 0.6.into();
     if !field.is_empty() {
         c[field] = serde_json::from_str(value).unwrap();
     }

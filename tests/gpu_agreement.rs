@@ -249,8 +249,9 @@ fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
     let mut plain_base = base.clone();
     plain_base.geometric_stiffness = false;
     let plain_tables = Tables::<f32>::new(&plain_base);
+    // Three of each of the four (hardness, stabilizers) pairs, every other one in a curved hole.
     let instances = |relative: f64| -> Vec<InstanceParams> {
-        (0..cases(&base).len())
+        (0..12)
             .map(|k| {
                 let mut p = base.clone();
                 p.hardness_f = [2.7, 3.7][k % 2] * (1.0 + relative);

@@ -142,11 +142,9 @@ fn optimize_spacing_and_drill_ahead_write_their_page_with_the_verdict_first() {
         .expect("the recommendation");
     assert!(rec_at > verdict_at && rec_at < html.find("<h2>Results</h2>").unwrap());
     let cal = dir.path().join("cal.json");
-    std::fs::write(
-        &cal,
-        r#"{"specific_energy_ratio":0.8636,"peak_axial_velocity_mm_s":6.475,"iterations":4,"field_steerability":0.0288,"field_group4_depth_m":27.0,"field_iterations":3,"field_cylinder_area_m2":7e-6,"field_duration_s":0.6}"#,
-    )
-    .unwrap();
+    let mut c = common::quick_calibration();
+    c["field_duration_s"] = 0.6.into();
+    std::fs::write(&cal, c.to_string()).unwrap();
     let drill = dir.path().join("drill");
     let o = auger()
         .args([

@@ -32,7 +32,7 @@ pub struct ReproduceArgs {
     /// Output folder for report.md, report.json and the figures.
     #[arg(long, default_value = "out/reproduce")]
     pub out: PathBuf,
-    /// Bracket the field order over the choices the paper does not fix (24 recalibrated
+    /// Bracket the field order over the choices the paper does not fix (48 recalibrated
     /// drill-ahead studies: minutes more).
     #[arg(long)]
     pub bracket: bool,

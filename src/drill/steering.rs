@@ -19,9 +19,12 @@
 //! only the side force's share is scaled by the anisotropy, is w = 1/χ; a bit that only the
 //! side force steers is w = 0. Perneder and Detournay's bit–rock interaction law likewise gives
 //! the tilt and the side force separate responses. Which holds for the auger bit is a
-//! measurement the paper does not report: tilt and side-force tests of the bit on its test bed. The rod sets φ and F (its bending in the hole and the face's reaction), so
-//! a curving hole bends the rod, which tilts and pushes the bit back: the feedback Marck and
-//! Detournay analyse for directional stability with stabilizers.
+//! measurement the paper does not report: tilt and side-force tests of the bit on its test
+//! bed.
+//!
+//! The rod sets φ and F (its bending in the hole and the face's reaction), so a curving hole
+//! bends the rod, which tilts and pushes the bit back: the feedback Marck and Detournay analyse
+//! for directional stability with stabilizers.
 
 use serde::Serialize;
 

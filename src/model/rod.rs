@@ -47,6 +47,15 @@ fn chain(cells: usize, cell_k: f64, drive_k: f64, node_mass: f64, bit_mass: f64)
     LinearSystem { mass, stiffness: k }
 }
 
+/// `RodMatrices::element_length` on the node positions.
+fn element_length(node_y: &[f64], e: usize) -> f64 {
+    if e == 0 {
+        node_y[0]
+    } else {
+        node_y[e] - node_y[e - 1]
+    }
+}
+
 /// Euler–Bernoulli Hermite element stiffness on (w1, ψ1, w2, ψ2).
 pub fn beam_element(ei: f64, l: f64) -> [[f64; 4]; 4] {
     let c = ei / (l * l * l);
@@ -71,6 +80,12 @@ pub fn geometric_element(p: f64, l: f64) -> [[f64; 4]; 4] {
 }
 
 impl RodMatrices {
+    /// Lateral element e's length: element 0 from the chuck (y = 0) to node 0, element e from
+    /// node e − 1 to node e.
+    pub fn element_length(&self, e: usize) -> f64 {
+        element_length(&self.node_y, e)
+    }
+
     /// The lateral beam's geometric stiffness under the axial compression `compression_n[e]`
     /// of each element (element 0 from the chuck to node 0, element e from node e − 1 to node
     /// e), in the lateral DOF layout: K − this is the beam-column's stiffness. Not yet in the
@@ -79,14 +94,14 @@ impl RodMatrices {
         let n = self.nodes;
         assert_eq!(compression_n.len(), n, "one compression per element");
         let mut k = BandedMatrix::zeros(2 * n, 3);
-        let first = geometric_element(compression_n[0], self.node_y[0]);
+        let first = geometric_element(compression_n[0], self.element_length(0));
         for a in 0..2 {
             for b in 0..=a {
                 k.add(a, b, first[2 + a][2 + b]);
             }
         }
         for e in 1..n {
-            let ke = geometric_element(compression_n[e], self.node_y[e] - self.node_y[e - 1]);
+            let ke = geometric_element(compression_n[e], self.element_length(e));
             let dofs = [2 * (e - 1), 2 * (e - 1) + 1, 2 * e, 2 * e + 1];
             for a in 0..4 {
                 for b in 0..=a {
@@ -126,7 +141,7 @@ impl RodMatrices {
         // Lateral beam: elements between consecutive nodes, the first from the chuck at y = 0.
         let ei = p.bending_stiffness_n_m2();
         let mut k = BandedMatrix::zeros(2 * n, 3);
-        let first = beam_element(ei, node_y[0]);
+        let first = beam_element(ei, element_length(&node_y, 0));
         // The chuck's end (w = ψ = 0) is eliminated: only node 0's block remains.
         for a in 0..2 {
             for b in 0..2 {
@@ -136,7 +151,7 @@ impl RodMatrices {
             }
         }
         for e in 1..n {
-            let ke = beam_element(ei, node_y[e] - node_y[e - 1]);
+            let ke = beam_element(ei, element_length(&node_y, e));
             let dofs = [2 * (e - 1), 2 * (e - 1) + 1, 2 * e, 2 * e + 1];
             for a in 0..4 {
                 for b in 0..=a {

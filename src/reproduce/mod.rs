@@ -299,6 +299,24 @@ fn refuse_diverged(plan: &SweepPlan, records: &[InstanceRecord], what: &str) -> 
     ))
 }
 
+/// Every rod of `plan`, ticking as `stage`, refused whole as `what` if one diverged.
+fn run_stage(
+    engine: &Engine,
+    plan: &SweepPlan,
+    (stage, what): (&str, &str),
+    progress: &OnTick<'_>,
+) -> Result<Vec<InstanceRecord>> {
+    let total = plan.total_instances();
+    let records = run_range(
+        plan,
+        0..total,
+        engine,
+        &ticking(progress, stage, total as u64),
+    )?;
+    refuse_diverged(plan, &records, what)?;
+    Ok(records)
+}
+
 fn ensembles(
     engine: &Engine,
     cfg: &ReproduceConfig,
@@ -313,14 +331,12 @@ fn ensembles(
         &[None],
         cfg,
     ))?;
-    let total = plan.total_instances();
-    let records = run_range(
-        &plan,
-        0..total,
+    let records = run_stage(
         engine,
-        &ticking(progress, "§3 Monte Carlo ensembles", total as u64),
+        &plan,
+        ("§3 Monte Carlo ensembles", "the Monte Carlo ensembles"),
+        progress,
     )?;
-    refuse_diverged(&plan, &records, "the Monte Carlo ensembles")?;
     let res = analyse(&plan, &records);
     let points = plan.base.measure_points_m.len();
     Ok(plan
@@ -373,14 +389,12 @@ fn spacing(
         &cfg.spacings_m,
         cfg,
     ))?;
-    let total = plan.total_instances();
-    let records = run_range(
-        &plan,
-        0..total,
+    let records = run_stage(
         engine,
-        &ticking(progress, "stabilizer spacing study", total as u64),
+        &plan,
+        ("stabilizer spacing study", "the spacing study"),
+        progress,
     )?;
-    refuse_diverged(&plan, &records, "the spacing study")?;
     Ok(analyse(&plan, &records)
         .spacing_study
         .into_iter()

@@ -144,20 +144,15 @@ fn axial_springs(rod: &RodMatrices) -> Vec<f64> {
 }
 
 /// `rod::geometric_element(1, l)` of each lateral element by its distinct entries [36, 3l, 4l²,
-/// −l²]/(30l): the step forms N·G·w from them (tests/geometric_dynamics.rs checks them against
-/// the matrix).
-pub fn geometric_coefficients(rod: &RodMatrices) -> Vec<f64> {
-    let mut out = vec![];
-    for e in 0..rod.nodes {
-        let l = if e == 0 {
-            rod.node_y[0]
-        } else {
-            rod.node_y[e] - rod.node_y[e - 1]
-        };
-        let g = crate::model::rod::geometric_element(1.0, l);
-        out.extend([g[0][0], g[0][1], g[1][1], g[1][3]]);
-    }
-    out
+/// −l²]/(30l), from which the step forms N·G·w (tests/geometric_dynamics.rs checks the pass
+/// against `RodMatrices::lateral_geometric_stiffness`, which assembles the full matrix).
+fn geometric_coefficients(rod: &RodMatrices) -> Vec<f64> {
+    (0..rod.nodes)
+        .flat_map(|e| {
+            let g = crate::model::rod::geometric_element(1.0, rod.element_length(e));
+            [g[0][0], g[0][1], g[1][1], g[1][3]]
+        })
+        .collect()
 }
 
 /// s(t) = ½(1 − cos(π t/t_r)) for t < t_r, then 1; phase = Ω·∫₀ᵗ s.

@@ -181,3 +181,17 @@ pub fn command_on_text(
         .unwrap();
     (o, out)
 }
+
+/// A calibration as `auger calibrate --quick` writes it, without its fingerprint (a file
+/// without one is read as edited by hand).
+pub fn quick_calibration() -> serde_json::Value {
+    serde_json::json!({
+        "specific_energy_ratio": 0.8636,
+        "peak_axial_velocity_mm_s": 6.475,
+        "iterations": 4,
+        "field_steerability": 0.0288,
+        "field_group4_depth_m": 27.0,
+        "field_iterations": 3,
+        "field_cylinder_area_m2": 7.0e-6
+    })
+}

@@ -18,7 +18,7 @@ impl<R: Real> Batch<'_, R> {
     /// chuck: node e's rows get element e's right end, then element e + 1's left end (the ψ
     /// rows' first writer is element e; the w rows already hold the contact's). Each block of
     /// lanes walks the elements keeping the node behind in registers, so every row is read
-    /// and written once (the WGSL twin, an invocation per lane, reads per element).
+    /// and written once, as the WGSL twin's invocation does for its lane.
     pub(super) fn geometric_forces(&mut self, d: &DriveState) {
         let t = self.tables;
         if !t.geometric {
