@@ -57,6 +57,11 @@ var<private> parity: u32;
 // have (MAX_DOFS, from the Rust side). Private, not function-scope, so that it is zeroed once per
 // invocation and not at every call.
 var<private> pivoted: array<f32, MAX_DOFS>;
+// The implicit friction's slopes e per node (torsion at i, axial at nodes + i; forces.rs
+// `friction_damping`), from node_forces to the chains' sweeps, and those sweeps' inverse pivots
+// (system.rs `LaneDampers`): private like `pivoted`, so they cost the state buffer nothing.
+var<private> friction_damping: array<f32, MAX_DOFS>;
+var<private> inv_pivot: array<f32, MAX_DOFS>;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -122,10 +127,11 @@ fn step_to(next: u32) {
     node_forces(d);
     geometric_forces(d);
     bit_forces(d, next);
-    integrate_system(SYS_TORSION, false);
-    integrate_system(SYS_AXIAL, true);
-    integrate_system(SYS_LATERAL_X, false);
-    integrate_system(SYS_LATERAL_Z, false);
+    let damped = cfg.implicit_friction != 0u;
+    integrate_system(SYS_TORSION, false, damped, 0u);
+    integrate_system(SYS_AXIAL, true, damped, cfg.nodes);
+    integrate_system(SYS_LATERAL_X, false, false, 0u);
+    integrate_system(SYS_LATERAL_Z, false, false, 0u);
     if check_divergence(next) {
         return;
     }
@@ -263,6 +269,8 @@ fn node_forces(d: vec4<f32>) {
             state[at(ax.force + i)] = fa;
             state[at(f_x + 2u * i)] = 0.0;
             state[at(f_z + 2u * i)] = 0.0;
+            friction_damping[i] = 0.0;
+            friction_damping[n + i] = 0.0;
             continue;
         }
         // The dynamic gap element (contact_row), branch-free: off the wall the normal force is
@@ -297,6 +305,11 @@ fn node_forces(d: vec4<f32>) {
         let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
         let ft_wall = -mu * normal_force * slip * inv_slip;
         let fa_wall = -mu_axial * normal_force * va * inv_slip;
+        // Each chain's slope in its own speed times the damper coefficient (contact_block).
+        let inv_slip3 = inv_slip * inv_slip * inv_slip;
+        let slope_scale = cfg.damper_coefficient * normal_force * inv_slip3;
+        friction_damping[i] = slope_scale * mu * radius * radius * (va * va + vreg2);
+        friction_damping[n + i] = slope_scale * mu_axial * (slip * slip + vreg2);
         // Node i's w row; its ψ row is the geometric stiffness's alone.
         state[at(f_x + w)] = 0.0 - fx_static - normal_force * nx + ft_wall * nz;
         state[at(f_z + w)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
@@ -438,7 +451,9 @@ fn scheme_form() -> Form {
 
 // A DOF's right-hand side without K·x, and the vector K multiplies (system.rs `enter` and
 // `Form::entry`).
-fn entry(sys: u32, c: SystemConfig, form: Form, j: u32) -> vec2<f32> {
+// With `damped`, the DOF's implicit friction adds e·Δₚ to the right-hand side (system.rs
+// `lane_pivot_block`'s `enter_damped`; Δₚ is `Form::predicted_increment`).
+fn entry(sys: u32, c: SystemConfig, form: Form, j: u32, damped: bool, damping_base: u32) -> vec2<f32> {
     let u = state[hist(sys, 0u, j)];
     let h1 = state[hist(sys, 1u, j)];
     let h2 = state[hist(sys, 2u, j)];
@@ -447,14 +462,23 @@ fn entry(sys: u32, c: SystemConfig, form: Form, j: u32) -> vec2<f32> {
         f = state[at(c.force + j / c.force_stride)];
     }
     let mass = tables[c.mass + j];
+    var out: vec2<f32>;
+    var dp: f32;
     if cfg.integrator == INTEGRATOR_HOUBOLT {
         let m = mass * form.rhs;
-        return vec2<f32>(
+        out = vec2<f32>(
             f + m * (3.0 * h1 - h2),
             u - form.combo * (7.0 / 6.0 * h1 - h2 / 3.0)
         );
+        dp = 2.0 * h1 - h2;
+    } else {
+        out = vec2<f32>(f + mass * (form.rhs * h1 + h2), u - form.combo * h1);
+        dp = cfg.dt * h1 + 0.5 * cfg.dt * cfg.dt * h2;
     }
-    return vec2<f32>(f + mass * (form.rhs * h1 + h2), u - form.combo * h1);
+    if damped {
+        out.x = out.x + friction_damping[damping_base + j] * dp;
+    }
+    return out;
 }
 
 // integrate_system (system.rs): one implicit step of system `sys` in increment form, as two
@@ -464,7 +488,12 @@ fn entry(sys: u32, c: SystemConfig, form: Form, j: u32) -> vec2<f32> {
 // finishes the solve and updates the history. Each window shifts by constant indices, all
 // MAX_BANDWIDTH (3, from the Rust side) wide whatever the system's bandwidth (the slots it does
 // not use are never read).
-fn integrate_system(sys: u32, with_damper: bool) {
+//
+// With `damped` (a tridiagonal chain under the implicit friction, system.rs `lane_pivot_block`)
+// each invocation factors its own matrix as it solves: the shared effective matrix plus the
+// friction's slopes e (from `friction_damping` at `damping_base`) on the diagonal,
+// lᵢ = A(i,i−1)/dᵢ₋₁, dᵢ = A(i,i) + eᵢ − A(i,i−1)·lᵢ, in place of the shared factor.
+fn integrate_system(sys: u32, with_damper: bool, damped: bool, damping_base: u32) {
     let c = cfg.systems[sys];
     let n = c.n;
     let bw = c.bandwidth;
@@ -476,10 +505,11 @@ fn integrate_system(sys: u32, with_damper: bool) {
     var combo: array<f32, 2u * MAX_BANDWIDTH + 1u>;
     var fwd: array<f32, MAX_BANDWIDTH>;
     for (var j = 0u; j <= min(bw, n - 1u); j++) {
-        let e = entry(sys, c, form, j);
+        let e = entry(sys, c, form, j, damped, damping_base);
         rhs[j] = e.x;
         combo[bw + j] = e.y;
     }
+    var inv_prev = 0.0;
     for (var i = 0u; i < n; i++) {
         var y = rhs[0];
         // −K·combo in mul_add_lanes's order: the diagonal, then each k below and above.
@@ -502,16 +532,33 @@ fn integrate_system(sys: u32, with_damper: bool) {
                 y = y + c_bit * h1;
             }
         }
-        for (var k = 1u; k <= min(bw, i); k++) {
-            y = y - tables[c.factor_l + i * bw + k - 1u] * fwd[k - 1u];
+        var inv: f32;
+        if damped {
+            var pivot = tables[c.effective_diagonal + i] + friction_damping[damping_base + i];
+            if with_damper && is_last {
+                pivot = pivot + state[at(cfg.bit_damping)] * cfg.damper_coefficient;
+            }
+            if i >= 1u {
+                let a = tables[c.effective_lower + i];
+                let li = a * inv_prev;
+                pivot = pivot - a * li;
+                y = y - li * fwd[0];
+            }
+            inv = 1.0 / pivot;
+            inv_pivot[i] = inv;
+            inv_prev = inv;
+        } else {
+            for (var k = 1u; k <= min(bw, i); k++) {
+                y = y - tables[c.factor_l + i * bw + k - 1u] * fwd[k - 1u];
+            }
+            inv = tables[c.factor_inv_d + i];
+            if with_damper && is_last {
+                inv = state[at(cfg.axial_last_inv)];
+            }
         }
         fwd[2] = fwd[1];
         fwd[1] = fwd[0];
         fwd[0] = y;
-        var inv = tables[c.factor_inv_d + i];
-        if with_damper && is_last {
-            inv = state[at(cfg.axial_last_inv)];
-        }
         pivoted[i] = y * inv;
         rhs[0] = rhs[1];
         rhs[1] = rhs[2];
@@ -524,48 +571,60 @@ fn integrate_system(sys: u32, with_damper: bool) {
         combo[5] = combo[6];
         let j = i + bw + 1u;
         if j < n {
-            let e = entry(sys, c, form, j);
+            let e = entry(sys, c, form, j, damped, damping_base);
             rhs[bw] = e.x;
             combo[2u * bw] = e.y;
         }
     }
     // Backward substitution, then the update; back[k − 1]: DOF i + k solved.
     var back: array<f32, MAX_BANDWIDTH>;
-    let a0 = 4.0 / (dt * dt);
     for (var ii = 0u; ii < n; ii++) {
         let i = n - 1u - ii;
         var x = pivoted[i];
-        for (var k = 1u; k <= bw; k++) {
-            if i + k < n {
-                x = x - tables[c.factor_l + (i + k) * bw + k - 1u] * back[k - 1u];
+        if damped {
+            if i + 1u < n {
+                x = x - tables[c.effective_lower + i + 1u] * inv_pivot[i] * back[0];
+            }
+        } else {
+            for (var k = 1u; k <= bw; k++) {
+                if i + k < n {
+                    x = x - tables[c.factor_l + (i + k) * bw + k - 1u] * back[k - 1u];
+                }
             }
         }
         back[2] = back[1];
         back[1] = back[0];
         back[0] = x;
-        let u = state[hist(sys, 0u, i)];
-        // A rotating history without a velocity to give needs only u[n].
-        var h1 = 0.0;
-        var h2 = 0.0;
-        if cfg.integrator != INTEGRATOR_HOUBOLT || c.velocity != NO_ROW {
-            h1 = state[hist(sys, 1u, i)];
-            h2 = state[hist(sys, 2u, i)];
-        }
-        var v: f32;
-        if cfg.integrator == INTEGRATOR_HOUBOLT {
-            // The new Δ over Δ[n−1]; the next step's parity makes it Δ[n] and Δ[n] Δ[n−1].
-            v = (11.0 * x - 7.0 * h1 + 2.0 * h2) * inv_6dt;
-            state[hist(sys, 2u, i)] = x;
-        } else {
-            let a_new = a0 * (x - dt * h1) - h2;
-            v = h1 + 0.5 * dt * (h2 + a_new);
-            state[hist(sys, 1u, i)] = v;
-            state[hist(sys, 2u, i)] = a_new;
-        }
-        state[hist(sys, 0u, i)] = u + x;
-        if c.velocity != NO_ROW {
-            state[at(c.velocity + i)] = v;
-        }
+        finish_dof(sys, c, i, x);
+    }
+}
+
+// The update of DOF i from its increment x (system.rs `Form::update`): the history and, where
+// the system keeps one, the velocity at n+1.
+fn finish_dof(sys: u32, c: SystemConfig, i: u32, x: f32) {
+    let dt = cfg.dt;
+    let u = state[hist(sys, 0u, i)];
+    // A rotating history without a velocity to give needs only u[n].
+    var h1 = 0.0;
+    var h2 = 0.0;
+    if cfg.integrator != INTEGRATOR_HOUBOLT || c.velocity != NO_ROW {
+        h1 = state[hist(sys, 1u, i)];
+        h2 = state[hist(sys, 2u, i)];
+    }
+    var v: f32;
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        // The new Δ over Δ[n−1]; the next step's parity makes it Δ[n] and Δ[n] Δ[n−1].
+        v = (11.0 * x - 7.0 * h1 + 2.0 * h2) * (1.0 / (6.0 * dt));
+        state[hist(sys, 2u, i)] = x;
+    } else {
+        let a_new = 4.0 / (dt * dt) * (x - dt * h1) - h2;
+        v = h1 + 0.5 * dt * (h2 + a_new);
+        state[hist(sys, 1u, i)] = v;
+        state[hist(sys, 2u, i)] = a_new;
+    }
+    state[hist(sys, 0u, i)] = u + x;
+    if c.velocity != NO_ROW {
+        state[at(c.velocity + i)] = v;
     }
 }
 
@@ -646,9 +705,8 @@ fn observe(d: vec4<f32>, count: f32) {
         acc_max(base + SLOT_RADIUS_MAX, radius);
         let mean = state[at(cfg.acc + base + SLOT_RADIUS_MEAN)];
         let delta = radius - mean;
-        let mean_new = mean + delta / count;
-        state[at(cfg.acc + base + SLOT_RADIUS_MEAN)] = mean_new;
-        acc_add(base + SLOT_RADIUS_M2, delta * (radius - mean_new));
+        let mean_new = compensated_add(base + SLOT_RADIUS_MEAN, base + SLOT_RADIUS_MEAN_LOST, delta / count);
+        compensated_add(base + SLOT_RADIUS_M2, base + SLOT_RADIUS_M2_LOST, delta * (radius - mean_new));
         let v = axial_vibration(d, node, wt);
         acc_max(base + SLOT_AXIAL_PEAK, abs(v));
         let last = state[at(cfg.acc + base + SLOT_AXIAL_LAST)];
@@ -672,25 +730,36 @@ fn observe(d: vec4<f32>, count: f32) {
     let ratio = bit_speed_ratio(d);
     let mean = state[at(cfg.acc + g + SLOT_SPEED_MEAN)];
     let delta = ratio - mean;
-    let mean_new = mean + delta / count;
-    state[at(cfg.acc + g + SLOT_SPEED_MEAN)] = mean_new;
-    acc_add(g + SLOT_SPEED_M2, delta * (ratio - mean_new));
+    let mean_new = compensated_add(g + SLOT_SPEED_MEAN, g + SLOT_SPEED_MEAN_LOST, delta / count);
+    compensated_add(g + SLOT_SPEED_M2, g + SLOT_SPEED_M2_LOST, delta * (ratio - mean_new));
     state[at(cfg.acc + g + SLOT_SPEED_MIN)] = min(state[at(cfg.acc + g + SLOT_SPEED_MIN)], ratio);
     if state[at(cfg.bouncing)] > 0.0 {
         acc_add(g + SLOT_BOUNCE_STEPS, 1.0);
     }
-    acc_mean(g + SLOT_FRICTION_MEAN, friction, count);
-    acc_mean(g + SLOT_NORMAL_SUM_MEAN, normal, count);
+    acc_mean(g + SLOT_FRICTION_MEAN, g + SLOT_FRICTION_MEAN_LOST, friction, count);
+    acc_mean(g + SLOT_NORMAL_SUM_MEAN, g + SLOT_NORMAL_SUM_MEAN_LOST, normal, count);
     let bit_w = 2u * (cfg.nodes - 1u);
-    acc_mean(g + SLOT_BIT_OFFSET_X_MEAN, state[hist(SYS_LATERAL_X, 0u, bit_w)], count);
-    acc_mean(g + SLOT_BIT_OFFSET_Z_MEAN, state[hist(SYS_LATERAL_Z, 0u, bit_w)], count);
-    acc_mean(g + SLOT_BIT_TILT_X_MEAN, state[hist(SYS_LATERAL_X, 0u, bit_w + 1u)], count);
-    acc_mean(g + SLOT_BIT_TILT_Z_MEAN, state[hist(SYS_LATERAL_Z, 0u, bit_w + 1u)], count);
+    acc_mean(g + SLOT_BIT_OFFSET_X_MEAN, g + SLOT_BIT_OFFSET_X_MEAN_LOST, state[hist(SYS_LATERAL_X, 0u, bit_w)], count);
+    acc_mean(g + SLOT_BIT_OFFSET_Z_MEAN, g + SLOT_BIT_OFFSET_Z_MEAN_LOST, state[hist(SYS_LATERAL_Z, 0u, bit_w)], count);
+    acc_mean(g + SLOT_BIT_TILT_X_MEAN, g + SLOT_BIT_TILT_X_MEAN_LOST, state[hist(SYS_LATERAL_X, 0u, bit_w + 1u)], count);
+    acc_mean(g + SLOT_BIT_TILT_Z_MEAN, g + SLOT_BIT_TILT_Z_MEAN_LOST, state[hist(SYS_LATERAL_Z, 0u, bit_w + 1u)], count);
 }
 
-fn acc_mean(slot: u32, x: f32, count: f32) {
+// A running mean, compensated: mean += (x − mean)/count.
+fn acc_mean(slot: u32, lost: u32, x: f32, count: f32) {
     let mean = state[at(cfg.acc + slot)];
-    state[at(cfg.acc + slot)] = mean + (x - mean) / count;
+    compensated_add(slot, lost, (x - mean) / count);
+}
+
+// observe.rs `compensated_add` (Kahan) on the accumulator pair (slot, lost); returns the new sum.
+fn compensated_add(slot: u32, lost: u32, x: f32) -> f32 {
+    let sum = state[at(cfg.acc + slot)];
+    let y = x - state[at(cfg.acc + lost)];
+    // Times an opaque 1.0, so that no compiler folds (t − sum) − y to zero.
+    let t = (sum + y) * range.one;
+    state[at(cfg.acc + lost)] = (t - sum) - y;
+    state[at(cfg.acc + slot)] = t;
+    return t;
 }
 
 // simulate.rs `sample_of` for lane 0.

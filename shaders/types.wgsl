@@ -37,8 +37,8 @@ struct SystemConfig {
     force: u32,
     velocity: u32,
     force_stride: u32,
-    pad1: u32,
-    pad2: u32,
+    effective_diagonal: u32,
+    effective_lower: u32,
 }
 
 struct StepConfig {
@@ -83,8 +83,8 @@ struct StepConfig {
     friction_regularisation: f32,
     inv_radius_sum: f32,
     radial_ratio: f32,
-    pad0: u32,
-    pad1: u32,
+    implicit_friction: u32,
+    damper_coefficient: f32,
     pad2: u32,
 }
 
@@ -95,5 +95,6 @@ struct DispatchRange {
     step_begin: u32,
     step_count: u32,
     series_base: u32,
-    pad0: u32,
+    // 1.0, opaque to the compiler (the Kahan sums' guard: observe.rs `compensated_add`).
+    one: f32,
 }

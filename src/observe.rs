@@ -188,7 +188,11 @@ pub mod slot {
     pub const CONTACT_STEPS: usize = 7;
     pub const IN_CONTACT: usize = 8;
     pub const NORMAL_PEAK: usize = 9;
-    pub const PER_POINT: usize = 10;
+    /// What the f32 rounding dropped from the radius's running mean and squared deviations
+    /// (Kahan's compensation: the sum is the slot less this; `compensated_add`).
+    pub const RADIUS_MEAN_LOST: usize = 10;
+    pub const RADIUS_M2_LOST: usize = 11;
+    pub const PER_POINT: usize = 12;
     // Global slots, after the points.
     pub const RADIUS_ANY_MAX: usize = 0;
     pub const PENETRATION_MAX: usize = 1;
@@ -206,7 +210,28 @@ pub mod slot {
     pub const BIT_TILT_Z_MEAN: usize = 11;
     /// The step at which the state diverged (0: healthy).
     pub const DIVERGED_STEP: usize = 12;
-    pub const GLOBAL: usize = 13;
+    /// The compensations of the running sums above, in their order.
+    pub const SPEED_MEAN_LOST: usize = 13;
+    pub const SPEED_M2_LOST: usize = 14;
+    pub const FRICTION_MEAN_LOST: usize = 15;
+    pub const NORMAL_SUM_MEAN_LOST: usize = 16;
+    pub const BIT_OFFSET_X_MEAN_LOST: usize = 17;
+    pub const BIT_OFFSET_Z_MEAN_LOST: usize = 18;
+    pub const BIT_TILT_X_MEAN_LOST: usize = 19;
+    pub const BIT_TILT_Z_MEAN_LOST: usize = 20;
+    pub const GLOBAL: usize = 21;
+}
+
+/// Kahan's compensated sum: adds `x` to `sum`, with `lost` carrying what the rounding of earlier
+/// additions dropped (the exact sum is close to sum − lost). Over 4·10⁵ steps a plain f32 running
+/// sum drifts by a few per cent; this keeps it to f32's own precision (tests/accumulators.rs).
+/// The WGSL `compensated_add` is its twin; Rust never reassociates floats, while shader compilers
+/// may (lavapipe folds (t − sum) − y to zero), so the WGSL multiplies t by a 1.0 it cannot see.
+#[inline(always)]
+pub fn compensated_add<R: crate::real::Real>(sum: R, lost: R, x: R) -> (R, R) {
+    let y = x - lost;
+    let t = sum + y;
+    (t, (t - sum) - y)
 }
 
 /// Accumulator count for `points` measure points.
@@ -226,14 +251,18 @@ pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Obser
     let n = observed_steps.max(1) as f64;
     let duration = n * dt;
     let g = points * slot::PER_POINT;
+    // A compensated slot's value: the sum less what its rounding dropped.
+    let sum = |at: usize, lost: usize| acc[at] - acc[lost];
     Observables {
         points: (0..points)
             .map(|p| {
                 let a = &acc[p * slot::PER_POINT..(p + 1) * slot::PER_POINT];
+                let b = p * slot::PER_POINT;
                 PointObservables {
                     max_radius_mm: 1e3 * a[slot::RADIUS_MAX],
-                    mean_radius_mm: 1e3 * a[slot::RADIUS_MEAN],
-                    radius_variance_mm2: 1e6 * a[slot::RADIUS_M2] / n,
+                    mean_radius_mm: 1e3 * sum(b + slot::RADIUS_MEAN, b + slot::RADIUS_MEAN_LOST),
+                    radius_variance_mm2: 1e6 * sum(b + slot::RADIUS_M2, b + slot::RADIUS_M2_LOST)
+                        / n,
                     peak_axial_velocity_mm_s: 1e3 * a[slot::AXIAL_PEAK],
                     axial_frequency_hz: a[slot::AXIAL_CROSSINGS] / (2.0 * duration),
                     impacts: a[slot::IMPACTS],
@@ -244,15 +273,23 @@ pub fn finish(acc: &[f64], points: usize, observed_steps: u32, dt: f64) -> Obser
             .collect(),
         max_radius_any_mm: 1e3 * acc[g + slot::RADIUS_ANY_MAX],
         max_penetration_mm: 1e3 * acc[g + slot::PENETRATION_MAX],
-        bit_speed_fluctuation: (acc[g + slot::SPEED_M2] / n).sqrt(),
+        bit_speed_fluctuation: (sum(g + slot::SPEED_M2, g + slot::SPEED_M2_LOST) / n).sqrt(),
         min_bit_speed_ratio: acc[g + slot::SPEED_MIN],
         bit_bounce_fraction: acc[g + slot::BOUNCE_STEPS] / n,
-        mean_feed_friction_n: acc[g + slot::FRICTION_MEAN],
-        mean_total_normal_force_n: acc[g + slot::NORMAL_SUM_MEAN],
-        mean_bit_offset_x_mm: 1e3 * acc[g + slot::BIT_OFFSET_X_MEAN],
-        mean_bit_offset_z_mm: 1e3 * acc[g + slot::BIT_OFFSET_Z_MEAN],
-        mean_bit_tilt_x_mrad: 1e3 * acc[g + slot::BIT_TILT_X_MEAN],
-        mean_bit_tilt_z_mrad: 1e3 * acc[g + slot::BIT_TILT_Z_MEAN],
+        mean_feed_friction_n: sum(g + slot::FRICTION_MEAN, g + slot::FRICTION_MEAN_LOST),
+        mean_total_normal_force_n: sum(g + slot::NORMAL_SUM_MEAN, g + slot::NORMAL_SUM_MEAN_LOST),
+        mean_bit_offset_x_mm: 1e3
+            * sum(
+                g + slot::BIT_OFFSET_X_MEAN,
+                g + slot::BIT_OFFSET_X_MEAN_LOST,
+            ),
+        mean_bit_offset_z_mm: 1e3
+            * sum(
+                g + slot::BIT_OFFSET_Z_MEAN,
+                g + slot::BIT_OFFSET_Z_MEAN_LOST,
+            ),
+        mean_bit_tilt_x_mrad: 1e3 * sum(g + slot::BIT_TILT_X_MEAN, g + slot::BIT_TILT_X_MEAN_LOST),
+        mean_bit_tilt_z_mrad: 1e3 * sum(g + slot::BIT_TILT_Z_MEAN, g + slot::BIT_TILT_Z_MEAN_LOST),
         diverged_at_s: (acc[g + slot::DIVERGED_STEP] > 0.0)
             .then(|| acc[g + slot::DIVERGED_STEP] * dt),
     }

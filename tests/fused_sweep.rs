@@ -183,6 +183,7 @@ fn fused_sweeps_equal_the_seven_passes_bit_for_bit() {
                         &mut pivoted,
                         Some(&mut v_got),
                         damper,
+                        None,
                         Scheme {
                             integrator,
                             dt,

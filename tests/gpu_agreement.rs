@@ -75,6 +75,12 @@ fn curved_holes(tables: &Tables<f32>, cases: usize) -> Vec<HoleShape> {
 
 /// Seeds × hardness × stabilizers on one rod (these differ only in InstanceParams).
 fn cases(base: &Params) -> Vec<InstanceParams> {
+    cases_perturbed(base, 0.0)
+}
+
+/// `cases` with every hardness moved by `relative`, for the twins that measure how far each
+/// observable moves under a perturbation of f32 rounding's size.
+fn cases_perturbed(base: &Params, relative: f64) -> Vec<InstanceParams> {
     let mut out = vec![];
     for (k, (seed, f, spacing)) in [1u64, 7, 42]
         .iter()
@@ -86,7 +92,7 @@ fn cases(base: &Params) -> Vec<InstanceParams> {
         .enumerate()
     {
         let mut p = base.clone();
-        p.hardness_f = f;
+        p.hardness_f = f * (1.0 + relative);
         p.stabilizer_spacing_m = spacing;
         p.validate().unwrap();
         out.push(InstanceParams::new(&p, seed, k as u32));
@@ -182,21 +188,51 @@ fn gpu_and_cpu_agree_on_every_observable() {
             "case {k}: the curved hole changed only {changed:?}"
         );
     }
-    let worst = assert_agree(&cpu, &run.observables);
+    // A zero-crossing count over the 0.5 s window moves by a crossing under a 10⁻⁶ change of
+    // hardness on the CPU alone in the curved holes: the twins widen the tolerance there only.
+    let twins = |tables: &Tables<f32>, base: &Params| -> Vec<Vec<Observables>> {
+        [1e-7, -1e-7, 1e-6, -1e-6, 1e-5, -1e-5]
+            .iter()
+            .map(|&r| {
+                Engine::cpu(0)
+                    .run_in_holes(tables, &cases_perturbed(base, r), &holes, &|_| {})
+                    .unwrap()
+            })
+            .collect()
+    };
+    let worst = assert_agree_within(&cpu, &run.observables, &twins(&tables, &base));
     println!(
         "{} instances, worst relative difference {:.2e} ({})",
         params.len(),
         worst.0,
         worst.1
     );
+    // The explicit friction of the builds before (the chains' shared factor, integrate_system)
+    // is a twin too.
+    let mut explicit = base.clone();
+    explicit.implicit_friction = false;
+    let explicit_tables = Tables::<f32>::new(&explicit);
+    let cpu = Engine::cpu(0)
+        .run_in_holes(&explicit_tables, &params, &holes, &|_| {})
+        .unwrap();
+    let run = gpu
+        .run_in_holes(
+            &explicit_tables,
+            &params,
+            &holes,
+            &RunOptions::default(),
+            &|_| {},
+        )
+        .unwrap();
+    let worst = assert_agree_within(&cpu, &run.observables, &twins(&explicit_tables, &explicit));
+    println!(
+        "explicit friction: worst relative difference {:.2e} ({})",
+        worst.0, worst.1
+    );
 }
 
-/// Every observable of every instance within the tolerance; the worst (relative, where).
-fn assert_agree(cpu: &[Observables], gpu: &[Observables]) -> (f64, String) {
-    assert_agree_within(cpu, gpu, &[])
-}
-
-/// `assert_agree`, each observable's tolerance widened to three times how far it moves on the
+/// Every observable of every instance within the tolerance (the worst: relative, where), each
+/// observable's tolerance widened to three times how far it moves on the
 /// CPU when the instance's hardness moves by 10⁻⁷ to 10⁻⁵ (`twins`, runs of the same
 /// instances so perturbed), where that is more than the tolerance: near the buckling load a
 /// peak moves by about 1 % under a perturbation of f32 rounding's size, so the two backends'

@@ -1,5 +1,6 @@
-//! `geometric_stiffness = false` is the model before the axial load's geometric stiffness entered
-//! the step: the same instances give the same bits as that build did. The golden file was
+//! `geometric_stiffness = false` with `implicit_friction = false` is the model before the axial
+//! load's geometric stiffness and the implicit friction entered the step: the same instances
+//! give the same bits as that build did. The golden file was
 //! written by the build before the change (commit 3ecf8a5) with AUGER_WRITE_GOLDEN=1; it holds
 //! every observable of twelve instances, straight and curved holes, with and without
 //! stabilizers, as the f64 text of their f32 accumulators.
@@ -20,6 +21,7 @@ fn legacy_params() -> Params {
     p.settle_s = 0.2;
     p.measure_points_m = vec![4.0, 12.0];
     p.set("geometric_stiffness", "false").unwrap();
+    p.set("implicit_friction", "false").unwrap();
     p.validate().unwrap();
     p
 }

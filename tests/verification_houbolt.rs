@@ -47,6 +47,7 @@ fn oscillate(integrator: Integrator, omega: f64, dt: f64, steps: usize) -> Vec<f
             &mut pivoted,
             Some(&mut vel),
             None,
+            None,
             scheme,
             1,
         );

@@ -15,6 +15,10 @@ pub struct SystemTables<R> {
     pub last_pivot: f64,
     /// What multiplies a damper in the effective matrix (Houbolt 11/(6Δt), Newmark 2/Δt).
     pub damper_coefficient: f64,
+    /// The effective matrix's diagonal A(i,i) and first subdiagonal A(i,i−1) (0 at i = 0), from
+    /// which a chain with per-lane dampers is factored per lane (`LaneDampers`).
+    pub effective_diagonal: Vec<R>,
+    pub effective_lower: Vec<R>,
 }
 
 impl<R: Real> SystemTables<R> {
@@ -30,7 +34,12 @@ impl<R: Real> SystemTables<R> {
         let mut a = stiffness.combine(1.0 + co.damping * damping, stiffness, 0.0);
         a.add_diagonal(&mass.iter().map(|m| co.mass * m).collect::<Vec<_>>());
         let factor = a.factor().expect("effective matrix is positive definite");
+        let n = mass.len();
         SystemTables {
+            effective_diagonal: (0..n).map(|i| R::of(a.get(i, i))).collect(),
+            effective_lower: (0..n)
+                .map(|i| R::of(if i > 0 { a.get(i, i - 1) } else { 0.0 }))
+                .collect(),
             mass: mass.iter().map(|&m| R::of(m)).collect(),
             stiffness: stiffness.cast(),
             last_pivot: 1.0 / factor.inv_d[factor.n - 1],

@@ -103,22 +103,35 @@ pub fn integrate_system<R: Real>(
     pivoted: &mut Vec<R>,
     velocity: Option<&mut [R]>,
     last_damper: Option<(&[R], &[R])>,
+    lane_dampers: Option<LaneDampers<R>>,
     scheme: Scheme<R>,
     lanes: usize,
 ) {
     // One scratch for every system: grown to the largest, never shrunk (a regrowth would
     // rewrite its tail every step).
     let len = sys.mass.len() * lanes;
-    if pivoted.len() < len {
-        pivoted.resize(len, R::zero());
-    }
+    let grow = |v: &mut Vec<R>| {
+        if v.len() < len {
+            v.resize(len, R::zero());
+        }
+    };
+    grow(pivoted);
     let pivoted = &mut pivoted[..len];
+    let lane_dampers = lane_dampers.map(|d| {
+        assert_eq!(
+            sys.factor.bandwidth, 1,
+            "per-lane pivots are for the tridiagonal chains"
+        );
+        grow(d.inv_pivot);
+        (d.diagonal, &mut d.inv_pivot[..len])
+    });
     let rows = Rows {
         hist: &mut *hist,
         force,
         pivoted,
         velocity,
         last_damper,
+        lane_dampers,
         lanes,
     };
     let rotated = crate::simd::widest(
@@ -132,6 +145,18 @@ pub fn integrate_system<R: Real>(
         // The new increment was written over Δ[n−1]: the two increment slots swap roles.
         hist.h.swap(1, 2);
     }
+}
+
+/// Dampers that differ per lane on a chain's diagonal: the linearised wall friction, whose slope
+/// c = −∂F/∂v at the predicted state is taken implicitly, F(v[n+1]) ≈ F(vₚ) − c·(v[n+1] − vₚ).
+/// `diagonal` holds e = c·(the scheme's damper coefficient) per DOF and lane; the sweep adds e to
+/// the lane's pivot and e·Δₚ to its right-hand side (v[n+1] − vₚ is the coefficient times
+/// Δ − Δₚ under either scheme), so each lane's matrix is factored anew in the forward sweep, a
+/// tridiagonal LDLᵀ with one reciprocal per DOF. `inv_pivot` is its scratch (the inverse pivots
+/// the backward sweep reads).
+pub struct LaneDampers<'a, R> {
+    pub diagonal: &'a [R],
+    pub inv_pivot: &'a mut Vec<R>,
 }
 
 /// A system's force rows: one for every `every`-th DOF, lane-major.
@@ -160,6 +185,8 @@ trait Form<R: Real> {
     fn damper(&self, damper: R, h: [R; 3]) -> R;
     /// (v[n+1], new history) from the increment Δ.
     fn update(&self, h: [R; 3], d: R) -> (R, [R; 3]);
+    /// The predictor's increment Δₚ = uₚ − u[n], about which a lane's linearised damper acts.
+    fn predicted_increment(&self, h: [R; 3]) -> R;
 }
 
 struct HouboltForm<R> {
@@ -201,6 +228,11 @@ impl<R: Real> Form<R> for HouboltForm<R> {
         let v = (r::<R>(11.0) * d - r::<R>(7.0) * d1 + r::<R>(2.0) * d2) * self.inv_6dt;
         (v, [u + d, d, d1])
     }
+
+    #[inline(always)]
+    fn predicted_increment(&self, [_, d1, d2]: [R; 3]) -> R {
+        r::<R>(2.0) * d1 - d2
+    }
 }
 
 struct NewmarkForm<R> {
@@ -241,6 +273,11 @@ impl<R: Real> Form<R> for NewmarkForm<R> {
         let v_new = v + r::<R>(0.5) * self.dt * (a + a_new);
         (v_new, [u + d, v_new, a_new])
     }
+
+    #[inline(always)]
+    fn predicted_increment(&self, [_, v, a]: [R; 3]) -> R {
+        self.dt * v + r::<R>(0.5) * self.dt * self.dt * a
+    }
 }
 
 /// The sweeps monomorphised on the half-bandwidth, so that the windows' indices are constants;
@@ -269,6 +306,8 @@ struct Rows<'a, R> {
     pivoted: &'a mut [R],
     velocity: Option<&'a mut [R]>,
     last_damper: Option<(&'a [R], &'a [R])>,
+    /// `LaneDampers`' rows: (e per DOF and lane, the inverse pivots' scratch).
+    lane_dampers: Option<(&'a [R], &'a mut [R])>,
     lanes: usize,
 }
 
@@ -289,6 +328,18 @@ fn by_block<R: Real, F: Form<R>, const BW: usize>(
     mut rows: Rows<R>,
 ) {
     let [full, quarter] = tiers(rows.lanes);
+    if rows.lane_dampers.is_some() && BW == 1 {
+        for l0 in (0..full).step_by(BLOCK) {
+            lane_pivot_block::<R, F, BLOCK>(form, sys, &mut rows, l0);
+        }
+        for l0 in (full..quarter).step_by(BLOCK / 4) {
+            lane_pivot_block::<R, F, { BLOCK / 4 }>(form, sys, &mut rows, l0);
+        }
+        for l0 in quarter..rows.lanes {
+            lane_pivot_block::<R, F, 1>(form, sys, &mut rows, l0);
+        }
+        return;
+    }
     for l0 in (0..full).step_by(BLOCK) {
         sweep_block::<R, F, BW, BLOCK>(form, sys, &mut rows, l0);
     }
@@ -445,33 +496,170 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
             }
         }
         push_front::<R, W, BW>(&mut back, x);
-        // A rotating history without a velocity to give needs only u[n] here.
-        let u = load(&rows.hist.h[0], i);
-        let increments_read = !F::ROTATES || rows.velocity.is_some();
-        let (h1, h2) = if increments_read {
-            (load(&rows.hist.h[1], i), load(&rows.hist.h[2], i))
-        } else {
-            (zero, zero)
-        };
-        let mut v = zero;
-        let mut new = [zero; 3];
-        for l in 0..W {
-            let (vl, hl) = form.update([u[l], h1[l], h2[l]], x[l]);
-            v[l] = vl;
-            for s in 0..3 {
-                new[s][l] = hl[s];
-            }
-        }
-        rows.hist.h[0][at(i)].copy_from_slice(&new[0]);
-        if F::ROTATES {
-            // The new Δ over Δ[n−1]; the slots swap after the sweeps.
-            rows.hist.h[2][at(i)].copy_from_slice(&new[1]);
-        } else {
-            rows.hist.h[1][at(i)].copy_from_slice(&new[1]);
-            rows.hist.h[2][at(i)].copy_from_slice(&new[2]);
-        }
-        if let Some(velocity) = rows.velocity.as_deref_mut() {
-            velocity[at(i)].copy_from_slice(&v);
+        finish_dof::<R, F, W>(form, rows, l0, i, x);
+    }
+}
+
+/// DOF i's update from its increment x, lanes l0..l0 + W: the history and the velocity at n+1
+/// where one is asked for.
+#[inline(always)]
+fn finish_dof<R: Real, F: Form<R>, const W: usize>(
+    form: &F,
+    rows: &mut Rows<R>,
+    l0: usize,
+    i: usize,
+    x: [R; W],
+) {
+    let lanes = rows.lanes;
+    let at = i * lanes + l0..i * lanes + l0 + W;
+    let load = |v: &[R]| -> [R; W] { v[at.clone()].try_into().expect("a block of W lanes") };
+    let zero = [R::zero(); W];
+    // A rotating history without a velocity to give needs only u[n] here.
+    let u = load(&rows.hist.h[0]);
+    let increments_read = !F::ROTATES || rows.velocity.is_some();
+    let (h1, h2) = if increments_read {
+        (load(&rows.hist.h[1]), load(&rows.hist.h[2]))
+    } else {
+        (zero, zero)
+    };
+    let mut v = zero;
+    let mut new = [zero; 3];
+    for l in 0..W {
+        let (vl, hl) = form.update([u[l], h1[l], h2[l]], x[l]);
+        v[l] = vl;
+        for s in 0..3 {
+            new[s][l] = hl[s];
         }
     }
+    rows.hist.h[0][at.clone()].copy_from_slice(&new[0]);
+    if F::ROTATES {
+        // The new Δ over Δ[n−1]; the slots swap after the sweeps.
+        rows.hist.h[2][at.clone()].copy_from_slice(&new[1]);
+    } else {
+        rows.hist.h[1][at.clone()].copy_from_slice(&new[1]);
+        rows.hist.h[2][at.clone()].copy_from_slice(&new[2]);
+    }
+    if let Some(velocity) = rows.velocity.as_deref_mut() {
+        velocity[at].copy_from_slice(&v);
+    }
+}
+
+/// Both sweeps of a tridiagonal chain for lanes l0..l0 + W, each lane with its own pivots: the
+/// shared effective matrix A plus `LaneDampers`' e on the diagonal (and the bit damper's on the
+/// last), factored as it is solved. Per DOF i: lᵢ = A(i,i−1)/dᵢ₋₁, dᵢ = A(i,i) + eᵢ − A(i,i−1)·lᵢ,
+/// yᵢ = bᵢ − lᵢ·yᵢ₋₁ with bᵢ = rᵢ + eᵢ·Δₚ,ᵢ, zᵢ = yᵢ/dᵢ; then xᵢ = zᵢ − lᵢ₊₁·xᵢ₊₁. The right-hand side
+/// and K·x are `sweep_block`'s, term for term; WGSL's `integrate_system` computes the same.
+#[inline(always)]
+fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
+    form: &F,
+    sys: &SystemTables<R>,
+    rows: &mut Rows<R>,
+    l0: usize,
+) {
+    let n = sys.mass.len();
+    let lanes = rows.lanes;
+    let at = |i: usize| i * lanes + l0..i * lanes + l0 + W;
+    let load = |v: &[R], i: usize| -> [R; W] { v[at(i)].try_into().expect("a block of W lanes") };
+    let history = |h: &History<R>, i: usize| [load(&h.h[0], i), load(&h.h[1], i), load(&h.h[2], i)];
+    let k_band = &sys.stiffness.lower;
+    let (a_diag, a_lower) = (&sys.effective_diagonal, &sys.effective_lower);
+    let damper_coefficient = R::of(sys.damper_coefficient);
+    let zero = [R::zero(); W];
+    // Out of `rows` while the sweeps borrow it, back at the end.
+    let (diagonal, inv_pivot) = rows
+        .lane_dampers
+        .take()
+        .expect("lane_pivot_block runs with LaneDampers");
+    // DOF j's right-hand side with its damper's e·Δₚ, and its K-operand.
+    let enter_damped = |rows: &Rows<R>, e: &[R; W], j: usize| {
+        let (mut rhs, combo) = enter::<R, F, W>(form, sys, rows, l0, j);
+        let h = history(rows.hist, j);
+        for l in 0..W {
+            let dp = form.predicted_increment([h[0][l], h[1][l], h[2][l]]);
+            rhs[l] = rhs[l] + e[l] * dp;
+        }
+        (rhs, combo)
+    };
+    // combo[k]: DOF i − 1 + k's K-operand; rhs_next: DOF i + 1's right-hand side.
+    let mut combo = [zero; 3];
+    let mut e_here = load(diagonal, 0);
+    let (mut rhs_here, c0) = enter_damped(rows, &e_here, 0);
+    combo[1] = c0;
+    let mut e_next = zero;
+    let mut rhs_next = zero;
+    if n > 1 {
+        e_next = load(diagonal, 1);
+        (rhs_next, combo[2]) = enter_damped(rows, &e_next, 1);
+    }
+    let mut y_prev = zero;
+    let mut inv_prev = zero;
+    for i in 0..n {
+        let mut y = rhs_here;
+        // y −= K·combo in sweep_block's order: the diagonal, then below, then above.
+        let d = -k_band[i * 2];
+        for l in 0..W {
+            y[l] = y[l] + d * combo[1][l];
+        }
+        if i >= 1 {
+            let a = -k_band[i * 2 + 1];
+            for l in 0..W {
+                y[l] = y[l] + a * combo[0][l];
+            }
+        }
+        if i + 1 < n {
+            let a = -k_band[(i + 1) * 2 + 1];
+            for l in 0..W {
+                y[l] = y[l] + a * combo[2][l];
+            }
+        }
+        let mut pivot = [a_diag[i]; W];
+        for l in 0..W {
+            pivot[l] = pivot[l] + e_here[l];
+        }
+        if let (true, Some((damper, _))) = (i == n - 1, rows.last_damper) {
+            let h = history(rows.hist, i);
+            for l in 0..W {
+                y[l] = y[l] + form.damper(damper[l0 + l], [h[0][l], h[1][l], h[2][l]]);
+                pivot[l] = pivot[l] + damper[l0 + l] * damper_coefficient;
+            }
+        }
+        if i >= 1 {
+            let a = a_lower[i];
+            for l in 0..W {
+                let li = a * inv_prev[l];
+                pivot[l] = pivot[l] - a * li;
+                y[l] = y[l] - li * y_prev[l];
+            }
+        }
+        let mut inv = zero;
+        let mut z = zero;
+        for l in 0..W {
+            inv[l] = R::one() / pivot[l];
+            z[l] = y[l] * inv[l];
+        }
+        rows.pivoted[at(i)].copy_from_slice(&z);
+        inv_pivot[at(i)].copy_from_slice(&inv);
+        (y_prev, inv_prev) = (y, inv);
+        combo = [combo[1], combo[2], zero];
+        (rhs_here, e_here) = (rhs_next, e_next);
+        if i + 2 < n {
+            e_next = load(diagonal, i + 2);
+            (rhs_next, combo[2]) = enter_damped(rows, &e_next, i + 2);
+        }
+    }
+    // Backward substitution xᵢ = zᵢ − lᵢ₊₁·xᵢ₊₁, then sweep_block's update.
+    let mut x_next = zero;
+    for i in (0..n).rev() {
+        let mut x = load(rows.pivoted, i);
+        if i + 1 < n {
+            let a = a_lower[i + 1];
+            let inv = load(inv_pivot, i);
+            for l in 0..W {
+                x[l] = x[l] - a * inv[l] * x_next[l];
+            }
+        }
+        x_next = x;
+        finish_dof::<R, F, W>(form, rows, l0, i, x);
+    }
+    rows.lane_dampers = Some((diagonal, inv_pivot));
 }

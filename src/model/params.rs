@@ -74,6 +74,12 @@ pub struct Params {
     pub wall_friction: f64,
     pub axial_friction: f64,
     pub friction_regularisation_m_s: f64,
+    /// Whether the regularised friction's slope in each chain's own speed is taken implicitly
+    /// (per-lane pivots in the torsional and axial sweeps), which resolves its 2·10⁻⁵ s time
+    /// scale at any step; `false` is the explicit friction of the builds before it
+    /// (docs/VALIDATION.md, "The friction, implicit").
+    #[serde(default = "implicit_by_default")]
+    pub implicit_friction: bool,
     // Stabilizers.
     /// Spacing from the drive end; `null` (None) means no stabilizers.
     pub stabilizer_spacing_m: Option<f64>,
@@ -90,6 +96,11 @@ pub struct Params {
     pub dt_s: f64,
     pub settle_s: f64,
     pub measure_points_m: Vec<f64>,
+}
+
+/// A file that does not name the switch gets today's scheme.
+fn implicit_by_default() -> bool {
+    true
 }
 
 /// Largest cell count: stabilizer node masks are 128 bits wide on both backends.
@@ -155,6 +166,7 @@ impl Params {
             wall_friction: 0.3,
             axial_friction: 0.3,
             friction_regularisation_m_s: 0.01,
+            implicit_friction: true,
             stabilizer_spacing_m: None,
             stabilizer_positions_m: None,
             stabilizer_oversize_m: 0.025,

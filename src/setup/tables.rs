@@ -56,6 +56,8 @@ pub struct Tables<R> {
     pub rod_radius: R,
     pub stabilizer_radius: R,
     pub friction_regularisation: R,
+    /// Whether the friction's own-speed slope is implicit (`Params::implicit_friction`).
+    pub implicit_friction: bool,
     pub pick_radius: Vec<R>,
     pub pick_cos0: Vec<R>,
     pub pick_sin0: Vec<R>,
@@ -113,6 +115,7 @@ impl<R: Real> Tables<R> {
             rod_radius: R::of(p.rod_radius_m()),
             stabilizer_radius: R::of(p.rod_radius_m() + 0.5 * p.stabilizer_oversize_m),
             friction_regularisation: R::of(p.friction_regularisation_m_s),
+            implicit_friction: p.implicit_friction,
             pick_radius: cast(&picks.radius_m),
             pick_cos0: picks.angle_rad.iter().map(|a| R::of(a.cos())).collect(),
             pick_sin0: picks.angle_rad.iter().map(|a| R::of(a.sin())).collect(),

@@ -44,8 +44,10 @@ pub struct SystemConfig {
     pub velocity: u32,
     /// The force rows are every `force_stride`-th DOF's (system.rs `ForceRows`).
     pub force_stride: u32,
-    pub pad1: u32,
-    pub pad2: u32,
+    /// The effective matrix's diagonal and first subdiagonal (`SystemTables::effective_*`), for
+    /// the chains' per-lane pivots.
+    pub effective_diagonal: u32,
+    pub effective_lower: u32,
 }
 
 /// The kernel's uniform: sizes, the dispatch's step range, offsets and the rod's scalars.
@@ -103,8 +105,10 @@ pub struct StepConfig {
     pub friction_regularisation: f32,
     pub inv_radius_sum: f32,
     pub radial_ratio: f32,
-    pub pad0: u32,
-    pub pad1: u32,
+    /// Whether the friction's own-speed slopes are implicit (per-lane pivots in the chains), and
+    /// the scheme's damper coefficient they are multiplied by.
+    pub implicit_friction: u32,
+    pub damper_coefficient: f32,
     pub pad2: u32,
 }
 
@@ -117,7 +121,10 @@ pub struct DispatchRange {
     pub step_count: u32,
     /// Samples of the time series recorded before this dispatch.
     pub series_base: u32,
-    pub pad0: u32,
+    /// 1.0, read from this storage buffer so that the compiler cannot know it: the Kahan sums'
+    /// `(t − sum) − y` is otherwise folded to zero by shader compilers that reassociate floats
+    /// (lavapipe's NIR does).
+    pub one: f32,
 }
 
 /// (field, byte offset) of a `#[repr(C)]` struct, for the layout test against naga.
@@ -161,7 +168,7 @@ pub fn device_structs() -> Vec<StructLayout> {
             "SystemConfig",
             std::mem::size_of::<SystemConfig>(),
             field_offsets!(SystemConfig; n, bandwidth, mass, stiffness, factor_l, factor_inv_d,
-                history, force, velocity, force_stride, pad1, pad2),
+                history, force, velocity, force_stride, effective_diagonal, effective_lower),
         ),
         (
             "StepConfig",
@@ -173,12 +180,12 @@ pub fn device_structs() -> Vec<StructLayout> {
                 bit_speed_pred, normal, bouncing, acc, static_shape, axial_spring, geometric_unit,
                 geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, pad0, pad1, pad2),
+                inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, pad2),
         ),
         (
             "DispatchRange",
             std::mem::size_of::<DispatchRange>(),
-            field_offsets!(DispatchRange; step_begin, step_count, series_base, pad0),
+            field_offsets!(DispatchRange; step_begin, step_count, series_base, one),
         ),
     ]
 }
@@ -235,15 +242,25 @@ fn push_system(
     layout: SystemRows,
 ) -> SystemConfig {
     let n = sys.mass.len();
-    let (mass, stiffness, factor_l, factor_inv_d) = match shared {
-        Some(s) => (s.mass, s.stiffness, s.factor_l, s.factor_inv_d),
-        None => (
-            push(tables, &sys.mass),
-            push(tables, &sys.stiffness.lower),
-            push(tables, &sys.factor.l),
-            push(tables, &sys.factor.inv_d),
-        ),
-    };
+    let (mass, stiffness, factor_l, factor_inv_d, effective_diagonal, effective_lower) =
+        match shared {
+            Some(s) => (
+                s.mass,
+                s.stiffness,
+                s.factor_l,
+                s.factor_inv_d,
+                s.effective_diagonal,
+                s.effective_lower,
+            ),
+            None => (
+                push(tables, &sys.mass),
+                push(tables, &sys.stiffness.lower),
+                push(tables, &sys.factor.l),
+                push(tables, &sys.factor.inv_d),
+                push(tables, &sys.effective_diagonal),
+                push(tables, &sys.effective_lower),
+            ),
+        };
     SystemConfig {
         n: n as u32,
         bandwidth: sys.factor.bandwidth as u32,
@@ -251,6 +268,8 @@ fn push_system(
         stiffness,
         factor_l,
         factor_inv_d,
+        effective_diagonal,
+        effective_lower,
         history: rows.take(3 * n),
         force: rows.take(n / layout.force_stride),
         force_stride: layout.force_stride as u32,
@@ -259,7 +278,6 @@ fn push_system(
         } else {
             NO_ROW
         },
-        ..Default::default()
     }
 }
 
@@ -325,6 +343,8 @@ impl DeviceLayout {
             friction_regularisation: t.friction_regularisation,
             inv_radius_sum: t.inv_radius_sum,
             radial_ratio: t.radial_ratio,
+            implicit_friction: t.implicit_friction as u32,
+            damper_coefficient: t.torsion.damper_coefficient as f32,
             ..Default::default()
         };
         DeviceLayout {
@@ -359,7 +379,19 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
         + run(picks)
         + run(nodes)
         + run(picks)
-        + c.systems.iter().map(system).sum::<u64>()
+        + c.systems
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                // The chains' per-lane pivots: no substitution loops, only the K·x band's.
+                if c.implicit_friction != 0 && k < 2 {
+                    let (n, bw) = (s.n as u64, s.bandwidth as u64);
+                    run(bw.min(n - 1) + 1) + run(n) + n * run(bw) + run(n)
+                } else {
+                    system(s)
+                }
+            })
+            .sum::<u64>()
         + run(points)
         + run(cells)
         + if c.geometric != 0 {

@@ -46,6 +46,8 @@ pub fn constants() -> String {
         ("SLOT_CONTACT_STEPS", slot::CONTACT_STEPS as u32),
         ("SLOT_IN_CONTACT", slot::IN_CONTACT as u32),
         ("SLOT_NORMAL_PEAK", slot::NORMAL_PEAK as u32),
+        ("SLOT_RADIUS_MEAN_LOST", slot::RADIUS_MEAN_LOST as u32),
+        ("SLOT_RADIUS_M2_LOST", slot::RADIUS_M2_LOST as u32),
         ("SLOT_PER_POINT", slot::PER_POINT as u32),
         ("SLOT_RADIUS_ANY_MAX", slot::RADIUS_ANY_MAX as u32),
         ("SLOT_PENETRATION_MAX", slot::PENETRATION_MAX as u32),
@@ -60,6 +62,29 @@ pub fn constants() -> String {
         ("SLOT_BIT_TILT_X_MEAN", slot::BIT_TILT_X_MEAN as u32),
         ("SLOT_BIT_TILT_Z_MEAN", slot::BIT_TILT_Z_MEAN as u32),
         ("SLOT_DIVERGED_STEP", slot::DIVERGED_STEP as u32),
+        ("SLOT_SPEED_MEAN_LOST", slot::SPEED_MEAN_LOST as u32),
+        ("SLOT_SPEED_M2_LOST", slot::SPEED_M2_LOST as u32),
+        ("SLOT_FRICTION_MEAN_LOST", slot::FRICTION_MEAN_LOST as u32),
+        (
+            "SLOT_NORMAL_SUM_MEAN_LOST",
+            slot::NORMAL_SUM_MEAN_LOST as u32,
+        ),
+        (
+            "SLOT_BIT_OFFSET_X_MEAN_LOST",
+            slot::BIT_OFFSET_X_MEAN_LOST as u32,
+        ),
+        (
+            "SLOT_BIT_OFFSET_Z_MEAN_LOST",
+            slot::BIT_OFFSET_Z_MEAN_LOST as u32,
+        ),
+        (
+            "SLOT_BIT_TILT_X_MEAN_LOST",
+            slot::BIT_TILT_X_MEAN_LOST as u32,
+        ),
+        (
+            "SLOT_BIT_TILT_Z_MEAN_LOST",
+            slot::BIT_TILT_Z_MEAN_LOST as u32,
+        ),
     ];
     let mut out: String = consts
         .iter()

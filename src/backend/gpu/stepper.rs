@@ -379,7 +379,7 @@ impl GpuStepper {
                 step_begin: done,
                 step_count: count,
                 series_base: done.checked_div(every).unwrap_or(0),
-                pad0: 0,
+                one: 1.0,
             };
             ctx.queue
                 .write_buffer(&bufs.range, 0, bytemuck::bytes_of(&range));

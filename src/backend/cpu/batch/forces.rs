@@ -69,12 +69,17 @@ impl<R: Real> Batch<'_, R> {
         let tiny = R::min_positive_value();
         let c = &self.contact;
         let (integ, dt) = (t.integrator, t.dt);
+        // The scheme's damper coefficient (the same for both chains) where the slope is implicit.
+        let implicit = t
+            .implicit_friction
+            .then(|| R::of(t.torsion.damper_coefficient));
         // -f32::MAX as in the WGSL, not -∞: the same start on both sides.
         self.worst_penetration.fill(-R::max_value());
         for i in 0..t.cells {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
             let wrow = w * lanes..(w + 1) * lanes;
+            let [damping_t, damping_a] = &mut self.friction_damping;
             let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
             let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
             let inputs = ContactInputs {
@@ -97,6 +102,7 @@ impl<R: Real> Batch<'_, R> {
                 dt,
                 vreg2,
                 tiny,
+                implicit,
             };
             contact_row(
                 &inputs,
@@ -105,7 +111,8 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.f_torsion[row.clone()],
                 &mut self.f_axial[row.clone()],
                 &mut self.normal[row.clone()],
-                &mut self.axial_friction[row],
+                &mut self.axial_friction[row.clone()],
+                [&mut damping_t[row.clone()], &mut damping_a[row]],
                 &mut self.worst_penetration,
             );
         }
@@ -272,6 +279,8 @@ struct ContactInputs<'a, R> {
     dt: R,
     vreg2: R,
     tiny: R,
+    /// The scheme's damper coefficient where the friction's slope is implicit.
+    implicit: Option<R>,
 }
 
 /// The gap element on one node's row, every lane.
@@ -284,6 +293,7 @@ fn contact_row<R: Real>(
     f_a: &mut [R],
     normal: &mut [R],
     friction_out: &mut [R],
+    friction_damping: [&mut [R]; 2],
     worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
@@ -296,6 +306,7 @@ fn contact_row<R: Real>(
             f_a,
             normal,
             friction: friction_out,
+            friction_damping,
             worst_penetration,
         },
     };
@@ -381,6 +392,8 @@ struct ContactOutputs<'a, R> {
     f_a: &'a mut [R],
     normal: &'a mut [R],
     friction: &'a mut [R],
+    /// The friction's implicit slopes e (torsion, axial; `LaneDampers`), written where implicit.
+    friction_damping: [&'a mut [R]; 2],
     worst_penetration: &'a mut [R],
 }
 
@@ -404,6 +417,8 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let (mut f_t, mut f_a, mut worst) = (get(out.f_t), get(out.f_a), get(out.worst_penetration));
     let zero = [R::zero(); W];
     let (mut f_x, mut f_z, mut normal, mut friction_out) = (zero, zero, zero, zero);
+    let (mut damping_t, mut damping_a) = (zero, zero);
+    let damper_coefficient = c.implicit.unwrap_or(R::zero());
     for l in 0..W {
         let (dx, vx) = predict_values(xs[0][l], xs[1][l], xs[2][l], integ, dt);
         let (dz, vz) = predict_values(zs[0][l], zs[1][l], zs[2][l], integ, dt);
@@ -426,6 +441,12 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         let inv_slip = R::one() / (slip * slip + va * va + c.vreg2).sqrt();
         let ft = -mu * fn_ * slip * inv_slip;
         let fa = -mu_axial * fn_ * va * inv_slip;
+        // Each chain's slope in its own speed, −∂F/∂v = μ·N·(v_other² + v_reg²)/S³, times the
+        // scheme's damper coefficient (the torsion's in torque per angular speed: r² more).
+        let inv_slip3 = inv_slip * inv_slip * inv_slip;
+        let slope_scale = damper_coefficient * fn_ * inv_slip3;
+        damping_t[l] = slope_scale * mu * radius * radius * (va * va + c.vreg2);
+        damping_a[l] = slope_scale * mu_axial * (slip * slip + c.vreg2);
         // The static reaction balanced gravity; only the change acts on the offset.
         // The lateral rows' first writer (from zero, as the WGSL's).
         f_x[l] = R::zero() - reaction_x[l] - fn_ * nx + ft * nz;
@@ -445,5 +466,9 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     out.f_a[rows.clone()].copy_from_slice(&f_a);
     out.normal[rows.clone()].copy_from_slice(&normal);
     out.friction[rows.clone()].copy_from_slice(&friction_out);
+    if c.implicit.is_some() {
+        out.friction_damping[0][rows.clone()].copy_from_slice(&damping_t);
+        out.friction_damping[1][rows.clone()].copy_from_slice(&damping_a);
+    }
     out.worst_penetration[rows].copy_from_slice(&worst);
 }

@@ -15,7 +15,7 @@ mod observation;
 
 pub use contact::{contact_surface, Surface};
 
-use crate::integrate::system::{integrate_system, ForceRows, History, Scheme};
+use crate::integrate::system::{integrate_system, ForceRows, History, LaneDampers, Scheme};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, slot};
@@ -67,6 +67,11 @@ pub struct Batch<'t, R> {
     bouncing: Vec<bool>,
     /// Axial friction force per rod node from this step's contact pass.
     axial_friction: Vec<R>,
+    /// The friction's implicit slopes per rod node (torsion, axial: `LaneDampers::diagonal`);
+    /// the bit's row stays zero (no wall there). Unused where the friction is explicit.
+    friction_damping: [Vec<R>; 2],
+    /// The per-lane sweeps' inverse pivots.
+    inv_pivot: Vec<R>,
     /// Per lane, for observation: the largest radius and penetration anywhere, and the rod's
     /// friction and normal-force sums.
     rod_sums: [Vec<R>; 4],
@@ -160,6 +165,8 @@ impl<'t, R: Real> Batch<'t, R> {
             worst_penetration: vec![R::zero(); lanes],
             bouncing: vec![false; lanes],
             axial_friction: zeros(n),
+            friction_damping: [zeros(n), zeros(n)],
+            inv_pivot: zeros(n),
             rod_sums: std::array::from_fn(|_| vec![R::zero(); lanes]),
             bit_damping,
             axial_last_inv,
@@ -188,6 +195,8 @@ impl<'t, R: Real> Batch<'t, R> {
             damping: t.damping,
         };
         let face = Some((&self.bit_damping[..], &self.axial_last_inv[..]));
+        let [damping_t, damping_a] = &self.friction_damping;
+        let implicit = t.implicit_friction;
         integrate_system(
             &mut self.torsion,
             &t.torsion,
@@ -198,6 +207,10 @@ impl<'t, R: Real> Batch<'t, R> {
             &mut self.pivoted,
             Some(&mut self.v_torsion_new),
             None,
+            implicit.then_some(LaneDampers {
+                diagonal: damping_t,
+                inv_pivot: &mut self.inv_pivot,
+            }),
             scheme,
             lanes,
         );
@@ -211,6 +224,10 @@ impl<'t, R: Real> Batch<'t, R> {
             &mut self.pivoted,
             Some(&mut self.v_axial_new),
             face,
+            implicit.then_some(LaneDampers {
+                diagonal: damping_a,
+                inv_pivot: &mut self.inv_pivot,
+            }),
             scheme,
             lanes,
         );
@@ -227,6 +244,7 @@ impl<'t, R: Real> Batch<'t, R> {
                     every: 1,
                 },
                 &mut self.pivoted,
+                None,
                 None,
                 None,
                 scheme,

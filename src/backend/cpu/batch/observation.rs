@@ -6,7 +6,7 @@
 
 use super::{r, Batch};
 use crate::integrate::system::{tiers, BLOCK};
-use crate::observe::{self, slot, Observables, Sample};
+use crate::observe::{self, compensated_add, slot, Observables, Sample};
 use crate::real::Real;
 use crate::setup::tables::{DriveState, MeasurePoint, Tables};
 
@@ -116,14 +116,14 @@ impl<R: Real> Batch<'_, R> {
             let mut rows = global_acc.chunks_exact_mut(lanes);
             std::array::from_fn(|_| rows.next().expect("a global slot's row"))
         };
-        let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, bit_x, bit_z, tilt_x, tilt_z, diverged] =
+        let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, bit_x, bit_z, tilt_x, tilt_z, diverged, speed_mean_lost, speed_m2_lost, friction_mean_lost, normal_mean_lost, bit_x_lost, bit_z_lost, tilt_x_lost, tilt_z_lost] =
             global;
         let dead = |l: usize| diverged[l] > R::zero();
         let one = R::one();
         for (p, m) in t.measure.iter().enumerate() {
             let rows =
                 &mut point_acc[p * slot::PER_POINT * lanes..(p + 1) * slot::PER_POINT * lanes];
-            let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak]: [&mut [R]; slot::PER_POINT] = {
+            let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak, r_mean_lost, r_m2_lost]: [&mut [R]; slot::PER_POINT] = {
                 let mut it = rows.chunks_exact_mut(lanes);
                 std::array::from_fn(|_| it.next().expect("a point slot's row"))
             };
@@ -137,9 +137,13 @@ impl<R: Real> Batch<'_, R> {
                 r_max[l] = pick(r_max[l].max(radius), r_max[l]);
                 let mean = r_mean[l];
                 let delta = radius - mean;
-                let mean_new = mean + delta / count;
+                let (mean_new, mean_lost) = compensated_add(mean, r_mean_lost[l], delta / count);
+                let (m2_new, m2_lost) =
+                    compensated_add(r_m2[l], r_m2_lost[l], delta * (radius - mean_new));
                 r_mean[l] = pick(mean_new, mean);
-                r_m2[l] = pick(r_m2[l] + delta * (radius - mean_new), r_m2[l]);
+                r_mean_lost[l] = pick(mean_lost, r_mean_lost[l]);
+                r_m2[l] = pick(m2_new, r_m2[l]);
+                r_m2_lost[l] = pick(m2_lost, r_m2_lost[l]);
                 a_peak[l] = pick(a_peak[l].max(v.abs()), a_peak[l]);
                 // Zero crossings of the vibration velocity (its mean is zero: see
                 // PointObservables::axial_frequency_hz).
@@ -180,21 +184,32 @@ impl<R: Real> Batch<'_, R> {
             let ratio = derived.bit_speed_ratio(l, d);
             let mean = speed_mean[l];
             let delta = ratio - mean;
-            let mean_new = mean + delta / count;
+            let mean_new;
+            (mean_new, speed_mean_lost[l]) =
+                compensated_add(mean, speed_mean_lost[l], delta / count);
             speed_mean[l] = mean_new;
-            speed_m2[l] = speed_m2[l] + delta * (ratio - mean_new);
+            (speed_m2[l], speed_m2_lost[l]) =
+                compensated_add(speed_m2[l], speed_m2_lost[l], delta * (ratio - mean_new));
             speed_min[l] = speed_min[l].min(ratio);
             if self.bouncing[l] {
                 bounce[l] = bounce[l] + one;
             }
-            friction_mean[l] = friction_mean[l] + (friction[l] - friction_mean[l]) / count;
-            normal_mean[l] = normal_mean[l] + (normal[l] - normal_mean[l]) / count;
+            // A running mean, compensated: mean += (x − mean)/count.
+            let running = |mean: &mut R, lost: &mut R, x: R| {
+                (*mean, *lost) = compensated_add(*mean, *lost, (x - *mean) / count);
+            };
+            running(
+                &mut friction_mean[l],
+                &mut friction_mean_lost[l],
+                friction[l],
+            );
+            running(&mut normal_mean[l], &mut normal_mean_lost[l], normal[l]);
             let bit_w = 2 * (t.nodes - 1) * lanes + l;
             let (x, z) = (derived.x, derived.z);
-            bit_x[l] = bit_x[l] + (x[bit_w] - bit_x[l]) / count;
-            bit_z[l] = bit_z[l] + (z[bit_w] - bit_z[l]) / count;
-            tilt_x[l] = tilt_x[l] + (x[bit_w + lanes] - tilt_x[l]) / count;
-            tilt_z[l] = tilt_z[l] + (z[bit_w + lanes] - tilt_z[l]) / count;
+            running(&mut bit_x[l], &mut bit_x_lost[l], x[bit_w]);
+            running(&mut bit_z[l], &mut bit_z_lost[l], z[bit_w]);
+            running(&mut tilt_x[l], &mut tilt_x_lost[l], x[bit_w + lanes]);
+            running(&mut tilt_z[l], &mut tilt_z_lost[l], z[bit_w + lanes]);
         }
         self.acc = acc;
     }
