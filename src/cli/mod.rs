@@ -5,6 +5,7 @@ use auger::backend::{BackendChoice, Engine};
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod convergence;
 mod drill;
 mod info;
 mod optimize;
@@ -115,6 +116,10 @@ pub enum Command {
     /// Drill holes with the drill-ahead field model for a list of stabilizer spacings and none,
     /// and say what depth each stabilizer buys (from a calibration JSON).
     DrillAhead(drill::DrillArgs),
+    /// The time-step convergence study of a sweep file's rods: every observable's ensemble mean
+    /// and 95th percentile at Δt, Δt/2, Δt/4, the observed order, the Richardson error at Δt,
+    /// and which rods are chaotic (twins), as convergence.json and convergence.md.
+    Convergence(convergence::ConvergenceArgs),
     /// Print the linear model's first natural frequencies (torsional, axial, lateral).
     Modes(simulate::ModesArgs),
     /// The BHA analysis: the rod at rest in a straight hole, its bit's side force and tilt, and
@@ -144,6 +149,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Calibrate(a) => reproduce::calibrate(a),
         Command::DrillAhead(a) => drill::run(a),
+        Command::Convergence(a) => convergence::run(a),
         Command::Modes(a) => simulate::modes(a),
         Command::Statics(a) => statics::run(a),
     }

@@ -122,12 +122,17 @@ pub fn friction_step(p: &Params) -> Option<StepLimit> {
         .min_by(|a, b| a.dt_max_s.total_cmp(&b.dt_max_s))
 }
 
-/// A flag when `p`'s step does not resolve the regularised friction (see `friction_step`).
+/// A flag when `p`'s step does not resolve the regularised friction (see `friction_step`). With
+/// `implicit_friction` (the default) the friction's stiff slope is in each chain's pivot and
+/// its time scale sets no step (docs/VALIDATION.md, "The friction, implicit"): no flag.
 pub fn friction_warning(p: &Params) -> Option<String> {
+    if p.implicit_friction {
+        return None;
+    }
     let f = friction_step(p)?;
     (p.dt_s > f.dt_max_s * (1.0 + 1e-9)).then(|| {
         format!(
-            "dt_s = {} does not resolve the regularised wall friction (needs {:.2e} s: {}); stick–slip observables (peak axial velocity, bit speed, penetration) may change by 10 % or more with dt_s; friction_regularisation_m_s = 0.1 resolves it at the default step",
+            "dt_s = {} does not resolve the explicit regularised wall friction (needs {:.2e} s: {}); stick–slip observables (peak axial velocity, bit speed, penetration) may change by 10 % or more with dt_s; implicit_friction = true (the default) resolves it at any step",
             p.dt_s, f.dt_max_s, f.reason
         )
     })
@@ -377,8 +382,10 @@ mod tests {
     }
 
     #[test]
-    fn the_papers_friction_is_flagged_and_a_wider_regularisation_is_not() {
+    fn the_papers_explicit_friction_is_flagged_and_a_wider_regularisation_or_implicit_is_not() {
         let mut p = Params::paper();
+        assert!(friction_warning(&p).is_none(), "implicit by default");
+        p.implicit_friction = false;
         assert!(friction_warning(&p).is_some());
         p.friction_regularisation_m_s = 0.1;
         assert!(friction_warning(&p).is_none(), "{:?}", friction_step(&p));

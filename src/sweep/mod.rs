@@ -1,6 +1,7 @@
 //! Monte Carlo and sensitivity sweeps: the sweep file, the validated plan and its sampling,
 //! the outputs studies analyse, and running it.
 
+pub mod convergence;
 pub mod estimate;
 pub mod optimize;
 pub mod outputs;

@@ -12,6 +12,8 @@ pub enum Reader {
     Sweep,
     /// `auger optimize-spacing`.
     OptimizeSpacing,
+    /// `auger convergence` (rods per grid point, rerun at finer steps).
+    Convergence,
 }
 
 /// Refuses a section of `file` that `reader` does not run, and a section it needs but lacks.
@@ -27,6 +29,14 @@ pub fn check(file: &SweepFile, reader: Reader) -> Result<()> {
         Reader::Sweep => {
             if file.optimize.is_some() {
                 return foreign("optimize", "auger optimize-spacing", "auger sweep");
+            }
+        }
+        Reader::Convergence => {
+            if file.optimize.is_some() {
+                return foreign("optimize", "auger optimize-spacing", "auger convergence");
+            }
+            if file.sensitivity.is_some() {
+                return foreign("sensitivity", "auger sweep", "auger convergence");
             }
         }
         Reader::OptimizeSpacing => {
