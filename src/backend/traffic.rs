@@ -128,6 +128,7 @@ impl StepTraffic {
             passes.len() - 1
         };
         let no_tables = (Words::default(), Reuse::Lane);
+        let mut node_pass = 0;
 
         // Is the lane still healthy (the GPU's step_to reads its diverged slot first; the CPU
         // asks once per batch, which is nothing per instance).
@@ -163,13 +164,18 @@ impl StepTraffic {
                 Words::new(n * 6.0, n * 4.0 + 2.0),
                 (Words::new(4.0 * n, 0.0), Reuse::Row),
             );
+            // With the implicit friction it also stores each chain's slope row.
+            let slopes = if t.implicit_friction { 2.0 } else { 0.0 };
             pass(
                 "contact_forces",
-                Words::new(cells * (10.0 + 4.0 + 6.0 + 1.0 + 1.0), cells * 7.0 + 1.0),
+                Words::new(
+                    cells * (10.0 + 4.0 + 6.0 + 1.0 + 1.0),
+                    cells * (7.0 + slopes) + 1.0,
+                ),
                 no_tables,
             );
         } else {
-            pass(
+            node_pass = pass(
                 "node_forces",
                 Words::new(n * 4.0 + cells * 10.0, cells * 5.0 + 5.0),
                 (Words::new(4.0 * n, 0.0), Reuse::Lane),
@@ -198,25 +204,46 @@ impl StepTraffic {
             Words::new(2.0 + 3.0 + 2.0 * picks + 4.0, flag + 4.0),
             (Words::new(2.0 + 3.0 * picks, 0.0), Reuse::Lane),
         );
+        // The GPU's node_forces keeps the implicit friction's slopes in private memory: a
+        // store per node and chain.
+        let mut slopes_private = Words::default();
+        if t.implicit_friction && !cpu {
+            slopes_private = Words::new(0.0, 2.0 * n);
+        }
         for (name, sys, velocity, damper, force_every) in [
             ("integrate_torsion", &t.torsion, true, false, 1.0),
             ("integrate_axial", &t.axial, true, true, 1.0),
             ("integrate_lateral_x", &t.lateral, false, false, 1.0),
             ("integrate_lateral_z", &t.lateral, false, false, 1.0),
         ] {
+            // A chain under the implicit friction factors its own pivots: per DOF its slope read
+            // twice (the right-hand side's e·Δₚ and the pivot), its inverse pivot stored and read
+            // back by the backward sweep; the last pivot comes from the damper, not a row.
+            let lane_pivots = t.implicit_friction && velocity;
             let dofs = sys.mass.len() as f64;
             // Forward: the history and the force entering the window, the pivoted row stored
             // (on the GPU into private memory, read back from there by the backward sweep).
-            let pivoted = Words::new(dofs, dofs);
+            let mut pivoted = Words::new(dofs, dofs);
             let mut state = Words::new(dofs * 3.0 + dofs / force_every, 0.0);
+            if lane_pivots {
+                // The slope row read once per DOF on the CPU (both uses in one block's
+                // registers); the inverse pivots beside the pivoted row.
+                pivoted.add(Words::new(dofs, dofs));
+                if cpu {
+                    state.add(Words::new(dofs, 0.0));
+                } else {
+                    pivoted.add(Words::new(2.0 * dofs, 0.0));
+                }
+            }
             if cpu {
                 state.add(pivoted);
             }
             if damper {
                 // The last DOF's increments (Newmark's damper needs only v), the lane's damper
-                // and its last pivot.
+                // and its last pivot (which the per-lane pivots compute instead).
                 let history = if rotates { 2.0 } else { 1.0 };
-                state.add(Words::new(history + 2.0, 0.0));
+                let last = if lane_pivots { 0.0 } else { 1.0 };
+                state.add(Words::new(history + 1.0 + last, 0.0));
             }
             // Backward: u[n]; the increments where a velocity is asked for or the slots do not
             // rotate; u, the new increment (and Newmark's second slot) and the velocity stored.
@@ -237,6 +264,9 @@ impl StepTraffic {
             if !cpu {
                 private.push((k, pivoted));
             }
+        }
+        if !cpu {
+            private.push((node_pass, slopes_private));
         }
         // The four probes at the bit; the CPU also reads the lane's diverged slot, yield and
         // worst penetration (the GPU has the last two in registers, the first read at the gate).
@@ -260,14 +290,16 @@ impl StepTraffic {
         if cpu {
             observe.add(Words::new(cells * 2.0 + 1.0 + 4.0 + 1.0, 4.0));
         }
-        let accumulators = if cpu { slot::PER_POINT as f64 } else { 8.0 };
+        // (The GPU's eight, and the radius's two Kahan compensations.)
+        let accumulators = if cpu { slot::PER_POINT as f64 } else { 10.0 };
         observe.add(Words::new(
             points * (4.0 + 2.0 + if cpu { 2.0 } else { 0.0 } + 1.0 + accumulators),
             points * accumulators,
         ));
+        // The rod-wide running sums' eight compensations, read and written.
         observe.add(Words::new(
-            1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0 + 8.0,
-            5.0 + 4.0,
+            1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0 + 8.0 + 8.0,
+            5.0 + 4.0 + 8.0,
         ));
         // Tables: per point its (node, weight, nearest) and two axial Green's values, the bit's
         // torsion Green's value.

@@ -24,8 +24,9 @@ pub struct BenchRow {
     pub instances: u32,
     pub cells: u32,
     pub steps: u32,
-    /// Whether the step carried the axial load's geometric stiffness.
+    /// Whether the step carried the axial load's geometric stiffness, and the implicit friction.
     pub geometric_stiffness: bool,
+    pub implicit_friction: bool,
     /// Upload, every step and the read-back (and, on the CPU, the batches' set-up).
     pub wall_s: f64,
     pub instance_steps_per_s: f64,
@@ -78,19 +79,22 @@ pub fn bench_instances(p: &Params, instances: u32) -> Vec<InstanceParams> {
 }
 
 /// Runs `engine` once on `instances` instances of a `cells`-cell rod for `steps` steps, with
-/// the axial load's geometric stiffness where `geometric`.
+/// the axial load's geometric stiffness where `geometric` and the implicit friction where
+/// `implicit` (the default model).
 pub fn measure(
     engine: &Engine,
     instances: u32,
     cells: u32,
     steps: u32,
     geometric: bool,
+    implicit: bool,
 ) -> Result<BenchRow> {
     if instances == 0 {
         return Err(Error::invalid("instances", 0, "must be at least 1"));
     }
     let mut p = bench_params(cells, steps)?;
     p.geometric_stiffness = geometric;
+    p.implicit_friction = implicit;
     let tables = Tables::<f32>::new(&p);
     let params = bench_instances(&p, instances);
     let start = Instant::now();
@@ -109,6 +113,7 @@ pub fn measure(
         cells,
         steps,
         geometric_stiffness: geometric,
+        implicit_friction: implicit,
         wall_s: wall,
         instance_steps_per_s: rate,
         flops_per_instance_step: flops,

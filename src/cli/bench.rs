@@ -25,6 +25,9 @@ pub struct BenchArgs {
     /// Step with the axial load's geometric stiffness (off in the paper preset).
     #[arg(long)]
     pub geometric_stiffness: bool,
+    /// Step with the explicit friction of the builds before (implicit_friction = false).
+    #[arg(long)]
+    pub explicit_friction: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -76,7 +79,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     for &cells in &a.cells {
         for &n in &a.instances {
             for e in &engines {
-                let row = bench::measure(e, n, cells, a.steps, a.geometric_stiffness)?;
+                let row = bench::measure(
+                    e,
+                    n,
+                    cells,
+                    a.steps,
+                    a.geometric_stiffness,
+                    !a.explicit_friction,
+                )?;
                 if !a.json {
                     eprintln!(
                         "{} {} instances × {} cells: {:.3e} instance-steps/s",

@@ -366,7 +366,8 @@ fn push_front<R: Copy, const W: usize, const BW: usize>(
     }
 }
 
-/// DOF j's right-hand side (without K·x) and K-operand, lanes l0..l0 + W.
+/// DOF j's right-hand side (without K·x), K-operand and predicted increment Δₚ (for a lane's
+/// damper; unused, it compiles away), lanes l0..l0 + W.
 #[inline(always)]
 fn enter<R: Real, F: Form<R>, const W: usize>(
     form: &F,
@@ -374,7 +375,7 @@ fn enter<R: Real, F: Form<R>, const W: usize>(
     rows: &Rows<R>,
     l0: usize,
     j: usize,
-) -> ([R; W], [R; W]) {
+) -> ([R; W], [R; W], [R; W]) {
     let at = j * rows.lanes + l0..j * rows.lanes + l0 + W;
     let (u, h1, h2) = (
         &rows.hist.h[0][at.clone()],
@@ -388,11 +389,13 @@ fn enter<R: Real, F: Form<R>, const W: usize>(
         f.copy_from_slice(&rows.force.rows[row..row + W]);
     }
     let m = sys.mass[j];
-    let (mut rhs, mut combo) = ([R::zero(); W], [R::zero(); W]);
+    let (mut rhs, mut combo, mut dp) = ([R::zero(); W], [R::zero(); W], [R::zero(); W]);
     for l in 0..W {
-        (rhs[l], combo[l]) = form.entry(m, f[l], [u[l], h1[l], h2[l]]);
+        let h = [u[l], h1[l], h2[l]];
+        (rhs[l], combo[l]) = form.entry(m, f[l], h);
+        dp[l] = form.predicted_increment(h);
     }
-    (rhs, combo)
+    (rhs, combo, dp)
 }
 
 /// Both sweeps for lanes l0..l0 + W.
@@ -417,7 +420,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
     let mut combo = [zero; WINDOW];
     let mut fwd = [zero; MAX_BANDWIDTH];
     for j in 0..=BW.min(n - 1) {
-        (rhs[j], combo[BW + j]) = enter::<R, F, W>(form, sys, rows, l0, j);
+        (rhs[j], combo[BW + j], _) = enter::<R, F, W>(form, sys, rows, l0, j);
     }
     for i in 0..n {
         let mut y = rhs[0];
@@ -480,7 +483,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
         }
         let j = i + BW + 1;
         if j < n {
-            (rhs[BW], combo[2 * BW]) = enter::<R, F, W>(form, sys, rows, l0, j);
+            (rhs[BW], combo[2 * BW], _) = enter::<R, F, W>(form, sys, rows, l0, j);
         }
     }
     // Backward substitution Lᵀ·x = z, k = 1..=min(BW, n − 1 − i), then the update.
@@ -572,11 +575,9 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
         .expect("lane_pivot_block runs with LaneDampers");
     // DOF j's right-hand side with its damper's e·Δₚ, and its K-operand.
     let enter_damped = |rows: &Rows<R>, e: &[R; W], j: usize| {
-        let (mut rhs, combo) = enter::<R, F, W>(form, sys, rows, l0, j);
-        let h = history(rows.hist, j);
+        let (mut rhs, combo, dp) = enter::<R, F, W>(form, sys, rows, l0, j);
         for l in 0..W {
-            let dp = form.predicted_increment([h[0][l], h[1][l], h[2][l]]);
-            rhs[l] = rhs[l] + e[l] * dp;
+            rhs[l] = rhs[l] + e[l] * dp[l];
         }
         (rhs, combo)
     };

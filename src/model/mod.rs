@@ -10,3 +10,4 @@ pub mod params;
 pub mod rod;
 pub mod stabilizer;
 pub mod statics;
+pub mod step_error;

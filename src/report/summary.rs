@@ -13,6 +13,7 @@ use crate::simulate::Simulation;
 /// The summary with the names other tools read (see the README).
 pub fn summary_json(sim: &Simulation) -> Value {
     let mut v = summary_fields(sim);
+    v["step_error"] = crate::model::step_error::step_error(&sim.params);
     let limit = crate::model::limits::step_limit(&sim.params);
     if sim.params.dt_s > limit.dt_max_s * (1.0 + 1e-9) {
         // Only with --allow-coarse-dt: the run says it is not converged in the step.
