@@ -6,8 +6,12 @@
 //!     cargo run --release --example dt_study -- 0.01 5e-5,2.5e-5
 //!     cargo run --release --example dt_study -- 0.1 2e-4,1e-4
 //!
-//! (arguments: friction_regularisation_m_s, then the steps, coarsest first).
+//!     cargo run --release --example dt_study -- 0.01 5e-5,2.5e-5 f64
+//!
+//! (arguments: friction_regularisation_m_s, then the steps, coarsest first, then optionally
+//! `f64` to step in double precision, which separates the step's error from f32's).
 
+use auger::backend::cpu::Batch;
 use auger::backend::Engine;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
@@ -41,6 +45,7 @@ fn main() {
         std::process::exit(2);
     };
     let v_reg: f64 = v_reg.parse().expect("V_REG is a number");
+    let double = args.get(3).is_some_and(|a| a == "f64");
     let steps: Vec<f64> = steps
         .split(',')
         .map(|s| s.parse().expect("DT is a number"))
@@ -53,9 +58,16 @@ fn main() {
                     let mut p = Params::paper();
                     (p.hardness_f, p.stabilizer_spacing_m) = (f, spacing);
                     (p.friction_regularisation_m_s, p.dt_s) = (v_reg, dt);
+                    let instance = InstanceParams::new(&p, 1, 0);
+                    if double {
+                        let tables = auger::setup::Tables::<f64>::new(&p);
+                        let mut batch = Batch::new(&tables, vec![instance]);
+                        batch.run_with(p.steps(), |_| {});
+                        return named(&batch.observables()[0]);
+                    }
                     let tables = auger::setup::Tables::<f32>::new(&p);
                     let o = Engine::cpu(1)
-                        .run(&tables, &[InstanceParams::new(&p, 1, 0)], &|_| {})
+                        .run(&tables, &[instance], &|_| {})
                         .expect("runs");
                     named(&o[0])
                 })

@@ -107,6 +107,10 @@ pub struct SweepResults {
     pub random: Vec<String>,
     pub groups: Vec<GroupResult>,
     pub spacing_study: Vec<SpacingStudy>,
+    /// The step error the convergence study measured for runs like this one, or why it does
+    /// not speak for it (`model::step_error`).
+    #[serde(default)]
+    pub step_error: serde_json::Value,
 }
 
 /// The statistics of a complete set of records in memory (`analyse_table` over them).
@@ -235,6 +239,7 @@ pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<Sweep
         random: plan.random.iter().map(|(n, _)| n.clone()).collect(),
         groups,
         spacing_study: spacing_studies(plan, cells),
+        step_error: crate::model::step_error::step_error(&plan.base),
     })
 }
 

@@ -34,6 +34,10 @@ impl StepCost {
         // (2 div, 3 ė, 3 force), slip (5), its inverse norm (7), two frictions (6), four force
         // updates (11), the rod's friction and normal sums (2).
         let contact = cells * (2 * predict + 1 + 1 + 4 + 1 + 2 + 3 + 3 + 5 + 7 + 6 + 11 + 2);
+        // The implicit friction's two slopes: the inverse norm cubed (2), its scale (2), the
+        // torsion's (6) and the axial's (4).
+        let implicit = t.implicit_friction;
+        let contact = contact + if implicit { cells * 14 } else { 0 };
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.
         let bit = 20 + 2 * predict + picks * 20;
@@ -49,13 +53,18 @@ impl StepCost {
         // 4b+1, update 6.
         let system = |dofs: u64, b: u64| dofs * (10 + 3 * (1 + 2 * b) + 4 * b + 1 + 6);
         let bw = |s: &crate::integrate::effective::SystemTables<R>| s.factor.bandwidth as u64;
+        // A chain's per-lane pivots, per DOF: Δₚ and e·Δₚ (4), the pivot (1 + 1 + 2), its
+        // reciprocal (1), the backward sweep's l (1); the substitutions as the shared factor's.
+        let lane_pivots = if implicit { 2 * nodes * 10 } else { 0 };
         let integrate = system(nodes, bw(&t.torsion))
             + system(nodes, bw(&t.axial))
-            + 2 * system(2 * nodes, bw(&t.lateral));
+            + 2 * system(2 * nodes, bw(&t.lateral))
+            + lane_pivots;
         // Per point: two interpolations (6), radius (4), Welford (5), axial speed (9), misc (4);
         // per cell: the radius anywhere (4); the bit speed and its statistics (about 12); the
         // friction and normal means (6).
-        let observe = points * 28 + cells * 4 + 18;
+        // Kahan's compensation: three more per compensated sum (two per point, eight at the bit).
+        let observe = points * 28 + cells * 4 + 18 + 3 * (2 * points + 8);
         StepCost {
             base_forces,
             contact,

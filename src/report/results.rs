@@ -206,14 +206,8 @@ pub fn write_complete(
     )?;
     // Through a Value: its keys are sorted, as results.json has always had them.
     let mut value = serde_json::to_value(&results).expect("results serialise");
-    if let Some(obj) = value.as_object_mut() {
-        if let Some(mark) = coarse_mark(plan) {
-            obj.insert("coarse_dt".into(), mark);
-        }
-        obj.insert(
-            "step_error".into(),
-            crate::model::step_error::step_error(&plan.base),
-        );
+    if let (Some(mark), Some(obj)) = (coarse_mark(plan), value.as_object_mut()) {
+        obj.insert("coarse_dt".into(), mark);
     }
     let page = crate::report::pages::sweep(dir, plan, &results, sensitivity.as_ref(), info)?;
     crate::report::html::write(dir, &page)?;
