@@ -574,23 +574,31 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
         .take()
         .expect("lane_pivot_block runs with LaneDampers");
     // DOF j's right-hand side with its damper's e·Δₚ, and its K-operand.
-    let enter_damped = |rows: &Rows<R>, e: &[R; W], j: usize| {
+    #[inline(always)]
+    fn enter_damped<R: Real, F: Form<R>, const W: usize>(
+        form: &F,
+        sys: &SystemTables<R>,
+        rows: &Rows<R>,
+        l0: usize,
+        e: &[R; W],
+        j: usize,
+    ) -> ([R; W], [R; W]) {
         let (mut rhs, combo, dp) = enter::<R, F, W>(form, sys, rows, l0, j);
         for l in 0..W {
             rhs[l] = rhs[l] + e[l] * dp[l];
         }
         (rhs, combo)
-    };
+    }
     // combo[k]: DOF i − 1 + k's K-operand; rhs_next: DOF i + 1's right-hand side.
     let mut combo = [zero; 3];
     let mut e_here = load(diagonal, 0);
-    let (mut rhs_here, c0) = enter_damped(rows, &e_here, 0);
+    let (mut rhs_here, c0) = enter_damped::<R, F, W>(form, sys, rows, l0, &e_here, 0);
     combo[1] = c0;
     let mut e_next = zero;
     let mut rhs_next = zero;
     if n > 1 {
         e_next = load(diagonal, 1);
-        (rhs_next, combo[2]) = enter_damped(rows, &e_next, 1);
+        (rhs_next, combo[2]) = enter_damped::<R, F, W>(form, sys, rows, l0, &e_next, 1);
     }
     let mut y_prev = zero;
     let mut inv_prev = zero;
@@ -645,7 +653,7 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
         (rhs_here, e_here) = (rhs_next, e_next);
         if i + 2 < n {
             e_next = load(diagonal, i + 2);
-            (rhs_next, combo[2]) = enter_damped(rows, &e_next, i + 2);
+            (rhs_next, combo[2]) = enter_damped::<R, F, W>(form, sys, rows, l0, &e_next, i + 2);
         }
     }
     // Backward substitution xᵢ = zᵢ − lᵢ₊₁·xᵢ₊₁, then sweep_block's update.
