@@ -108,3 +108,60 @@ fn the_study_gives_the_same_means_on_both_backends() {
         worst.0, worst.1
     );
 }
+
+#[test]
+fn the_command_writes_its_study_and_refuses_what_it_cannot_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("tiny.toml");
+    std::fs::write(
+        &file,
+        "[sweep]\npreset = \"paper\"\ninstances = 3\nseed = 5\n\n[overrides]\nduration_s = 1.5\nsettle_s = 0.5\n\n[grid]\nhardness_f = [2.7]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = common::auger()
+        .args([
+            "convergence",
+            file.to_str().unwrap(),
+            "--rods",
+            "2",
+            "--halvings",
+            "1",
+        ])
+        .args(["--backend", "cpu", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    common::assert_ok(&o);
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("convergence.json")).unwrap()).unwrap();
+    assert_eq!(report["steps_s"].as_array().unwrap().len(), 2);
+    let case = &report["cases"][0];
+    assert_eq!(case["rods"], 2);
+    let peak = case["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["name"] == "peak_axial_velocity_mm_s@4m")
+        .unwrap();
+    assert_eq!(peak["mean"].as_array().unwrap().len(), 2);
+    assert!(std::fs::read_to_string(out.join("convergence.md"))
+        .unwrap()
+        .contains("| peak_axial_velocity_mm_s@4m |"));
+    // One rod has no interval to judge by; an [optimize] section is another command's.
+    let refused = |args: &[&str], field: &str| {
+        let o = common::auger()
+            .args(["convergence", file.to_str().unwrap(), "--backend", "cpu"])
+            .args(["--out", dir.path().join("refused").to_str().unwrap()])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = common::failure_text(&o);
+        assert!(err.contains(field) && err.lines().count() == 1, "{err}");
+    };
+    refused(&["--rods", "1"], "invalid rods = 1");
+    refused(&["--halvings", "0"], "invalid halvings = 0");
+    let mut text = std::fs::read_to_string(&file).unwrap();
+    text.push_str("\n[optimize]\nmin_spacing_m = 2.0\nmax_spacing_m = 8.0\n");
+    std::fs::write(&file, text).unwrap();
+    refused(&[], "optimize");
+}

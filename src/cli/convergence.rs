@@ -48,15 +48,16 @@ struct Report<'a> {
 
 pub fn run(a: ConvergenceArgs) -> Result<()> {
     let plan = sweep::load_for(&a.file, Reader::Convergence)?;
+    let size = StudySize {
+        rods: a.rods,
+        halvings: a.halvings,
+    };
+    size.validate()?;
     for (_, w) in auger::model::limits::check(&plan.base, false, false)? {
         eprintln!("warning: {w}");
     }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
-    let size = StudySize {
-        rods: a.rods,
-        halvings: a.halvings,
-    };
     let (steps, cases) = convergence::run(&plan, size, &engine, &|line| eprintln!("{line}"))?;
     let report = Report {
         file: a.file.display().to_string(),

@@ -21,6 +21,27 @@ pub struct StudySize {
     pub halvings: u32,
 }
 
+impl StudySize {
+    /// Refuses a study that cannot judge: one rod has no interval, no halving no comparison.
+    pub fn validate(&self) -> Result<()> {
+        if self.rods < 2 {
+            return Err(Error::invalid(
+                "rods",
+                self.rods,
+                "a mean's interval needs at least 2 rods",
+            ));
+        }
+        if self.halvings < 1 {
+            return Err(Error::invalid(
+                "halvings",
+                self.halvings,
+                "the study compares at least two steps",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The study of every grid point of `plan`, in grid order; `progress` gets a line per run.
 pub fn run(
     plan: &SweepPlan,
@@ -28,20 +49,7 @@ pub fn run(
     engine: &Engine,
     progress: &dyn Fn(&str),
 ) -> Result<(Vec<f64>, Vec<CaseConvergence>)> {
-    if size.rods < 2 {
-        return Err(Error::invalid(
-            "rods",
-            size.rods,
-            "a mean's interval needs at least 2 rods",
-        ));
-    }
-    if size.halvings < 1 {
-        return Err(Error::invalid(
-            "halvings",
-            size.halvings,
-            "the study compares at least two steps",
-        ));
-    }
+    size.validate()?;
     let per_group = size.rods.min(plan.instances_per_group);
     let dt = plan.base.dt_s;
     let steps: Vec<f64> = (0..=size.halvings)
