@@ -7,8 +7,10 @@
 //! step must be a stated fraction of the shortest. The fractions come from the Δt-halving study
 //! in the README ("Time step"): on the paper's cases (f = 4.65, 3.7, 2.7, with and without
 //! stabilizers, 10 s) a step at the limit changes no observable by more than 1 % against Δt/2
-//! (`tests/step_limit.rs` keeps it so), with the friction regularisation at 0.1 m/s: the
-//! regularised friction's own time scale is flagged, not refused (`friction_step`).
+//! (`tests/step_limit.rs` keeps it so), with the friction regularisation at 0.1 m/s. The
+//! regularised friction's own time scale sets no step: its stiff slope is implicit in each chain
+//! (`implicit_friction`); with the explicit friction of the builds before it is flagged, not
+//! refused (`friction_step`).
 
 use crate::error::{Error, Result};
 use crate::model::params::Params;
@@ -87,12 +89,12 @@ pub fn step_limit(p: &Params) -> StepLimit {
     StepLimit { dt_max_s, reason }
 }
 
-/// The regularised friction's step: τ_f/`FRICTION_STEPS_PER_TIME` with τ_f = J·v_reg/(μ·W·R²)
-/// for the wall (and the stabilizers when fitted). Not part of `step_limit`: with the paper
-/// preset's v_reg = 0.01 m/s it is 2e-5 s, and at f ≈ 4.65 the stick–slip it governs is
-/// chaotic and does not converge in Δt at any practical step (README, "Time step"); a step
-/// above it is flagged (`friction_warning`), not refused. With v_reg = 0.1 m/s it is 2e-4 s
-/// and the paper's cases converge.
+/// The explicit regularised friction's step: τ_f/`FRICTION_STEPS_PER_TIME` with
+/// τ_f = J·v_reg/(μ·W·R²) for the wall (and the stabilizers when fitted). Not part of
+/// `step_limit`: with the paper preset's v_reg = 0.01 m/s it is 2e-5 s, which the implicit
+/// friction (the default) does not need; with the explicit friction a step above it is flagged
+/// (`friction_warning`), not refused (its peaks then move by up to 8 % with Δt: docs/VALIDATION.md,
+/// "Converged at the default step"). With v_reg = 0.1 m/s it is 2e-4 s.
 pub fn friction_step(p: &Params) -> Option<StepLimit> {
     let dl = p.cell_length_m();
     let node_inertia = p.density_kg_m3 * p.polar_moment_m4 * dl;
