@@ -463,19 +463,20 @@ fn entry(sys: u32, c: SystemConfig, form: Form, j: u32, damped: bool, damping_ba
     }
     let mass = tables[c.mass + j];
     var out: vec2<f32>;
-    var dp: f32;
     if cfg.integrator == INTEGRATOR_HOUBOLT {
         let m = mass * form.rhs;
         out = vec2<f32>(
             f + m * (3.0 * h1 - h2),
             u - form.combo * (7.0 / 6.0 * h1 - h2 / 3.0)
         );
-        dp = 2.0 * h1 - h2;
     } else {
         out = vec2<f32>(f + mass * (form.rhs * h1 + h2), u - form.combo * h1);
-        dp = cfg.dt * h1 + 0.5 * cfg.dt * cfg.dt * h2;
     }
     if damped {
+        var dp = 2.0 * h1 - h2;
+        if cfg.integrator != INTEGRATOR_HOUBOLT {
+            dp = cfg.dt * h1 + 0.5 * cfg.dt * cfg.dt * h2;
+        }
         out.x = out.x + friction_damping[damping_base + j] * dp;
     }
     return out;
