@@ -13,6 +13,7 @@ pub mod integrate;
 pub mod memory;
 pub mod model;
 pub mod observe;
+pub mod output;
 pub mod progress;
 pub mod real;
 pub mod report;

@@ -90,7 +90,7 @@ fn stop_cleanly_on_signals() {
     };
     std::thread::spawn(move || {
         if let Some(sig) = signals.forever().next() {
-            auger::report::atomic::remove_in_flight();
+            auger::output::atomic::remove_in_flight();
             let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
             eprintln!("interrupted by {name}: stopped, no result written");
             std::process::exit(128 + sig);

@@ -201,7 +201,8 @@ fn merge_refuses_a_tampered_or_corrupt_shard_by_name() {
     std::fs::copy(&other, &part).unwrap();
     let mut m: serde_json::Value = serde_json::from_str(&good_manifest).unwrap();
     m["part_bytes"] = serde_json::json!(std::fs::metadata(&part).unwrap().len());
-    m["part_sha256"] = serde_json::json!(auger::report::manifest::sha256_file(&part).unwrap());
+    m["part_sha256"] =
+        serde_json::json!(auger::sweep::table::manifest::sha256_file(&part).unwrap());
     std::fs::write(&manifest, m.to_string()).unwrap();
     refused("swapped", "shard-1/instances.parquet: refused:");
     assert_ok(&merge("good"));

@@ -423,7 +423,7 @@ target_probability = 0.25
 "#;
 
 fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
-    use auger::analysis::ensemble::analyse;
+    use auger::sweep::results::ensemble::analyse;
     use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
     let Some(gpu) = gpu_or_skip("a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu")
     else {

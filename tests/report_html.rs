@@ -114,7 +114,7 @@ fn every_number_is_the_jsons_and_nothing_leaves_the_folder() {
     // The files table: each listed file's checksum is the file's.
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
-    let sha = auger::report::manifest::sha256_file(&out.join("instances.parquet")).unwrap();
+    let sha = auger::sweep::table::manifest::sha256_file(&out.join("instances.parquet")).unwrap();
     assert!(html.contains(&sha), "the table's checksum is listed");
     assert!(manifest.to_string().contains(&sha));
 }

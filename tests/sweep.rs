@@ -211,7 +211,7 @@ fn shards_merged_give_the_single_run_bit_for_bit() {
     let b = std::fs::read(merged.join("results.json")).unwrap();
     // results.json is the typed SweepResults: it reads back into the struct, which writes the
     // same JSON again.
-    let typed: auger::analysis::ensemble::SweepResults = serde_json::from_slice(&a).unwrap();
+    let typed: auger::sweep::results::ensemble::SweepResults = serde_json::from_slice(&a).unwrap();
     let again = serde_json::to_value(&typed).unwrap();
     assert_eq!(
         again,

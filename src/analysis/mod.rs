@@ -1,11 +1,9 @@
 //! Host-side analysis in f64: fits, statistics, the spacing study and sensitivity indices.
 
 pub mod convergence;
-pub mod ensemble;
 pub mod fit;
 pub mod sequential;
 pub mod sobol;
-pub mod source;
 pub mod spacing;
 pub mod stats;
 pub mod streamed;

@@ -8,8 +8,8 @@ use serde::Serialize;
 
 use auger::analysis::convergence::{CaseConvergence, RELATIVE_ALLOWANCE};
 use auger::backend::BackendChoice;
-use auger::report::atomic;
-use auger::report::outdir::OutDir;
+use auger::output::atomic;
+use auger::output::outdir::OutDir;
 use auger::sweep::convergence::{self, StudySize, TWIN_RELATIVE};
 use auger::sweep::{self, sections::Reader};
 

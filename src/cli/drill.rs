@@ -11,8 +11,9 @@ use auger::drill::economy::{self, Tradeoff};
 use auger::drill::steering::TiltWeight;
 use auger::drill::DrillGroup;
 use auger::drill::STUDY_PARAMETERS;
-use auger::report::outdir::OutDir;
-use auger::report::{atomic, plot};
+use auger::output::atomic;
+use auger::output::outdir::OutDir;
+use auger::report::plot;
 use auger::reproduce::calibrate::Calibration;
 use auger::reproduce::calibration_file;
 use auger::reproduce::field::{drill_ahead, field_rod, predict, FieldModel, FieldPrediction};
@@ -245,7 +246,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
     let page = auger::report::pages::drill(
         &out.path,
         &rows,
-        baseline,
+        (&baseline.depth_m, baseline.censored),
         &verdict,
         &caveats,
         &info,

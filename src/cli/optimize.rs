@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use auger::backend::BackendChoice;
-use auger::report::outdir::OutDir;
+use auger::output::outdir::OutDir;
 use auger::sweep::optimize::{self, Optimize};
 
 #[derive(clap::Args, Debug)]

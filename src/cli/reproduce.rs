@@ -6,7 +6,7 @@ use anyhow::Result;
 
 use auger::backend::BackendChoice;
 use auger::drill::HoleCourse;
-use auger::report::outdir::{self, OutDir};
+use auger::output::outdir::{self, OutDir};
 
 use auger::reproduce::{self, calibrate, report, ReproduceConfig};
 
@@ -90,7 +90,7 @@ pub fn calibrate(a: CalibrateArgs) -> Result<()> {
         &|t| show.tick(t),
     )?;
     show.finish();
-    auger::report::atomic::write_json(out, &c)?;
+    auger::output::atomic::write_json(out, &c)?;
     println!(
         "specific_energy_ratio = {:.4} (peak axial velocity {:.3} mm/s at f = 4.65, paper 6.474; {} runs)",
         c.specific_energy_ratio, c.peak_axial_velocity_mm_s, c.iterations

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use auger::backend::BackendChoice;
-use auger::report::{atomic, plot, summary};
+use auger::output::atomic;
+use auger::report::{plot, summary};
 
 use super::RodArgs;
 
@@ -48,7 +49,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let every = ((sample_interval / p.dt_s).round() as u32).max(1);
     // Claimed before computing: an unwritable or busy folder fails now, and an earlier run's
     // summary.json (the completion marker) is gone before this run can fail.
-    let _out = auger::report::outdir::OutDir::claim(out)?;
+    let _out = auger::output::outdir::OutDir::claim(out)?;
     let engine = super::engine(a.backend, 1)?;
     let sim = auger::simulate::simulate(p, seed, every, &engine)?;
     summary::write_timeseries(&out.join("timeseries.csv"), &sim)?;

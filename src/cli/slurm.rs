@@ -7,7 +7,7 @@ use std::process::Command;
 
 use anyhow::{bail, Context, Result};
 
-use auger::report::atomic;
+use auger::output::atomic;
 use auger::sweep;
 
 #[derive(clap::Args, Debug)]
@@ -107,7 +107,7 @@ pub fn run(a: SlurmArgs) -> Result<()> {
     }
     let file = submitted_copy(&a.file, &out, &plan.fingerprint, a.only.is_some())?;
     // An earlier submission's merged result must not pass for this one's while it runs.
-    drop(auger::report::outdir::OutDir::claim(&out)?);
+    drop(auger::output::outdir::OutDir::claim(&out)?);
     // A new submission starts its shards afresh: an earlier one's checkpoints (another sweep,
     // or the same one) are not resumed. Reruns with --only keep theirs.
     if a.only.is_none() {

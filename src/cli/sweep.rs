@@ -4,13 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Result};
 
-use auger::analysis::source::FileSource;
 use auger::backend::BackendChoice;
-use auger::report::manifest::{Manifest, PART};
-use auger::report::outdir::OutDir;
-use auger::report::{atomic, results};
+use auger::output::atomic;
+use auger::output::outdir::OutDir;
+use auger::report::results;
 use auger::sweep::estimate;
 use auger::sweep::stopping::{self, Stopping};
+use auger::sweep::table::manifest::{Manifest, PART};
+use auger::sweep::table::source::FileSource;
 use auger::sweep::{self, stream, Shard, SweepPlan};
 
 #[derive(clap::Args, Debug)]
@@ -128,7 +129,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
     };
     let source = FileSource::open(&plan, &out.join(PART))?;
-    let diverged = results::diverged_report(&plan, &source)?;
+    let diverged = auger::sweep::results::diverged::diverged_report(&plan, &source)?;
     if let Some(report) = &diverged {
         if !plan.file.sweep.allow_diverged {
             if a.csv {
@@ -320,7 +321,7 @@ fn run_stopping(
             let partial = serde_json::json!({
                 "final": false,
                 "stopping": report,
-                "results": auger::analysis::ensemble::analyse(plan, records),
+                "results": auger::sweep::results::ensemble::analyse(plan, records),
             });
             atomic::write_json(&out.join("round.json"), &partial)
         })?;
@@ -401,11 +402,11 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         );
     }
     let out = OutDir::claim(&a.out)?;
-    let plan = results::merge_shards(&a.dirs, &out.path)?;
+    let plan = auger::sweep::table::merge::merge_shards(&a.dirs, &out.path)?;
     Manifest::write(&plan, Shard { index: 0, count: 1 }, &out.path)?;
     let source = FileSource::open(&plan, &out.join(PART))?;
     let mut warned = vec![];
-    if let Some(report) = results::diverged_report(&plan, &source)? {
+    if let Some(report) = auger::sweep::results::diverged::diverged_report(&plan, &source)? {
         if !plan.file.sweep.allow_diverged {
             bail!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them");
         }

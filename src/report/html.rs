@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::report::atomic;
+use crate::output::atomic;
 
 const TEMPLATE: &str = include_str!("templates/report.html");
 
@@ -79,7 +79,7 @@ impl Page {
             .flatten()
             .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
             .filter_map(|e| e.file_name().to_str().map(str::to_string))
-            .filter(|n| crate::report::outdir::is_output_name(n) && !n.starts_with('.'))
+            .filter(|n| crate::output::outdir::is_output_name(n) && !n.starts_with('.'))
             .filter(|n| !skip.contains(&n.as_str()))
             .collect();
         names.sort();
@@ -89,7 +89,7 @@ impl Page {
                 .map_err(|e| Error::file(path.display(), e))?
                 .len();
             self.files.push(FileEntry {
-                sha256: crate::report::manifest::sha256_file(&path)?,
+                sha256: crate::sweep::table::manifest::sha256_file(&path)?,
                 name,
                 bytes,
             });

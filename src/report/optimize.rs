@@ -5,7 +5,8 @@ use std::path::Path;
 use serde_json::json;
 
 use crate::error::Result;
-use crate::report::{atomic, plot};
+use crate::output::atomic;
+use crate::report::plot;
 use crate::sweep::optimize::{Optimize, PointResult};
 use crate::sweep::SweepPlan;
 

@@ -1,13 +1,13 @@
 //! What each command's `report.html` says (`html::Page`), from the same values its JSON
 //! holds: a sweep's `results.json`, optimize-spacing's `spacing.json`, drill-ahead's
-//! `drill.json` and reproduce's `report.json`.
+//! `drill.json` (reproduce builds its own page from these parts).
 
 use std::path::Path;
 
-use crate::analysis::ensemble::SweepResults;
 use crate::error::Result;
 use crate::report::html::{self, num, Page, Table};
 use crate::sweep::plan::SweepPlan;
+use crate::sweep::results::ensemble::SweepResults;
 
 /// What ran, as the command knows it.
 #[derive(Clone, Debug, Default)]
@@ -342,7 +342,8 @@ pub fn optimize(
 pub fn drill(
     dir: &Path,
     rows: &[crate::drill::economy::Tradeoff],
-    baseline: &crate::reproduce::field::FieldPrediction,
+    // No stabilizers: the depth its holes reach and how many of them were censored.
+    (baseline_depth_m, baseline_censored): (&crate::analysis::stats::MeanCi, usize),
     verdict: &str,
     caveats: &[String],
     info: &RunInfo,
@@ -353,7 +354,7 @@ pub fn drill(
         title: "auger drill-ahead: reachable depth per stabilizer layout".into(),
         subtitle: format!(
             "no stabilizers: {}",
-            depth_text(&baseline.depth_m, baseline.censored, max_length_m)
+            depth_text(baseline_depth_m, baseline_censored, max_length_m)
         ),
         verdict: vec![verdict.to_string()],
         warnings: info.warnings.iter().chain(caveats).cloned().collect(),
@@ -405,84 +406,5 @@ pub fn drill(
     page.add_files(dir, &["drill.json", "report.html"])?;
     page.completion =
         "drill.json is written after this page: its presence marks the study complete.".into();
-    Ok(page)
-}
-
-/// The page of a complete `reproduce` in `dir`, before `report.json`.
-pub fn reproduce(dir: &Path, r: &crate::reproduce::Report) -> Result<Page> {
-    let mut page = Page {
-        title: "auger reproduce: the paper's results, calibrated and predicted".into(),
-        subtitle: "\"Coupling vibration analysis of auger drilling system\": §3's cases and §4's field experiment".into(),
-        rerun: html::rerun_command(),
-        ..Default::default()
-    };
-    for c in &r.claims {
-        page.verdict.push(format!(
-            "{}: {} ({})",
-            c.claim,
-            c.verdict
-                .as_deref()
-                .unwrap_or(if c.holds { "holds" } else { "fails" }),
-            c.evidence
-        ));
-    }
-    page.tables.push(Table {
-        caption: "Every number compared with the paper".into(),
-        header: vec![
-            "quantity".into(),
-            "paper".into(),
-            "auger".into(),
-            "relative error".into(),
-            "role".into(),
-        ],
-        rows: r
-            .rows
-            .iter()
-            .map(|row| {
-                vec![
-                    row.quantity.clone(),
-                    format!("{}", row.paper),
-                    row.auger.map_or("n/a".into(), |a| num(a, 3)),
-                    row.relative_error
-                        .map_or("n/a".into(), |e| format!("{} %", num(100.0 * e, 1))),
-                    row.role.to_string(),
-                ]
-            })
-            .collect(),
-    });
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .map_err(|e| crate::Error::file(dir.display(), e))?
-        .flatten()
-        .filter_map(|e| e.file_name().to_str().map(str::to_string))
-        .filter(|n| n.ends_with(".svg"))
-        .collect();
-    names.sort();
-    let captions: Vec<(String, String)> = names
-        .iter()
-        .map(|n| (n.clone(), n.trim_end_matches(".svg").replace('_', " ")))
-        .collect();
-    let refs: Vec<(&str, &str)> = captions
-        .iter()
-        .map(|(a, b)| (a.as_str(), b.as_str()))
-        .collect();
-    page.add_figures(dir, &refs)?;
-    page.ran = vec![
-        ("version".into(), html::version()),
-        ("backend".into(), r.backend.clone()),
-        ("wall time".into(), format!("{:.1} s", r.wall_s)),
-        (
-            "calibrated".into(),
-            format!(
-                "specific_energy_ratio {:.4}, steerability {:.5}, cylinder area {:.3e} m²",
-                r.calibration.specific_energy_ratio,
-                r.calibration.field_steerability,
-                r.calibration.field_cylinder_area_m2
-            ),
-        ),
-    ];
-    page.add_files(dir, &["report.json", "report.html"])?;
-    page.completion =
-        "report.json is written after this page: its presence marks the reproduction complete."
-            .into();
     Ok(page)
 }

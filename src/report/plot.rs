@@ -31,7 +31,7 @@ fn svg_file(
         draw(&root)?;
         root.present().drawn(path)?;
     }
-    crate::report::atomic::write(path, svg.as_bytes())
+    crate::output::atomic::write(path, svg.as_bytes())
 }
 
 /// The largest magnitude an axis may reach: plotters' tick search steps through a range in

@@ -5,67 +5,16 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use crate::analysis::ensemble::{analyse_table, SweepResults};
-use crate::analysis::source::{read_records, FileSource, TableSource};
 use crate::error::{Error, Result};
-use crate::report::manifest::{Manifest, MANIFEST, PART};
-use crate::report::parquet::{TableReader, TableWriter, ROWS_PER_GROUP};
-use crate::report::table::InstanceTable;
-use crate::report::{atomic, plot};
+use crate::output::atomic;
+use crate::report::plot;
 use crate::sweep::plan::SweepPlan;
-use crate::sweep::run::InstanceRecord;
-
-/// How many instances of the table diverged, and a one-line account of them (per group, and
-/// the first).
-pub fn diverged_report(plan: &SweepPlan, source: &dyn TableSource) -> Result<Option<String>> {
-    let table = source.table();
-    let at = table
-        .position("diverged_at_s")
-        .expect("the divergence column");
-    let drawn: Vec<usize> = plan
-        .random
-        .iter()
-        .map(|(n, _)| table.position(n).expect("a drawn column"))
-        .collect();
-    let mut wanted = drawn.clone();
-    wanted.push(at);
-    let mut per_group = std::collections::BTreeMap::<usize, usize>::new();
-    let (mut rows_seen, mut first) = (0usize, None);
-    source.scan(&wanted, &mut |rows| {
-        let (index, group, div) = (
-            rows.indices(),
-            rows.columns[1].ints(),
-            rows.columns[at].reals(),
-        );
-        for i in 0..rows.len() {
-            if let Some(t) = div[i] {
-                *per_group.entry(group[i] as usize).or_default() += 1;
-                if first.is_none() {
-                    let d: Vec<f64> = drawn
-                        .iter()
-                        .map(|&c| rows.columns[c].reals()[i].unwrap_or(f64::NAN))
-                        .collect();
-                    first = Some((index[i] as u32, d, t));
-                }
-            }
-        }
-        rows_seen += rows.len();
-        Ok(())
-    })?;
-    let Some((index, drawn, t)) = first else {
-        return Ok(None);
-    };
-    let groups: Vec<String> = per_group
-        .iter()
-        .map(|(g, n)| format!("{n} in group {g} ({})", plan.groups[*g].label()))
-        .collect();
-    Ok(Some(format!(
-        "{} of {rows_seen} instances diverged: {}; the first, instance {index} ({}), at t = {t:.4} s",
-        per_group.values().sum::<usize>(),
-        groups.join(", "),
-        plan.describe(index, &drawn),
-    )))
-}
+use crate::sweep::results::ensemble::{analyse_table, SweepResults};
+use crate::sweep::table::manifest::PART;
+use crate::sweep::table::parquet::{TableWriter, ROWS_PER_GROUP};
+use crate::sweep::table::source::{read_records, FileSource, TableSource};
+use crate::sweep::table::InstanceRecord;
+use crate::sweep::table::InstanceTable;
 
 /// `instances.csv` from the table, row group by row group.
 pub fn write_instances_csv(path: &Path, source: &FileSource) -> Result<()> {
@@ -243,119 +192,4 @@ pub struct Complete {
     pub results: SweepResults,
     /// `sensitivity.json`, with `[sensitivity]`.
     pub sensitivity: Option<Value>,
-}
-
-/// Reads shard folders, checks each manifest and part (checksum, fingerprint, every field),
-/// that they belong to one sweep and cover it, then streams the parts in index order into
-/// `out/instances.parquet`, checking every row's index and group: returns the sweep.
-pub fn merge_shards(dirs: &[std::path::PathBuf], out: &Path) -> Result<SweepPlan> {
-    let dirs_given = dirs.len();
-    let mut shards: Vec<(Manifest, &std::path::PathBuf)> = vec![];
-    let mut plan = None;
-    for d in dirs {
-        // A shard that failed or is still running has a folder but no manifest (it is written
-        // last, atomically): it counts as missing, named below by its index.
-        if !d.join(MANIFEST).exists() && d.is_dir() {
-            eprintln!(
-                "{}: no {MANIFEST} (a failed or unfinished shard)",
-                d.display()
-            );
-            continue;
-        }
-        let m = Manifest::read(d)?;
-        let p = m.validate(d)?;
-        plan.get_or_insert(p);
-        shards.push((m, d));
-    }
-    let Some(plan) = plan else {
-        return Err(Error::invalid(
-            "merge",
-            format!("{} folders", dirs_given),
-            &format!("no finished shard among them (each needs a {MANIFEST})"),
-        ));
-    };
-    let fp = plan.fingerprint.clone();
-    for (m, d) in &shards {
-        if m.fingerprint != fp {
-            return Err(Error::invalid(
-                "fingerprint",
-                &m.fingerprint,
-                &format!(
-                    "{} is from a different sweep file or seed (expected {fp})",
-                    d.display()
-                ),
-            ));
-        }
-    }
-    let count = shards[0].0.shard.count;
-    let mut have = vec![false; count as usize];
-    for (m, d) in &shards {
-        if m.shard.count != count {
-            return Err(Error::invalid(
-                "shard",
-                format!("{}/{}", m.shard.index, m.shard.count),
-                &format!(
-                    "{} was cut into {} shards, the others into {count} (a shard left from another submission?)",
-                    d.display(),
-                    m.shard.count
-                ),
-            ));
-        }
-        if std::mem::replace(&mut have[m.shard.index as usize], true) {
-            return Err(Error::invalid(
-                "shard",
-                format!("{}/{count}", m.shard.index),
-                &format!("given twice ({})", d.display()),
-            ));
-        }
-    }
-    let missing: Vec<String> = (0..count)
-        .filter(|&i| !have[i as usize])
-        .map(|i| i.to_string())
-        .collect();
-    if !missing.is_empty() {
-        return Err(Error::invalid(
-            "shards",
-            format!("{}/{count}", missing.join(",")),
-            "missing: rerun these shards, then merge again",
-        ));
-    }
-    shards.sort_by_key(|(m, _)| m.shard.index);
-    let table = InstanceTable::new(&plan);
-    let mut w = TableWriter::create(&out.join(PART), &table)?;
-    for (m, d) in &shards {
-        let path = d.join(PART);
-        let reader = TableReader::open(&path, &table)?;
-        let refuse = |why: String| Error::file(path.display(), format!("refused: {why}"));
-        if reader.num_rows() != m.rows {
-            return Err(refuse(format!(
-                "{} rows where its manifest says {}",
-                reader.num_rows(),
-                m.rows
-            )));
-        }
-        let mut next = m.first as i64;
-        for g in 0..reader.row_groups() {
-            let rows = reader.read(g, None)?;
-            for (&index, &group) in rows.indices().iter().zip(rows.columns[1].ints()) {
-                if index != next {
-                    return Err(refuse(format!(
-                        "row of instance {index} where {next} belongs"
-                    )));
-                }
-                if group != plan.group_of(index as u32) as i64 {
-                    return Err(refuse(format!(
-                        "instance {index}: group = {group} (it is {})",
-                        plan.group_of(index as u32)
-                    )));
-                }
-                next += 1;
-            }
-            w.append(rows)?;
-        }
-        crate::memory::release_freed_memory();
-    }
-    w.finish()?;
-    crate::memory::release_freed_memory();
-    Ok(plan)
 }

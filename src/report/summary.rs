@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 use crate::error::Result;
 use crate::model::params::Params;
 use crate::model::rod::RodMatrices;
-use crate::report::atomic;
+use crate::output::atomic;
 use crate::simulate::Simulation;
 
 /// The summary with the names other tools read (see the README).

@@ -5,12 +5,12 @@ pub mod bracket;
 pub mod calibrate;
 pub mod calibration_file;
 pub mod field;
+pub mod page;
 pub mod paper;
 pub mod report;
 
 use serde::Serialize;
 
-use crate::analysis::ensemble::analyse;
 use crate::analysis::fit::ExpFit;
 use crate::analysis::stats::{summarise, Summary};
 use crate::backend::Engine;
@@ -20,8 +20,10 @@ use crate::error::Result;
 use crate::progress::{OnTick, Tick};
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
-use crate::sweep::run::{run_range, InstanceRecord};
+use crate::sweep::results::ensemble::analyse;
+use crate::sweep::run::run_range;
 use crate::sweep::schema::parse;
+use crate::sweep::table::InstanceRecord;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldModel, FieldPrediction};
 

@@ -5,7 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::error::Result;
-use crate::report::{atomic, plot};
+use crate::output::atomic;
+use crate::report::plot;
 use crate::reproduce::{paper, Report};
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -271,7 +272,7 @@ pub fn write(dir: &Path, r: &Report) -> Result<()> {
         &exceed,
     )?;
     atomic::write(&dir.join("report.md"), markdown(r).as_bytes())?;
-    let page = crate::report::pages::reproduce(dir, r)?;
+    let page = crate::reproduce::page::page(dir, r)?;
     crate::report::html::write(dir, &page)?;
     atomic::write_json(&dir.join("report.json"), r)?;
     Ok(())

@@ -32,7 +32,7 @@ pub struct Estimate {
 /// (the checkpoint's chunks and the joined table exist together at the end), and the CSV's
 /// shortest-exact text at up to 24 bytes a number.
 pub fn disk_bytes_per_instance(plan: &SweepPlan, csv: bool) -> u64 {
-    let columns = crate::report::table::InstanceTable::new(plan)
+    let columns = crate::sweep::table::InstanceTable::new(plan)
         .columns()
         .len() as u64;
     columns * 8 * 2 + if csv { columns * 24 } else { 0 }

@@ -6,12 +6,14 @@ pub mod estimate;
 pub mod optimize;
 pub mod outputs;
 pub mod plan;
+pub mod results;
 pub mod run;
 pub mod schema;
 pub mod sections;
 pub mod sensitivity;
 pub mod stopping;
 pub mod stream;
+pub mod table;
 
 pub use plan::{Shard, SweepPlan};
 

@@ -2,8 +2,6 @@
 //! index), so the records do not depend on the batch size, the thread count, the shard or (within
 //! f32 tolerance) the backend.
 
-use serde::{Deserialize, Serialize};
-
 use crate::backend::Engine;
 use crate::setup::Tables;
 use std::collections::BTreeMap;
@@ -11,17 +9,8 @@ use std::collections::BTreeMap;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
 use crate::model::limits;
-use crate::observe::Observables;
 use crate::sweep::plan::SweepPlan;
-
-/// One instance's result: what was drawn and what it reported.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct InstanceRecord {
-    pub index: u32,
-    pub group: usize,
-    pub drawn: Vec<f64>,
-    pub observables: Observables,
-}
+use crate::sweep::table::InstanceRecord;
 
 /// A range of a sweep's instances, each drawn once and checked, ready to run.
 pub struct Prepared {

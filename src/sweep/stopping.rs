@@ -15,8 +15,9 @@ use crate::analysis::stats::{summarise, wilson95};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::sweep::outputs::{self, Output};
-use crate::sweep::run::{prepare_indices, run_prepared, InstanceRecord};
+use crate::sweep::run::{prepare_indices, run_prepared};
 use crate::sweep::schema::SweepFile;
+use crate::sweep::table::InstanceRecord;
 use crate::sweep::SweepPlan;
 
 /// Rods in a GPU sweep's first round, over all grid points, at least.
@@ -260,7 +261,7 @@ pub type AfterRound<'a> =
 /// The widest half interval of every S1 and ST in the sensitivity analysis of `records`
 /// (infinite where a grid point's design is incomplete).
 fn worst_index_half_width(plan: &SweepPlan, records: &[InstanceRecord]) -> f64 {
-    let Some(analyses) = crate::report::sensitivity::analyses(plan, records) else {
+    let Some(analyses) = crate::sweep::results::sensitivity::analyses(plan, records) else {
         return f64::INFINITY;
     };
     let mut worst = 0.0f64;

@@ -11,12 +11,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::backend::Engine;
 use crate::error::{Error, Result};
-use crate::report::atomic;
-use crate::report::manifest::{sha256_file, PART};
-use crate::report::parquet::{TableReader, TableWriter, ROWS_PER_GROUP};
-use crate::report::table::InstanceTable;
+use crate::output::atomic;
 use crate::sweep::plan::{Shard, SweepPlan};
 use crate::sweep::run;
+use crate::sweep::table::manifest::{sha256_file, PART};
+use crate::sweep::table::parquet::{TableReader, TableWriter, ROWS_PER_GROUP};
+use crate::sweep::table::InstanceTable;
 
 pub const CHECKPOINT: &str = "checkpoint";
 const PROGRESS: &str = "progress.json";

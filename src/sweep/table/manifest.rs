@@ -78,7 +78,7 @@ impl Manifest {
     /// Writes the manifest of shard `shard`'s part `dir/instances.parquet` (0/1: a whole run's).
     pub fn write(plan: &SweepPlan, shard: Shard, dir: &Path) -> Result<()> {
         let m = Manifest::of_part(plan, shard, shard.range(plan.total_instances()), dir)?;
-        crate::report::atomic::write_json(&dir.join(MANIFEST), &m)
+        crate::output::atomic::write_json(&dir.join(MANIFEST), &m)
     }
 
     /// Reads `dir/manifest.json`.

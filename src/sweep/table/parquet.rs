@@ -19,8 +19,8 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
 
 use crate::error::{Error, Result};
-use crate::report::atomic::Pending;
-use crate::report::table::{InstanceTable, Kind, Rows, Values};
+use crate::output::atomic::Pending;
+use crate::sweep::table::{InstanceTable, Kind, Rows, Values};
 
 /// Rows per row group, aligned on the instance index.
 pub const ROWS_PER_GROUP: u64 = 4096;

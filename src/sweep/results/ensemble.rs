@@ -7,13 +7,13 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::fit::{ExpFit, FitPasses};
-use crate::analysis::source::{RecordSource, TableSource};
 use crate::analysis::spacing::{study, SpacingCell, SpacingStudy};
 use crate::analysis::stats::Summary;
 use crate::analysis::streamed::Summaries;
 use crate::error::Result;
 use crate::sweep::plan::SweepPlan;
-use crate::sweep::run::InstanceRecord;
+use crate::sweep::table::source::{RecordSource, TableSource};
+use crate::sweep::table::InstanceRecord;
 
 /// serde for `Vec<f64>` whose NaNs (a statistic of no rods) are written as null: null reads
 /// back as NaN, so a written file parses into the struct it came from.

@@ -7,7 +7,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::report::atomic;
+use crate::output::atomic;
 
 /// The lock file every run holds in its output folder.
 pub const LOCK_NAME: &str = ".auger.lock";

@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use crate::error::Result;
-use crate::report::parquet::TableReader;
-use crate::report::table::{InstanceTable, Rows};
-use crate::sweep::run::InstanceRecord;
+use crate::sweep::table::parquet::TableReader;
+use crate::sweep::table::InstanceRecord;
+use crate::sweep::table::{InstanceTable, Rows};
 use crate::sweep::SweepPlan;
 
 /// Rows per run when the records are in memory.

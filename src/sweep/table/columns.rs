@@ -5,7 +5,7 @@
 //! their records back from it exactly (`InstanceTable::record`).
 
 use crate::observe::{Observables, PointObservables, POINT_FIELDS, ROD_FIELDS};
-use crate::sweep::run::InstanceRecord;
+use crate::sweep::table::InstanceRecord;
 use crate::sweep::SweepPlan;
 
 /// What a column holds.

@@ -1,0 +1,5 @@
+//! Where runs write: files written atomically (never half a file under its final name) and
+//! output folders a run owns (locked, cleared of an earlier run's outputs at start).
+
+pub mod atomic;
+pub mod outdir;
