@@ -14,7 +14,7 @@ fn backends(c: &mut Criterion) {
     let p = bench_params(40, steps).expect("valid bench rod");
     let tables = Tables::<f32>::new(&p);
     let mut engines = vec![Engine::cpu(0)];
-    match Engine::select(BackendChoice::Gpu, 0, &|_| {}) {
+    match Engine::select(BackendChoice::Gpu, 0, &auger::progress::Quiet) {
         Ok(g) => {
             eprintln!("gpu: {}", g.device());
             engines.push(g);
@@ -29,7 +29,12 @@ fn backends(c: &mut Criterion) {
             group.bench_with_input(
                 BenchmarkId::new(e.kind(), instances),
                 &params,
-                |b, params| b.iter(|| e.run(&tables, params, &|_| {}).expect("run")),
+                |b, params| {
+                    b.iter(|| {
+                        e.run(&tables, params, &auger::progress::Stage::quiet())
+                            .expect("run")
+                    })
+                },
             );
         }
     }

@@ -25,7 +25,15 @@ fn sweep_1000(c: &mut Criterion) {
     ));
     group.sample_size(10);
     group.bench_function("1000_instances_cpu", |b| {
-        b.iter(|| run_range(&plan, 0..total, &Engine::cpu(0), &|_| {}).unwrap())
+        b.iter(|| {
+            run_range(
+                &plan,
+                0..total,
+                &Engine::cpu(0),
+                &auger::progress::Stage::quiet(),
+            )
+            .unwrap()
+        })
     });
     group.finish();
 }

@@ -67,7 +67,7 @@ fn main() {
                     }
                     let tables = auger::setup::Tables::<f32>::new(&p);
                     let o = Engine::cpu(1)
-                        .run(&tables, &[instance], &|_| {})
+                        .run(&tables, &[instance], &auger::progress::Stage::quiet())
                         .expect("runs");
                     named(&o[0])
                 })

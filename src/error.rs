@@ -2,7 +2,9 @@
 
 use std::fmt::Display;
 
+/// New variants may come: match with a `_` arm.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     #[error("invalid {field} = {value}: {reason}")]
     Invalid {
@@ -24,6 +26,13 @@ pub enum Error {
         crate::observe::DIVERGENCE_YIELD_MULTIPLE
     )]
     Diverged { at_s: f64, cause: String },
+    /// A run refused after it ran (its rods diverged): the message says what it left and
+    /// what would accept it.
+    #[error("{0}")]
+    Refused(String),
+    /// The run's observer asked it to stop; nothing it left is marked complete.
+    #[error("cancelled: stopped, no result written")]
+    Cancelled,
 }
 
 impl Error {

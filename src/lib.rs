@@ -22,7 +22,27 @@ pub mod rng;
 pub mod setup;
 pub mod simd;
 pub mod simulate;
+pub mod studies;
 pub mod sweep;
 
+// The front door: what a program that runs sweeps needs, by name. Everything else is reachable
+// through its module for tests, benches and tools, with no promise that it stays put.
+pub use backend::{BackendChoice, Engine};
 pub use error::{Error, Result};
 pub use model::params::Params;
+pub use observe::{Observables, PointObservables};
+pub use progress::{Cancel, Observer, Quiet, Tick};
+pub use report::results::Complete;
+pub use simulate::{simulate, Simulation};
+pub use studies::sweep::{merge, Outcome, RunOptions, Stopped, Sweep};
+pub use sweep::results::ensemble::{GroupResult, PerPoint, SweepResults};
+pub use sweep::stopping::StoppingReport;
+pub use sweep::table::InstanceRecord;
+pub use sweep::Shard;
+
+// A run's engine is shared by its worker threads and may be handed to another thread.
+const _: () = {
+    const fn send_and_sync<T: Send + Sync>() {}
+    send_and_sync::<Engine>();
+    send_and_sync::<Sweep>();
+};

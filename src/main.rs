@@ -1,10 +1,20 @@
 //! The `auger` command line: parse, call the library, report errors and exit codes.
 
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicI32, Ordering};
 
 use clap::Parser;
 
 mod cli;
+
+/// Raised by the first SIGINT or SIGTERM; the CLI's observers report it, so every stage stops
+/// at its next batch boundary and unwinds.
+pub static INTERRUPTED: auger::progress::Cancel = auger::progress::Cancel::new();
+/// The signal that raised it.
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
+/// How long a stage may take to reach its next batch boundary before the process stops
+/// without it (a long batch, or a command that never asks).
+const GRACE: std::time::Duration = std::time::Duration::from_secs(5);
 
 fn main() -> ExitCode {
     give_mesa_a_runtime_dir();
@@ -17,6 +27,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // `auger ... | head`: the reader left; nothing is wrong with the run.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if is_cancelled(&e) => stop(SIGNAL.load(Ordering::SeqCst), "at a batch boundary"),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -79,21 +90,48 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// SIGINT and SIGTERM (Ctrl-C, `kill`, a Slurm timeout) stop the run at once: the files being
-/// written are removed, and since every run removed its folder's earlier outputs when it
-/// started and writes its completion marker (results.json, summary.json) last, nothing left
-/// looks complete. Exit code 128 + the signal, as a shell reports it.
+fn is_cancelled(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<auger::Error>()
+            .is_some_and(|a| matches!(a, auger::Error::Cancelled))
+    })
+}
+
+/// SIGINT and SIGTERM (Ctrl-C, `kill`, a Slurm timeout) cancel the run through its observer:
+/// it stops at the next batch boundary and unwinds (a streamed sweep keeps the chunks done in
+/// its checkpoint), then `stop` ends the process. A second signal, or a stage still running
+/// after `GRACE`, stops it at once instead.
 fn stop_cleanly_on_signals() {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
         return;
     };
     std::thread::spawn(move || {
-        if let Some(sig) = signals.forever().next() {
-            auger::output::atomic::remove_in_flight();
-            let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            eprintln!("interrupted by {name}: stopped, no result written");
-            std::process::exit(128 + sig);
+        for sig in signals.forever() {
+            if INTERRUPTED.is_raised() {
+                stop(sig, "at once");
+            }
+            SIGNAL.store(sig, Ordering::SeqCst);
+            INTERRUPTED.raise();
+            std::thread::spawn(move || {
+                std::thread::sleep(GRACE);
+                stop(sig, "at once")
+            });
         }
     });
+}
+
+/// The files being written are removed, and since every run removed its folder's earlier
+/// outputs when it started and writes its completion marker (results.json, summary.json)
+/// last, nothing left looks complete. Exit code 128 + the signal, as a shell reports it;
+/// `how` says whether the run reached a batch boundary (and unwound) or was stopped at once.
+fn stop(sig: i32, how: &str) -> ! {
+    auger::output::atomic::remove_in_flight();
+    let name = if sig == signal_hook::consts::SIGINT {
+        "SIGINT"
+    } else {
+        "SIGTERM"
+    };
+    eprintln!("interrupted by {name}: stopped {how}, no result written");
+    std::process::exit(128 + sig);
 }

@@ -19,8 +19,7 @@ fn each_combination_is_recalibrated_on_group_4_and_the_verdict_follows_them() {
         0.8631,
         &[4.0],
         &choices,
-        &|_| {},
-        &auger::progress::quiet,
+        &auger::progress::Quiet,
     )
     .unwrap();
     assert_eq!(b.combinations.len(), 2);

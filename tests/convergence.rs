@@ -18,7 +18,7 @@ fn plan(rods: u32, duration_s: f64, implicit: bool) -> SweepPlan {
 }
 
 fn study(engine: &Engine, plan: &SweepPlan, size: StudySize) -> CaseConvergence {
-    let (steps, mut cases) = run(plan, size, engine, &|_| {}).unwrap();
+    let (steps, mut cases) = run(plan, size, engine, &auger::progress::Quiet).unwrap();
     assert_eq!(steps.len(), size.halvings as usize + 1);
     assert_eq!(cases.len(), 1);
     cases.remove(0)

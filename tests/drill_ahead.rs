@@ -87,7 +87,7 @@ fn a_drill_ahead_study_is_deterministic_and_thread_count_independent() {
     let layouts = [Some(4.0), None];
     let json = |engine: &Engine| {
         let groups = study(3)
-            .run(engine, &rod, &layouts, &|_| {}, &auger::progress::quiet)
+            .run(engine, &rod, &layouts, &auger::progress::Quiet)
             .unwrap();
         serde_json::to_string(&groups).unwrap()
     };
@@ -96,13 +96,7 @@ fn a_drill_ahead_study_is_deterministic_and_thread_count_independent() {
     assert_eq!(one, json(&Engine::cpu(2)), "1 and 2 threads differ");
     // The holes curve (the rod's weight and the coal steer them) and differ from hole to hole.
     let groups = study(3)
-        .run(
-            &Engine::cpu(0),
-            &rod,
-            &layouts,
-            &|_| {},
-            &auger::progress::quiet,
-        )
+        .run(&Engine::cpu(0), &rod, &layouts, &auger::progress::Quiet)
         .unwrap();
     let ends: Vec<f64> = groups[1]
         .holes
@@ -129,13 +123,7 @@ fn bad_drill_ahead_settings_are_refused_by_name() {
     s.seam.thickness_high_m = 0.52;
     let rod = Params::paper();
     let e = s
-        .run(
-            &Engine::cpu(1),
-            &rod,
-            &[None],
-            &|_| {},
-            &auger::progress::quiet,
-        )
+        .run(&Engine::cpu(1), &rod, &[None], &auger::progress::Quiet)
         .unwrap_err()
         .to_string();
     assert!(e.contains("seam"), "{e}");
@@ -166,11 +154,16 @@ fn each_rod_runs_in_its_own_hole_whatever_batch_it_lands_in() {
         "one batch would test nothing"
     );
     let together = Engine::cpu(2)
-        .run_in_holes(&tables, &params, &holes, &|_| {})
+        .run_in_holes(&tables, &params, &holes, &auger::progress::Stage::quiet())
         .unwrap();
     for k in [0usize, 17, 39] {
         let alone = Engine::cpu(1)
-            .run_in_holes(&tables, &params[k..k + 1], &holes[k..k + 1], &|_| {})
+            .run_in_holes(
+                &tables,
+                &params[k..k + 1],
+                &holes[k..k + 1],
+                &auger::progress::Stage::quiet(),
+            )
             .unwrap();
         assert_eq!(alone[0], together[k], "rod {k}");
     }
@@ -214,12 +207,6 @@ fn an_up_dip_hole_lifts_the_rods_weight_along_its_incline() {
 /// `study`'s holes without stabilizers, on the CPU, quietly.
 fn unstabilized(study: &DrillAhead, rod: &Params) -> Vec<auger::drill::DrillGroup> {
     study
-        .run(
-            &Engine::cpu(0),
-            rod,
-            &[None],
-            &|_| {},
-            &auger::progress::quiet,
-        )
+        .run(&Engine::cpu(0), rod, &[None], &auger::progress::Quiet)
         .unwrap()
 }

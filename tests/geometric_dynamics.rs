@@ -34,7 +34,7 @@ fn run(p: &Params) -> Observables {
     let tables = Tables::<f32>::new(p);
     let ip = InstanceParams::new(p, 5, 0);
     Engine::cpu(1)
-        .run(&tables, &[ip], &|_| {})
+        .run(&tables, &[ip], &auger::progress::Stage::quiet())
         .unwrap()
         .remove(0)
 }

@@ -149,10 +149,16 @@ fn gpu_and_cpu_agree_on_every_observable() {
     let params = cases(&base);
     let holes = curved_holes(&tables, params.len());
     let cpu = Engine::cpu(0)
-        .run_in_holes(&tables, &params, &holes, &|_| {})
+        .run_in_holes(&tables, &params, &holes, &auger::progress::Stage::quiet())
         .unwrap();
     let run = gpu
-        .run_in_holes(&tables, &params, &holes, &RunOptions::default(), &|_| {})
+        .run_in_holes(
+            &tables,
+            &params,
+            &holes,
+            &RunOptions::default(),
+            &auger::progress::Stage::quiet(),
+        )
         .unwrap();
     // Batches of 4 lanes carry each rod's hole with it: the same bits as one batch.
     let small = gpu
@@ -164,7 +170,7 @@ fn gpu_and_cpu_agree_on_every_observable() {
                 max_lanes: Some(4),
                 ..Default::default()
             },
-            &|_| {},
+            &auger::progress::Stage::quiet(),
         )
         .unwrap();
     assert!(small.batches > 1);
@@ -174,7 +180,9 @@ fn gpu_and_cpu_agree_on_every_observable() {
     );
     // The curved holes are felt: each curved case differs from the same rod in a straight hole
     // by far more than the tolerance in some observables, so agreeing there tests the wall.
-    let straight = Engine::cpu(0).run(&tables, &params, &|_| {}).unwrap();
+    let straight = Engine::cpu(0)
+        .run(&tables, &params, &auger::progress::Stage::quiet())
+        .unwrap();
     for k in (1..params.len()).step_by(2) {
         let changed: Vec<String> = observables(&cpu[k])
             .into_iter()
@@ -195,7 +203,12 @@ fn gpu_and_cpu_agree_on_every_observable() {
             .iter()
             .map(|&r| {
                 Engine::cpu(0)
-                    .run_in_holes(tables, &cases_perturbed(base, r), &holes, &|_| {})
+                    .run_in_holes(
+                        tables,
+                        &cases_perturbed(base, r),
+                        &holes,
+                        &auger::progress::Stage::quiet(),
+                    )
                     .unwrap()
             })
             .collect()
@@ -213,7 +226,12 @@ fn gpu_and_cpu_agree_on_every_observable() {
     explicit.implicit_friction = false;
     let explicit_tables = Tables::<f32>::new(&explicit);
     let cpu = Engine::cpu(0)
-        .run_in_holes(&explicit_tables, &params, &holes, &|_| {})
+        .run_in_holes(
+            &explicit_tables,
+            &params,
+            &holes,
+            &auger::progress::Stage::quiet(),
+        )
         .unwrap();
     let run = gpu
         .run_in_holes(
@@ -221,7 +239,7 @@ fn gpu_and_cpu_agree_on_every_observable() {
             &params,
             &holes,
             &RunOptions::default(),
-            &|_| {},
+            &auger::progress::Stage::quiet(),
         )
         .unwrap();
     let worst = assert_agree_within(&cpu, &run.observables, &twins(&explicit_tables, &explicit));
@@ -300,10 +318,15 @@ fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
     let params = instances(0.0);
     let holes = curved_holes(&tables, params.len());
     let cpu = Engine::cpu(0)
-        .run_in_holes(&tables, &params, &holes, &|_| {})
+        .run_in_holes(&tables, &params, &holes, &auger::progress::Stage::quiet())
         .unwrap();
     let plain = Engine::cpu(0)
-        .run_in_holes(&plain_tables, &params, &holes, &|_| {})
+        .run_in_holes(
+            &plain_tables,
+            &params,
+            &holes,
+            &auger::progress::Stage::quiet(),
+        )
         .unwrap();
     for (k, (on, off)) in cpu.iter().zip(&plain).enumerate() {
         let changed = observables(on)
@@ -317,13 +340,24 @@ fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
         );
     }
     let run = gpu
-        .run_in_holes(&tables, &params, &holes, &RunOptions::default(), &|_| {})
+        .run_in_holes(
+            &tables,
+            &params,
+            &holes,
+            &RunOptions::default(),
+            &auger::progress::Stage::quiet(),
+        )
         .unwrap();
     let twins: Vec<Vec<Observables>> = [1e-7, -1e-7, 1e-6, -1e-6, 1e-5, -1e-5]
         .iter()
         .map(|&r| {
             Engine::cpu(0)
-                .run_in_holes(&tables, &instances(r), &holes, &|_| {})
+                .run_in_holes(
+                    &tables,
+                    &instances(r),
+                    &holes,
+                    &auger::progress::Stage::quiet(),
+                )
                 .unwrap()
         })
         .collect();
@@ -345,14 +379,26 @@ fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     let tables = Tables::<f32>::new(&base);
     let params: Vec<InstanceParams> = cases(&base).into_iter().cycle().take(70).collect();
     let adaptive = gpu
-        .run(&tables, &params, &RunOptions::default(), &|_| {})
+        .run(
+            &tables,
+            &params,
+            &RunOptions::default(),
+            &auger::progress::Stage::quiet(),
+        )
         .unwrap();
     let one_step = RunOptions {
         steps_per_dispatch: Some(1),
         max_lanes: Some(64),
         ..Default::default()
     };
-    let small = gpu.run(&tables, &params, &one_step, &|_| {}).unwrap();
+    let small = gpu
+        .run(
+            &tables,
+            &params,
+            &one_step,
+            &auger::progress::Stage::quiet(),
+        )
+        .unwrap();
     assert_eq!(small.batches, 2, "70 instances in batches of 64");
     assert_eq!(small.dispatches, 2 * tables.steps as usize);
     assert!(adaptive.dispatches < small.dispatches);
@@ -431,8 +477,20 @@ fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     };
     let plan = SweepPlan::new(parse(SPACING_SWEEP, "test").unwrap()).unwrap();
     let all = 0..plan.total_instances();
-    let cpu = run_range(&plan, all.clone(), &Engine::cpu(0), &|_| {}).unwrap();
-    let gpu_records = run_range(&plan, all, &Engine::Gpu(Box::new(gpu)), &|_| {}).unwrap();
+    let cpu = run_range(
+        &plan,
+        all.clone(),
+        &Engine::cpu(0),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
+    let gpu_records = run_range(
+        &plan,
+        all,
+        &Engine::Gpu(Box::new(gpu)),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
     let json = |r| serde_json::to_value(analyse(&plan, r)).unwrap();
     let (a, b) = (json(&cpu), json(&gpu_records));
     for (x, y) in cpu.iter().zip(&gpu_records) {
@@ -537,9 +595,16 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
     let params: Vec<InstanceParams> = (0..4)
         .map(|i| InstanceParams::new(if i % 2 == 1 { &stiff } else { &p }, 3, i))
         .collect();
-    let cpu = Engine::cpu(1).run(&tables, &params, &|_| {}).unwrap();
+    let cpu = Engine::cpu(1)
+        .run(&tables, &params, &auger::progress::Stage::quiet())
+        .unwrap();
     let run = gpu
-        .run(&tables, &params, &RunOptions::default(), &|_| {})
+        .run(
+            &tables,
+            &params,
+            &RunOptions::default(),
+            &auger::progress::Stage::quiet(),
+        )
         .unwrap();
     for (i, (c, g)) in cpu.iter().zip(&run.observables).enumerate() {
         println!(
@@ -550,7 +615,9 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
         assert_eq!(g.diverged(), i % 2 == 1, "gpu, instance {i}");
     }
     // The healthy lanes are untouched by their diverged neighbours.
-    let alone = Engine::cpu(1).run(&tables, &params[..1], &|_| {}).unwrap();
+    let alone = Engine::cpu(1)
+        .run(&tables, &params[..1], &auger::progress::Stage::quiet())
+        .unwrap();
     assert_eq!(alone[0], cpu[0]);
 }
 
@@ -566,8 +633,20 @@ fn sobol_indices_on_the_gpu_match_the_cpu() {
     let text = common::SMALL_SENSITIVITY_SWEEP;
     let plan = SweepPlan::new(parse(text, "sensitivity").unwrap()).unwrap();
     let all = 0..plan.total_instances();
-    let cpu = run_range(&plan, all.clone(), &Engine::cpu(0), &|_| {}).unwrap();
-    let gpu_records = run_range(&plan, all, &Engine::Gpu(Box::new(gpu)), &|_| {}).unwrap();
+    let cpu = run_range(
+        &plan,
+        all.clone(),
+        &Engine::cpu(0),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
+    let gpu_records = run_range(
+        &plan,
+        all,
+        &Engine::Gpu(Box::new(gpu)),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
     let (a, b) = (
         sensitivity_json(&plan, &cpu).unwrap(),
         sensitivity_json(&plan, &gpu_records).unwrap(),
@@ -605,7 +684,7 @@ fn optimize_spacing_on_the_gpu_matches_the_cpu() {
     let plan = SweepPlan::new(parse(&text, "optimize").unwrap()).unwrap();
     let opt = Optimize::of(&plan).unwrap();
     let decisions = |engine: &Engine| {
-        let found = optimize(&plan, &opt, engine, &|_| {}, &|_| {}, &|_| {})
+        let found = optimize(&plan, &opt, engine, &auger::progress::Quiet)
             .unwrap()
             .remove(0);
         let trials: Vec<_> = found
@@ -636,7 +715,16 @@ fn a_stopping_sweep_on_the_gpu_stops_where_the_cpu_does() {
     let stop = Stopping::of(&plan.file, plan.base.measure_points_m.len())
         .unwrap()
         .unwrap();
-    let go = |engine: &Engine| run(&plan.file, &stop, engine, &mut |_, _, _| Ok(())).unwrap();
+    let go = |engine: &Engine| {
+        run(
+            &plan.file,
+            &stop,
+            engine,
+            &auger::progress::Quiet,
+            &mut |_, _, _| Ok(()),
+        )
+        .unwrap()
+    };
     let (_, cpu, cpu_report) = go(&Engine::cpu(0));
     let (_, gpu_records, gpu_report) = go(&Engine::Gpu(Box::new(gpu)));
     let rounds = |r: &auger::sweep::stopping::StoppingReport| {
@@ -684,14 +772,7 @@ fn drill_ahead_on_the_gpu_drills_the_cpus_holes() {
     let layouts = [Some(4.0), None];
     let drill = |engine: &Engine| {
         model
-            .drill(
-                engine,
-                &rod,
-                0.5,
-                &layouts,
-                &|_| {},
-                &auger::progress::quiet,
-            )
+            .drill(engine, &rod, 0.5, &layouts, &auger::progress::Quiet)
             .unwrap()
     };
     let cpu = drill(&Engine::cpu(0));

@@ -47,7 +47,7 @@ fn run_cases() -> String {
         });
     }
     let observed = Engine::cpu(1)
-        .run_in_holes(&tables, &params, &holes, &|_| {})
+        .run_in_holes(&tables, &params, &holes, &auger::progress::Stage::quiet())
         .unwrap();
     serde_json::to_string_pretty(&observed).unwrap() + "\n"
 }

@@ -76,15 +76,23 @@ fn on_the_rod_the_search_agrees_with_a_fixed_grid_of_the_same_rods() {
     let plan = SweepPlan::new(parse(&common::optimize_small(), "test").unwrap()).unwrap();
     let opt = Optimize::of(&plan).unwrap();
     let engine = Engine::cpu(0);
-    let found = &optimize(&plan, &opt, &engine, &|_| {}, &|_| {}, &|_| {}).unwrap()[0];
+    let found = &optimize(&plan, &opt, &engine, &auger::progress::Quiet).unwrap()[0];
     // The fixed grid: every candidate on all 32 rods, at the same interval level.
     let tables = Tables::<f32>::new(&plan.base);
     let level = opt.sequential.look_level();
     let mut fixed_best = None;
     for &s in &opt.candidates_m {
-        let k = count_exceeding(&plan, 0, s, 0..32, &engine, &tables)
-            .unwrap()
-            .exceeding;
+        let k = count_exceeding(
+            &plan,
+            0,
+            s,
+            0..32,
+            &engine,
+            &tables,
+            &auger::progress::Quiet,
+        )
+        .unwrap()
+        .exceeding;
         let ci = wilson(k, 32, level);
         println!(
             "fixed grid: {s} m: {k}/32 exceed, interval [{:.3}, {:.3}]",

@@ -7,13 +7,7 @@ use auger::reproduce::{paper, reproduce, ReproduceConfig};
 #[test]
 fn a_reduced_reproduction_shows_the_papers_claims() {
     let cfg = ReproduceConfig::quick();
-    let r = reproduce(
-        &Engine::cpu(0),
-        &cfg,
-        &|s| eprintln!("{s}"),
-        &auger::progress::quiet,
-    )
-    .unwrap();
+    let r = reproduce(&Engine::cpu(0), &cfg, &auger::progress::Quiet).unwrap();
     for c in &r.claims {
         println!("{}: {} ({})", c.claim, c.holds, c.evidence);
     }

@@ -37,19 +37,49 @@ fn plan(text: &str) -> SweepPlan {
 #[test]
 fn same_seed_gives_identical_results_and_another_seed_does_not() {
     let p = plan(&small());
-    let a = run_range(&p, 0..p.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
-    let b = run_range(&p, 0..p.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
+    let a = run_range(
+        &p,
+        0..p.total_instances(),
+        &Engine::cpu(1),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
+    let b = run_range(
+        &p,
+        0..p.total_instances(),
+        &Engine::cpu(1),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
     assert_eq!(a, b);
     let q = plan(&small().replace("seed = 11", "seed = 12"));
-    let c = run_range(&q, 0..q.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
+    let c = run_range(
+        &q,
+        0..q.total_instances(),
+        &Engine::cpu(1),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
     assert_ne!(a, c);
 }
 
 #[test]
 fn one_and_two_threads_give_identical_results() {
     let p = plan(&small());
-    let a = run_range(&p, 0..p.total_instances(), &Engine::cpu(1), &|_| {}).unwrap();
-    let b = run_range(&p, 0..p.total_instances(), &Engine::cpu(2), &|_| {}).unwrap();
+    let a = run_range(
+        &p,
+        0..p.total_instances(),
+        &Engine::cpu(1),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
+    let b = run_range(
+        &p,
+        0..p.total_instances(),
+        &Engine::cpu(2),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
     assert_eq!(a, b);
 }
 
@@ -57,8 +87,14 @@ fn one_and_two_threads_give_identical_results() {
 fn an_instance_does_not_depend_on_its_batch() {
     // Instance 5 alone and inside the full range give the same record.
     let p = plan(&small());
-    let all = run_range(&p, 0..p.total_instances(), &Engine::cpu(2), &|_| {}).unwrap();
-    let one = run_range(&p, 5..6, &Engine::cpu(1), &|_| {}).unwrap();
+    let all = run_range(
+        &p,
+        0..p.total_instances(),
+        &Engine::cpu(2),
+        &auger::progress::Stage::quiet(),
+    )
+    .unwrap();
+    let one = run_range(&p, 5..6, &Engine::cpu(1), &auger::progress::Stage::quiet()).unwrap();
     assert_eq!(all[5], one[0]);
 }
 

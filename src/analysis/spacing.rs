@@ -2,6 +2,8 @@
 //! the exceedance probability of each spacing with its Wilson interval, the recommended
 //! spacing and the paper's jump rule.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::stats::wilson95;
@@ -17,14 +19,62 @@ pub struct SpacingCell {
     pub mean_max_radius_mm: Vec<f64>,
 }
 
+/// One level of a spacing study: stabilizers every so many metres, or none (`"none"` in the
+/// JSON, as in the sweep file).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Spacing {
+    Metres(f64),
+    None,
+}
+
+impl Spacing {
+    pub fn of(metres: Option<f64>) -> Self {
+        metres.map_or(Spacing::None, Spacing::Metres)
+    }
+    /// The metres, None for no stabilizers.
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Spacing::Metres(x) => Some(*x),
+            Spacing::None => None,
+        }
+    }
+}
+
+impl Serialize for Spacing {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Spacing::Metres(x) => s.serialize_f64(*x),
+            Spacing::None => s.serialize_str("none"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Spacing {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Metres(f64),
+            Word(String),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Metres(x) => Ok(Spacing::Metres(x)),
+            Raw::Word(w) if w == "none" => Ok(Spacing::None),
+            Raw::Word(w) => Err(serde::de::Error::custom(format!(
+                "a spacing is a number of metres or \"none\", not {w:?}"
+            ))),
+        }
+    }
+}
+
 /// The study of one combination of the other grid axes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpacingStudy {
     /// Null where the sweep draws the hardness per rod (the study then spans its range).
     pub hardness_f: Option<f64>,
     /// The other grid axes' values (name → value) this study holds fixed.
-    pub grid: serde_json::Map<String, serde_json::Value>,
-    pub spacings_m: Vec<serde_json::Value>,
+    pub grid: BTreeMap<String, Option<f64>>,
+    pub spacings_m: Vec<Spacing>,
     pub exceedance_probability: Vec<f64>,
     pub exceedance_ci95: Vec<[f64; 2]>,
     pub instances: Vec<u64>,
@@ -32,7 +82,7 @@ pub struct SpacingStudy {
     pub target_probability: f64,
     /// A spacing in m; "none" when no stabilizers are needed (the no-stabilizer level
     /// qualifies); null when no spacing of the grid qualifies (see `recommendation`).
-    pub recommended_spacing_m: serde_json::Value,
+    pub recommended_spacing_m: Option<Spacing>,
     /// The recommendation in words, e.g. "8 m", "no stabilizers needed", or why there is none.
     pub recommendation: String,
     pub jump_rule_spacing_m: Option<f64>,
@@ -41,15 +91,23 @@ pub struct SpacingStudy {
 impl SpacingStudy {
     /// "f = 3.7, wall_friction = 0.3": the hardness ("f drawn per rod" where it is drawn) and
     /// the other grid axes the study holds fixed.
+    /// "k = v" per grid axis the study holds fixed, each value as JSON writes it (4.0, null),
+    /// as the labels have always shown them.
+    pub fn grid_text(&self) -> Vec<String> {
+        self.grid
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", serde_json::to_string(v).expect("a number")))
+            .collect()
+    }
+
     pub fn label(&self) -> String {
         let mut parts = vec![self
             .hardness_f
             .map_or("f drawn per rod".into(), |f| format!("f = {f}"))];
         parts.extend(
-            self.grid
-                .iter()
-                .filter(|(k, _)| k.as_str() != "hardness_f")
-                .map(|(k, v)| format!("{k} = {v}")),
+            self.grid_text()
+                .into_iter()
+                .filter(|t| !t.starts_with("hardness_f = ")),
         );
         parts.join(", ")
     }
@@ -58,7 +116,7 @@ impl SpacingStudy {
 /// Sorts the cells by spacing ("none" widest) and evaluates the study.
 pub fn study(
     hardness_f: Option<f64>,
-    grid: serde_json::Map<String, serde_json::Value>,
+    grid: BTreeMap<String, Option<f64>>,
     mut cells: Vec<SpacingCell>,
     radius_limit_mm: f64,
     target_probability: f64,
@@ -82,10 +140,10 @@ pub fn study(
         }
     }
     let (recommended, recommendation) = match widest_ok {
-        Some(Some(s)) => (serde_json::json!(s), format!("{s} m")),
-        Some(None) => ("none".into(), "no stabilizers needed".into()),
+        Some(Some(s)) => (Some(Spacing::Metres(s)), format!("{s} m")),
+        Some(None) => (Some(Spacing::None), "no stabilizers needed".into()),
         None => (
-            serde_json::Value::Null,
+            None,
             format!(
                 "no spacing in the grid keeps P(radius > {radius_limit_mm} mm) at most {target_probability}"
             ),
@@ -102,10 +160,7 @@ pub fn study(
     SpacingStudy {
         hardness_f,
         grid,
-        spacings_m: cells
-            .iter()
-            .map(|c| c.spacing_m.map_or("none".into(), |s| serde_json::json!(s)))
-            .collect(),
+        spacings_m: cells.iter().map(|c| Spacing::of(c.spacing_m)).collect(),
         exceedance_probability: probability,
         exceedance_ci95: ci,
         instances: cells.iter().map(|c| c.counted).collect(),
@@ -142,8 +197,14 @@ mod tests {
             1.0,
             &pts,
         );
-        assert_eq!(all_ok.recommended_spacing_m, serde_json::json!("none"));
-        assert_eq!(all_ok.spacings_m[1], serde_json::json!("none"));
+        assert_eq!(all_ok.recommended_spacing_m, Some(Spacing::None));
+        assert_eq!(all_ok.spacings_m[1], Spacing::None);
+        // In the JSON as in the sweep file: "none", and a null where nothing qualifies.
+        let json = serde_json::to_value(&all_ok).unwrap();
+        assert_eq!(json["recommended_spacing_m"], serde_json::json!("none"));
+        assert_eq!(json["spacings_m"], serde_json::json!([4.0, "none"]));
+        let back: SpacingStudy = serde_json::from_value(json).unwrap();
+        assert_eq!(back, all_ok);
         let none_ok = study(
             Some(3.7),
             Default::default(),
@@ -153,7 +214,8 @@ mod tests {
             1.0,
             &pts,
         );
-        assert!(none_ok.recommended_spacing_m.is_null());
+        assert_eq!(none_ok.recommended_spacing_m, None);
+        assert!(serde_json::to_value(&none_ok).unwrap()["recommended_spacing_m"].is_null());
         assert!(none_ok.recommendation.starts_with("no spacing in the grid"));
         assert_eq!(none_ok.jump_rule_spacing_m, Some(12.0));
     }

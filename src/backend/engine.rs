@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{Observables, Sample};
+use crate::progress::{Observer, Stage};
 use crate::setup::Tables;
 
 /// Lanes per CPU batch at most: wider batches amortise each DOF loop's overhead over more
@@ -78,8 +79,8 @@ impl Engine {
         Engine::Cpu { threads }
     }
 
-    /// The backend for `choice`; `note` gets the one line saying why auto fell back to the CPU.
-    pub fn select(choice: BackendChoice, threads: usize, note: &dyn Fn(&str)) -> Result<Self> {
+    /// The backend for `choice`; `observer` is told in one line why auto fell back to the CPU.
+    pub fn select(choice: BackendChoice, threads: usize, observer: &dyn Observer) -> Result<Self> {
         match choice {
             BackendChoice::Cpu => Ok(Engine::cpu(threads)),
             // Without an adapter: Error::NoAdapter, for the caller to word.
@@ -89,18 +90,41 @@ impl Engine {
                     Ok(Engine::Gpu(Box::new(GpuStepper::new(ctx)?)))
                 }
                 Ok(ctx) => {
-                    note(&format!(
+                    observer.say(&format!(
                         "only a software adapter ({}); using the CPU backend (the gpu backend uses it)",
                         ctx.adapter.name
                     ));
                     Ok(Engine::cpu(threads))
                 }
                 Err(e) => {
-                    note(&format!("{e}; falling back to the CPU backend"));
+                    observer.say(&format!("{e}; falling back to the CPU backend"));
                     Ok(Engine::cpu(threads))
                 }
             },
         }
+    }
+
+    /// A streamed sweep's instances per checkpointed chunk: on the CPU, enough that each chunk
+    /// keeps every core busy to its end (128 batches of 128 lanes); on a GPU, several full
+    /// batches.
+    pub fn default_chunk(&self) -> u32 {
+        match self {
+            Engine::Cpu { .. } => 16_384,
+            Engine::Gpu(_) => 131_072,
+        }
+    }
+
+    /// The CPU backend's worker threads (None on a GPU).
+    pub fn cpu_threads(&self) -> Option<usize> {
+        match self {
+            Engine::Cpu { threads } => Some(worker_threads(*threads)),
+            Engine::Gpu(_) => None,
+        }
+    }
+
+    /// Whether the instances run on a GPU (which wants wide rounds and batches).
+    pub fn is_gpu(&self) -> bool {
+        matches!(self, Engine::Gpu(_))
     }
 
     /// Which code `traffic.rs` counts for a run of `instances` instances on this engine.
@@ -155,7 +179,7 @@ impl Engine {
                     series_every: every,
                     ..Default::default()
                 };
-                let mut run = gpu.run(tables, &[instance], &opts, &|_| {})?;
+                let mut run = gpu.run(tables, &[instance], &opts, &Stage::quiet())?;
                 let samples = run.samples(tables, every);
                 Ok((run.observables.remove(0), samples))
             }
@@ -177,12 +201,12 @@ impl Engine {
     }
 
     /// Runs every instance of `params` (one rod) for the rod's full duration; `progress` gets
-    /// the number of instances finished so far.
+    /// the number of instances finished so far, and is asked between batches whether to stop.
     pub fn run(
         &self,
         tables: &Tables<f32>,
         params: &[InstanceParams],
-        progress: &(dyn Fn(u64) + Sync),
+        progress: &Stage,
     ) -> Result<Vec<Observables>> {
         self.run_in_holes(tables, params, &[], progress)
     }
@@ -194,7 +218,7 @@ impl Engine {
         tables: &Tables<f32>,
         params: &[InstanceParams],
         holes: &[HoleShape],
-        progress: &(dyn Fn(u64) + Sync),
+        progress: &Stage,
     ) -> Result<Vec<Observables>> {
         match self {
             Engine::Cpu { threads } => run_cpu(tables, params, holes, *threads, progress),
@@ -220,21 +244,23 @@ fn run_cpu(
     params: &[InstanceParams],
     holes: &[HoleShape],
     threads: usize,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &Stage,
 ) -> Result<Vec<Observables>> {
     let done = AtomicU64::new(0);
-    let run = || -> Vec<Vec<Observables>> {
+    let run = || -> Result<Vec<Vec<Observables>>> {
         let lanes = cpu_lanes(params.len(), rayon::current_num_threads());
         params
             .par_chunks(lanes)
             .enumerate()
             .map(|(b, chunk)| {
+                // Between batches: a cancelled run starts no more of them.
+                progress.check()?;
                 let holes = HoleShape::batch(holes, b * lanes, chunk.len());
                 let mut batch = Batch::in_holes(tables, chunk.to_vec(), holes);
                 batch.run_with(tables.steps, |_| {});
                 let n = chunk.len() as u64;
-                progress(done.fetch_add(n, Ordering::Relaxed) + n);
-                batch.observables()
+                progress.done(done.fetch_add(n, Ordering::Relaxed) + n);
+                Ok(batch.observables())
             })
             .collect()
     };
@@ -247,7 +273,7 @@ fn run_cpu(
             .build()
             .map_err(|e| Error::invalid("threads", threads, &e.to_string()))?
             .install(run)
-    };
+    }?;
     Ok(chunks.into_iter().flatten().collect())
 }
 

@@ -98,7 +98,7 @@ pub fn measure(
     let tables = Tables::<f32>::new(&p);
     let params = bench_instances(&p, instances);
     let start = Instant::now();
-    let obs = engine.run(&tables, &params, &|_| {})?;
+    let obs = engine.run(&tables, &params, &crate::progress::Stage::quiet())?;
     let wall = start.elapsed().as_secs_f64();
     std::hint::black_box(obs);
     let rate = instances as f64 * steps as f64 / wall;

@@ -66,10 +66,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
             .map_err(|why| anyhow::anyhow!("invalid --backend = {name}: {why}"))?;
         match choice {
             BackendChoice::Cpu => engines.push(Engine::cpu(a.threads)),
-            BackendChoice::Gpu => match Engine::select(BackendChoice::Gpu, a.threads, &|_| {}) {
-                Ok(e) => engines.push(e),
-                Err(e) => eprintln!("no gpu rows: {e}"),
-            },
+            BackendChoice::Gpu => {
+                match Engine::select(BackendChoice::Gpu, a.threads, &auger::progress::Quiet) {
+                    Ok(e) => engines.push(e),
+                    Err(e) => eprintln!("no gpu rows: {e}"),
+                }
+            }
             BackendChoice::Auto => bail!("invalid --backends = {name}: expected cpu and/or gpu"),
         }
     }

@@ -58,7 +58,7 @@ pub fn run(a: ConvergenceArgs) -> Result<()> {
     }
     let out = OutDir::claim(&a.out)?;
     let engine = super::engine(a.backend, a.threads)?;
-    let (steps, cases) = convergence::run(&plan, size, &engine, &|line| eprintln!("{line}"))?;
+    let (steps, cases) = convergence::run(&plan, size, &engine, &super::progress::Stderr)?;
     let report = Report {
         file: a.file.display().to_string(),
         fingerprint: &plan.fingerprint,

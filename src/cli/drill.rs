@@ -189,8 +189,7 @@ pub fn run(a: DrillArgs) -> Result<()> {
         &rod,
         calibration.field_steerability,
         &layouts,
-        &|s| show.say(s),
-        &|t| show.tick(t),
+        &show,
     )?;
     show.finish();
     let (stabilized, none) = groups.split_at(groups.len() - 1);
@@ -297,8 +296,7 @@ fn run_bracket(
         calibration.specific_energy_ratio,
         &a.spacings,
         &Choice::all(),
-        &|s| show.say(s),
-        &|t| show.tick(t),
+        &show,
     )?;
     show.finish();
     let md = format!(

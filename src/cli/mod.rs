@@ -129,7 +129,7 @@ pub enum Command {
 
 /// Phase two of `--backend`: the ready engine, with auto's fallback said in one line.
 pub fn engine(backend: BackendChoice, threads: usize) -> Result<Engine> {
-    Engine::select(backend, threads, &|note| eprintln!("{note}")).map_err(|e| match e {
+    Engine::select(backend, threads, &progress::Stderr).map_err(|e| match e {
         auger::Error::NoAdapter(why) => {
             anyhow::anyhow!("invalid --backend = gpu: no GPU adapter ({why})")
         }

@@ -38,14 +38,7 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
     let engine = super::engine(a.backend, a.threads)?;
     opt.check_memory(&plan, &engine)?;
     let start = std::time::Instant::now();
-    let points = optimize::optimize(
-        &plan,
-        &opt,
-        &engine,
-        &|line| show.say(line),
-        &|w| show.warn(w),
-        &|t| show.tick(t),
-    )?;
+    let points = optimize::optimize(&plan, &opt, &engine, &show)?;
     show.finish();
     let wall = start.elapsed().as_secs_f64();
     let info = auger::report::pages::RunInfo {

@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use auger::progress::Tick;
+use auger::progress::{Observer, Tick};
 
 /// `--progress`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -215,5 +215,37 @@ fn rate_text(rate: f64) -> String {
         r if r >= 100.0 => format!("{r:.0}"),
         r if r >= 10.0 => format!("{r:.1}"),
         r => format!("{r:.2}"),
+    }
+}
+
+/// The renderer is the run's observer: what it is told it shows, and it stops the run once
+/// SIGINT or SIGTERM has arrived.
+impl Observer for Renderer {
+    fn tick(&self, t: &Tick) {
+        Renderer::tick(self, t)
+    }
+    fn say(&self, line: &str) {
+        Renderer::say(self, line)
+    }
+    fn warn(&self, line: &str) {
+        Renderer::warn(self, line)
+    }
+    fn cancelled(&self) -> bool {
+        crate::INTERRUPTED.is_raised()
+    }
+}
+
+/// An observer for commands without a progress mode: lines to stderr, stopped by a signal.
+pub struct Stderr;
+
+impl Observer for Stderr {
+    fn say(&self, line: &str) {
+        eprintln!("{line}")
+    }
+    fn warn(&self, line: &str) {
+        eprintln!("warning: {line}")
+    }
+    fn cancelled(&self) -> bool {
+        crate::INTERRUPTED.is_raised()
     }
 }

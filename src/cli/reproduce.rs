@@ -68,7 +68,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     let mut cfg = config(study);
     cfg.bracket = a.bracket;
     let show = super::progress::Renderer::new(&study.progress);
-    let r = reproduce::reproduce(&engine, &cfg, &|s| show.say(s), &|t| show.tick(t))?;
+    let r = reproduce::reproduce(&engine, &cfg, &show)?;
     show.finish();
     report::write(&claimed.path, &r)?;
     println!("{}", report::markdown(&r));
@@ -82,13 +82,7 @@ pub fn calibrate(a: CalibrateArgs) -> Result<()> {
     let engine = super::engine(study.backend, 0)?;
     let cfg = config(study);
     let show = super::progress::Renderer::new(&study.progress);
-    let (c, _) = calibrate::calibrate(
-        &engine,
-        &cfg.field,
-        cfg.duration_s,
-        &|s| show.say(s),
-        &|t| show.tick(t),
-    )?;
+    let (c, _) = calibrate::calibrate(&engine, &cfg.field, cfg.duration_s, &show)?;
     show.finish();
     auger::output::atomic::write_json(out, &c)?;
     println!(

@@ -289,15 +289,15 @@ impl DrillAhead {
     }
 
     /// Drills `holes` holes with each stabilizer layout of `spacings_m` (None: no stabilizers)
-    /// from the rod `base` (its length and stabilizers replaced per section); `progress` gets
-    /// the section runs done after each section (out of the most, every hole to the end).
+    /// from the rod `base` (its length and stabilizers replaced per section); `observer` is
+    /// told the section runs done after each section (out of the most, every hole to the end)
+    /// and may stop the study between batches.
     pub fn run(
         &self,
         engine: &Engine,
         base: &Params,
         spacings_m: &[Option<f64>],
-        log: &dyn Fn(&str),
-        progress: &crate::progress::OnTick<'_>,
+        observer: &dyn crate::progress::Observer,
     ) -> Result<Vec<DrillGroup>> {
         self.validate()?;
         // Every hole drilled to the last section: the most section runs the study can take.
@@ -361,7 +361,12 @@ impl DrillAhead {
             if params.is_empty() {
                 break;
             }
-            let observed = engine.run_in_holes(&tables, &params, &holes, &|_| {})?;
+            let observed = engine.run_in_holes(
+                &tables,
+                &params,
+                &holes,
+                &crate::progress::Stage::untracked(observer),
+            )?;
             // The holes still drilling, in the order they were run.
             let mut stepping: Vec<(&mut Drilling, &crate::observe::Observables)> = all
                 .iter_mut()
@@ -410,7 +415,7 @@ impl DrillAhead {
                     }
                     Ok(())
                 })?;
-            log(&format!(
+            observer.say(&format!(
                 "  drill-ahead: section {k} ({length:.1} m), {} holes drilling",
                 observed.len()
             ));
@@ -419,7 +424,7 @@ impl DrillAhead {
                 .iter()
                 .filter(|d| matches!(d.stop, Some((Stop::Diverged, _))))
                 .count() as u64;
-            progress(&crate::progress::Tick {
+            observer.tick(&crate::progress::Tick {
                 stage: "drill-ahead (section runs at most)",
                 done: ran,
                 total: most,

@@ -59,7 +59,7 @@ pub fn sweep(
         let at = s
             .spacings_m
             .iter()
-            .position(|v| *v == s.recommended_spacing_m);
+            .position(|v| Some(*v) == s.recommended_spacing_m);
         let evidence = at.map_or(String::new(), |k| {
             format!(
                 ": P(radius > {} mm) = {} [{}, {}] on {} rods, target at most {}",

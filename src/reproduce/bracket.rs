@@ -17,10 +17,10 @@ use crate::backend::Engine;
 use crate::drill::economy;
 use crate::drill::steering::TiltWeight;
 use crate::error::Result;
-use crate::progress::OnTick;
+use crate::progress::{Muted, Observer};
 use crate::reproduce::calibrate::fit_field_rod;
 use crate::reproduce::field::{field_rod, FieldModel};
-use crate::reproduce::{paper, Log};
+use crate::reproduce::paper;
 
 /// Steel's Young's modulus (Pa), the bracket's other end of E.
 pub const STEEL_YOUNG_MODULUS_PA: f64 = 2.07e11;
@@ -173,8 +173,7 @@ pub fn bracket(
     ratio: f64,
     spacings_m: &[f64],
     choices: &[Choice],
-    log: &Log<'_>,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Bracket> {
     let mut combinations = vec![];
     for (k, choice) in choices.iter().enumerate() {
@@ -192,13 +191,13 @@ pub fn bracket(
             first_stabilizer_m: choice.first_stabilizer_at_joint.then_some(FIRST_JOINT_M),
             ..model.clone()
         };
-        log(&format!(
+        observer.say(&format!(
             "bracket {}/{}: {}",
             k + 1,
             choices.len(),
             choice.label()
         ));
-        let fit = match fit_field_rod(engine, &m, &rod, &|_| {}, progress) {
+        let fit = match fit_field_rod(engine, &m, &rod, &Muted(observer)) {
             Ok(fit) => fit,
             Err(e) => {
                 combinations.push(Combination {
@@ -214,7 +213,7 @@ pub fn bracket(
             }
         };
         let layouts: Vec<Option<f64>> = spacings_m.iter().map(|&s| Some(s)).collect();
-        let groups = m.drill(engine, &rod, fit.steerability, &layouts, &|_| {}, progress)?;
+        let groups = m.drill(engine, &rod, fit.steerability, &layouts, &Muted(observer))?;
         combinations.push(Combination {
             choice: *choice,
             label: choice.label(),

@@ -3,7 +3,7 @@
 //!
 //! 1. The cutting law's scale (`specific_energy_ratio`, ε/σ_c) to the peak axial vibration
 //!    velocity at f = 4.65 (6.474 mm/s) in the deterministic 10 s case: secant iterations on
-//!    log(peak) against log(ratio), the peak being nearly proportional to the load.
+//!    observer.say(peak) against observer.say(ratio), the peak being nearly proportional to the load.
 //! 2. The drill-ahead field model to group 4 of Table 3 (no stabilizers) alone: the bit's
 //!    lateral steerability χ so that group 4's holes leave the seam at 27 m on average (secant
 //!    iterations on log depth against log χ), and the feed cylinder's area so that their mean
@@ -14,9 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::backend::Engine;
 use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::{Error, Result};
-use crate::progress::OnTick;
+use crate::progress::{Muted, Observer, Stage};
 use crate::reproduce::field::{field_rod, FieldModel};
-use crate::reproduce::{paper, Log};
+use crate::reproduce::paper;
 use crate::Params;
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -77,7 +77,7 @@ pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f
     let p = paper_case(f, duration_s, ratio)?;
     let tables = crate::setup::Tables::<f32>::new(&p);
     let ip = crate::model::instance::InstanceParams::new(&p, 1, 0);
-    let obs = engine.run(&tables, &[ip], &|_| {})?;
+    let obs = engine.run(&tables, &[ip], &Stage::quiet())?;
     Ok(peak_axial(&obs[0]))
 }
 
@@ -85,14 +85,14 @@ pub fn peak_at(engine: &Engine, f: f64, duration_s: f64, ratio: f64) -> Result<f
 pub fn fit_cutting_scale(
     engine: &Engine,
     duration_s: f64,
-    log: &Log<'_>,
+    observer: &dyn Observer,
 ) -> Result<(f64, f64, usize)> {
     let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
     let f = paper::HARDNESS[0];
     let mut x0 = Params::paper().specific_energy_ratio;
     let run = |x: f64, k: usize| -> Result<f64> {
         let y = peak_at(engine, f, duration_s, x)?;
-        log(&format!(
+        observer.say(&format!(
             "  calibration run {k}: specific_energy_ratio {x:.4} -> {y:.3} mm/s (target {target})"
         ));
         Ok(y)
@@ -141,10 +141,9 @@ pub fn fit_field(
     engine: &Engine,
     model: &FieldModel,
     ratio: f64,
-    log: &Log<'_>,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<FieldFit> {
-    fit_field_rod(engine, model, &field_rod(ratio)?, log, progress)
+    fit_field_rod(engine, model, &field_rod(ratio)?, observer)
 }
 
 /// `fit_field` for the rod `rod` (the field rod with a choice of the bracket changed).
@@ -152,16 +151,15 @@ pub fn fit_field_rod(
     engine: &Engine,
     model: &FieldModel,
     rod: &crate::Params,
-    log: &Log<'_>,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<FieldFit> {
     let target = paper::FIELD_DEPTH_M[3];
     let run = |chi: f64, k: usize| -> Result<(f64, DrillGroup)> {
         let group = model
-            .drill(engine, rod, chi, &[None], &|_| {}, progress)?
+            .drill(engine, rod, chi, &[None], &Muted(observer))?
             .remove(0);
         let depth = group.depth().mean;
-        log(&format!(
+        observer.say(&format!(
             "  field calibration run {k}: steerability {chi:.5} -> group 4 depth {depth:.2} m (target {target})"
         ));
         Ok((depth, group))
@@ -216,15 +214,14 @@ pub fn calibrate(
     engine: &Engine,
     model: &FieldModel,
     duration_s: f64,
-    log: &Log<'_>,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<(Calibration, DrillGroup)> {
-    log("calibrating the cutting law on the f = 4.65 peak axial velocity");
-    let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s, log)?;
-    log(&format!(
+    observer.say("calibrating the cutting law on the f = 4.65 peak axial velocity");
+    let (ratio, peak, iterations) = fit_cutting_scale(engine, duration_s, observer)?;
+    observer.say(&format!(
         "specific_energy_ratio = {ratio:.4} ({peak:.3} mm/s after {iterations} runs); drill-ahead calibration on group 4"
     ));
-    let fit = fit_field(engine, model, ratio, log, progress)?;
+    let fit = fit_field(engine, model, ratio, observer)?;
     let calibration = Calibration {
         specific_energy_ratio: ratio,
         peak_axial_velocity_mm_s: peak,

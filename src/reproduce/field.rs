@@ -13,7 +13,8 @@ use crate::backend::Engine;
 use crate::drill::steering::{SteeringLaw, TiltWeight};
 use crate::drill::{DrillAhead, DrillGroup, HardnessField, HoleCourse, Seam};
 use crate::error::Result;
-use crate::reproduce::{paper, Log};
+use crate::progress::Observer;
+use crate::reproduce::paper;
 use crate::Params;
 
 /// How the field runs are sized.
@@ -92,10 +93,9 @@ impl FieldModel {
         rod: &Params,
         steerability: f64,
         spacings_m: &[Option<f64>],
-        log: &Log<'_>,
-        progress: &crate::progress::OnTick<'_>,
+        observer: &dyn Observer,
     ) -> Result<Vec<DrillGroup>> {
-        drill_ahead(self, steerability).run(engine, rod, spacings_m, &|s| log(s), progress)
+        drill_ahead(self, steerability).run(engine, rod, spacings_m, observer)
     }
 }
 

@@ -17,7 +17,7 @@ use crate::backend::Engine;
 use crate::drill::economy::{tradeoff, Tradeoff};
 use crate::drill::{DrillGroup, HoleCourse};
 use crate::error::Result;
-use crate::progress::{OnTick, Tick};
+use crate::progress::{Observer, Stage};
 use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::results::ensemble::analyse;
@@ -26,22 +26,6 @@ use crate::sweep::schema::parse;
 use crate::sweep::table::InstanceRecord;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldModel, FieldPrediction};
-
-/// Where a study's progress lines go (stderr in the CLI); called from worker threads too.
-pub type Log<'a> = dyn Fn(&str) + Sync + 'a;
-
-/// A stage's progress as ticks: `stage`'s rods done of `total` (run_range's callback).
-fn ticking<'a>(progress: &'a OnTick<'a>, stage: &'a str, total: u64) -> impl Fn(u64) + Sync + 'a {
-    move |done| {
-        progress(&Tick {
-            stage,
-            done,
-            total,
-            diverged: 0,
-            chunk: None,
-        })
-    }
-}
 
 /// How big the reproduction is. `full` is the paper's setup; `quick` is the test's.
 #[derive(Clone, Debug, Serialize)]
@@ -206,11 +190,11 @@ fn deterministic(
     f: f64,
     cfg: &ReproduceConfig,
     ratio: f64,
-    log: &Log<'_>,
+    observer: &dyn Observer,
 ) -> Result<Case> {
     let p = paper_case(f, cfg.duration_s, ratio)?;
     let sim = simulate(&p, 1, 25, engine)?;
-    log(&format!("  f = {f}: {:.1} s wall", sim.wall_s));
+    observer.say(&format!("  f = {f}: {:.1} s wall", sim.wall_s));
     let o = &sim.observables;
     let peak = peak_axial(o);
     let peak_point = peak_point(o);
@@ -306,14 +290,14 @@ fn run_stage(
     engine: &Engine,
     plan: &SweepPlan,
     (stage, what): (&str, &str),
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Vec<InstanceRecord>> {
     let total = plan.total_instances();
     let records = run_range(
         plan,
         0..total,
         engine,
-        &ticking(progress, stage, total as u64),
+        &Stage::new(observer, stage, total as u64),
     )?;
     refuse_diverged(plan, &records, what)?;
     Ok(records)
@@ -323,7 +307,7 @@ fn ensembles(
     engine: &Engine,
     cfg: &ReproduceConfig,
     ratio: f64,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Vec<Ensemble>> {
     let plan = plan_of(&sweep_text(
         cfg.mc_instances,
@@ -337,7 +321,7 @@ fn ensembles(
         engine,
         &plan,
         ("§3 Monte Carlo ensembles", "the Monte Carlo ensembles"),
-        progress,
+        observer,
     )?;
     let res = analyse(&plan, &records);
     let points = plan.base.measure_points_m.len();
@@ -381,7 +365,7 @@ fn spacing(
     engine: &Engine,
     cfg: &ReproduceConfig,
     ratio: f64,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Vec<SpacingResult>> {
     let plan = plan_of(&sweep_text(
         cfg.spacing_instances,
@@ -395,7 +379,7 @@ fn spacing(
         engine,
         &plan,
         ("stabilizer spacing study", "the spacing study"),
-        progress,
+        observer,
     )?;
     Ok(analyse(&plan, &records)
         .spacing_study
@@ -406,7 +390,7 @@ fn spacing(
             spacings_m: s.spacings_m.iter().map(|v| v.as_f64()).collect(),
             exceedance_probability: s.exceedance_probability,
             exceedance_ci95: s.exceedance_ci95,
-            recommended_spacing_m: s.recommended_spacing_m.as_f64(),
+            recommended_spacing_m: s.recommended_spacing_m.and_then(|r| r.as_f64()),
             jump_rule_spacing_m: s.jump_rule_spacing_m,
         })
         .collect())
@@ -515,8 +499,7 @@ fn field_study(
     cfg: &ReproduceConfig,
     calibration: &Calibration,
     group4: DrillGroup,
-    log: &Log<'_>,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<(Vec<FieldPrediction>, Vec<Tradeoff>)> {
     let mut spacings: Vec<f64> = cfg.tradeoff_spacings_m.clone();
     for s in paper::FIELD_SPACINGS_M.iter().flatten() {
@@ -531,8 +514,7 @@ fn field_study(
         &field::field_rod(calibration.specific_energy_ratio)?,
         calibration.field_steerability,
         &layouts,
-        log,
-        progress,
+        observer,
     )?;
     let area = calibration.field_cylinder_area_m2;
     let mut field = vec![];
@@ -554,28 +536,27 @@ fn field_study(
 }
 
 /// Runs everything and returns the report (nothing written).
-/// The whole reproduction; `log` gets its stages in words, `progress` the rods of each.
+/// The whole reproduction; `observer` is told its stages in words and the rods of each, and
+/// may stop it between batches.
 pub fn reproduce(
     engine: &Engine,
     cfg: &ReproduceConfig,
-    log: &Log<'_>,
-    progress: &OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Report> {
     let start = std::time::Instant::now();
-    let (calibration, group4) =
-        calibrate::calibrate(engine, &cfg.field, cfg.duration_s, log, progress)?;
+    let (calibration, group4) = calibrate::calibrate(engine, &cfg.field, cfg.duration_s, observer)?;
     let ratio = calibration.specific_energy_ratio;
-    log("§3 deterministic cases");
+    observer.say("§3 deterministic cases");
     let det = engine.run_jobs(&paper::HARDNESS, |&f| {
-        deterministic(engine, f, cfg, ratio, log)
+        deterministic(engine, f, cfg, ratio, observer)
     })?;
-    log("§3 Monte Carlo ensembles");
-    let mc = ensembles(engine, cfg, ratio, progress)?;
-    log("stabilizer spacing study");
-    let sp = spacing(engine, cfg, ratio, progress)?;
-    log("drill-ahead field groups and the spacing trade-off");
-    let (field, field_tradeoff) = field_study(engine, cfg, &calibration, group4, log, progress)?;
-    log(&format!("done in {:.0} s", start.elapsed().as_secs_f64()));
+    observer.say("§3 Monte Carlo ensembles");
+    let mc = ensembles(engine, cfg, ratio, observer)?;
+    observer.say("stabilizer spacing study");
+    let sp = spacing(engine, cfg, ratio, observer)?;
+    observer.say("drill-ahead field groups and the spacing trade-off");
+    let (field, field_tradeoff) = field_study(engine, cfg, &calibration, group4, observer)?;
+    observer.say(&format!("done in {:.0} s", start.elapsed().as_secs_f64()));
     let mut rows = vec![];
     for (k, d) in det.iter().enumerate() {
         rows.push(row(
@@ -658,7 +639,7 @@ pub fn reproduce(
     let bracket = match cfg.bracket {
         false => None,
         true => {
-            log("the field order, bracketed over the open choices");
+            observer.say("the field order, bracketed over the open choices");
             let spacings: Vec<f64> = paper::FIELD_SPACINGS_M.iter().flatten().copied().collect();
             let b = bracket::bracket(
                 engine,
@@ -666,8 +647,7 @@ pub fn reproduce(
                 ratio,
                 &spacings,
                 &bracket::Choice::all(),
-                log,
-                progress,
+                observer,
             )?;
             if let Some(c) = claims
                 .iter_mut()

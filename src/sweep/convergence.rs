@@ -7,6 +7,7 @@ use crate::analysis::convergence::{study, CaseConvergence};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
+use crate::progress::{Observer, Stage};
 use crate::setup::Tables;
 use crate::sweep::SweepPlan;
 
@@ -42,12 +43,13 @@ impl StudySize {
     }
 }
 
-/// The study of every grid point of `plan`, in grid order; `progress` gets a line per run.
+/// The study of every grid point of `plan`, in grid order; `observer` is told a line per run
+/// and may stop the study between batches.
 pub fn run(
     plan: &SweepPlan,
     size: StudySize,
     engine: &Engine,
-    progress: &dyn Fn(&str),
+    observer: &dyn Observer,
 ) -> Result<(Vec<f64>, Vec<CaseConvergence>)> {
     size.validate()?;
     let per_group = size.rods.min(plan.instances_per_group);
@@ -88,14 +90,14 @@ pub fn run(
                 let (seed, key) = plan.noise_key(i);
                 params.push(InstanceParams::new(&p, seed, key));
             }
-            engine.run(&tables, &params, &|_| {})
+            engine.run(&tables, &params, &Stage::untracked(observer))
         };
         let mut levels = Vec::with_capacity(steps.len());
         for &step in &steps {
-            progress(&format!("{label}: {per_group} rods at dt = {step:e} s"));
+            observer.say(&format!("{label}: {per_group} rods at dt = {step:e} s"));
             levels.push(rods_at(step, false)?);
         }
-        progress(&format!("{label}: {per_group} twins at dt = {dt:e} s"));
+        observer.say(&format!("{label}: {per_group} twins at dt = {dt:e} s"));
         let twins = rods_at(dt, true)?;
         cases.push(study(&label, &levels, &twins, &plan.base.measure_points_m));
     }

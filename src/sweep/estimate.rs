@@ -70,18 +70,11 @@ pub fn free_disk(dir: &std::path::Path) -> Option<u64> {
 pub fn of_sweep(plan: &SweepPlan, instances: u64, engine: &Engine) -> Estimate {
     let instance_steps = instances as f64 * plan.base.steps() as f64;
     let cells = plan.base.cells as f64;
-    let seconds = match engine {
-        Engine::Cpu { threads } => {
-            let n = if *threads == 0 {
-                rayon::current_num_threads()
-            } else {
-                *threads
-            };
-            let rate = CPU_STEPS_PER_THREAD_S * n as f64 * 40.0 / cells;
-            Some(instance_steps / rate)
-        }
-        Engine::Gpu(_) => None,
-    };
+    // No rate is known for a GPU before it has run.
+    let seconds = engine.cpu_threads().map(|n| {
+        let rate = CPU_STEPS_PER_THREAD_S * n as f64 * 40.0 / cells;
+        instance_steps / rate
+    });
     Estimate {
         instances,
         instance_steps,

@@ -13,6 +13,7 @@ use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
 use crate::model::limits;
+use crate::progress::{Observer, Stage};
 use crate::setup::Tables;
 use crate::sweep::plan::independent_unit;
 use crate::sweep::schema::OptimizeSection;
@@ -226,6 +227,7 @@ pub fn count_exceeding(
     rods: std::ops::Range<u32>,
     engine: &Engine,
     tables: &Tables<f32>,
+    observer: &dyn Observer,
 ) -> Result<Look> {
     let allow_coarse = plan.file.sweep.allow_coarse_dt;
     let step_chosen = plan.file.overrides.contains_key("dt_s");
@@ -249,7 +251,7 @@ pub fn count_exceeding(
         drawn.push(p);
     }
     let limit = plan.spacing.radius_limit_mm;
-    let observed = engine.run(tables, &params, &|_| {})?;
+    let observed = engine.run(tables, &params, &Stage::untracked(observer))?;
     for ((o, i), p) in observed.iter().zip(rods).zip(&drawn) {
         if let Some(at) = o.diverged_at_s {
             look.diverged
@@ -262,17 +264,15 @@ pub fn count_exceeding(
     Ok(look)
 }
 
-/// Searches every grid point; `log` gets a line per decision, `warn` each rod check's warning
-/// once and each allowed divergence, `progress` the rods run after each look (out of the most
-/// the search could run). A diverged rod stops the search with an error unless
+/// Searches every grid point; `observer` is told a line per decision, each rod check's warning
+/// once and each allowed divergence, and the rods run after each look (out of the most the
+/// search could run), and may stop the search between batches. A diverged rod stops the search with an error unless
 /// `[sweep] allow_diverged`, as in `sweep`.
 pub fn optimize(
     plan: &SweepPlan,
     opt: &Optimize,
     engine: &Engine,
-    log: &(dyn Fn(&str) + Sync),
-    warn: &dyn Fn(&str),
-    progress: &crate::progress::OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Vec<PointResult>> {
     let tables = Tables::<f32>::new(&plan.base);
     let allow_diverged = plan.file.sweep.allow_diverged;
@@ -287,10 +287,10 @@ pub fn optimize(
             let mut diverged = 0u64;
             let mut decide = |spacing: f64| -> Result<Trial> {
                 let t = opt.sequential.decide(spacing, &mut |from, to| {
-                    let look = count_exceeding(plan, g, spacing, from..to, engine, &tables)?;
+                    let look = count_exceeding(plan, g, spacing, from..to, engine, &tables, observer)?;
                     run_so_far += (to - from) as u64;
                     diverged_so_far += look.diverged.len() as u64;
-                    progress(&crate::progress::Tick {
+                    observer.tick(&crate::progress::Tick {
                         stage: "optimize-spacing (rods at most)",
                         done: run_so_far,
                         total: most,
@@ -300,7 +300,7 @@ pub fn optimize(
                     for (field, text) in look.warnings {
                         if !warned.contains(&field) {
                             warned.push(field);
-                            warn(&text);
+                            observer.warn(&text);
                         }
                     }
                     if let Some((rod, at, cause)) = look.diverged.first() {
@@ -315,14 +315,14 @@ pub fn optimize(
                             ));
                         }
                         diverged += look.diverged.len() as u64;
-                        warn(&format!(
+                        observer.warn(&format!(
                             "{} rods of {label} at {spacing} m diverged (the first, rod {rod}, at t = {at:.4} s; {cause}); allowed: counted as exceeding",
                             look.diverged.len()
                         ));
                     }
                     Ok(look.exceeding)
                 })?;
-                log(&format!(
+                observer.say(&format!(
                     "  {label}: {spacing} m: {}/{} exceed, interval [{:.3}, {:.3}] -> {:?}",
                     t.exceeding, t.rods, t.ci[0], t.ci[1], t.decision
                 ));

@@ -3,6 +3,7 @@
 //! f32 tolerance) the backend.
 
 use crate::backend::Engine;
+use crate::progress::Stage;
 use crate::setup::Tables;
 use std::collections::BTreeMap;
 
@@ -139,7 +140,7 @@ pub fn run_prepared(
     plan: &SweepPlan,
     prepared: Prepared,
     engine: &Engine,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &Stage,
 ) -> Result<Vec<InstanceRecord>> {
     let tables = Tables::<f32>::new(&plan.base);
     let observables = engine.run(&tables, &prepared.params, progress)?;
@@ -162,7 +163,7 @@ pub fn run_range(
     plan: &SweepPlan,
     range: std::ops::Range<u32>,
     engine: &Engine,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &Stage,
 ) -> Result<Vec<InstanceRecord>> {
     run_prepared(plan, prepare(plan, range)?, engine, progress)
 }

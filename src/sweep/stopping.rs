@@ -14,6 +14,7 @@ use serde::Serialize;
 use crate::analysis::stats::{summarise, wilson95};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
+use crate::progress::{Observer, Stage};
 use crate::sweep::outputs::{self, Output};
 use crate::sweep::run::{prepare_indices, run_prepared};
 use crate::sweep::schema::SweepFile;
@@ -196,6 +197,16 @@ impl std::fmt::Display for Round {
     }
 }
 
+/// `round.json`: the last complete round of a `[stopping]` sweep still running, labelled as
+/// partial (`final: false`), so it is never read as `results.json`.
+#[derive(Serialize)]
+pub struct PartialRound<'a> {
+    #[serde(rename = "final")]
+    pub r#final: bool,
+    pub results: &'a crate::sweep::results::ensemble::SweepResults,
+    pub stopping: &'a StoppingReport,
+}
+
 /// What `stopping.json` says.
 #[derive(Clone, Debug, Serialize)]
 pub struct StoppingReport {
@@ -283,11 +294,13 @@ fn worst_index_half_width(plan: &SweepPlan, records: &[InstanceRecord]) -> f64 {
 }
 
 /// Runs rounds until the targets or the cap; `after_round` gets each complete round's plan,
-/// records (in index order) and report, to write its partial outputs.
+/// records (in index order) and report, to write its partial outputs; `observer` may stop the
+/// rounds between batches.
 pub fn run(
     file: &SweepFile,
     stop: &Stopping,
     engine: &Engine,
+    observer: &dyn Observer,
     after_round: &mut AfterRound,
 ) -> Result<(SweepPlan, Vec<InstanceRecord>, StoppingReport)> {
     let mut report = StoppingReport {
@@ -307,7 +320,7 @@ pub fn run(
         Some(base) => base,
         None => (file.sweep.instances.max(1) as u32).min(stop.max_instances),
     };
-    if sensitivity.is_none() && matches!(engine, Engine::Gpu(_)) && stop.batch.is_none() {
+    if sensitivity.is_none() && engine.is_gpu() && stop.batch.is_none() {
         n = n
             .max(GPU_FIRST_ROUND.div_ceil(groups))
             .min(stop.max_instances);
@@ -326,7 +339,12 @@ pub fn run(
         for r in &mut records {
             r.index = r.group as u32 * per + r.index % done;
         }
-        records.extend(run_prepared(&plan, prepared, engine, &|_| {})?);
+        records.extend(run_prepared(
+            &plan,
+            prepared,
+            engine,
+            &Stage::untracked(observer),
+        )?);
         records.sort_by_key(|r| r.index);
         done = per;
         let mut round = precision(&plan, stop, &records);

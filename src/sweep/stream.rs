@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::output::atomic;
+use crate::progress::{Observer, Stage};
 use crate::sweep::plan::{Shard, SweepPlan};
 use crate::sweep::run;
 use crate::sweep::table::manifest::{sha256_file, PART};
@@ -20,15 +21,6 @@ use crate::sweep::table::InstanceTable;
 
 pub const CHECKPOINT: &str = "checkpoint";
 const PROGRESS: &str = "progress.json";
-
-/// Instances per chunk: on the CPU, enough that each chunk keeps every core busy to its end
-/// (128 batches of 128 lanes); on a GPU, several full batches.
-pub fn default_chunk(engine: &Engine) -> u32 {
-    match engine {
-        Engine::Cpu { .. } => 16_384,
-        Engine::Gpu(_) => 131_072,
-    }
-}
 
 /// A finished chunk.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -128,21 +120,22 @@ fn resumed_progress(
     Ok(Some(p))
 }
 
-/// Runs the shard's instances of `plan` on `engine` into `out/instances.parquet` by chunks; `progress` gets
-/// the instances done so far (resumed ones included). `warn` gets the checks' warnings.
+/// Runs the shard's instances of `plan` on `engine` into `out/instances.parquet` by chunks;
+/// `observer` is told the checks' warnings and the instances done so far (resumed ones
+/// included), and may stop the run between batches: the chunks finished by then stay in the
+/// checkpoint, from which `resume` continues.
 pub fn run(
     plan: &SweepPlan,
     engine: &Engine,
     out: &Path,
     opts: &Options,
-    warn: &dyn Fn(&str),
-    progress: &crate::progress::OnTick<'_>,
+    observer: &dyn Observer,
 ) -> Result<Streamed> {
     let shard = opts.shard;
     let range = shard.range(plan.total_instances());
     // Every instance checked before any runs; none kept.
     for w in run::check_range(plan, range.clone())? {
-        warn(&w);
+        observer.warn(&w);
     }
     let dir = checkpoint(out);
     let resumed = match opts.resume {
@@ -174,7 +167,7 @@ pub fn run(
     state.chunks.retain(|c| {
         let ok = on_grid(c) && sha256_file(&dir.join(&c.file)).is_ok_and(|h| h == c.sha256);
         if !ok {
-            warn(&format!(
+            observer.warn(&format!(
                 "checkpoint chunk {} does not match its checksum; running instances {}..{} again",
                 c.file, c.first, c.end
             ));
@@ -202,14 +195,15 @@ pub fn run(
         let prepared = run::prepare_indices(plan, (first..end).collect())?;
         let offset = done_before + ran;
         let done_chunks = state.chunks.len() as u64;
-        let tick = |n: u64, diverged: u64| crate::progress::Tick {
-            stage: "sweep",
-            done: offset + n,
+        let stage = Stage {
+            observer,
+            name: "sweep",
+            offset,
             total,
             diverged,
             chunk: Some([done_chunks, chunks]),
         };
-        let records = run::run_prepared(plan, prepared, engine, &|n| progress(&tick(n, diverged)))?;
+        let records = run::run_prepared(plan, prepared, engine, &stage)?;
         diverged += records.iter().filter(|r| r.observables.diverged()).count() as u64;
         let file = format!("{first:010}-{end:010}.parquet");
         let mut w = TableWriter::create(&dir.join(&file), &table)?;
@@ -228,7 +222,7 @@ pub fn run(
         state.chunks.sort_by_key(|c| c.first);
         atomic::write_json(&dir.join(PROGRESS), &state)?;
         ran += (end - first) as u64;
-        progress(&crate::progress::Tick {
+        observer.tick(&crate::progress::Tick {
             stage: "sweep",
             done: done_before + ran,
             total,

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, Observables, Sample};
+use crate::progress::Stage;
 use crate::setup::InitialState;
 use crate::setup::Tables;
 
@@ -189,7 +190,7 @@ impl GpuStepper {
         tables: &Tables<f32>,
         params: &[InstanceParams],
         opts: &RunOptions,
-        progress: &dyn Fn(u64),
+        progress: &Stage,
     ) -> Result<GpuRun> {
         self.run_in_holes(tables, params, &[], opts, progress)
     }
@@ -201,7 +202,7 @@ impl GpuStepper {
         params: &[InstanceParams],
         holes: &[HoleShape],
         opts: &RunOptions,
-        progress: &dyn Fn(u64),
+        progress: &Stage,
     ) -> Result<GpuRun> {
         let layout = DeviceLayout::new(tables);
         let lanes = self.lanes_per_batch(&layout, params.len() as u32, opts)?;
@@ -219,6 +220,8 @@ impl GpuStepper {
             dispatches: 0,
         };
         for (b, batch) in params.chunks(lanes as usize).enumerate() {
+            // Between batches: a cancelled run uploads no more of them.
+            progress.check()?;
             run.batches += 1;
             cfg.active_lanes = batch.len() as u32;
             self.ctx
@@ -235,7 +238,9 @@ impl GpuStepper {
             )?;
             let batch_progress = |done: u32| {
                 let steps = tables.steps.max(1) as u64;
-                progress(b as u64 * lanes as u64 + batch.len() as u64 * done as u64 / steps);
+                progress.done(b as u64 * lanes as u64 + batch.len() as u64 * done as u64 / steps);
+                // Between dispatches: a cancelled run submits no more of them.
+                progress.check()
             };
             self.step_batch(
                 &bufs,
@@ -366,7 +371,7 @@ impl GpuStepper {
         tables: &Tables<f32>,
         plan: &mut DispatchPlan,
         run: &mut GpuRun,
-        progress: &dyn Fn(u32),
+        progress: &dyn Fn(u32) -> Result<()>,
     ) -> Result<()> {
         let ctx = &self.ctx;
         let steps = tables.steps;
@@ -404,7 +409,7 @@ impl GpuStepper {
                 }
             }
             done += count;
-            progress(done);
+            progress(done)?;
         }
         Ok(())
     }

@@ -274,10 +274,7 @@ fn spacing_studies(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingStud
         .zip(members)
         .zip(hardness)
         .map(|((key, cells), hardness_f)| {
-            let grid = key
-                .into_iter()
-                .map(|(k, v)| (k, serde_json::json!(v)))
-                .collect::<serde_json::Map<_, _>>();
+            let grid = key.into_iter().collect();
             study(
                 hardness_f,
                 grid,

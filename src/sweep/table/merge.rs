@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::table::manifest::{Manifest, MANIFEST, PART};
 use crate::sweep::table::parquet::{TableReader, TableWriter};
@@ -12,7 +13,11 @@ use crate::sweep::table::InstanceTable;
 /// Reads shard folders, checks each manifest and part (checksum, fingerprint, every field),
 /// that they belong to one sweep and cover it, then streams the parts in index order into
 /// `out/instances.parquet`, checking every row's index and group: returns the sweep.
-pub fn merge_shards(dirs: &[std::path::PathBuf], out: &Path) -> Result<SweepPlan> {
+pub fn merge_shards(
+    dirs: &[std::path::PathBuf],
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<SweepPlan> {
     let dirs_given = dirs.len();
     let mut shards: Vec<(Manifest, &std::path::PathBuf)> = vec![];
     let mut plan = None;
@@ -20,10 +25,10 @@ pub fn merge_shards(dirs: &[std::path::PathBuf], out: &Path) -> Result<SweepPlan
         // A shard that failed or is still running has a folder but no manifest (it is written
         // last, atomically): it counts as missing, named below by its index.
         if !d.join(MANIFEST).exists() && d.is_dir() {
-            eprintln!(
+            observer.say(&format!(
                 "{}: no {MANIFEST} (a failed or unfinished shard)",
                 d.display()
-            );
+            ));
             continue;
         }
         let m = Manifest::read(d)?;
