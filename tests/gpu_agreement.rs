@@ -625,7 +625,7 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
 /// points (drawn on the host) and outputs within the f32 agreement give indices within 0.01
 /// (seen on lavapipe: within 1e-4).
 fn sobol_indices_on_the_gpu_match_the_cpu() {
-    use auger::report::sensitivity::sensitivity_json;
+    use auger::sweep::results::sensitivity::{OutputEntry, OutputIndicesEntry, SensitivityResults};
     use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
     let Some(gpu) = gpu_or_skip("sobol_indices_on_the_gpu_match_the_cpu") else {
         return;
@@ -648,25 +648,24 @@ fn sobol_indices_on_the_gpu_match_the_cpu() {
     )
     .unwrap();
     let (a, b) = (
-        sensitivity_json(&plan, &cpu).unwrap(),
-        sensitivity_json(&plan, &gpu_records).unwrap(),
+        SensitivityResults::of(&plan, &cpu).unwrap(),
+        SensitivityResults::of(&plan, &gpu_records).unwrap(),
     );
-    let outputs =
-        |v: &serde_json::Value| v["grid_points"][0]["outputs"].as_array().unwrap().clone();
-    for (x, y) in outputs(&a).iter().zip(outputs(&b)) {
-        for (fx, fy) in x["factors"]
-            .as_array()
-            .unwrap()
+    let indices = |v: &SensitivityResults| -> Vec<OutputIndicesEntry> {
+        v.grid_points[0]
+            .outputs
             .iter()
-            .zip(y["factors"].as_array().unwrap())
-        {
-            for k in ["S1", "ST"] {
-                let (p, q) = (fx[k].as_f64().unwrap(), fy[k].as_f64().unwrap());
-                println!(
-                    "{} {} {k}: cpu {p:.4} gpu {q:.4}",
-                    x["output"], fx["factor"]
-                );
-                assert!((p - q).abs() < 0.01, "{} {} {k}", x["output"], fx["factor"]);
+            .map(|o| match o {
+                OutputEntry::Indices(i) => i.clone(),
+                OutputEntry::Refused { error, .. } => panic!("no indices: {error}"),
+            })
+            .collect()
+    };
+    for (x, y) in indices(&a).iter().zip(indices(&b)) {
+        for (fx, fy) in x.factors.iter().zip(&y.factors) {
+            for (k, p, q) in [("S1", fx.s1, fy.s1), ("ST", fx.st, fy.st)] {
+                println!("{} {} {k}: cpu {p:.4} gpu {q:.4}", x.output, fx.factor);
+                assert!((p - q).abs() < 0.01, "{} {} {k}", x.output, fx.factor);
             }
         }
     }

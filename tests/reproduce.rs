@@ -2,7 +2,7 @@
 //! target, every row is labelled, and the paper's qualitative claims hold.
 
 use auger::backend::Engine;
-use auger::reproduce::{paper, reproduce, ReproduceConfig};
+use auger::reproduce::{paper, reproduce, ReproduceConfig, Role};
 
 #[test]
 fn a_reduced_reproduction_shows_the_papers_claims() {
@@ -18,15 +18,20 @@ fn a_reduced_reproduction_shows_the_papers_claims() {
         );
     }
     // The calibration is a fit, not a copy: it lands within its tolerance of the target.
-    let peak = &r.rows[0];
-    assert_eq!(peak.role, "calibrated");
-    assert!(peak.relative_error.unwrap().abs() < 0.02);
-    // The other two peaks are predictions, and every row is one or the other.
-    assert!(r.rows[1..3].iter().all(|row| row.role == "predicted"));
-    assert!(r
-        .rows
-        .iter()
-        .all(|row| row.role == "calibrated" || row.role == "predicted"));
+    let peak = |f: &str| {
+        let name = format!("peak axial vibration velocity, f = {f} (mm/s)");
+        r.rows
+            .iter()
+            .find(|row| row.quantity == name)
+            .unwrap_or_else(|| panic!("no row {name}"))
+    };
+    assert_eq!(peak("4.65").role, Role::Calibrated);
+    assert!(peak("4.65").relative_error.unwrap().abs() < 0.02);
+    // The other two peaks are predictions; only the fitted numbers are calibrated.
+    assert_eq!(peak("3.7").role, Role::Predicted);
+    assert_eq!(peak("2.7").role, Role::Predicted);
+    let calibrated = r.rows.iter().filter(|row| row.role == Role::Calibrated);
+    assert!(calibrated.count() < r.rows.len() / 2);
     assert_eq!(r.field.len(), paper::FIELD_SPACINGS_M.len());
     // The drill-ahead model is fitted on group 4 alone: its holes leave the seam at 27 m and its
     // friction rise reads 7 MPa; the other groups are predictions with intervals.

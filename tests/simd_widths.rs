@@ -1,7 +1,8 @@
 //! The step compiled for each vector unit gives the same bits (simd.rs): Rust contracts no
 //! multiply–add into an FMA, so AVX2 and AVX-512 copies of the hot loops must agree with the
-//! baseline to the last bit, full blocks, quarter blocks and a tail lane alike. One test in its own binary,
-//! since the width limit is process-wide.
+//! baseline to the last bit, full blocks, quarter blocks and a tail lane alike. Its own binary
+//! without the test harness, since the width limit is process-wide (the trials run one at a
+//! time) and a width this CPU lacks is reported as ignored, not passed.
 
 use auger::backend::cpu::Batch;
 use auger::bench::{bench_instances, bench_params};
@@ -32,28 +33,51 @@ fn collect(v: &serde_json::Value, out: &mut Vec<u64>) {
     }
 }
 
-#[test]
-fn every_vector_width_gives_the_same_bits() {
+/// Whether this CPU runs `w` (the dispatch picks it when allowed).
+fn available(w: Width) -> bool {
+    limit_width(w);
+    let got = chosen_width();
+    limit_width(Width::Avx512);
+    got == w
+}
+
+/// Width `w` gives the baseline's bits with both integrators.
+fn same_bits_as_the_baseline(w: Width) -> Result<(), libtest_mimic::Failed> {
     for integrator in [Integrator::Houbolt, Integrator::Newmark] {
-        let mut seen = vec![];
-        for w in [Width::Avx512, Width::Avx2, Width::Baseline] {
-            limit_width(w);
-            let got = chosen_width();
-            if seen.iter().any(|(g, _)| *g == got) {
-                continue;
-            }
-            seen.push((got, run(integrator)));
-        }
+        limit_width(Width::Baseline);
+        let base = run(integrator);
+        limit_width(w);
+        let got = (chosen_width(), run(integrator));
         limit_width(Width::Avx512);
-        println!(
-            "{integrator:?}: widths this CPU has: {:?}",
-            seen.iter().map(|s| s.0).collect::<Vec<_>>()
-        );
-        assert!(seen.iter().any(|s| s.0 == Width::Baseline));
-        let (_, base) = seen.iter().find(|s| s.0 == Width::Baseline).unwrap();
-        assert!(base.len() > 100, "observables to compare");
-        for (w, bits) in &seen {
-            assert_eq!(bits, base, "{w:?} differs from the baseline");
+        if got.0 != w {
+            return Err(format!("{w:?} was not chosen ({:?} was)", got.0).into());
+        }
+        if base.len() <= 100 {
+            return Err("too few observables to compare".into());
+        }
+        if got.1 != base {
+            return Err(format!("{integrator:?}: {w:?} differs from the baseline").into());
         }
     }
+    Ok(())
+}
+
+fn main() {
+    use libtest_mimic::{Arguments, Trial};
+    let mut args = Arguments::from_args();
+    args.test_threads = Some(1);
+    let trials = [
+        ("avx512_gives_the_baseline_bits", Width::Avx512),
+        ("avx2_gives_the_baseline_bits", Width::Avx2),
+    ]
+    .into_iter()
+    .map(|(name, w)| {
+        let missing = !available(w);
+        if missing {
+            eprintln!("{name}: ignored, this CPU has no {w:?}");
+        }
+        Trial::test(name, move || same_bits_as_the_baseline(w)).with_ignored_flag(missing)
+    })
+    .collect();
+    libtest_mimic::run(&args, trials).exit();
 }

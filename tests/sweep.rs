@@ -63,24 +63,28 @@ fn same_seed_gives_identical_results_and_another_seed_does_not() {
     assert_ne!(a, c);
 }
 
+/// Two grid points of 100 rods: one worker thread batches them 112 lanes wide, two threads 64
+/// wide (`cpu_lanes`), so the rods meet different batch neighbours and run on different
+/// threads; their records are the same bits.
 #[test]
 fn one_and_two_threads_give_identical_results() {
-    let p = plan(&small());
-    let a = run_range(
-        &p,
-        0..p.total_instances(),
-        &Engine::cpu(1),
-        &auger::progress::Stage::quiet(),
-    )
-    .unwrap();
-    let b = run_range(
-        &p,
-        0..p.total_instances(),
-        &Engine::cpu(2),
-        &auger::progress::Stage::quiet(),
-    )
-    .unwrap();
-    assert_eq!(a, b);
+    let p = plan(&small().replace("instances = 6", "instances = 100"));
+    let n = p.total_instances() as usize;
+    assert_ne!(
+        auger::backend::engine::cpu_lanes(n, 1),
+        auger::backend::engine::cpu_lanes(n, 2),
+        "the batches differ between the two runs"
+    );
+    let run = |threads| {
+        run_range(
+            &p,
+            0..p.total_instances(),
+            &Engine::cpu(threads),
+            &auger::progress::Stage::quiet(),
+        )
+        .unwrap()
+    };
+    assert_eq!(run(1), run(2));
 }
 
 #[test]

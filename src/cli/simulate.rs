@@ -93,7 +93,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         sim.fit.as_ref(),
     )?;
     // The summary last: its presence means the run completed.
-    atomic::write_json(&out.join("summary.json"), &summary::summary_json(&sim))?;
+    atomic::write_json(&out.join("summary.json"), &summary::Summary::of(&sim))?;
     let steps = p.steps() as f64;
     println!(
         "simulated {:.1} s in {} steps ({:.2} s wall, {:.0} steps/s, {} backend: {}); wrote {}",

@@ -7,6 +7,7 @@ use anyhow::Result;
 use auger::backend::BackendChoice;
 use auger::report::results;
 use auger::studies::sweep::{Outcome, RunOptions, Sweep};
+use auger::sweep::results::sensitivity::{OutputEntry, SensitivityResults};
 use auger::sweep::{Shard, SweepPlan};
 
 #[derive(clap::Args, Debug)]
@@ -233,44 +234,36 @@ fn print_summary(plan: &SweepPlan, done: &results::Complete, out: &Path) {
 }
 
 /// Per grid point and output, the factors by total index, rounded, with their intervals.
-fn print_sensitivity(sens: &serde_json::Value, out: &Path) {
+fn print_sensitivity(sens: &SensitivityResults, out: &Path) {
     println!(
         "Sobol' indices (N = {}, {} runs per grid point, {:.0} % bootstrap intervals; all in {}):",
-        sens["N"],
-        sens["runs"],
-        100.0 * sens["confidence"].as_f64().unwrap_or(0.95),
+        sens.base_rows,
+        sens.runs,
+        100.0 * sens.confidence,
         out.join("sensitivity.json").display()
     );
-    for gp in sens["grid_points"].as_array().into_iter().flatten() {
-        let label = gp["label"].as_str().unwrap_or("");
-        for o in gp["outputs"].as_array().into_iter().flatten() {
-            let name = o["output"].as_str().unwrap_or("?");
-            let head = if label.is_empty() {
-                format!("  {name}")
+    for gp in &sens.grid_points {
+        for o in &gp.outputs {
+            let head = if gp.label.is_empty() {
+                format!("  {}", o.output())
             } else {
-                format!("  {name} ({label})")
+                format!("  {} ({})", o.output(), gp.label)
             };
-            if let Some(e) = o["error"].as_str() {
-                println!("{head}: {e}");
-                continue;
-            }
-            let mut f: Vec<&serde_json::Value> =
-                o["factors"].as_array().into_iter().flatten().collect();
-            f.sort_by(|a, b| {
-                let st = |v: &serde_json::Value| v["ST"].as_f64().unwrap_or(f64::NAN);
-                st(b).total_cmp(&st(a))
-            });
+            let o = match o {
+                OutputEntry::Refused { error, .. } => {
+                    println!("{head}: {error}");
+                    continue;
+                }
+                OutputEntry::Indices(o) => o,
+            };
+            let mut f: Vec<_> = o.factors.iter().collect();
+            f.sort_by(|a, b| b.st.total_cmp(&a.st));
             let text: Vec<String> = f
                 .iter()
                 .map(|x| {
-                    let v = |k: &str| x[k].as_f64().unwrap_or(f64::NAN);
                     format!(
                         "{} ST {:.2} [{:.2}, {:.2}] S1 {:.2}",
-                        x["factor"].as_str().unwrap_or("?"),
-                        v("ST"),
-                        x["ST_ci"][0].as_f64().unwrap_or(f64::NAN),
-                        x["ST_ci"][1].as_f64().unwrap_or(f64::NAN),
-                        v("S1")
+                        x.factor, x.st, x.st_ci[0], x.st_ci[1], x.s1
                     )
                 })
                 .collect();

@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::report::html::{self, num, Page, Table};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::results::ensemble::SweepResults;
+use crate::sweep::results::sensitivity::{OutputEntry, SensitivityResults};
 
 /// What ran, as the command knows it.
 #[derive(Clone, Debug, Default)]
@@ -39,7 +40,7 @@ pub fn sweep(
     dir: &Path,
     plan: &SweepPlan,
     res: &SweepResults,
-    sensitivity: Option<&serde_json::Value>,
+    sensitivity: Option<&SensitivityResults>,
     info: &RunInfo,
 ) -> Result<Page> {
     let mut page = Page {
@@ -201,18 +202,19 @@ pub fn sweep(
 }
 
 /// Each output's factors by total index (the first three), in words.
-fn sensitivity_ranking(sens: &serde_json::Value) -> Vec<String> {
+fn sensitivity_ranking(sens: &SensitivityResults) -> Vec<String> {
     let mut out = vec![];
-    for gp in sens["grid_points"].as_array().into_iter().flatten() {
-        for o in gp["outputs"].as_array().into_iter().flatten() {
-            let Some(name) = o["output"].as_str() else {
+    for gp in &sens.grid_points {
+        for o in &gp.outputs {
+            let OutputEntry::Indices(o) = o else {
                 continue;
             };
-            let mut f: Vec<(&str, f64)> = o["factors"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .filter_map(|x| Some((x["factor"].as_str()?, x["ST"].as_f64()?)))
+            // A factor whose index could not be made is not ranked.
+            let mut f: Vec<(&str, f64)> = o
+                .factors
+                .iter()
+                .filter(|x| x.st.is_finite())
+                .map(|x| (x.factor.as_str(), x.st))
                 .collect();
             f.sort_by(|a, b| b.1.total_cmp(&a.1));
             let top: Vec<String> = f
@@ -220,14 +222,14 @@ fn sensitivity_ranking(sens: &serde_json::Value) -> Vec<String> {
                 .take(3)
                 .map(|(n, st)| format!("{n} (ST {})", num(*st, 2)))
                 .collect();
-            let label = gp["label"].as_str().unwrap_or("");
             if !top.is_empty() {
                 out.push(format!(
-                    "Sensitivity of {name}{}: {}.",
-                    if label.is_empty() {
+                    "Sensitivity of {}{}: {}.",
+                    o.output,
+                    if gp.label.is_empty() {
                         String::new()
                     } else {
-                        format!(" ({label})")
+                        format!(" ({})", gp.label)
                     },
                     top.join(", ")
                 ));

@@ -106,7 +106,7 @@ pub fn write_complete(
         // The design's rods, bounded by its size (at most 65 536 base rows).
         Some(_) => {
             let records = read_records(&source)?;
-            crate::report::sensitivity::sensitivity_json(plan, &records)
+            crate::sweep::results::sensitivity::SensitivityResults::of(plan, &records)
         }
         None => None,
     };
@@ -191,5 +191,5 @@ fn coarse_mark(plan: &SweepPlan) -> Option<Value> {
 pub struct Complete {
     pub results: SweepResults,
     /// `sensitivity.json`, with `[sensitivity]`.
-    pub sensitivity: Option<Value>,
+    pub sensitivity: Option<crate::sweep::results::sensitivity::SensitivityResults>,
 }

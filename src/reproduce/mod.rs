@@ -22,7 +22,7 @@ use crate::simulate::{simulate, Sample};
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::results::ensemble::analyse;
 use crate::sweep::run::run_range;
-use crate::sweep::schema::parse;
+use crate::sweep::schema::{Design, Distribution, SpacingStudy, SweepFile, SweepSection};
 use crate::sweep::table::InstanceRecord;
 use calibrate::{paper_case, peak_axial, peak_point, Calibration};
 use field::{FieldModel, FieldPrediction};
@@ -101,8 +101,24 @@ pub struct Row {
     pub paper: f64,
     pub auger: Option<f64>,
     pub relative_error: Option<f64>,
-    /// "calibrated" or "predicted".
-    pub role: &'static str,
+    pub role: Role,
+}
+
+/// Whether a number was fitted to the paper's value or predicted from the fit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    Calibrated,
+    Predicted,
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Role::Calibrated => "calibrated",
+            Role::Predicted => "predicted",
+        })
+    }
 }
 
 /// A qualitative claim of the paper and whether the model reproduces it.
@@ -175,7 +191,7 @@ pub struct Report {
     pub wall_s: f64,
 }
 
-fn row(quantity: String, paper: f64, auger: Option<f64>, role: &'static str) -> Row {
+fn row(quantity: String, paper: f64, auger: Option<f64>, role: Role) -> Row {
     Row {
         quantity,
         paper,
@@ -211,53 +227,73 @@ fn deterministic(
     })
 }
 
-fn spacing_text(s: &Option<f64>) -> String {
-    s.map_or("\"none\"".into(), |v| format!("{v:?}"))
-}
-
-fn sweep_text(
+/// The sweep of a §3 stage: the paper's rod at the calibrated cutting scale, clearance and
+/// pick-load noise drawn by Latin hypercube, over the three hardnesses and `spacings`.
+fn paper_sweep(
     instances: u32,
     seed: u64,
     duration: f64,
     ratio: f64,
     spacings: &[Option<f64>],
     cfg: &ReproduceConfig,
-) -> String {
-    let spacings: Vec<String> = spacings.iter().map(spacing_text).collect();
-    format!(
-        r#"[sweep]
-preset = "paper"
-instances = {instances}
-seed = {seed}
-design = "latin-hypercube"
-[overrides]
-duration_s = {duration:?}
-specific_energy_ratio = {ratio:?}
-[random.clearance_m]
-dist = "uniform"
-low = 0.048
-high = 0.052
-[random.perturbation_std]
-dist = "truncated-normal"
-mean = 0.15
-std = 0.03
-low = 0.05
-high = 0.3
-[grid]
-hardness_f = [4.65, 3.7, 2.7]
-stabilizer_spacing_m = [{}]
-[spacing_study]
-radius_limit_mm = {:?}
-target_probability = {:?}
-"#,
-        spacings.join(", "),
-        cfg.radius_limit_mm,
-        cfg.target_probability
-    )
-}
-
-fn plan_of(text: &str) -> Result<SweepPlan> {
-    SweepPlan::new(parse(text, "reproduce")?)
+) -> SweepFile {
+    use toml::Value::{Float, String as Text};
+    SweepFile {
+        sweep: SweepSection {
+            preset: "paper".into(),
+            instances: instances as i64,
+            seed,
+            design: Design::LatinHypercube,
+            allow_diverged: false,
+            allow_coarse_dt: false,
+        },
+        overrides: [
+            ("duration_s".to_string(), Float(duration)),
+            ("specific_energy_ratio".to_string(), Float(ratio)),
+        ]
+        .into(),
+        random: [
+            (
+                "clearance_m".to_string(),
+                Distribution::Uniform {
+                    low: 0.048,
+                    high: 0.052,
+                },
+            ),
+            (
+                "perturbation_std".to_string(),
+                Distribution::TruncatedNormal {
+                    mean: 0.15,
+                    std: 0.03,
+                    low: 0.05,
+                    high: 0.3,
+                },
+            ),
+        ]
+        .into(),
+        grid: [
+            (
+                "hardness_f".to_string(),
+                vec![Float(4.65), Float(3.7), Float(2.7)],
+            ),
+            (
+                "stabilizer_spacing_m".to_string(),
+                spacings
+                    .iter()
+                    .map(|s| s.map_or(Text("none".into()), Float))
+                    .collect(),
+            ),
+        ]
+        .into(),
+        spacing_study: Some(SpacingStudy {
+            radius_limit_mm: cfg.radius_limit_mm,
+            target_probability: cfg.target_probability,
+            jump_mm: 1.0,
+        }),
+        sensitivity: None,
+        stopping: None,
+        optimize: None,
+    }
 }
 
 /// Refuses a study of `what` with a diverged rod, as `sweep` refuses one without
@@ -309,7 +345,7 @@ fn ensembles(
     ratio: f64,
     observer: &dyn Observer,
 ) -> Result<Vec<Ensemble>> {
-    let plan = plan_of(&sweep_text(
+    let plan = SweepPlan::new(paper_sweep(
         cfg.mc_instances,
         2024,
         cfg.mc_duration_s,
@@ -367,7 +403,7 @@ fn spacing(
     ratio: f64,
     observer: &dyn Observer,
 ) -> Result<Vec<SpacingResult>> {
-    let plan = plan_of(&sweep_text(
+    let plan = SweepPlan::new(paper_sweep(
         cfg.spacing_instances,
         99,
         cfg.spacing_duration_s,
@@ -563,7 +599,11 @@ pub fn reproduce(
             format!("peak axial vibration velocity, f = {} (mm/s)", d.hardness_f),
             paper::PEAK_AXIAL_VELOCITY_MM_S[k],
             Some(d.peak_axial_velocity_mm_s),
-            if k == 0 { "calibrated" } else { "predicted" },
+            if k == 0 {
+                Role::Calibrated
+            } else {
+                Role::Predicted
+            },
         ));
     }
     for (k, e) in mc.iter().enumerate() {
@@ -574,7 +614,7 @@ pub fn reproduce(
             ),
             paper::PEAK_AXIAL_VELOCITY_MM_S[k],
             Some(e.peak_axial_velocity_mm_s.mean),
-            "predicted",
+            Role::Predicted,
         ));
     }
     for (k, s) in sp.iter().enumerate() {
@@ -585,13 +625,13 @@ pub fn reproduce(
             ),
             paper::RECOMMENDED_SPACING_M[k],
             s.recommended_spacing_m,
-            "predicted",
+            Role::Predicted,
         ));
         rows.push(row(
             format!("recommended spacing, f = {}, jump rule (m)", s.hardness_f),
             paper::RECOMMENDED_SPACING_M[k],
             s.jump_rule_spacing_m,
-            "predicted",
+            Role::Predicted,
         ));
     }
     let names = ["every 4 m", "every 6 m", "every 8 m", "none"];
@@ -601,7 +641,11 @@ pub fn reproduce(
     let depth = |g: &FieldPrediction| (g.censored == 0 && counted(g)).then_some(g.depth_m.mean);
     let increment = |g: &FieldPrediction| counted(g).then_some(g.pressure_increment_mpa.mean);
     for (k, g) in field.iter().enumerate() {
-        let role = if k == 3 { "calibrated" } else { "predicted" };
+        let role = if k == 3 {
+            Role::Calibrated
+        } else {
+            Role::Predicted
+        };
         rows.push(row(
             format!("field depth, stabilizers {} (m)", names[k]),
             paper::FIELD_DEPTH_M[k],
@@ -623,7 +667,7 @@ pub fn reproduce(
         "field depth ratio, every 4 m over none".into(),
         paper::FIELD_DEPTH_RATIO,
         ratio_depth,
-        "predicted",
+        Role::Predicted,
     ));
     let reduction = match (increment(&field[0]), increment(&field[3])) {
         (Some(a), Some(b)) => Some(1.0 - a / b),
@@ -633,7 +677,7 @@ pub fn reproduce(
         "field pressure-increment reduction, every 4 m against none".into(),
         paper::FIELD_INCREMENT_REDUCTION,
         reduction,
-        "predicted",
+        Role::Predicted,
     ));
     let mut claims = claims(&det, &mc, &sp, &field);
     let bracket = match cfg.bracket {
@@ -688,7 +732,8 @@ mod tests {
 
     #[test]
     fn a_diverged_rod_refuses_the_study_naming_it() {
-        let plan = plan_of("[sweep]\ninstances = 3\n").unwrap();
+        let file = crate::sweep::schema::parse("[sweep]\ninstances = 3\n", "test").unwrap();
+        let plan = SweepPlan::new(file).unwrap();
         let record = |index: u32, diverged_at_s: Option<f64>| InstanceRecord {
             index,
             group: 0,

@@ -9,7 +9,7 @@
 //! each round; on the GPU a first round narrower than one device batch would leave it idle, so
 //! there the first round is at least `GPU_FIRST_ROUND` rods over all grid points.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::analysis::stats::{summarise, wilson95};
 use crate::backend::Engine;
@@ -156,7 +156,7 @@ impl Stopping {
 }
 
 /// One round's outcome: the rods per grid point and the worst precision over the grid points.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Round {
     /// Rods per grid point (with `[sensitivity]`, the design's runs).
     pub instances_per_group: u32,
@@ -207,16 +207,35 @@ pub struct PartialRound<'a> {
     pub stopping: &'a StoppingReport,
 }
 
+/// What ended a `[stopping]` sweep: its precision targets met, or its cap reached; `running`
+/// while a round's outputs are partial (`round.json`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StoppedBy {
+    Targets,
+    Cap,
+    Running,
+}
+
+impl std::fmt::Display for StoppedBy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StoppedBy::Targets => "targets",
+            StoppedBy::Cap => "cap",
+            StoppedBy::Running => "running",
+        })
+    }
+}
+
 /// What `stopping.json` says.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StoppingReport {
     pub mean_relative_se_target: Option<f64>,
     pub probability_ci_half_width_target: Option<f64>,
     pub index_ci_half_width_target: Option<f64>,
     pub max_instances: u32,
     pub rounds: Vec<Round>,
-    /// "targets", "cap", or "running" while a round's outputs are partial.
-    pub stopped_by: String,
+    pub stopped_by: StoppedBy,
 }
 
 /// The precision of every grid point's statistics in `records`, against the targets.
@@ -309,7 +328,7 @@ pub fn run(
         index_ci_half_width_target: stop.index_ci_half_width,
         max_instances: stop.max_instances,
         rounds: vec![],
-        stopped_by: "running".into(),
+        stopped_by: StoppedBy::Running,
     };
     let sensitivity = file.sensitivity.as_ref().map(|s| s.base_samples as u32);
     let groups = SweepPlan::new(resized(file, sensitivity.unwrap_or(1)))?
@@ -357,7 +376,11 @@ pub fn run(
         let met = round.targets_met;
         report.rounds.push(round);
         if met || n >= stop.max_instances {
-            report.stopped_by = if met { "targets" } else { "cap" }.into();
+            report.stopped_by = if met {
+                StoppedBy::Targets
+            } else {
+                StoppedBy::Cap
+            };
             return Ok((plan, records, report));
         }
         after_round(&plan, &records, &report)?;

@@ -195,3 +195,42 @@ pub fn quick_calibration() -> serde_json::Value {
         "field_cylinder_area_m2": 7.0e-6
     })
 }
+
+/// Writes `text` beside `out` and runs it as a CPU sweep into `out` (with `--csv`).
+pub fn run_sweep(text: &str, out: &std::path::Path) -> std::process::Output {
+    let file = out.with_extension("toml");
+    std::fs::write(&file, text).unwrap();
+    auger()
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--csv",
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+/// A JSON file, parsed.
+pub fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A sweep whose second wall-stiffness level makes every rod diverge within its first steps.
+pub const DIVERGING: &str = r#"
+[sweep]
+instances = 3
+seed = 4
+allow_coarse_dt = true
+[overrides]
+duration_s = 1.2
+settle_s = 0.2
+[grid]
+wall_stiffness_per_hardness_n_per_m = [4.0e6, 1.0e10]
+[spacing_study]
+radius_limit_mm = 200.0
+target_probability = 0.5
+"#;

@@ -11,25 +11,10 @@ use crate::analysis::spacing::{study, SpacingCell, SpacingStudy};
 use crate::analysis::stats::Summary;
 use crate::analysis::streamed::Summaries;
 use crate::error::Result;
+use crate::output::json::nan_as_null;
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::table::source::{RecordSource, TableSource};
 use crate::sweep::table::InstanceRecord;
-
-/// serde for `Vec<f64>` whose NaNs (a statistic of no rods) are written as null: null reads
-/// back as NaN, so a written file parses into the struct it came from.
-mod nan_as_null {
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
-        let opt: Vec<Option<f64>> = v.iter().map(|x| x.is_finite().then_some(*x)).collect();
-        opt.serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-        let opt = Vec::<Option<f64>>::deserialize(d)?;
-        Ok(opt.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
-    }
-}
 
 /// One statistic's values over the measure points (or over one value, for rod-wide ones).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -110,7 +95,7 @@ pub struct SweepResults {
     /// The step error the convergence study measured for runs like this one, or why it does
     /// not speak for it (`model::step_error`).
     #[serde(default)]
-    pub step_error: serde_json::Value,
+    pub step_error: crate::model::step_error::StepError,
 }
 
 /// The statistics of a complete set of records in memory (`analyse_table` over them).
