@@ -1,4 +1,4 @@
-//! The Δt-halving study behind the README's "Time step" figures: for each of the paper's cases
+//! The Δt-halving study behind the "Time step" figures of docs/guide/safety.md: for each of the paper's cases
 //! (f = 4.65, 3.7, 2.7; stabilizers every 4 m and none; 10 s, seed 1) it runs the CPU step at
 //! each given Δt and prints, against the next-finer one, the observable that changed most.
 //!

@@ -1,4 +1,4 @@
-//! Per-instance observables (MODEL.md, "What each instance reports"), accumulated while
+//! Per-instance observables (docs/MODEL.md, "What each instance reports"), accumulated while
 //! stepping so that nothing but these numbers leaves the device.
 
 use serde::{Deserialize, Serialize};

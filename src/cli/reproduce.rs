@@ -20,7 +20,7 @@ pub struct StudyArgs {
     #[arg(long)]
     pub quick: bool,
     /// The field holes' course in the 8° seam: strike (level, the default) or up-dip (rising
-    /// at the seam's incline, as MODEL.md reads the field experiment).
+    /// at the seam's incline, as docs/MODEL.md reads the field experiment).
     #[arg(long, default_value = "strike")]
     pub hole_course: HoleCourse,
     #[command(flatten)]

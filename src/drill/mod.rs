@@ -62,7 +62,7 @@ pub enum HoleCourse {
     /// weight has no part along its axis.
     #[default]
     Strike,
-    /// Up the seam's dip (MODEL.md's reading: the hole rises at the seam's incline): the seam's
+    /// Up the seam's dip (docs/MODEL.md's reading: the hole rises at the seam's incline): the seam's
     /// plane holds the hole's sideways direction, so only the vertical-plane deviation leaves
     /// it, and the feed also lifts the rod's weight along the incline.
     UpDip,

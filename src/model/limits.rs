@@ -5,7 +5,7 @@
 //! everything the state predicts: the gap element, the regularised wall friction, the bit law
 //! and the pick forcing. Each of those has a time scale set by the instance's parameters; the
 //! step must be a stated fraction of the shortest. The fractions come from the Δt-halving study
-//! in the README ("Time step"): on the paper's cases (f = 4.65, 3.7, 2.7, with and without
+//! in docs/guide/safety.md ("Time step"): on the paper's cases (f = 4.65, 3.7, 2.7, with and without
 //! stabilizers, 10 s) a step at the limit changes no observable by more than 1 % against Δt/2
 //! (`tests/step_limit.rs` keeps it so), with the friction regularisation at 0.1 m/s. The
 //! regularised friction's own time scale sets no step: its stiff slope is implicit in each chain
@@ -198,7 +198,7 @@ impl std::fmt::Display for Implausible {
 }
 
 /// (field, low, high, what) of every parameter a sweep or `--set` commonly changes: values
-/// seen in auger drilling and in the open drill-string models MODEL.md cites. Outside them the
+/// seen in auger drilling and in the open drill-string models docs/MODEL.md cites. Outside them the
 /// run goes on with a warning; `validity` refuses what the model cannot represent at all.
 pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
     (

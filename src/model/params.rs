@@ -9,8 +9,8 @@ use crate::error::{Error, Result};
 
 pub use crate::integrate::scheme::Integrator;
 
-/// All inputs of one rod instance. Defaults are the `paper` preset; the README's "The model and
-/// its assumptions" gives the values the paper does not.
+/// All inputs of one rod instance. Defaults are the `paper` preset; docs/MODEL.md ("How each
+/// part enters") gives the values the paper does not.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Params {
@@ -145,7 +145,7 @@ impl Params {
             geometric_stiffness: false,
             rotary_speed_rpm: 60.0,
             feed_speed_m_per_min: 1.0,
-            // Steady start (see the README): a spin-up rings the 1.7 %-damped first axial mode.
+            // Steady start (docs/MODEL.md): a spin-up rings the 1.7 %-damped first axial mode.
             spin_up_s: 0.0,
             incline_deg: 0.0,
             gravity_m_s2: 9.81,

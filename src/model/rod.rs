@@ -1,4 +1,4 @@
-//! The rod's linear operators on the cell-centred discretisation (MODEL.md): mass diagonals and
+//! The rod's linear operators on the cell-centred discretisation (docs/MODEL.md): mass diagonals and
 //! banded stiffness matrices of the torsional chain, the axial chain and the lateral beam.
 //!
 //! DOF order. Torsion and axial: rod nodes 0..N−1 at y = (i+½)Δl, then the bit (index N) at L.

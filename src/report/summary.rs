@@ -12,7 +12,7 @@ use crate::output::atomic;
 use crate::output::json::{nan_as_null, nan_as_null_scalar};
 use crate::simulate::Simulation;
 
-/// `summary.json`: the rod's observables with the names other tools read (see the README),
+/// `summary.json`: the rod's observables with the names other tools read (docs/guide/cli.md),
 /// what ran, and its step error. Fields in the order the file has always had them (sorted).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {

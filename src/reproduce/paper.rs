@@ -1,4 +1,4 @@
-//! The paper's numbers that the model can speak to (MODEL.md, "The paper's results").
+//! The paper's numbers that the model can speak to (docs/MODEL.md, "The paper's results").
 
 /// §3's hardness levels and their peak axial vibration velocities (Figs. 8, 10, 12), mm/s.
 pub const HARDNESS: [f64; 3] = [4.65, 3.7, 2.7];
