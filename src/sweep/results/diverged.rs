@@ -1,5 +1,6 @@
 //! The account of a table's diverged rods, by which a run is refused (no `results.json`) or,
-//! with `[sweep] allow_diverged`, flagged.
+//! with `[sweep] allow_diverged`, flagged: the one account every command that runs a sweep's
+//! rods gives (`sweep`, `merge`, `reproduce`).
 
 use crate::error::Result;
 use crate::sweep::plan::SweepPlan;
@@ -49,10 +50,13 @@ pub fn diverged_report(plan: &SweepPlan, source: &dyn TableSource) -> Result<Opt
         .iter()
         .map(|(g, n)| format!("{n} in group {g} ({})", plan.groups[*g].label()))
         .collect();
+    // The drawn rod's own parameters say what likely made it diverge.
+    let (rod, _) = plan.instance(index)?;
     Ok(Some(format!(
-        "{} of {rows_seen} instances diverged: {}; the first, instance {index} ({}), at t = {t:.4} s",
+        "{} of {rows_seen} instances diverged: {}; the first, instance {index} ({}), at t = {t:.4} s ({})",
         per_group.values().sum::<usize>(),
         groups.join(", "),
         plan.describe(index, &drawn),
+        crate::model::limits::likely_divergence_cause(&rod),
     )))
 }
