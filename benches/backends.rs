@@ -6,8 +6,8 @@ mod common;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
 use auger::backend::{BackendChoice, Engine};
-use auger::bench::{bench_instances, bench_params};
-use auger::setup::Tables;
+use auger::low_level::bench::{bench_instances, bench_params};
+use auger::low_level::setup::Tables;
 
 fn backends(c: &mut Criterion) {
     let steps = 50;

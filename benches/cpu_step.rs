@@ -5,8 +5,8 @@ mod common;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
 use auger::backend::cpu::Batch;
+use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
-use auger::setup::Tables;
 use auger::Params;
 
 fn cpu_step(c: &mut Criterion) {

@@ -60,12 +60,12 @@ fn main() {
                     (p.friction_regularisation_m_s, p.dt_s) = (v_reg, dt);
                     let instance = InstanceParams::new(&p, 1, 0);
                     if double {
-                        let tables = auger::setup::Tables::<f64>::new(&p);
+                        let tables = auger::low_level::setup::Tables::<f64>::new(&p);
                         let mut batch = Batch::new(&tables, vec![instance]);
                         batch.run_with(p.steps(), |_| {});
                         return named(&batch.observables()[0]);
                     }
-                    let tables = auger::setup::Tables::<f32>::new(&p);
+                    let tables = auger::low_level::setup::Tables::<f32>::new(&p);
                     let o = Engine::cpu(1)
                         .run(&tables, &[instance], &auger::progress::Stage::quiet())
                         .expect("runs");

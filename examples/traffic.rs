@@ -6,9 +6,9 @@
 //!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric]
 
 use auger::backend::cpu::Batch;
-use auger::bench::{bench_instances, bench_params};
-use auger::integrate::scheme::Integrator;
-use auger::setup::Tables;
+use auger::low_level::bench::{bench_instances, bench_params};
+use auger::low_level::integrate::scheme::Integrator;
+use auger::low_level::setup::Tables;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();

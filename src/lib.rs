@@ -6,24 +6,21 @@
 
 pub mod analysis;
 pub mod backend;
-pub mod bench;
 pub mod drill;
 pub mod error;
-pub mod integrate;
-pub mod memory;
+mod memory;
 pub mod model;
 pub mod observe;
 pub mod output;
 pub mod progress;
-pub mod real;
 pub mod report;
 pub mod reproduce;
-pub mod rng;
-pub mod setup;
-pub mod simd;
 pub mod simulate;
 pub mod studies;
 pub mod sweep;
+
+pub mod low_level;
+pub(crate) use low_level::{integrate, real, rng, setup, simd};
 
 // The front door: what a program that runs sweeps needs, by name. Everything else is reachable
 // through its module for tests, benches and tools, with no promise that it stays put.

@@ -8,9 +8,9 @@
 mod common;
 
 use auger::backend::Engine;
+use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
 use auger::observe::{Observables, Sample};
-use auger::setup::Tables;
 use auger::Params;
 
 const STEPS: u32 = 400_000;

@@ -301,8 +301,8 @@ fn the_dynamics_bit_is_restrained_as_the_statics() {
 /// The smallest uniform compression at which `k − P·kg` stops being positive definite, by
 /// bisection on its factorisation (relative 1e-9).
 fn buckling_load(
-    k: &auger::integrate::banded::BandedMatrix,
-    kg: &auger::integrate::banded::BandedMatrix,
+    k: &auger::low_level::integrate::banded::BandedMatrix,
+    kg: &auger::low_level::integrate::banded::BandedMatrix,
     guess: f64,
 ) -> f64 {
     let stable = |p: f64| k.combine(1.0, kg, -p).factor().is_some();

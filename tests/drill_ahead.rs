@@ -139,7 +139,7 @@ fn each_rod_runs_in_its_own_hole_whatever_batch_it_lands_in() {
     p.measure_points_m = vec![6.0];
     p.duration_s = 0.3;
     p.settle_s = 0.1;
-    let tables = auger::setup::Tables::<f32>::new(&p);
+    let tables = auger::low_level::setup::Tables::<f32>::new(&p);
     let params: Vec<InstanceParams> = (0..40).map(|k| InstanceParams::new(&p, 9, k)).collect();
     let holes: Vec<HoleShape> = (0..40)
         .map(|k| {

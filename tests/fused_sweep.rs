@@ -8,10 +8,10 @@
 // The reference keeps the old passes' form (index loops, `a = a + b`) as they were written.
 #![allow(clippy::needless_range_loop, clippy::assign_op_pattern)]
 
-use auger::integrate::banded::BandedMatrix;
-use auger::integrate::effective::SystemTables;
-use auger::integrate::scheme::Integrator;
-use auger::integrate::system::{integrate_system, ForceRows, History, Scheme};
+use auger::low_level::integrate::banded::BandedMatrix;
+use auger::low_level::integrate::effective::SystemTables;
+use auger::low_level::integrate::scheme::Integrator;
+use auger::low_level::integrate::system::{integrate_system, ForceRows, History, Scheme};
 
 /// A deterministic spread of values in [−1, 1).
 fn noise(seed: u64, k: usize) -> f32 {

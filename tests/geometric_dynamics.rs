@@ -5,11 +5,11 @@
 //! plain beam's equilibrium (the vibration's mean offset ~0).
 
 use auger::backend::Engine;
+use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
 use auger::model::rod::RodMatrices;
 use auger::model::statics::gravity_loads;
 use auger::observe::Observables;
-use auger::setup::Tables;
 use auger::Params;
 
 /// A 6 m rod in a hole far wider than its sag, without pick-load noise, the load ramped in

@@ -6,11 +6,12 @@ mod common;
 
 use auger::backend::gpu::{rng_check, RunOptions};
 use auger::backend::Engine;
+use auger::low_level::rng;
+use auger::low_level::setup::Tables;
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
-use auger::setup::Tables;
-use auger::{rng, Params};
+use auger::Params;
 use common::gpu_or_skip;
 
 /// Every observable of one instance, by name, with the absolute floor below which two values

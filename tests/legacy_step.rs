@@ -7,9 +7,9 @@
 //! stabilizers, as the f64 text of their f32 accumulators.
 
 use auger::backend::Engine;
+use auger::low_level::setup::Tables;
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
-use auger::setup::Tables;
 use auger::Params;
 
 const GOLDEN: &str = "tests/golden/legacy_step.json";

@@ -108,7 +108,7 @@ fn a_cancelled_gpu_sweep_resumes_to_the_uninterrupted_outputs() {
 #[test]
 fn the_engine_stops_at_its_first_batch_boundary_on_both_backends() {
     let p = common::short_rod(0.6, 0.2);
-    let tables = auger::setup::Tables::<f32>::new(&p);
+    let tables = auger::low_level::setup::Tables::<f32>::new(&p);
     let params: Vec<_> = (0..4)
         .map(|i| auger::model::instance::InstanceParams::new(&p, 1, i))
         .collect();

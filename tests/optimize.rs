@@ -7,7 +7,7 @@ use common::{assert_ok, failure_text};
 
 use auger::analysis::sequential::{search, wilson, Decision, Sequential};
 use auger::backend::Engine;
-use auger::setup::Tables;
+use auger::low_level::setup::Tables;
 use auger::sweep::optimize::{count_exceeding, optimize, Optimize};
 use auger::sweep::plan::SweepPlan;
 use auger::sweep::schema::parse;
@@ -38,8 +38,8 @@ fn the_search_finds_the_true_spacing_within_one_step_at_the_stated_confidence() 
     for seed in 0..seeds {
         // Common random numbers: rod i exceeds at spacing s iff its own u_i < p(s).
         let u = |i: u32| {
-            let w = auger::rng::block(seed, i, 7, 0);
-            auger::rng::unit_f64(w)
+            let w = auger::low_level::rng::block(seed, i, 7, 0);
+            auger::low_level::rng::unit_f64(w)
         };
         let mut decide = |s: f64| {
             seq.decide(s, &mut |from, to| {

@@ -55,7 +55,7 @@ fn set_changes_exactly_one_value() {
     p.set("integrator", "newmark").unwrap();
     let mut q = Params::paper();
     q.hardness_f = 2.7;
-    q.integrator = auger::integrate::scheme::Integrator::Newmark;
+    q.integrator = auger::low_level::integrate::scheme::Integrator::Newmark;
     assert_eq!(p, q);
     p.set("stabilizer_spacing_m", "4").unwrap();
     assert_eq!(p.stabilizer_spacing_m, Some(4.0));

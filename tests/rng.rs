@@ -1,6 +1,6 @@
 //! The generator against Random123's published known-answer vectors for Philox4x32-10.
 
-use auger::rng::{block, normal_f32, philox4x32_10, unit};
+use auger::low_level::rng::{block, normal_f32, philox4x32_10, unit};
 
 #[test]
 fn philox_matches_random123_known_answers() {

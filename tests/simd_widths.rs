@@ -5,10 +5,10 @@
 //! time) and a width this CPU lacks is reported as ignored, not passed.
 
 use auger::backend::cpu::Batch;
-use auger::bench::{bench_instances, bench_params};
-use auger::integrate::scheme::Integrator;
-use auger::setup::Tables;
-use auger::simd::{chosen_width, limit_width, Width};
+use auger::low_level::bench::{bench_instances, bench_params};
+use auger::low_level::integrate::scheme::Integrator;
+use auger::low_level::setup::Tables;
+use auger::low_level::simd::{chosen_width, limit_width, Width};
 
 fn run(integrator: Integrator) -> Vec<u64> {
     let mut p = bench_params(20, 400).unwrap();

@@ -149,14 +149,21 @@ fn intervals_cover_a_known_answer_at_about_the_stated_rate() {
     let (mut mean_hits, mut wilson_hits, reps) = (0, 0, 1000u32);
     for r in 0..reps {
         let xs: Vec<f64> = (0..40)
-            .map(|i| dist.quantile(auger::rng::unit_f64(auger::rng::block(77, r, 1, i)).max(1e-12)))
+            .map(|i| {
+                dist.quantile(
+                    auger::low_level::rng::unit_f64(auger::low_level::rng::block(77, r, 1, i))
+                        .max(1e-12),
+                )
+            })
             .collect();
         let s = summarise(&xs);
         if (s.mean - 3.0).abs() <= 1.96 * s.mean_se {
             mean_hits += 1;
         }
         let k = (0..60)
-            .filter(|&i| auger::rng::unit_f64(auger::rng::block(78, r, 2, i)) < 0.2)
+            .filter(|&i| {
+                auger::low_level::rng::unit_f64(auger::low_level::rng::block(78, r, 2, i)) < 0.2
+            })
             .count();
         let ci = wilson95(k as u64, 60);
         if ci[0] <= 0.2 && 0.2 <= ci[1] {

@@ -11,9 +11,9 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use auger::backend::traffic::{Side, StepTraffic};
-use auger::bench::bench_params;
-use auger::integrate::scheme::Integrator;
-use auger::setup::Tables;
+use auger::low_level::bench::bench_params;
+use auger::low_level::integrate::scheme::Integrator;
+use auger::low_level::setup::Tables;
 
 fn required() -> bool {
     std::env::var("AUGER_REQUIRE_VALGRIND").is_ok_and(|v| v == "1")

@@ -4,12 +4,12 @@
 mod common;
 
 use auger::backend::cpu::Batch;
-use auger::integrate::scheme::Integrator;
+use auger::low_level::integrate::scheme::Integrator;
+use auger::low_level::setup::Tables;
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::model::rod::RodMatrices;
 use auger::model::statics;
-use auger::setup::Tables;
 use auger::Params;
 use common::{rel, run_one, short_paper};
 
@@ -225,7 +225,7 @@ fn deterministic_case_shows_the_papers_trends() {
 /// With `at_rest`, the torsion and axial histories start with zero acceleration (as before the
 /// consistent start), to show what the consistent start removes.
 fn bit_speed_series(p: &Params, at_rest: bool) -> Vec<f64> {
-    use auger::integrate::system::History;
+    use auger::low_level::integrate::system::History;
     let tables = Tables::<f32>::new(p);
     let mut batch = Batch::new(&tables, vec![InstanceParams::new(p, 2, 0)]);
     if at_rest {

@@ -3,10 +3,10 @@
 //! (2 + Ω²)λ³ − 5λ² + 4λ − 1 = 0 (Ω = ωΔt); Newmark's average acceleration has no decay and
 //! ω̄Δt = 2·atan(Ω/2).
 
-use auger::integrate::banded::BandedMatrix;
-use auger::integrate::effective::SystemTables;
-use auger::integrate::scheme::Integrator;
-use auger::integrate::system::{integrate_system, ForceRows, History, Scheme};
+use auger::low_level::integrate::banded::BandedMatrix;
+use auger::low_level::integrate::effective::SystemTables;
+use auger::low_level::integrate::scheme::Integrator;
+use auger::low_level::integrate::system::{integrate_system, ForceRows, History, Scheme};
 use auger::model::rod::LinearSystem;
 
 /// Simulates x'' + ω²x = 0 from x = cos(ωt) and returns the samples x[0..steps].

@@ -3,7 +3,7 @@
 use anyhow::{bail, Result};
 
 use auger::backend::{BackendChoice, Engine};
-use auger::bench::{self, bandwidth, peak, BenchRow, Roofline};
+use auger::low_level::bench::{self, bandwidth, peak, BenchRow, Roofline};
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {

@@ -2,10 +2,10 @@
 #![allow(dead_code)]
 
 use auger::backend::cpu::Batch;
+use auger::low_level::real::Real;
+use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
-use auger::real::Real;
-use auger::setup::Tables;
 use auger::Params;
 
 /// Runs one instance of `p` for its full duration in precision R.
