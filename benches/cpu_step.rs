@@ -4,7 +4,7 @@ mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
-use auger::backend::cpu::Batch;
+use auger::low_level::cpu::Batch;
 use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
 use auger::Params;

@@ -11,8 +11,8 @@
 //! (arguments: friction_regularisation_m_s, then the steps, coarsest first, then optionally
 //! `f64` to step in double precision, which separates the step's error from f32's).
 
-use auger::backend::cpu::Batch;
 use auger::backend::Engine;
+use auger::low_level::cpu::Batch;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
 use auger::Params;

@@ -5,8 +5,8 @@
 //!
 //!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric]
 
-use auger::backend::cpu::Batch;
 use auger::low_level::bench::{bench_instances, bench_params};
+use auger::low_level::cpu::Batch;
 use auger::low_level::integrate::scheme::Integrator;
 use auger::low_level::setup::Tables;
 

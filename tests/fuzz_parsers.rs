@@ -194,7 +194,7 @@ proptest! {
         let path = dir.path().join("p.svg");
         let input = points.clone();
         let r = answers(BOUND, move || {
-            auger::report::plot::lines(&path, "fuzz", "x", "y", &[("s".into(), points)]).unwrap();
+            auger::low_level::plot::lines(&path, "fuzz", "x", "y", &[("s".into(), points)]).unwrap();
         });
         prop_assert!(r.is_ok(), "{:?} on {:?}", r, input);
     }

@@ -469,29 +469,27 @@ radius_limit_mm = 25.0
 target_probability = 0.25
 "#;
 
+/// Every rod of `plan` on the CPU and on `gpu`.
+fn every_rod_on_both(
+    plan: &auger::sweep::SweepPlan,
+    gpu: auger::backend::gpu::GpuStepper,
+) -> (Vec<auger::InstanceRecord>, Vec<auger::InstanceRecord>) {
+    let run = |engine: &Engine| {
+        let all = 0..plan.total_instances();
+        auger::sweep::run::run_range(plan, all, engine, &auger::progress::Stage::quiet()).unwrap()
+    };
+    (run(&Engine::cpu(0)), run(&Engine::Gpu(Box::new(gpu))))
+}
+
 fn a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu() {
     use auger::sweep::results::ensemble::analyse;
-    use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
+    use auger::sweep::{plan::SweepPlan, schema::parse};
     let Some(gpu) = gpu_or_skip("a_sweep_on_the_gpu_recommends_the_same_spacings_as_on_the_cpu")
     else {
         return;
     };
     let plan = SweepPlan::new(parse(SPACING_SWEEP, "test").unwrap()).unwrap();
-    let all = 0..plan.total_instances();
-    let cpu = run_range(
-        &plan,
-        all.clone(),
-        &Engine::cpu(0),
-        &auger::progress::Stage::quiet(),
-    )
-    .unwrap();
-    let gpu_records = run_range(
-        &plan,
-        all,
-        &Engine::Gpu(Box::new(gpu)),
-        &auger::progress::Stage::quiet(),
-    )
-    .unwrap();
+    let (cpu, gpu_records) = every_rod_on_both(&plan, gpu);
     let json = |r| serde_json::to_value(analyse(&plan, r)).unwrap();
     let (a, b) = (json(&cpu), json(&gpu_records));
     for (x, y) in cpu.iter().zip(&gpu_records) {
@@ -627,27 +625,13 @@ fn gpu_and_cpu_flag_the_same_diverged_instances() {
 /// (seen on lavapipe: within 1e-4).
 fn sobol_indices_on_the_gpu_match_the_cpu() {
     use auger::sweep::results::sensitivity::{OutputEntry, OutputIndicesEntry, SensitivityResults};
-    use auger::sweep::{plan::SweepPlan, run::run_range, schema::parse};
+    use auger::sweep::{plan::SweepPlan, schema::parse};
     let Some(gpu) = gpu_or_skip("sobol_indices_on_the_gpu_match_the_cpu") else {
         return;
     };
     let text = common::SMALL_SENSITIVITY_SWEEP;
     let plan = SweepPlan::new(parse(text, "sensitivity").unwrap()).unwrap();
-    let all = 0..plan.total_instances();
-    let cpu = run_range(
-        &plan,
-        all.clone(),
-        &Engine::cpu(0),
-        &auger::progress::Stage::quiet(),
-    )
-    .unwrap();
-    let gpu_records = run_range(
-        &plan,
-        all,
-        &Engine::Gpu(Box::new(gpu)),
-        &auger::progress::Stage::quiet(),
-    )
-    .unwrap();
+    let (cpu, gpu_records) = every_rod_on_both(&plan, gpu);
     let (a, b) = (
         SensitivityResults::of(&plan, &cpu).unwrap(),
         SensitivityResults::of(&plan, &gpu_records).unwrap(),

@@ -13,14 +13,20 @@ fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
     for entry in std::fs::read_dir(&src).expect("src/") {
         let path = entry.expect("an entry of src/").path();
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
-        // The binary (main.rs, cli/) sits above the library and is not one of its layers.
-        if name == "lib" || name == "main" || name == "cli" {
+        // The binary (main.rs, cli/) sits above the library and is not one of its layers;
+        // `low_level` is a namespace whose modules sit in their own layers' folders (where
+        // this scan reads them), so it is no layer either.
+        if ["lib", "main", "cli", "low_level"].contains(&name.as_str()) {
             continue;
         }
         let mut deps = BTreeSet::new();
         for file in rust_files(&path) {
             let text = std::fs::read_to_string(&file).expect("a source file");
-            deps.extend(crate_paths(&text).into_iter().filter(|d| *d != name));
+            deps.extend(
+                crate_paths(&text)
+                    .into_iter()
+                    .filter(|d| *d != name && d != "low_level"),
+            );
         }
         graph.insert(name, deps);
     }

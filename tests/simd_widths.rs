@@ -4,8 +4,8 @@
 //! without the test harness, since the width limit is process-wide (the trials run one at a
 //! time) and a width this CPU lacks is reported as ignored, not passed.
 
-use auger::backend::cpu::Batch;
 use auger::low_level::bench::{bench_instances, bench_params};
+use auger::low_level::cpu::Batch;
 use auger::low_level::integrate::scheme::Integrator;
 use auger::low_level::setup::Tables;
 use auger::low_level::simd::{chosen_width, limit_width, Width};

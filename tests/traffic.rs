@@ -10,10 +10,10 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use auger::backend::traffic::{Side, StepTraffic};
 use auger::low_level::bench::bench_params;
 use auger::low_level::integrate::scheme::Integrator;
 use auger::low_level::setup::Tables;
+use auger::low_level::traffic::{Side, StepTraffic};
 
 fn required() -> bool {
     std::env::var("AUGER_REQUIRE_VALGRIND").is_ok_and(|v| v == "1")

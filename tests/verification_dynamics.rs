@@ -3,7 +3,7 @@
 
 mod common;
 
-use auger::backend::cpu::Batch;
+use auger::low_level::cpu::Batch;
 use auger::low_level::integrate::scheme::Integrator;
 use auger::low_level::setup::Tables;
 use auger::model::hole::HoleShape;

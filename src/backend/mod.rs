@@ -1,9 +1,8 @@
 //! Backends that integrate batches of instances, and the choice between them.
 
-pub mod cost;
-pub mod cpu;
 pub mod engine;
 pub mod gpu;
-pub mod traffic;
 
 pub use engine::{BackendChoice, Engine};
+// The CPU batch and the step's counts live under `low_level`; here by their short paths.
+pub(crate) use crate::low_level::{cost, cpu, traffic};

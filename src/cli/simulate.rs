@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use auger::backend::BackendChoice;
+use auger::low_level::plot;
 use auger::output::atomic;
-use auger::report::{plot, summary};
+use auger::report::summary;
 
 use super::RodArgs;
 

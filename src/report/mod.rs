@@ -3,7 +3,9 @@
 pub mod html;
 pub mod optimize;
 pub mod pages;
-pub mod plot;
 pub mod results;
 pub mod sensitivity;
 pub mod summary;
+
+// The SVG plots live under `low_level`; here by their short path.
+pub(crate) use crate::low_level::plot;

@@ -1,7 +1,7 @@
 //! Helpers shared by the verification tests.
 #![allow(dead_code)]
 
-use auger::backend::cpu::Batch;
+use auger::low_level::cpu::Batch;
 use auger::low_level::real::Real;
 use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
