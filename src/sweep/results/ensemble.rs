@@ -11,6 +11,7 @@ use crate::analysis::spacing::{study, SpacingCell, SpacingStudy};
 use crate::analysis::stats::Summary;
 use crate::analysis::streamed::Summaries;
 use crate::error::Result;
+use crate::model::step_error::{step_error_drawn, StepError};
 use crate::output::json::nan_as_null;
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::table::source::{RecordSource, TableSource};
@@ -95,7 +96,7 @@ pub struct SweepResults {
     /// The step error the convergence study measured for runs like this one, or why it does
     /// not speak for it (`model::step_error`).
     #[serde(default)]
-    pub step_error: crate::model::step_error::StepError,
+    pub step_error: StepError,
 }
 
 /// The statistics of a complete set of records in memory (`analyse_table` over them).
@@ -224,8 +225,23 @@ pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<Sweep
         random: plan.random.iter().map(|(n, _)| n.clone()).collect(),
         groups,
         spacing_study: spacing_studies(plan, cells),
-        step_error: crate::model::step_error::step_error(&plan.base),
+        step_error: sweep_step_error(plan),
     })
+}
+
+/// The step error the sweep's rods carry: the study's bounds where every grid point's rod and
+/// every drawn parameter's range are like the study's, else the first reason they are not.
+fn sweep_step_error(plan: &SweepPlan) -> StepError {
+    let drawn: Vec<(&str, [f64; 2])> = plan
+        .random
+        .iter()
+        .map(|(name, d)| (name.as_str(), [d.quantile(0.0), d.quantile(1.0)]))
+        .collect();
+    plan.groups
+        .iter()
+        .map(|g| step_error_drawn(&g.params, &drawn))
+        .find(|e| matches!(e, StepError::DoesNotApply { .. }))
+        .unwrap_or_else(|| step_error_drawn(&plan.base, &drawn))
 }
 
 /// One study per combination of every grid axis other than `stabilizer_spacing_m` (hardness
@@ -271,4 +287,40 @@ fn spacing_studies(plan: &SweepPlan, cells: Vec<SpacingCell>) -> Vec<SpacingStud
             )
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(text: &str) -> SweepPlan {
+        SweepPlan::new(crate::sweep::schema::parse(text, "test").unwrap()).unwrap()
+    }
+
+    /// A sweep carries the study's bounds only where every grid point and every drawn range is
+    /// like the study's rods.
+    #[test]
+    fn a_sweep_carries_the_step_error_only_where_the_study_speaks_for_it() {
+        let applies = |text: &str| {
+            sweep_step_error(&plan(text))
+                .bound("max_radius_mm")
+                .is_some()
+        };
+        let clearance = "[random.clearance_m]\ndist = \"uniform\"\nlow = 0.045\nhigh = 0.055\n";
+        assert!(applies(&format!(
+            "[sweep]\ninstances = 2\n{clearance}[grid]\nhardness_f = [4.65, 2.7]\n"
+        )));
+        assert!(!applies(&format!(
+            "[sweep]\ninstances = 2\n{clearance}[grid]\nhardness_f = [4.65, 1.5]\n"
+        )));
+        assert!(!applies(
+            "[sweep]\ninstances = 2\n[random.wall_stiffness_per_hardness_n_per_m]\ndist = \"uniform\"\nlow = 2e6\nhigh = 8e6\n"
+        ));
+        assert!(!applies(
+            "[sweep]\ninstances = 2\n[random.hardness_f]\ndist = \"normal\"\nmean = 3.7\nstd = 0.3\n"
+        ));
+        assert!(!applies(
+            "[sweep]\ninstances = 2\n[overrides]\ncells = 20\n"
+        ));
+    }
 }
