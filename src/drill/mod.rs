@@ -17,11 +17,11 @@
 //!    thickness t drawn per hole. The feed force then is the bit's weight plus the wall's
 //!    axial friction along the rod (the run's mean), which the drilling pressure reads.
 
-pub mod config;
+pub(crate) mod config;
 pub mod economy;
 pub mod holes;
 pub mod path;
-pub mod run;
+pub(crate) mod run;
 pub mod steering;
 
 pub use config::{DrillAhead, HardnessField, HoleCourse, Seam, STUDY_PARAMETERS};

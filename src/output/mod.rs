@@ -3,5 +3,5 @@
 //! JSON form of numbers that may be NaN.
 
 pub mod atomic;
-pub mod json;
+pub(crate) mod json;
 pub mod outdir;

@@ -4,7 +4,7 @@ pub mod html;
 pub mod optimize;
 pub mod pages;
 pub mod results;
-pub mod sensitivity;
+pub(crate) mod sensitivity;
 pub mod summary;
 
 // The SVG plots live under `low_level`; here by their short path.

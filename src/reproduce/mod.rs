@@ -4,15 +4,15 @@
 pub mod bracket;
 pub mod calibrate;
 pub mod calibration_file;
-pub mod claims;
-pub mod config;
+pub(crate) mod claims;
+pub(crate) mod config;
 pub mod field;
-pub mod page;
+pub(crate) mod page;
 pub mod paper;
 pub mod report;
-pub mod results;
-pub mod run;
-pub mod stages;
+pub(crate) mod results;
+pub(crate) mod run;
+pub(crate) mod stages;
 
 pub use config::ReproduceConfig;
 pub use results::{Case, Claim, Ensemble, Report, Role, Row, SpacingResult};

@@ -4,7 +4,7 @@
 
 pub mod columns;
 pub mod manifest;
-pub mod merge;
+pub(crate) mod merge;
 pub mod parquet;
 pub mod record;
 pub mod source;
