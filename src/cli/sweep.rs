@@ -93,6 +93,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
     if a.check {
         return check(&sweep, &opts, &a);
     }
+    // Refused before a GPU is started for it.
+    sweep.validate(&opts)?;
     let engine = super::engine(a.backend, a.threads)?;
     let show = super::progress::Renderer::new(&a.progress);
     let outcome = sweep.run(&engine, &a.out, &opts, &show);

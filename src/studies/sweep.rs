@@ -187,8 +187,10 @@ impl Sweep {
         &self.plan
     }
 
-    /// The shard and resume options this sweep can run with.
-    fn validate(&self, opts: &RunOptions) -> Result<()> {
+    /// Refuses options this sweep cannot run with (a `[stopping]` sweep cut into shards or
+    /// resumed, a chunk of 0): `check` and `run` call it first; a caller that starts a GPU
+    /// first calls it before that.
+    pub fn validate(&self, opts: &RunOptions) -> Result<()> {
         if opts.checkpoint_every == Some(0) {
             return Err(Error::invalid(
                 "--checkpoint-every",
@@ -222,7 +224,7 @@ impl Sweep {
         let count = (range.end - range.start) as u64;
         let estimate = match &self.stopping {
             Some(stop) => {
-                let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
+                let capped = at_cap(plan, stop)?;
                 estimate::of_sweep(&capped, capped.total_instances() as u64, &engine)
             }
             None => {
@@ -271,14 +273,11 @@ impl Sweep {
         let plan = stopped.as_ref().map_or(&self.plan, |s| &s.plan);
         let stop_report = stopped.as_ref().map(|s| &s.report);
         let source = FileSource::open(plan, &out.join(PART))?;
-        if let Some(report) = diverged_report(plan, &source)? {
-            if !plan.file.sweep.allow_diverged {
-                if opts.csv {
-                    results::write_instances_csv(&out.join("instances.csv"), &source)?;
-                }
-                return Err(Error::Refused(format!("{report}; instances.parquet marks them (diverged_at_s) and no results.json was written; set [sweep] allow_diverged = true to count them as exceeding and leave them out of the statistics")));
+        if let Some(report) = refused_divergence(plan, &source, &observer)? {
+            if opts.csv {
+                results::write_instances_csv(&out.join("instances.csv"), &source)?;
             }
-            observer.warn(&allowed(&report));
+            return Err(Error::Refused(format!("{report}; instances.parquet marks them (diverged_at_s) and no results.json was written; set [sweep] allow_diverged = true to count them as exceeding and leave them out of the statistics")));
         }
         drop(source);
         if opts.shard.count > 1 {
@@ -318,9 +317,29 @@ impl Sweep {
     }
 }
 
-/// The warning an allowed divergence is reported with.
-fn allowed(report: &str) -> String {
-    format!("{report}; allowed: left out of the statistics, counted as exceeding")
+/// The divergence rule every sweep's table is held to: the account of its diverged rods where
+/// they refuse the run, None where there are none or `[sweep] allow_diverged` accepts them (then
+/// said as a warning).
+fn refused_divergence(
+    plan: &SweepPlan,
+    source: &FileSource,
+    observer: &dyn Observer,
+) -> Result<Option<String>> {
+    let Some(report) = diverged_report(plan, source)? else {
+        return Ok(None);
+    };
+    if !plan.file.sweep.allow_diverged {
+        return Ok(Some(report));
+    }
+    observer.warn(&format!(
+        "{report}; allowed: left out of the statistics, counted as exceeding"
+    ));
+    Ok(None)
+}
+
+/// A `[stopping]` sweep at its cap: what its memory is checked against before it starts.
+fn at_cap(plan: &SweepPlan, stop: &Stopping) -> Result<SweepPlan> {
+    SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))
 }
 
 /// A fixed-size sweep (or shard): the estimate, then the streamed run, its table and manifest
@@ -377,7 +396,7 @@ fn run_stopping(
             &format!("that many rods for each of {groups} grid points is more than 2^32 instances in all"),
         ));
     }
-    let capped = SweepPlan::new(stopping::resized(&plan.file, stop.max_instances))?;
+    let capped = at_cap(plan, stop)?;
     let estimate = estimate::of_sweep(&capped, capped.total_instances() as u64, engine);
     if let Some((need, have)) = estimate.shortfall() {
         return Err(Error::invalid(
@@ -467,11 +486,8 @@ pub fn merge(
     let plan = crate::sweep::table::merge::merge_shards(dirs, &out.path, &observer)?;
     Manifest::write(&plan, Shard { index: 0, count: 1 }, &out.path)?;
     let source = FileSource::open(&plan, &out.join(PART))?;
-    if let Some(report) = diverged_report(&plan, &source)? {
-        if !plan.file.sweep.allow_diverged {
-            return Err(Error::Refused(format!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them")));
-        }
-        observer.warn(&allowed(&report));
+    if let Some(report) = refused_divergence(&plan, &source, &observer)? {
+        return Err(Error::Refused(format!("{report}; no results.json was written; set [sweep] allow_diverged = true to accept them")));
     }
     drop(source);
     let info = RunInfo {
