@@ -71,14 +71,12 @@ fn geometric_block<R: Real, const W: usize, const HOUBOLT: bool>(
     k: &mut GeometricKernel<R>,
     l0: usize,
 ) {
-    let integ = block_integrator::<HOUBOLT>();
     let lanes = k.lanes;
     let at = |row: usize| row * lanes + l0..row * lanes + l0 + W;
-    let get = |v: &[R], row: usize| -> [R; W] { v[at(row)].try_into().expect("W lanes") };
+    let get = |v: &[R], row: usize| -> [R; W] { block_at(v, row * lanes + l0) };
     let dt = k.dt;
     let pred = |h: &History<R>, row: usize| -> [R; W] {
-        let (a, b, c) = (get(&h.h[0], row), get(&h.h[1], row), get(&h.h[2], row));
-        std::array::from_fn(|l| predict_values(a[l], b[l], c[l], integ, dt).0)
+        predicted::<R, W, HOUBOLT>(h, row * lanes + l0, dt)
     };
     let w0 = get(k.w0, 0);
     let zero = [R::zero(); W];
@@ -138,4 +136,31 @@ fn geometric_block<R: Real, const W: usize, const HOUBOLT: bool>(
         k.forces[plane][at(bit)].copy_from_slice(&back_f[plane][0]);
         k.forces[plane][at(bit + 1)].copy_from_slice(&back_f[plane][1]);
     }
+}
+
+/// W lanes of `v` from `start`.
+#[inline(always)]
+fn block_at<R: Real, const W: usize>(v: &[R], start: usize) -> [R; W] {
+    v[start..start + W].try_into().expect("W lanes")
+}
+
+/// The predicted displacement of W lanes of a history row from `start`. A function, not a
+/// closure: the closure form was left out of line and cost the pass a factor of two.
+#[inline(always)]
+fn predicted<R: Real, const W: usize, const HOUBOLT: bool>(
+    h: &History<R>,
+    start: usize,
+    dt: R,
+) -> [R; W] {
+    let integ = block_integrator::<HOUBOLT>();
+    let (a, b, c) = (
+        block_at::<R, W>(&h.h[0], start),
+        block_at::<R, W>(&h.h[1], start),
+        block_at::<R, W>(&h.h[2], start),
+    );
+    let mut out = [R::zero(); W];
+    for l in 0..W {
+        out[l] = predict_values(a[l], b[l], c[l], integ, dt).0;
+    }
+    out
 }
