@@ -5,10 +5,9 @@ use super::path::HolePath;
 use super::*;
 use crate::backend::Engine;
 use crate::error::{Error, Result};
+use crate::model::bha::{self, BhaSetup, Centreline};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
-use crate::model::rod::RodMatrices;
-use crate::model::statics;
 use crate::setup::Tables;
 use crate::Params;
 use rayon::prelude::*;
@@ -210,7 +209,10 @@ impl DrillAhead {
 
     /// The bit of the rod reaching depth `at` in `path` (the rod at least a section long, with
     /// stabilizers every `spacing_m` back from the bit, coal at `hardness_f`), solved statically
-    /// in the hole with the section's vibration means (per plane: bit offset, tilt) added.
+    /// in the hole on the BHA mesh (`bha::in_hole`: 5 cm elements, so that the tangency and the
+    /// stabilizers sit where they are to the mesh size, and the compression's geometric
+    /// stiffness where the rod has it), with the section's vibration means (per plane: bit
+    /// offset, tilt) added.
     fn bit_in_hole(
         &self,
         base: &Params,
@@ -222,35 +224,41 @@ impl DrillAhead {
     ) -> Result<BitState> {
         let length = at.max(self.section_m);
         let q = self.hole_rod(&self.rod(base, length)?, spacing_m, hardness_f)?;
-        let rod = RodMatrices::new(&q);
-        let ip = InstanceParams::new(&q, self.seed, 0);
-        let hole = HoleShape::along(&rod.node_y, |y| (path.x.offset_at(y), path.z.offset_at(y)));
-        let eq = statics::lateral_equilibrium(&q, &rod, &ip, &hole);
-        let bit = rod.nodes - 1;
-        let weight = ip.bit_weight_n as f64;
-        // The bit's gauge rests on the hole it cut and carries the bit's own weight (z only);
-        // what presses the face sideways is the rod's load on the bit.
-        let carried = [
-            0.0,
-            q.bit_mass_kg * q.gravity_m_s2 * q.incline_deg.to_radians().cos(),
-        ];
+        let weight = crate::model::bit::CuttingLaw::new(&q).weight_on_bit_n;
+        let setup = BhaSetup {
+            weight_on_bit_n: weight,
+            geometric_stiffness: q.geometric_stiffness,
+            stabilizers_from_bit_m: q
+                .stabilizer_positions_m
+                .iter()
+                .flatten()
+                .map(|y| q.length_m - y)
+                .collect(),
+            ..BhaSetup::of(&q)
+        };
+        let offset = |y: f64| (path.x.offset_at(y), path.z.offset_at(y));
+        let hole = Centreline {
+            offset: &offset,
+            slope_at_bit: (path.x.slope_at(length), path.z.slope_at(length)),
+        };
+        let eq = bha::in_hole(&q, &setup, &hole)?;
+        let [(wx, wz), (px, pz)] = eq.bit();
+        let (cx, cz) = eq.bit_centre;
         let mut out = BitState {
             weight_n: weight,
             side_force_n: [0.0; 2],
             tilt_rad: [0.0; 2],
             curvature_per_m: [0.0; 2],
         };
-        for (k, (u, plane, centre)) in [
-            (&eq.x, &path.x, hole.x_m[bit]),
-            (&eq.z, &path.z, hole.z_m[bit]),
-        ]
-        .into_iter()
-        .enumerate()
+        // The bit's own weight rests on the gauge (the mesh does not load it): what presses the
+        // face sideways is the rod's load on the bit.
+        for (k, (w, psi, centre, plane)) in [(wx, px, cx, &path.x), (wz, pz, cz, &path.z)]
+            .into_iter()
+            .enumerate()
         {
             let [offset, tilt] = vibration[k];
-            let side =
-                q.face_lateral_stiffness_n_per_m * (u[2 * bit] + offset - centre) + carried[k];
-            let tilt = u[2 * bit + 1] + tilt - plane.slope_at(length);
+            let side = q.face_lateral_stiffness_n_per_m * (w + offset - centre);
+            let tilt = psi + tilt - plane.slope_at(length);
             out.side_force_n[k] = side;
             out.tilt_rad[k] = tilt;
             out.curvature_per_m[k] = self.steering.curvature(tilt, side, weight);
@@ -278,5 +286,89 @@ impl DrillAhead {
         }
         q.validate()?;
         Ok(q)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drill::steering::SteeringLaw;
+
+    fn study(first_stabilizer_m: Option<f64>) -> DrillAhead {
+        DrillAhead {
+            section_m: 1.5,
+            steps_per_section: 1,
+            max_sections: 4,
+            holes: 1,
+            duration_s: 1.0,
+            settle_s: 0.5,
+            seed: 1,
+            first_stabilizer_m,
+            steering: SteeringLaw {
+                steerability: 0.02,
+                bit_length_m: 0.77,
+                tilt_weight: 1.0,
+            },
+            seam: Seam {
+                dip_deg: 0.0,
+                course: HoleCourse::Strike,
+                thickness_low_m: 0.7,
+                thickness_high_m: 0.7,
+            },
+            hardness: HardnessField {
+                mean_f: 2.5,
+                relative_std: 0.0,
+                correlation_m: 3.0,
+            },
+        }
+    }
+
+    /// In a hole not yet turned, the bit the steering law reads is `auger statics`'s: the same
+    /// weight on bit, the stabilizers where the layout puts them (not on the vibration mesh's
+    /// nodes), the geometric stiffness as the rod has it.
+    #[test]
+    fn a_straight_holes_bit_is_the_bha_statics_bit() {
+        let mut path = HolePath::collar(0.25);
+        for _ in 0..40 {
+            path.x.advance(0.0);
+            path.z.advance(0.0);
+        }
+        for geometric in [false, true] {
+            let mut base = Params::paper();
+            base.geometric_stiffness = geometric;
+            for (spacing, first) in [(None, None), (Some(4.0), None), (Some(3.0), Some(0.77))] {
+                let d = study(first);
+                let bit = d
+                    .bit_in_hole(&base, &path, 9.0, spacing, 2.5, [[0.0; 2]; 2])
+                    .unwrap();
+                let q = d
+                    .hole_rod(&d.rod(&base, 9.0).unwrap(), spacing, 2.5)
+                    .unwrap();
+                let mut setup = BhaSetup::of(&q);
+                setup.geometric_stiffness = geometric;
+                setup.stabilizers_from_bit_m = match spacing {
+                    None => vec![],
+                    Some(s) => (0..)
+                        .map(|j| first.unwrap_or(s) + j as f64 * s)
+                        .take_while(|&y| y < 9.0)
+                        .collect(),
+                };
+                let statics = bha::solve(&q, &setup).unwrap();
+                let what = format!("geometric {geometric}, spacing {spacing:?}, first {first:?}");
+                assert_eq!(bit.weight_n, setup.weight_on_bit_n, "{what}");
+                let relative = |a: f64, b: f64| (a - b).abs() / b.abs();
+                assert!(
+                    relative(bit.side_force_n[1], statics.bit_side_force_n.z) < 1e-9,
+                    "{what}: {:?} against {:?}",
+                    bit.side_force_n,
+                    statics.bit_side_force_n
+                );
+                assert!(
+                    relative(bit.tilt_rad[1], statics.bit_tilt_rad.z) < 1e-9,
+                    "{what}"
+                );
+                assert_eq!(bit.side_force_n[0], 0.0);
+            }
+        }
     }
 }

@@ -132,30 +132,138 @@ impl BhaSetup {
     }
 }
 
+/// How far a contact's direction may still turn between iterates when the iteration stops
+/// (rad): 10⁻⁹ moves the contact point by 5·10⁻¹¹ m at a 50 mm clearance, and f64 rounding
+/// leaves the directions of a rod pressed on the wall with a few 10⁻¹¹ of noise.
+const DIRECTION_TOLERANCE: f64 = 1e-9;
+
+/// The hole the rod rests in: its centre's offset (x, z) from the straight design line at
+/// distance y from the chuck, and the hole's slope (x, z) at the bit, along which the face holds
+/// a restrained bit. The drill-ahead model's holes curve; `auger statics`'s is straight.
+pub struct Centreline<'a> {
+    pub offset: &'a dyn Fn(f64) -> (f64, f64),
+    pub slope_at_bit: (f64, f64),
+}
+
+impl Centreline<'static> {
+    pub fn straight() -> Self {
+        Centreline {
+            offset: &|_| (0.0, 0.0),
+            slope_at_bit: (0.0, 0.0),
+        }
+    }
+}
+
+/// The rod's equilibrium in a hole on the BHA mesh: every node's (w, ψ) in each plane from the
+/// design line, node k at k·h from the chuck (node 0, the clamped chuck, is not stored: entry
+/// 2(k − 1) is node k's w), and the force (x, z) each wall or stabilizer contact puts on the rod.
+#[derive(Clone, Debug)]
+pub struct InHole {
+    pub element_m: f64,
+    pub elements: usize,
+    pub x: Vec<f64>,
+    pub z: Vec<f64>,
+    /// Per node in contact (bit first): its distance from the bit and the contact's force.
+    pub contacts: Vec<(f64, Plane)>,
+    /// The bit's centre offset (x, z) in the hole, for the face's reaction.
+    pub bit_centre: (f64, f64),
+}
+
+impl InHole {
+    /// The bit's deflection (x, z) from the design line and its rotation (x, z).
+    pub fn bit(&self) -> [(f64, f64); 2] {
+        let b = 2 * (self.elements - 1);
+        [(self.x[b], self.z[b]), (self.x[b + 1], self.z[b + 1])]
+    }
+}
+
+/// A node's contact with the wall (or its stabilizer's), and the direction from the hole's
+/// centre it was formed with.
 #[derive(Clone, Copy, PartialEq)]
 enum Contact {
     Free,
-    Low,
-    High,
+    /// Elastic: the spring k·(r − c) along the direction.
+    Elastic(f64, f64),
+    /// Yielded: the force capped at k·ΔM along the direction.
+    Yielded(f64, f64),
+}
+
+impl Contact {
+    fn direction(self) -> Option<(f64, f64)> {
+        match self {
+            Contact::Free => None,
+            Contact::Elastic(nx, nz) | Contact::Yielded(nx, nz) => Some((nx, nz)),
+        }
+    }
 }
 
 /// The equilibrium of rod `p` (its EI, weight, clearance, wall and stabilizer stiffness,
-/// incline) with `setup`, by active-set iteration over the nodes' contacts (low wall, free,
-/// high wall). Refused where the compression buckles a free span (no positive-definite
-/// equilibrium).
+/// incline) with `setup` in a straight hole, as BHA programs report it. Refused where the
+/// compression buckles a free span (no positive-definite equilibrium).
 pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
+    let eq = in_hole(p, setup, &Centreline::straight())?;
+    let h = eq.element_m;
+    let q = p.mass_per_m() * p.gravity_m_s2 * p.incline_deg.to_radians().cos();
+    let contacts: Vec<ContactForce> = eq
+        .contacts
+        .iter()
+        .map(|&(from_bit_m, force)| ContactForce {
+            from_bit_m,
+            force_z_n: force.z,
+        })
+        .collect();
+    let tangency = tangency(&contacts, q * h, h);
+    let [(wx, wz), (px, pz)] = eq.bit();
+    let face = p.face_lateral_stiffness_n_per_m;
+    Ok(BhaResult {
+        // The face holds the bit at the centre with its spring: the rock pushes the bit by
+        // −k·w, so the bit pushes the rock by k·w.
+        bit_side_force_n: Plane {
+            x: face * wx,
+            z: face * wz,
+        },
+        bit_tilt_rad: Plane { x: px, z: pz },
+        first_contact_from_bit_m: contacts.first().map(|c| c.from_bit_m),
+        tangency_from_bit_m: tangency,
+        axial_load_at_bit_n: setup.weight_on_bit_n,
+        contacts,
+        bending_stiffness_n_m2: p.bending_stiffness_n_m2(),
+        weight_per_m_n: q,
+        elements: eq.elements,
+    })
+}
+
+/// The equilibrium of rod `p` with `setup` in `hole`: the wall a one-sided radial spring about
+/// the centreline at every mesh node (yielding past ΔM), by active-set iteration over the
+/// nodes' contacts. The face holds the bit at the hole's centre, its rotational spring along
+/// the hole's axis there.
+///
+/// Each contact is linearised about the last iterate (Newton): radially the wall's stiffness k,
+/// tangentially k·(1 − c/r), the pendulum stiffness of a rod pressed on a round wall (a fixed
+/// direction with k in both planes, as the rod mesh's statics has it, converges at ~0.95 per
+/// iterate on this mesh). That couples a contact's two planes, so a curved hole solves both
+/// planes as one system; a straight hole keeps x at 0 (the symmetric equilibrium BHA programs
+/// report) and solves z alone.
+pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole> {
     p.validate()?;
     setup.validate(p)?;
     let elements = (p.length_m / setup.element_m).round().max(4.0) as usize;
     let h = p.length_m / elements as f64;
-    // Node k at y = k·h; node 0 is the clamped chuck (eliminated): DOFs (w, ψ) of nodes 1..=n.
     let n = elements;
-    let dof = |node: usize| 2 * (node - 1);
+    let centre: Vec<(f64, f64)> = (0..=n).map(|k| (hole.offset)(k as f64 * h)).collect();
+    let straight = centre.iter().all(|&c| c == (0.0, 0.0)) && hole.slope_at_bit == (0.0, 0.0);
+    let planes = if straight { 1 } else { 2 };
+    // Node k at y = k·h; node 0 is the clamped chuck (eliminated): DOFs (w, ψ) of nodes 1..=n,
+    // per plane, interleaved node by node (x then z) so that a contact's planes sit in the band.
+    // One plane: the z plane's.
+    let per_node = 2 * planes;
+    let dof = |node: usize, plane: usize| per_node * (node - 1) + 2 * (plane + planes - 2);
+    let size = per_node * n;
     let ei = p.bending_stiffness_n_m2();
     let beta = p.incline_deg.to_radians();
     let q = p.mass_per_m() * p.gravity_m_s2 * beta.cos();
     let along = p.mass_per_m() * p.gravity_m_s2 * beta.sin();
-    let mut base = BandedMatrix::zeros(2 * n, 3);
+    let mut base = BandedMatrix::zeros(size, 2 * per_node - 1);
     for e in 1..=n {
         let ke = beam_element(ei, h);
         // The element's compression at its middle: the bit's load and the weight along the
@@ -170,27 +278,38 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
             },
             h,
         );
-        for a in 0..4 {
-            for b in 0..=a {
-                let (na, nb) = (e - 1 + a / 2, e - 1 + b / 2);
-                if na == 0 || nb == 0 {
-                    continue;
+        for plane in 2 - planes..2 {
+            for a in 0..4 {
+                for b in 0..=a {
+                    let (na, nb) = (e - 1 + a / 2, e - 1 + b / 2);
+                    if na == 0 || nb == 0 {
+                        continue;
+                    }
+                    base.add(
+                        dof(na, plane) + a % 2,
+                        dof(nb, plane) + b % 2,
+                        ke[a][b] - kg[a][b],
+                    );
                 }
-                base.add(dof(na) + a % 2, dof(nb) + b % 2, ke[a][b] - kg[a][b]);
             }
         }
     }
     let bit = n;
-    base.add(dof(bit), dof(bit), p.face_lateral_stiffness_n_per_m);
-    base.add(
-        dof(bit) + 1,
-        dof(bit) + 1,
-        p.bit_rotational_stiffness_n_m_per_rad,
-    );
-    // Gravity, lumped: q·h on interior nodes, half at the bit.
-    let mut load = vec![0.0; 2 * n];
+    let face = p.face_lateral_stiffness_n_per_m;
+    let restraint = p.bit_rotational_stiffness_n_m_per_rad;
+    // Gravity, lumped: q·h on interior nodes, half at the bit; the face and the bit's
+    // restraint hold it at the hole's centre and along its axis.
+    let mut load = vec![0.0; size];
+    let bit_centre = [centre[bit].0, centre[bit].1];
+    let bit_slope = [hole.slope_at_bit.0, hole.slope_at_bit.1];
+    for plane in 2 - planes..2 {
+        base.add(dof(bit, plane), dof(bit, plane), face);
+        base.add(dof(bit, plane) + 1, dof(bit, plane) + 1, restraint);
+        load[dof(bit, plane)] += face * bit_centre[plane];
+        load[dof(bit, plane) + 1] += restraint * bit_slope[plane];
+    }
     for node in 1..=n {
-        load[dof(node)] = -q * if node == bit { 0.5 * h } else { h };
+        load[dof(node, 1)] -= q * if node == bit { 0.5 * h } else { h };
     }
     // Each node's contact: a stabilizer where one sits (the node nearest it), else the wall
     // (its stiffness per metre of rod, from the model's per-node stiffness over its cell).
@@ -201,23 +320,60 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
         let node = node.clamp(1, n - 1);
         support[node] = (setup.stabilizer_clearance_m, p.stabilizer_stiffness_n_per_m);
     }
-    // The system with the contacts of `state`: its factor (None where a free span buckles)
-    // and load.
-    let system = |state: &[Contact]| {
+    let cap = p.wall_yield_m;
+    let deflection = |w: &[f64], node: usize| -> [f64; 2] {
+        if planes == 1 {
+            [0.0, w[dof(node, 1)]]
+        } else {
+            [w[dof(node, 0)], w[dof(node, 1)]]
+        }
+    };
+    // Node k's offset from the hole's centre and its distance; a node on the z axis of a
+    // straight hole gets r = |dz| exactly.
+    let offset = |w: &[f64], node: usize| {
+        let (cx, cz) = centre[node];
+        let [x, z] = deflection(w, node);
+        let (dx, dz) = (x - cx, z - cz);
+        let r = if dx == 0.0 { dz.abs() } else { dx.hypot(dz) };
+        (dx, dz, r)
+    };
+    // The system with the contacts of `state`, each linearised about `at` (None: a fixed
+    // direction with k in both planes), solved (None where a free span buckles).
+    let system = |state: &[Contact], at: Option<&[f64]>| {
         let mut k = base.clone();
         let mut f = load.clone();
         for node in 1..n {
             let (c, kw) = support[node];
-            match state[node] {
-                Contact::Free => {}
-                Contact::Low => {
-                    k.add(dof(node), dof(node), kw);
-                    f[dof(node)] -= kw * c;
+            let (cx, cz) = centre[node];
+            // The tangent K_t = k·(a·nnᵀ + b·(I − nnᵀ)) and the force's part g·n that the
+            // linearisation leaves on the right-hand side (plus K_t·centre).
+            let (nx, nz, radial, tangential, along_n) = match state[node] {
+                Contact::Free => continue,
+                Contact::Elastic(nx, nz) => {
+                    let r = at.map(|w| offset(w, node).2).filter(|&r| r > c);
+                    let t = r.map_or(1.0, |r| 1.0 - c / r);
+                    (nx, nz, 1.0, t, c)
                 }
-                Contact::High => {
-                    k.add(dof(node), dof(node), kw);
-                    f[dof(node)] += kw * c;
+                Contact::Yielded(nx, nz) => {
+                    let r = at.map_or(c + cap, |w| offset(w, node).2);
+                    (nx, nz, 0.0, cap / r, -cap)
                 }
+            };
+            let a = kw * radial;
+            let b = kw * tangential;
+            let kxx = a * nx * nx + b * (1.0 - nx * nx);
+            let kzz = a * nz * nz + b * (1.0 - nz * nz);
+            let kxz = (a - b) * nx * nz;
+            if planes == 1 {
+                k.add(dof(node, 1), dof(node, 1), kzz);
+                f[dof(node, 1)] += nz * kw * along_n + kzz * cz;
+            } else {
+                let (ix, iz) = (dof(node, 0), dof(node, 1));
+                k.add(ix, ix, kxx);
+                k.add(iz, iz, kzz);
+                k.add(iz, ix, kxz);
+                f[ix] += nx * kw * along_n + kxx * cx + kxz * cz;
+                f[iz] += nz * kw * along_n + kxz * cx + kzz * cz;
             }
         }
         k.factor().map(|factor| factor.solve_one(&f))
@@ -225,40 +381,59 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
     // Start on the low wall everywhere (a compressed free rod cannot be factored), then let
     // nodes lift off where the wall would pull. A release that would leave a free span
     // buckled is taken in part: the nodes pulled hardest first, halving until the span holds,
-    // so that a compressed rod bows onto the wall between its supports instead.
-    let mut state = vec![Contact::Low; n + 1];
+    // so that a compressed rod bows onto the wall between its supports instead. Contacts stay
+    // elastic until the states settle; only then may a node yield (as the rod mesh's statics).
+    let mut state = vec![Contact::Elastic(0.0, -1.0); n + 1];
+    state[0] = Contact::Free;
     state[bit] = Contact::Free;
-    let mut w = system(&state).ok_or_else(|| buckled(setup))?;
+    let mut w = system(&state, None).ok_or_else(|| buckled(setup))?;
+    let mut allow_yield = false;
     let mut converged = false;
-    for _ in 0..2000 {
+    for _ in 0..500 {
         let next: Vec<Contact> = (0..=n)
             .map(|node| {
                 if node == 0 || node == bit {
                     return Contact::Free;
                 }
                 let (c, _) = support[node];
-                let z = w[dof(node)];
-                if z < -c {
-                    Contact::Low
-                } else if z > c {
-                    Contact::High
-                } else {
+                let (dx, dz, r) = offset(&w, node);
+                let e = r - c;
+                let (nx, nz) = (dx / r, dz / r);
+                if e <= 0.0 {
                     Contact::Free
+                } else if !allow_yield || e <= cap {
+                    Contact::Elastic(nx, nz)
+                } else {
+                    Contact::Yielded(nx, nz)
                 }
             })
             .collect();
-        if next == state {
-            converged = true;
-            break;
+        // Only a contact's kind and direction matter.
+        let settled = (0..=n).all(|node| match (state[node], next[node]) {
+            (Contact::Free, Contact::Free) => true,
+            (a, b) if std::mem::discriminant(&a) == std::mem::discriminant(&b) => {
+                let ((ax, az), (bx, bz)) = (a.direction().unwrap(), b.direction().unwrap());
+                (ax - bx).abs() + (az - bz).abs() <= DIRECTION_TOLERANCE
+            }
+            _ => false,
+        });
+        if settled {
+            if allow_yield {
+                converged = true;
+                break;
+            }
+            allow_yield = true;
+            continue;
         }
-        if let Some(solved) = system(&next) {
+        if let Some(solved) = system(&next, Some(&w)) {
             (state, w) = (next, solved);
             continue;
         }
-        // The releases, hardest pulled first; every new contact is kept.
+        // The releases, hardest pulled first; every new contact is kept, the released ones
+        // held at their last direction.
         let mut releases: Vec<(usize, f64)> = (1..n)
             .filter(|&node| state[node] != Contact::Free && next[node] == Contact::Free)
-            .map(|node| (node, (w[dof(node)].abs() - support[node].0).abs()))
+            .map(|node| (node, (offset(&w, node).2 - support[node].0).abs()))
             .collect();
         releases.sort_by(|a, b| b.1.total_cmp(&a.1));
         let mut partial = next.clone();
@@ -272,13 +447,13 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
             for &(node, _) in &releases[..count] {
                 trial[node] = Contact::Free;
             }
-            if let Some(solved) = system(&trial) {
+            if let Some(solved) = system(&trial, Some(&w)) {
                 taken = Some((trial, solved));
                 break;
             }
             count /= 2;
         }
-        match taken.or_else(|| system(&partial).map(|solved| (partial.clone(), solved))) {
+        match taken.or_else(|| system(&partial, Some(&w)).map(|solved| (partial.clone(), solved))) {
             Some((trial, solved)) if trial != state => (state, w) = (trial, solved),
             _ => return Err(buckled(setup)),
         }
@@ -287,43 +462,42 @@ pub fn solve(p: &Params, setup: &BhaSetup) -> Result<BhaResult> {
         return Err(Error::invalid(
             "rod",
             "in the hole",
-            "the contact iteration did not settle in 2000 steps",
+            "the contact iteration did not settle in 500 steps",
         ));
     }
     let mut contacts = vec![];
     for node in (1..n).rev() {
         let (c, kw) = support[node];
-        let z = w[dof(node)];
+        let (cx, cz) = centre[node];
+        let [x, z] = deflection(&w, node);
         let force = match state[node] {
             Contact::Free => continue,
-            Contact::Low => -kw * (z + c),
-            Contact::High => -kw * (z - c),
+            Contact::Elastic(nx, nz) => Plane {
+                x: -kw * (x - cx - nx * c),
+                z: -kw * (z - cz - nz * c),
+            },
+            Contact::Yielded(nx, nz) => Plane {
+                x: -nx * kw * cap,
+                z: -nz * kw * cap,
+            },
         };
-        contacts.push(ContactForce {
-            from_bit_m: (n - node) as f64 * h,
-            force_z_n: force,
-        });
+        contacts.push(((n - node) as f64 * h, force));
     }
-    let tangency = tangency(&contacts, q * h, h);
-    let w_bit = w[dof(bit)];
-    Ok(BhaResult {
-        // The face holds the bit at the centre with its spring: the rock pushes the bit by
-        // −k·w, so the bit pushes the rock by k·w.
-        bit_side_force_n: Plane {
-            x: 0.0,
-            z: p.face_lateral_stiffness_n_per_m * w_bit,
-        },
-        bit_tilt_rad: Plane {
-            x: 0.0,
-            z: w[dof(bit) + 1],
-        },
-        first_contact_from_bit_m: contacts.first().map(|c| c.from_bit_m),
-        tangency_from_bit_m: tangency,
-        axial_load_at_bit_n: setup.weight_on_bit_n,
-        contacts,
-        bending_stiffness_n_m2: ei,
-        weight_per_m_n: q,
+    let plane = |p: usize| -> Vec<f64> {
+        if p + planes < 2 {
+            return vec![0.0; 2 * n];
+        }
+        (1..=n)
+            .flat_map(|node| [w[dof(node, p)], w[dof(node, p) + 1]])
+            .collect()
+    };
+    Ok(InHole {
+        element_m: h,
         elements: n,
+        x: plane(0),
+        z: plane(1),
+        contacts,
+        bit_centre: centre[bit],
     })
 }
 
