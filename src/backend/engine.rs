@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use crate::backend::cpu::Batch;
+use crate::backend::gpu::tuning::GpuTuning;
 use crate::backend::gpu::{GpuContext, GpuStepper, RunOptions};
 use crate::error::{Error, Result};
 use crate::model::hole::HoleShape;
@@ -101,6 +102,37 @@ impl Engine {
                     Ok(Engine::cpu(threads))
                 }
             },
+        }
+    }
+
+    /// The GPU backend on the first adapter (software ones too) at `tuning`, whatever
+    /// `AUGER_GPU_TUNING` says (the tuning sweep's configurations).
+    pub fn gpu_tuned(tuning: GpuTuning) -> Result<Self> {
+        Ok(Engine::Gpu(Box::new(GpuStepper::with_tuning(
+            GpuContext::new()?,
+            tuning,
+        )?)))
+    }
+
+    /// A GPU engine's steps per dispatch set to `steps` (None: adaptive); the pipeline stays,
+    /// since the workgroup size is all it is compiled for. Nothing on the CPU.
+    pub fn set_steps_per_dispatch(&mut self, steps: Option<u32>) -> Result<()> {
+        if let Engine::Gpu(g) = self {
+            let tuning = GpuTuning {
+                steps_per_dispatch: steps,
+                ..g.tuning
+            };
+            tuning.validate(&g.ctx.limits)?;
+            g.tuning = tuning;
+        }
+        Ok(())
+    }
+
+    /// The GPU's launch configuration (None on the CPU).
+    pub fn gpu_tuning(&self) -> Option<GpuTuning> {
+        match self {
+            Engine::Cpu { .. } => None,
+            Engine::Gpu(g) => Some(g.tuning),
         }
     }
 

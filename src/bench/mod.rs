@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use crate::backend::cost::StepCost;
 use crate::backend::gpu::layout::{loop_headers_per_step, DeviceLayout};
+use crate::backend::gpu::tuning::{self, GpuTuning, TuningRow, TuningSweep};
 use crate::backend::traffic::StepTraffic;
 use crate::backend::Engine;
 use crate::error::{Error, Result};
@@ -47,6 +48,8 @@ pub struct BenchRow {
     /// (what llvmpipe's loop limiter counts), from the device layout.
     pub gpu_state_bytes_per_instance: Option<u64>,
     pub gpu_loop_headers_per_step: Option<u64>,
+    /// GPU rows: the launch configuration measured (workgroup size, steps per dispatch).
+    pub gpu_tuning: Option<GpuTuning>,
 }
 
 /// GPU throughput over CPU throughput for one configuration.
@@ -126,6 +129,7 @@ pub fn measure(
         traffic,
         gpu_state_bytes_per_instance: layout.as_ref().map(|l| 4 * l.rows as u64),
         gpu_loop_headers_per_step: layout.as_ref().map(|l| loop_headers_per_step(&l.config)),
+        gpu_tuning: engine.gpu_tuning(),
     })
 }
 
@@ -176,4 +180,47 @@ pub fn data_sheet_gpus() -> Vec<Roofline> {
         sheet("NVIDIA A100 80GB SXM (HBM2e)", 2039.0, 19_500.0),
         sheet("NVIDIA GeForce RTX 4090 (GDDR6X)", 1008.0, 82_600.0),
     ]
+}
+
+/// The tuning sweep: the GPU step at every workgroup size the adapter allows times every
+/// dispatch plan (adaptive, then the fixed steps per dispatch), on `instances` instances of a
+/// `cells`-cell rod for `steps` steps; `tell` hears each row. The best is the fastest.
+pub fn tune(
+    instances: u32,
+    cells: u32,
+    steps: u32,
+    tell: &dyn Fn(&TuningRow),
+) -> Result<TuningSweep> {
+    let mut rows = vec![];
+    let mut device = String::new();
+    let plans = std::iter::once(None).chain(tuning::STEPS_PER_DISPATCH.map(Some));
+    let plans: Vec<Option<u32>> = plans.collect();
+    for workgroup_size in tuning::WORKGROUP_SIZES {
+        let config = GpuTuning {
+            workgroup_size,
+            steps_per_dispatch: None,
+        };
+        // A size past this adapter's limits is left out, not an error: the sweep tries them all.
+        let mut engine = match Engine::gpu_tuned(config) {
+            Ok(e) => e,
+            Err(Error::Invalid { .. }) => continue,
+            Err(e) => return Err(e),
+        };
+        device = engine.device();
+        for &steps_per_dispatch in &plans {
+            engine.set_steps_per_dispatch(steps_per_dispatch)?;
+            let row = measure(&engine, instances, cells, steps, false, true)?;
+            let row = TuningRow {
+                workgroup_size,
+                steps_per_dispatch,
+                instances,
+                cells,
+                steps,
+                instance_steps_per_s: row.instance_steps_per_s,
+            };
+            tell(&row);
+            rows.push(row);
+        }
+    }
+    Ok(TuningSweep::of(device, rows))
 }

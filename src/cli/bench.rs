@@ -28,6 +28,11 @@ pub struct BenchArgs {
     /// Step with the explicit friction of the builds before (implicit_friction = false).
     #[arg(long)]
     pub explicit_friction: bool,
+    /// Tune the GPU first: measure the step at every workgroup size and steps per dispatch on
+    /// the largest --instances and the first --cells, then run the GPU rows at the fastest;
+    /// the JSON's `tuning` holds every row and the best (what AUGER_GPU_TUNING reads).
+    #[arg(long)]
+    pub tune: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -75,6 +80,27 @@ pub fn run(a: BenchArgs) -> Result<()> {
             BackendChoice::Auto => bail!("invalid --backends = {name}: expected cpu and/or gpu"),
         }
     }
+    let mut tuning = None;
+    if a.tune {
+        let Some(at) = engines.iter().position(|e| e.is_gpu()) else {
+            bail!("invalid --tune: it tunes the gpu backend, and --backends = {} runs none (or no adapter was found)", a.backends);
+        };
+        let cells = a.cells[0];
+        let quiet = a.json;
+        let sweep = bench::tune(largest as u32, cells, a.steps, &|r| {
+            if !quiet {
+                eprintln!(
+                    "tuning: workgroup {:>3}, {} steps per dispatch: {:.3e} instance-steps/s",
+                    r.workgroup_size,
+                    r.steps_per_dispatch
+                        .map_or("adaptive".to_string(), |s| s.to_string()),
+                    r.instance_steps_per_s
+                );
+            }
+        })?;
+        engines[at] = Engine::gpu_tuned(sweep.best)?;
+        tuning = Some(sweep);
+    }
     let peak = peak::measure_cpu_peak(0.5);
     let cache = bandwidth::measure_cache_bandwidth(0.3);
     let mut rows = vec![];
@@ -108,6 +134,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             "cpu_peak": peak,
             "cpu_cache_bandwidth": cache,
             "roofline_bounds": bounds,
+            "tuning": tuning,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
@@ -154,6 +181,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
         println!(
             "gpu/cpu ratio, {} instances × {} cells: {:.3}",
             q.instances, q.cells, q.ratio
+        );
+    }
+    if let Some(t) = &tuning {
+        println!(
+            "gpu tuning on {}: best workgroup {}, {} steps per dispatch (of {} configurations)",
+            t.device,
+            t.best.workgroup_size,
+            t.best
+                .steps_per_dispatch
+                .map_or("adaptive".to_string(), |s| s.to_string()),
+            t.rows.len()
         );
     }
     match &peak {

@@ -133,9 +133,12 @@ impl BhaSetup {
 }
 
 /// How far a contact's direction may still turn between iterates when the iteration stops
-/// (rad): 10⁻⁹ moves the contact point by 5·10⁻¹¹ m at a 50 mm clearance, and f64 rounding
-/// leaves the directions of a rod pressed on the wall with a few 10⁻¹¹ of noise.
+/// (rad): 10⁻⁹ moves the contact point by 5·10⁻¹¹ m at a 50 mm clearance. f64 rounding leaves
+/// the directions of a rod pressed on the wall with noise of 10⁻¹¹ (a short rod) to a few 10⁻⁹
+/// (a 58 m rod compressed near its buckling load), so the iteration also stops once the turn,
+/// under `DIRECTION_NOISE`, no longer halves: Newton's steps have reached the rounding.
 const DIRECTION_TOLERANCE: f64 = 1e-9;
+const DIRECTION_NOISE: f64 = 1e-6;
 
 /// The hole the rod rests in: its centre's offset (x, z) from the straight design line at
 /// distance y from the chuck, and the hole's slope (x, z) at the bit, along which the face holds
@@ -389,6 +392,7 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
     let mut w = system(&state, None).ok_or_else(|| buckled(setup))?;
     let mut allow_yield = false;
     let mut converged = false;
+    let mut last_turn = f64::INFINITY;
     for _ in 0..500 {
         let next: Vec<Contact> = (0..=n)
             .map(|node| {
@@ -409,14 +413,20 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
             })
             .collect();
         // Only a contact's kind and direction matter.
-        let settled = (0..=n).all(|node| match (state[node], next[node]) {
-            (Contact::Free, Contact::Free) => true,
-            (a, b) if std::mem::discriminant(&a) == std::mem::discriminant(&b) => {
-                let ((ax, az), (bx, bz)) = (a.direction().unwrap(), b.direction().unwrap());
-                (ax - bx).abs() + (az - bz).abs() <= DIRECTION_TOLERANCE
-            }
-            _ => false,
+        let same_kinds = (0..=n).all(|node| {
+            std::mem::discriminant(&state[node]) == std::mem::discriminant(&next[node])
         });
+        let turn = (0..=n)
+            .filter_map(
+                |node| match (state[node].direction(), next[node].direction()) {
+                    (Some((ax, az)), Some((bx, bz))) => Some((ax - bx).abs() + (az - bz).abs()),
+                    _ => None,
+                },
+            )
+            .fold(0.0, f64::max);
+        let settled = same_kinds
+            && (turn <= DIRECTION_TOLERANCE || (turn <= DIRECTION_NOISE && turn > 0.5 * last_turn));
+        last_turn = if same_kinds { turn } else { f64::INFINITY };
         if settled {
             if allow_yield {
                 converged = true;

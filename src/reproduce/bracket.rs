@@ -4,8 +4,8 @@
 //! combination. Otherwise the verdict is "undecidable from the stated data", with the choice
 //! that flips it named: the measurement a user must make.
 //!
-//! The choices: the axial load's geometric stiffness on or off (in the vibration runs, whose
-//! mean bit offset and tilt the drill-ahead statics adds), the steering law's tilt weight (w = 1,
+//! The choices: the axial load's geometric stiffness on or off (in the vibration runs and in the
+//! drill-ahead statics on the BHA mesh), the steering law's tilt weight (w = 1,
 //! Ho's w = 1/χ, or the side force alone), the bit pinned or clamped, E from the paper's printed
 //! G or steel's 207 GPa, and the first stabilizer one spacing back or at the first rod joint
 //! (0.77 m).

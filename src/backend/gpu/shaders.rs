@@ -20,13 +20,14 @@ const _: () = assert!(MAX_BANDWIDTH == 3);
 /// The longest system any rod may have: the beam of the finest rod, two DOFs per node.
 pub const MAX_DOFS: u32 = 2 * (crate::model::params::MAX_CELLS + 1);
 
-/// Invocations per workgroup of the step kernel (one instance each).
+/// Invocations per workgroup of the generator check kernel, and of the step kernel untuned
+/// (`tuning::GpuTuning` sets the step's).
 pub const WORKGROUP_SIZE: u32 = 64;
 
-/// The constants every kernel shares, as WGSL.
-pub fn constants() -> String {
+/// The constants every kernel shares, as WGSL, with the step kernel's workgroup size.
+pub fn constants(workgroup_size: u32) -> String {
     let consts: &[(&str, u32)] = &[
-        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+        ("WORKGROUP_SIZE", workgroup_size),
         ("SYS_TORSION", SYS_TORSION),
         ("SYS_AXIAL", SYS_AXIAL),
         ("SYS_LATERAL_X", SYS_LATERAL_X),
@@ -99,9 +100,14 @@ pub fn constants() -> String {
     out
 }
 
-/// The step kernel's full source (entry point `run_steps`).
+/// The step kernel's full source (entry point `run_steps`) at the untuned workgroup size.
 pub fn step_source() -> String {
-    format!("{}\n{TYPES}\n{RNG}\n{STEP}", constants())
+    step_source_for(WORKGROUP_SIZE)
+}
+
+/// The step kernel's full source with `workgroup_size` invocations per workgroup.
+pub fn step_source_for(workgroup_size: u32) -> String {
+    format!("{}\n{TYPES}\n{RNG}\n{STEP}", constants(workgroup_size))
 }
 
 /// The generator check kernel's full source (entry point `rng_check`), with the workgroup

@@ -9,7 +9,8 @@ use bytemuck::cast_slice;
 
 use crate::backend::gpu::context::GpuContext;
 use crate::backend::gpu::layout::{self, DeviceLayout, DispatchRange, StepConfig};
-use crate::backend::gpu::shaders::{self, WORKGROUP_SIZE};
+use crate::backend::gpu::shaders;
+use crate::backend::gpu::tuning::{GpuTuning, MAX_STEPS_PER_DISPATCH};
 use crate::error::{Error, Result};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
@@ -25,7 +26,6 @@ const STATE_BUDGET_BYTES: u64 = 1 << 30;
 /// that the per-dispatch round trip is noise, short enough for a moving progress bar and well
 /// under any driver watchdog (about 2 s on desktop drivers).
 const DISPATCH_TARGET_S: f64 = 0.1;
-const MAX_STEPS_PER_DISPATCH: u32 = 8192;
 
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
@@ -33,8 +33,8 @@ pub struct RunOptions {
     pub series_every: u32,
     /// At most this many lanes per batch (tests use it to force several batches).
     pub max_lanes: Option<u32>,
-    /// A fixed number of steps per dispatch instead of the adaptive one (tests use it to show
-    /// that the chunking does not change results).
+    /// A fixed number of steps per dispatch instead of the tuning's (tests use it to show that
+    /// the chunking does not change results).
     pub steps_per_dispatch: Option<u32>,
 }
 
@@ -70,6 +70,7 @@ impl GpuRun {
 pub struct GpuStepper {
     pub ctx: GpuContext,
     pipeline: wgpu::ComputePipeline,
+    pub tuning: GpuTuning,
 }
 
 /// A run's device buffers, made once and reused by every batch and dispatch.
@@ -103,10 +104,13 @@ impl DispatchPlan {
         } else {
             MAX_STEPS_PER_DISPATCH
         };
+        let fixed = opts
+            .steps_per_dispatch
+            .or(stepper.tuning.steps_per_dispatch);
         DispatchPlan {
-            chunk: opts.steps_per_dispatch.unwrap_or(1).clamp(1, max_chunk),
+            chunk: fixed.unwrap_or(1).clamp(1, max_chunk),
             max_chunk,
-            fixed: opts.steps_per_dispatch.is_some(),
+            fixed: fixed.is_some(),
         }
     }
 
@@ -160,9 +164,22 @@ fn restride(v: &[f32], from: usize, to: usize) -> Vec<f32> {
 }
 
 impl GpuStepper {
+    /// The step pipeline at the configuration `AUGER_GPU_TUNING` names, else the default.
     pub fn new(ctx: GpuContext) -> Result<Self> {
-        let pipeline = ctx.pipeline("step", &shaders::step_source(), "run_steps")?;
-        Ok(GpuStepper { ctx, pipeline })
+        let tuning = GpuTuning::from_env()?.unwrap_or_default();
+        Self::with_tuning(ctx, tuning)
+    }
+
+    /// The step pipeline at `tuning` (refused by field where the adapter cannot launch it).
+    pub fn with_tuning(ctx: GpuContext, tuning: GpuTuning) -> Result<Self> {
+        tuning.validate(&ctx.limits)?;
+        let source = shaders::step_source_for(tuning.workgroup_size);
+        let pipeline = ctx.pipeline("step", &source, "run_steps")?;
+        Ok(GpuStepper {
+            ctx,
+            pipeline,
+            tuning,
+        })
     }
 
     /// Lanes per batch for a rod with `rows` state rows: the state buffer within the adapter's
@@ -174,9 +191,9 @@ impl GpuStepper {
             .min(l.max_buffer_size)
             .min(STATE_BUDGET_BYTES);
         let lanes = bytes / row_bytes(rows, 1);
-        let groups =
-            (lanes / WORKGROUP_SIZE as u64).min(l.max_compute_workgroups_per_dimension as u64);
-        (groups * WORKGROUP_SIZE as u64).min(u32::MAX as u64) as u32
+        let group = self.tuning.workgroup_size as u64;
+        let groups = (lanes / group).min(l.max_compute_workgroups_per_dimension as u64);
+        (groups * group).min(u32::MAX as u64) as u32
     }
 
     /// Runs every instance of `params` (one rod, `tables`) for the rod's full step count.
@@ -265,9 +282,10 @@ impl GpuStepper {
                 row_bytes(layout.rows, 1)
             )));
         }
-        let wanted = total.div_ceil(WORKGROUP_SIZE) * WORKGROUP_SIZE;
+        let group = self.tuning.workgroup_size;
+        let wanted = total.div_ceil(group) * group;
         Ok(capacity
-            .min(wanted.max(WORKGROUP_SIZE))
+            .min(wanted.max(group))
             .min(opts.max_lanes.map_or(u32::MAX, |m| m.max(1))))
     }
 
@@ -394,7 +412,11 @@ impl GpuStepper {
                 let mut pass = enc.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &bufs.bind, &[]);
-                pass.dispatch_workgroups(cfg.active_lanes.div_ceil(WORKGROUP_SIZE), 1, 1);
+                pass.dispatch_workgroups(
+                    cfg.active_lanes.div_ceil(self.tuning.workgroup_size),
+                    1,
+                    1,
+                );
             }
             ctx.queue.submit([enc.finish()]);
             ctx.wait()?;
