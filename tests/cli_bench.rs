@@ -67,3 +67,97 @@ fn bench_refuses_bad_sizes() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
 }
+
+/// `auger bench --tune`: every workgroup size times every dispatch plan measured, the fastest
+/// named best and used for the GPU rows, and the file read back by `AUGER_GPU_TUNING`.
+#[test]
+fn bench_tunes_the_gpu_and_the_engine_reads_the_tuning() {
+    let require_gpu = std::env::var("AUGER_REQUIRE_GPU").as_deref() == Ok("1");
+    let small = [
+        "--instances",
+        "96",
+        "--cells",
+        "10",
+        "--steps",
+        "12",
+        "--json",
+    ];
+    let out = auger()
+        .args(["bench", "--backends", "gpu", "--tune"])
+        .args(small)
+        .env_remove("AUGER_GPU_TUNING")
+        .output()
+        .unwrap();
+    if !out.status.success() && !require_gpu {
+        eprintln!(
+            "skipping: no GPU adapter ({}); set AUGER_REQUIRE_GPU=1 to make this a failure",
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+        return;
+    }
+    common::assert_ok(&out);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let tuning = &v["tuning"];
+    let rows = tuning["rows"].as_array().unwrap();
+    // 4 workgroup sizes (lavapipe allows 256) × adaptive and 3 fixed plans.
+    assert_eq!(rows.len(), 16, "{tuning}");
+    let fastest = rows
+        .iter()
+        .max_by(|a, b| {
+            a["instance_steps_per_s"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["instance_steps_per_s"].as_f64().unwrap())
+        })
+        .unwrap();
+    let best = &tuning["best"];
+    assert_eq!(best["workgroup_size"], fastest["workgroup_size"]);
+    assert_eq!(best["steps_per_dispatch"], fastest["steps_per_dispatch"]);
+    let gpu_row = &v["rows"][0];
+    assert_eq!(&gpu_row["gpu_tuning"], best, "the rows run at the best");
+
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("gpu-bench.json");
+    std::fs::write(&file, &out.stdout).unwrap();
+    let again = auger()
+        .args(["bench", "--backends", "gpu"])
+        .args(small)
+        .env("AUGER_GPU_TUNING", &file)
+        .output()
+        .unwrap();
+    common::assert_ok(&again);
+    let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(&w["rows"][0]["gpu_tuning"], best);
+    assert!(w["tuning"].is_null());
+
+    // A tuning file that is not one stops the run in one line that names the variable.
+    let bad = dir.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{"workgroup_size": 48, "steps_per_dispatch": null}"#,
+    )
+    .unwrap();
+    let refused = auger()
+        .args(["simulate", "--backend", "gpu", "--duration", "2", "--out"])
+        .arg(dir.path().join("sim"))
+        .env("AUGER_GPU_TUNING", &bad)
+        .output()
+        .unwrap();
+    let text = common::failure_text(&refused);
+    assert!(
+        text.contains("workgroup_size") && text.contains("48"),
+        "{text}"
+    );
+    assert_eq!(text.trim().lines().count(), 1, "{text}");
+    assert!(!dir.path().join("sim").join("summary.json").exists());
+}
+
+#[test]
+fn tune_needs_the_gpu_backend() {
+    let out = auger()
+        .args(["bench", "--backends", "cpu", "--tune", "--instances", "16"])
+        .output()
+        .unwrap();
+    let text = common::failure_text(&out);
+    assert!(text.contains("invalid --tune"), "{text}");
+}

@@ -4,7 +4,7 @@
 
 mod common;
 
-use auger::backend::gpu::{rng_check, RunOptions};
+use auger::backend::gpu::{rng_check, GpuContext, GpuStepper, RunOptions};
 use auger::backend::Engine;
 use auger::low_level::rng;
 use auger::low_level::setup::Tables;
@@ -405,6 +405,60 @@ fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     assert!(adaptive.dispatches < small.dispatches);
     // Each lane's arithmetic is the same whatever the dispatch boundaries: bit for bit.
     assert_eq!(adaptive.observables, small.observables);
+}
+
+/// The tuning sweep's configurations give the default's bits: each invocation steps its own
+/// instance whatever its workgroup, and the dispatch boundaries never enter the arithmetic.
+fn the_launch_configuration_does_not_change_gpu_results() {
+    use auger::backend::gpu::tuning::GpuTuning;
+    let Some(gpu) = gpu_or_skip("the_launch_configuration_does_not_change_gpu_results") else {
+        return;
+    };
+    let base = common::short_rod(0.3, 0.1);
+    let tables = Tables::<f32>::new(&base);
+    // 70 instances: a partial last workgroup at every size.
+    let params: Vec<InstanceParams> = cases(&base).into_iter().cycle().take(70).collect();
+    let run = |stepper: &GpuStepper| {
+        stepper
+            .run(
+                &tables,
+                &params,
+                &RunOptions::default(),
+                &auger::progress::Stage::quiet(),
+            )
+            .unwrap()
+    };
+    let reference = run(&gpu);
+    assert_eq!(gpu.tuning, GpuTuning::default());
+    for (workgroup_size, steps_per_dispatch) in [(32, Some(16)), (128, None), (256, Some(7))] {
+        let tuning = GpuTuning {
+            workgroup_size,
+            steps_per_dispatch,
+        };
+        let tuned = GpuStepper::with_tuning(GpuContext::new().unwrap(), tuning).unwrap();
+        let got = run(&tuned);
+        if let Some(s) = steps_per_dispatch {
+            assert_eq!(
+                got.dispatches,
+                tables.steps.div_ceil(s) as usize,
+                "{tuning:?}"
+            );
+        }
+        assert_eq!(got.lanes_per_batch % workgroup_size, 0, "{tuning:?}");
+        assert_eq!(got.observables, reference.observables, "{tuning:?}");
+    }
+    // A size the adapter cannot launch is refused by name, before any pipeline is built.
+    let refused = GpuStepper::with_tuning(
+        GpuContext::new().unwrap(),
+        GpuTuning {
+            workgroup_size: 48,
+            steps_per_dispatch: None,
+        },
+    );
+    let Err(e) = refused else {
+        panic!("a workgroup of 48 was accepted")
+    };
+    assert!(e.to_string().contains("workgroup_size"), "{e}");
 }
 
 fn gpu_time_series_follows_the_cpu_one() {
@@ -827,6 +881,10 @@ fn main() {
         (
             "dispatch_chunking_and_batch_size_do_not_change_gpu_results",
             dispatch_chunking_and_batch_size_do_not_change_gpu_results,
+        ),
+        (
+            "the_launch_configuration_does_not_change_gpu_results",
+            the_launch_configuration_does_not_change_gpu_results,
         ),
         (
             "gpu_time_series_follows_the_cpu_one",
