@@ -337,22 +337,26 @@ fn geometric_forces(d: vec4<f32>) {
     let n = cfg.nodes;
     let s = d.x;
     let w0 = ip.bit_weight_n;
+    // Every row base the element loop reads, hoisted out of it (`hist`'s per-call lookups were
+    // most of the pass on llvmpipe).
+    let axial = history_rows(SYS_AXIAL);
+    let lateral = array<vec3<u32>, 2>(history_rows(SYS_LATERAL_X), history_rows(SYS_LATERAL_Z));
+    let force = array<u32, 2>(cfg.systems[SYS_LATERAL_X].force, cfg.systems[SYS_LATERAL_Z].force);
     var behind = 0.0;
     // Per plane (x, z): the node behind's deflection (w, ψ) and its rows still taking forces.
     var back_w = array<vec2<f32>, 2>(vec2<f32>(0.0), vec2<f32>(0.0));
     var back_f = array<vec2<f32>, 2>(vec2<f32>(0.0), vec2<f32>(0.0));
     for (var e = 0u; e < n; e++) {
-        let ahead = predict(SYS_AXIAL, e).x;
+        let ahead = predicted_at(axial, e);
         let compression = s * w0 + tables[cfg.axial_spring + e] * (behind - ahead);
         let u = cfg.geometric_unit + 4u * e;
         let unit = vec4<f32>(tables[u], tables[u + 1u], tables[u + 2u], tables[u + 3u]);
         for (var plane = 0u; plane < 2u; plane++) {
-            let sys = select(SYS_LATERAL_X, SYS_LATERAL_Z, plane == 1u);
-            let force = cfg.systems[sys].force;
             let shape = cfg.static_shape + 2u * n * plane;
+            let rows = lateral[plane];
             let front = vec2<f32>(
-                state[at(shape + 2u * e)] + predict(sys, 2u * e).x,
-                state[at(shape + 2u * e + 1u)] + predict(sys, 2u * e + 1u).x
+                state[at(shape + 2u * e)] + predicted_at(rows, 2u * e),
+                state[at(shape + 2u * e + 1u)] + predicted_at(rows, 2u * e + 1u)
             );
             let w1 = back_w[plane].x;
             let p1 = back_w[plane].y;
@@ -362,21 +366,40 @@ fn geometric_forces(d: vec4<f32>) {
             let g3 = unit.y * dw + unit.w * p1 + unit.z * front.y;
             let left = back_f[plane] + compression * vec2<f32>(g0, g1);
             if e > 0u {
-                state[at(force + 2u * e - 2u)] = left.x;
-                state[at(force + 2u * e - 1u)] = left.y;
+                state[at(force[plane] + 2u * e - 2u)] = left.x;
+                state[at(force[plane] + 2u * e - 1u)] = left.y;
             }
             back_w[plane] = front;
-            back_f[plane] = vec2<f32>(state[at(force + 2u * e)] - compression * g0, compression * g3);
+            back_f[plane] = vec2<f32>(state[at(force[plane] + 2u * e)] - compression * g0, compression * g3);
         }
         behind = ahead;
     }
     // The bit's node has no element ahead of it.
     let bit = 2u * (n - 1u);
     for (var plane = 0u; plane < 2u; plane++) {
-        let force = cfg.systems[select(SYS_LATERAL_X, SYS_LATERAL_Z, plane == 1u)].force;
-        state[at(force + bit)] = back_f[plane].x;
-        state[at(force + bit + 1u)] = back_f[plane].y;
+        state[at(force[plane] + bit)] = back_f[plane].x;
+        state[at(force[plane] + bit + 1u)] = back_f[plane].y;
     }
+}
+
+// The rows of system `sys`'s three history slots (logical order, as `hist`), for this step.
+fn history_rows(sys: u32) -> vec3<u32> {
+    let c = cfg.systems[sys];
+    let first = 1u + parity % 2u;
+    let second = 1u + (1u + parity) % 2u;
+    return vec3<u32>(c.history, c.history + first * c.n, c.history + second * c.n);
+}
+
+// `predict(sys, i).x` from `history_rows(sys)`: the predicted displacement alone.
+fn predicted_at(rows: vec3<u32>, i: u32) -> f32 {
+    let a = state[at(rows.x + i)];
+    let b = state[at(rows.y + i)];
+    let c = state[at(rows.z + i)];
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        return a + 2.0 * b - c;
+    }
+    let dt = cfg.dt;
+    return a + dt * b + 0.5 * dt * dt * c;
 }
 
 fn bit_forces(d: vec4<f32>, next: u32) {
