@@ -11,7 +11,7 @@
 //! test. The GPU count follows step.wgsl line by line; where the two backends differ it says so.
 
 use crate::integrate::scheme::Integrator;
-use crate::integrate::system::BLOCK;
+use crate::integrate::system::{sweep_block_lanes, BLOCK};
 use crate::model::instance::perturbation_knot_steps;
 use crate::observe::slot;
 use crate::setup::Tables;
@@ -32,6 +32,8 @@ pub enum Side {
 enum Reuse {
     Row,
     Block,
+    /// Once per block of the sweeps (`sweep_block_lanes`: wider under AVX-512).
+    SweepBlock,
     Lane,
 }
 
@@ -114,6 +116,9 @@ impl StepTraffic {
             (Side::Gpu, _) | (Side::Cpu { .. }, Reuse::Lane) => 1.0,
             (Side::Cpu { lanes }, Reuse::Row) => 1.0 / lanes.max(1) as f64,
             (Side::Cpu { lanes }, Reuse::Block) => 1.0 / BLOCK.min(lanes.max(1)) as f64,
+            (Side::Cpu { lanes }, Reuse::SweepBlock) => {
+                1.0 / sweep_block_lanes().min(lanes.max(1)) as f64
+            }
         };
         let mut passes = Vec::new();
         // The GPU's pivoted row, by the index of its pass.
@@ -259,7 +264,7 @@ impl StepTraffic {
             let k = pass(
                 name,
                 state,
-                (Words::new(dofs * 3.0 + 4.0 * band, 0.0), Reuse::Block),
+                (Words::new(dofs * 3.0 + 4.0 * band, 0.0), Reuse::SweepBlock),
             );
             if !cpu {
                 private.push((k, pivoted));

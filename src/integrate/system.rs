@@ -170,6 +170,21 @@ pub struct ForceRows<'a, R> {
 /// 10 000 instances, default SSE2 target): see docs/PERFORMANCE.md.
 pub const BLOCK: usize = 16;
 
+/// Lanes per block of the sweeps under AVX-512: four vectors of 16 lanes, so that four
+/// independent lanes' chains of dependent multiply-adds are in flight at each DOF (one 16-lane
+/// vector left the FMA units waiting on each result). AVX2 and SSE2 already hold `BLOCK` lanes in
+/// two and four vectors, and wider blocks ran slower there (docs/PERFORMANCE.md).
+pub const WIDE_BLOCK: usize = 64;
+
+/// Lanes per full block of the sweeps on this CPU's vector unit.
+pub fn sweep_block_lanes() -> usize {
+    if crate::simd::chosen_width() == crate::simd::Width::Avx512 {
+        WIDE_BLOCK
+    } else {
+        BLOCK
+    }
+}
+
 /// The widest half-bandwidth the sweeps' windows hold (the beam's is 3, the chains' 1).
 pub const MAX_BANDWIDTH: usize = 3;
 const WINDOW: usize = 2 * MAX_BANDWIDTH + 1;
@@ -320,34 +335,49 @@ pub fn tiers(lanes: usize) -> [usize; 2] {
     [full, quarter]
 }
 
-/// Full blocks of `BLOCK` lanes, then quarter blocks, then the rest a lane at a time.
+/// Full blocks of `sweep_block_lanes()` lanes, then of `BLOCK`, then quarter blocks, then the
+/// rest a lane at a time. Every lane sees the same operations whatever its block.
 #[inline(always)]
 fn by_block<R: Real, F: Form<R>, const BW: usize>(
     form: &F,
     sys: &SystemTables<R>,
     mut rows: Rows<R>,
 ) {
-    let [full, quarter] = tiers(rows.lanes);
+    let lanes = rows.lanes;
+    let mut l0 = 0;
+    if sweep_block_lanes() == WIDE_BLOCK {
+        while l0 + WIDE_BLOCK <= lanes {
+            block_at::<R, F, BW, WIDE_BLOCK>(form, sys, &mut rows, l0);
+            l0 += WIDE_BLOCK;
+        }
+    }
+    while l0 + BLOCK <= lanes {
+        block_at::<R, F, BW, BLOCK>(form, sys, &mut rows, l0);
+        l0 += BLOCK;
+    }
+    while l0 + BLOCK / 4 <= lanes {
+        block_at::<R, F, BW, { BLOCK / 4 }>(form, sys, &mut rows, l0);
+        l0 += BLOCK / 4;
+    }
+    while l0 < lanes {
+        block_at::<R, F, BW, 1>(form, sys, &mut rows, l0);
+        l0 += 1;
+    }
+}
+
+/// One block's sweeps: the per-lane pivots where the chain's friction is implicit, else the
+/// shared factor's.
+#[inline(always)]
+fn block_at<R: Real, F: Form<R>, const BW: usize, const W: usize>(
+    form: &F,
+    sys: &SystemTables<R>,
+    rows: &mut Rows<R>,
+    l0: usize,
+) {
     if rows.lane_dampers.is_some() && BW == 1 {
-        for l0 in (0..full).step_by(BLOCK) {
-            lane_pivot_block::<R, F, BLOCK>(form, sys, &mut rows, l0);
-        }
-        for l0 in (full..quarter).step_by(BLOCK / 4) {
-            lane_pivot_block::<R, F, { BLOCK / 4 }>(form, sys, &mut rows, l0);
-        }
-        for l0 in quarter..rows.lanes {
-            lane_pivot_block::<R, F, 1>(form, sys, &mut rows, l0);
-        }
-        return;
-    }
-    for l0 in (0..full).step_by(BLOCK) {
-        sweep_block::<R, F, BW, BLOCK>(form, sys, &mut rows, l0);
-    }
-    for l0 in (full..quarter).step_by(BLOCK / 4) {
-        sweep_block::<R, F, BW, { BLOCK / 4 }>(form, sys, &mut rows, l0);
-    }
-    for l0 in quarter..rows.lanes {
-        sweep_block::<R, F, BW, 1>(form, sys, &mut rows, l0);
+        lane_pivot_block::<R, F, W>(form, sys, rows, l0);
+    } else {
+        sweep_block::<R, F, BW, W>(form, sys, rows, l0);
     }
 }
 
