@@ -83,22 +83,30 @@ impl BandedMatrix {
     /// LDLᵀ factorisation; fails if a pivot is not positive (the matrix is not SPD).
     pub fn factor(&self) -> Option<BandedFactor<f64>> {
         let (n, bw) = (self.n, self.bandwidth);
-        let mut l = vec![0.0; n * bw.max(1)];
+        let stride = bw.max(1);
+        let mut l = vec![0.0; n * stride];
         let mut d = vec![0.0; n];
+        // Row i's L[i][m]·D[m] for m = lo..i (index m − lo), formed as each L[i][m] is: the
+        // same product, in the same order, as L[i][m]·D[m]·L[j][m] evaluates left to right.
+        let mut scaled = vec![0.0; stride];
         for i in 0..n {
             let lo = i.saturating_sub(bw);
+            let row = &self.lower[i * (bw + 1)..(i + 1) * (bw + 1)];
             for j in lo..i {
                 // L[i][j] = (A[i][j] − Σ_{m<j} L[i][m] D[m] L[j][m]) / D[j]
-                let mut s = self.get(i, j);
-                let mlo = i.saturating_sub(bw).max(j.saturating_sub(bw));
+                let mut s = row[i - j];
+                let mlo = lo.max(j.saturating_sub(bw));
+                let lj = &l[j * stride..(j + 1) * stride];
                 for m in mlo..j {
-                    s -= l[i * bw + (i - m - 1)] * d[m] * l[j * bw + (j - m - 1)];
+                    s -= scaled[m - lo] * lj[j - m - 1];
                 }
-                l[i * bw + (i - j - 1)] = s / d[j];
+                let lij = s / d[j];
+                l[i * stride + (i - j - 1)] = lij;
+                scaled[j - lo] = lij * d[j];
             }
-            let mut s = self.get(i, i);
+            let mut s = row[0];
             for m in lo..i {
-                let lim = l[i * bw + (i - m - 1)];
+                let lim = l[i * stride + (i - m - 1)];
                 s -= lim * lim * d[m];
             }
             if s <= 0.0 || !s.is_finite() {
@@ -134,10 +142,24 @@ impl BandedFactor<f64> {
         }
     }
 
-    /// Solves A·x = b for one f64 vector.
+    /// Solves A·x = b for one f64 vector: `solve_lanes`'s operations in its order, without
+    /// its per-row slicing (the statics' solves are single vectors).
     pub fn solve_one(&self, b: &[f64]) -> Vec<f64> {
+        let (n, bw) = (self.n, self.bandwidth);
         let mut x = b.to_vec();
-        self.solve_lanes(&mut x, 1);
+        for i in 1..n {
+            for k in 1..=bw.min(i) {
+                x[i] = x[i] - self.l[i * bw + k - 1] * x[i - k];
+            }
+        }
+        for (xi, inv) in x.iter_mut().zip(&self.inv_d) {
+            *xi = *xi * inv;
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            for k in 1..=bw.min(n - 1 - i) {
+                x[i] = x[i] - self.l[(i + k) * bw + k - 1] * x[i + k];
+            }
+        }
         x
     }
 }
