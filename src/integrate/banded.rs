@@ -149,15 +149,15 @@ impl BandedFactor<f64> {
         let mut x = b.to_vec();
         for i in 1..n {
             for k in 1..=bw.min(i) {
-                x[i] = x[i] - self.l[i * bw + k - 1] * x[i - k];
+                x[i] -= self.l[i * bw + k - 1] * x[i - k];
             }
         }
         for (xi, inv) in x.iter_mut().zip(&self.inv_d) {
-            *xi = *xi * inv;
+            *xi *= inv;
         }
         for i in (0..n.saturating_sub(1)).rev() {
             for k in 1..=bw.min(n - 1 - i) {
-                x[i] = x[i] - self.l[(i + k) * bw + k - 1] * x[i + k];
+                x[i] -= self.l[(i + k) * bw + k - 1] * x[i + k];
             }
         }
         x
