@@ -129,6 +129,19 @@ fn bench_tunes_the_gpu_and_the_engine_reads_the_tuning() {
     let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(&w["rows"][0]["gpu_tuning"], best);
     assert!(w["tuning"].is_null());
+    // `auger info` says which launch configuration the GPU backend will use, and from where.
+    let info = auger()
+        .args(["info", "--json"])
+        .env("AUGER_GPU_TUNING", &file)
+        .output()
+        .unwrap();
+    common::assert_ok(&info);
+    let i: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(&i["gpu_tuning"], best);
+    assert!(i["gpu_tuning_source"]
+        .as_str()
+        .unwrap()
+        .contains("AUGER_GPU_TUNING"));
 
     // A tuning file that is not one stops the run in one line that names the variable.
     let bad = dir.path().join("bad.json");
