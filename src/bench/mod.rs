@@ -193,8 +193,9 @@ pub fn tune(
 ) -> Result<TuningSweep> {
     let mut rows = vec![];
     let mut device = String::new();
-    let plans = std::iter::once(None).chain(tuning::STEPS_PER_DISPATCH.map(Some));
-    let plans: Vec<Option<u32>> = plans.collect();
+    let plans: Vec<Option<u32>> = std::iter::once(None)
+        .chain(tuning::STEPS_PER_DISPATCH.map(Some))
+        .collect();
     for workgroup_size in tuning::WORKGROUP_SIZES {
         let config = GpuTuning {
             workgroup_size,
@@ -221,6 +222,13 @@ pub fn tune(
             tell(&row);
             rows.push(row);
         }
+    }
+    // No best without a measurement: an adapter that launches none of the sizes is an error.
+    if rows.is_empty() {
+        return Err(Error::Gpu(format!(
+            "the adapter launches none of the tuning sweep's workgroup sizes {:?}",
+            tuning::WORKGROUP_SIZES
+        )));
     }
     Ok(TuningSweep::of(device, rows))
 }

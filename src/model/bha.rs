@@ -267,8 +267,8 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
     let q = p.mass_per_m() * p.gravity_m_s2 * beta.cos();
     let along = p.mass_per_m() * p.gravity_m_s2 * beta.sin();
     let mut base = BandedMatrix::zeros(size, 2 * per_node - 1);
+    let ke = beam_element(ei, h);
     for e in 1..=n {
-        let ke = beam_element(ei, h);
         // The element's compression at its middle: the bit's load and the weight along the
         // hole of the rod between it and the bit.
         let middle = (e as f64 - 0.5) * h;

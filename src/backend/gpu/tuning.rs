@@ -33,10 +33,11 @@ pub struct GpuTuning {
 }
 
 impl Default for GpuTuning {
-    /// The configuration used before any tuning: 64 invocations, adaptive dispatches.
+    /// The configuration used before any tuning: `shaders::WORKGROUP_SIZE` invocations,
+    /// adaptive dispatches.
     fn default() -> Self {
         GpuTuning {
-            workgroup_size: 64,
+            workgroup_size: crate::backend::gpu::shaders::WORKGROUP_SIZE,
             steps_per_dispatch: None,
         }
     }
@@ -103,6 +104,7 @@ impl GpuTuning {
 #[derive(Clone, Debug, Serialize)]
 pub struct TuningRow {
     pub workgroup_size: u32,
+    /// As asked: on a software adapter the loop limiter's budget may cap it (`DispatchPlan`).
     pub steps_per_dispatch: Option<u32>,
     pub instances: u32,
     pub cells: u32,

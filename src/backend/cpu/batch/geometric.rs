@@ -76,7 +76,7 @@ fn geometric_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let get = |v: &[R], row: usize| -> [R; W] { block_at(v, row * lanes + l0) };
     let dt = k.dt;
     let pred = |h: &History<R>, row: usize| -> [R; W] {
-        predicted::<R, W, HOUBOLT>(h, row * lanes + l0, dt)
+        predicted_at::<R, W, HOUBOLT>(h, row * lanes + l0, dt)
     };
     let w0 = get(k.w0, 0);
     let zero = [R::zero(); W];
@@ -144,10 +144,11 @@ fn block_at<R: Real, const W: usize>(v: &[R], start: usize) -> [R; W] {
     v[start..start + W].try_into().expect("W lanes")
 }
 
-/// The predicted displacement of W lanes of a history row from `start`. A function, not a
-/// closure: the closure form was left out of line and cost the pass a factor of two.
+/// The predicted displacement of W lanes of a history row from `start` (step.wgsl's
+/// `predicted_at`). A function, not a closure: the closure form was left out of line and cost
+/// the pass a factor of two.
 #[inline(always)]
-fn predicted<R: Real, const W: usize, const HOUBOLT: bool>(
+fn predicted_at<R: Real, const W: usize, const HOUBOLT: bool>(
     h: &History<R>,
     start: usize,
     dt: R,

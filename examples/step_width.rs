@@ -1,0 +1,42 @@
+//! One CPU batch of the bench rod stepped on one core at a chosen SIMD width, timed: the
+//! per-width rows of docs/PERFORMANCE.md ("Chains in flight in the sweeps"). The sweeps' block
+//! (`WIDE_BLOCK` in src/integrate/system.rs) is a constant: its other values are measured by
+//! rebuilding with it changed.
+//!
+//!     cargo run --release --example step_width -- [avx512|avx2|baseline] [LANES] [STEPS] [CELLS]
+
+use std::time::Instant;
+
+use auger::low_level::bench::{bench_instances, bench_params};
+use auger::low_level::cpu::Batch;
+use auger::low_level::setup::Tables;
+use auger::low_level::simd::{chosen_width, limit_width, Width};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let width = match args.first().map(String::as_str) {
+        None | Some("avx512") => Width::Avx512,
+        Some("avx2") => Width::Avx2,
+        Some("baseline") => Width::Baseline,
+        Some(other) => return Err(format!("width {other:?}: avx512, avx2 or baseline").into()),
+    };
+    let number = |k: usize, default: u32| -> Result<u32, std::num::ParseIntError> {
+        args.get(k).map_or(Ok(default), |a| a.parse())
+    };
+    let (lanes, steps, cells) = (number(1, 128)?, number(2, 2000)?, number(3, 40)?);
+    limit_width(width);
+    let p = bench_params(cells, steps.max(2))?;
+    let tables = Tables::<f32>::new(&p);
+    let mut batch = Batch::new(&tables, bench_instances(&p, lanes));
+    let start = Instant::now();
+    for _ in 0..steps {
+        batch.step();
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let rate = lanes as f64 * steps as f64 / wall;
+    println!(
+        "{:?} (asked {width:?}), {lanes} lanes × {cells} cells × {steps} steps, one core: {rate:.3e} instance-steps/s",
+        chosen_width()
+    );
+    Ok(())
+}
