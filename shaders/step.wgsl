@@ -62,6 +62,12 @@ var<private> pivoted: array<f32, MAX_DOFS>;
 // (system.rs `LaneDampers`): private like `pivoted`, so they cost the state buffer nothing.
 var<private> friction_damping: array<f32, MAX_DOFS>;
 var<private> inv_pivot: array<f32, MAX_DOFS>;
+// The lateral friction's linearisation per node (nx, nz, gain, the predicted slip's increment
+// part; lateral_friction.rs), from node_forces to lateral_friction_correction, whether any node
+// took it this step, and this step's increments per node (lateral x and z at w, torsion).
+var<private> lateral_slope: array<vec4<f32>, MAX_NODES>;
+var<private> any_stiff: bool;
+var<private> newest_increment: array<vec3<f32>, MAX_NODES>;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -89,6 +95,16 @@ fn predict(sys: u32, i: u32) -> vec2<f32> {
         return vec2<f32>(a + 2.0 * b - c, (2.5 * b - 1.5 * c) / dt);
     }
     return vec2<f32>(a + dt * b + 0.5 * dt * dt * c, b + dt * c);
+}
+
+// The predictor's increment Δₚ = uₚ − u[n] of DOF i (system.rs `predicted_increment`).
+fn predicted_increment(sys: u32, i: u32) -> f32 {
+    let b = state[hist(sys, 1u, i)];
+    let c = state[hist(sys, 2u, i)];
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        return 2.0 * b - c;
+    }
+    return cfg.dt * b + 0.5 * cfg.dt * cfg.dt * c;
 }
 
 fn is_stabilizer(node: u32) -> bool {
@@ -132,6 +148,9 @@ fn step_to(next: u32) {
     integrate_system(SYS_AXIAL, true, damped, cfg.nodes);
     integrate_system(SYS_LATERAL_X, false, false, 0u);
     integrate_system(SYS_LATERAL_Z, false, false, 0u);
+    if damped && any_stiff {
+        lateral_friction_correction();
+    }
     if check_divergence(next) {
         return;
     }
@@ -244,6 +263,7 @@ fn node_forces(d: vec4<f32>) {
     let w0 = ip.bit_weight_n;
     let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
     worst_penetration = -3.4028235e38;
+    any_stiff = false;
     rod_friction = 0.0;
     rod_normal = 0.0;
     for (var i = 0u; i < n; i++) {
@@ -310,6 +330,19 @@ fn node_forces(d: vec4<f32>) {
         let slope_scale = cfg.damper_coefficient * normal_force * inv_slip3;
         friction_damping[i] = slope_scale * mu * radius * radius * (va * va + vreg2);
         friction_damping[n + i] = slope_scale * mu_axial * (slip * slip + vreg2);
+        // The lateral slope as a stiffness on the slip's increment part, where stiff
+        // (contact_block).
+        let beta_c = cfg.damper_coefficient * normal_force * inv_slip3 * mu * (va * va + vreg2);
+        let ratio = beta_c * tables[cfg.lateral_compliance + i];
+        if ratio > STIFF_SLOPE {
+            let slip_pred = predicted_increment(SYS_LATERAL_X, w) * nz
+                - predicted_increment(SYS_LATERAL_Z, w) * nx
+                + radius * predicted_increment(SYS_TORSION, i);
+            lateral_slope[i] = vec4<f32>(nx, nz, beta_c / (1.0 + ratio), slip_pred);
+            any_stiff = true;
+        } else {
+            lateral_slope[i].z = 0.0;
+        }
         // Node i's w row; its ψ row is the geometric stiffness's alone.
         state[at(f_x + w)] = 0.0 - fx_static - normal_force * nx + ft_wall * nz;
         state[at(f_z + w)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
@@ -647,8 +680,80 @@ fn finish_dof(sys: u32, c: SystemConfig, i: u32, x: f32) {
         state[hist(sys, 2u, i)] = a_new;
     }
     state[hist(sys, 0u, i)] = u + x;
+    if cfg.implicit_friction != 0u {
+        if sys == SYS_TORSION {
+            newest_increment[i].z = x;
+        } else if sys == SYS_LATERAL_X && i % 2u == 0u {
+            newest_increment[i / 2u].x = x;
+        } else if sys == SYS_LATERAL_Z && i % 2u == 0u {
+            newest_increment[i / 2u].y = x;
+        }
+    }
     if c.velocity != NO_ROW {
         state[at(c.velocity + i)] = v;
+    }
+}
+
+// lateral_friction.rs: the lateral friction's implicit slope, after the planes' solves. Per node
+// the force change ΔF = −gain·(slip increment − predicted), on each plane's w rows (x: ΔF·nz,
+// z: −ΔF·nx), solved with the planes' shared factor in private memory and added to the newest
+// increment (u[n+1] and Δ[n+1]; Newmark's v and a by 2/Δt and 4/Δt²).
+fn lateral_friction_correction() {
+    let n = cfg.systems[SYS_LATERAL_X].n;
+    for (var i = 0u; i < n; i++) {
+        pivoted[i] = 0.0;
+        inv_pivot[i] = 0.0;
+    }
+    for (var j = 0u; j < cfg.cells; j++) {
+        let slope = lateral_slope[j];
+        if slope.z > 0.0 {
+            let inc = newest_increment[j];
+            let radius = contact_surface(j).radius_m;
+            let slip = inc.x * slope.y - inc.y * slope.x + radius * inc.z;
+            let change = -slope.z * (slip - slope.w);
+            pivoted[2u * j] = change * slope.y;
+            inv_pivot[2u * j] = -change * slope.x;
+        }
+    }
+    solve_shared(SYS_LATERAL_X, &pivoted);
+    solve_shared(SYS_LATERAL_X, &inv_pivot);
+    for (var i = 0u; i < n; i++) {
+        add_increment(SYS_LATERAL_X, i, pivoted[i]);
+        add_increment(SYS_LATERAL_Z, i, inv_pivot[i]);
+    }
+}
+
+// A·x = b in place with system `sys`'s shared factor (banded.rs `solve_lanes`, its order).
+fn solve_shared(sys: u32, x: ptr<private, array<f32, MAX_DOFS>>) {
+    let c = cfg.systems[sys];
+    let n = c.n;
+    let bw = c.bandwidth;
+    for (var i = 1u; i < n; i++) {
+        for (var k = 1u; k <= min(bw, i); k++) {
+            (*x)[i] = (*x)[i] - tables[c.factor_l + i * bw + k - 1u] * (*x)[i - k];
+        }
+    }
+    for (var i = 0u; i < n; i++) {
+        (*x)[i] = (*x)[i] * tables[c.factor_inv_d + i];
+    }
+    for (var ii = 1u; ii < n; ii++) {
+        let i = n - 1u - ii;
+        for (var k = 1u; k <= min(bw, n - 1u - i); k++) {
+            (*x)[i] = (*x)[i] - tables[c.factor_l + (i + k) * bw + k - 1u] * (*x)[i + k];
+        }
+    }
+}
+
+// δ more on DOF i's newest increment (system.rs `add_increment`).
+fn add_increment(sys: u32, i: u32, delta: f32) {
+    state[hist(sys, 0u, i)] = state[hist(sys, 0u, i)] + delta;
+    if cfg.integrator == INTEGRATOR_HOUBOLT {
+        // finish_dof wrote this step's increment into logical slot 2.
+        state[hist(sys, 2u, i)] = state[hist(sys, 2u, i)] + delta;
+    } else {
+        let dt = cfg.dt;
+        state[hist(sys, 1u, i)] = state[hist(sys, 1u, i)] + 2.0 / dt * delta;
+        state[hist(sys, 2u, i)] = state[hist(sys, 2u, i)] + 4.0 / (dt * dt) * delta;
     }
 }
 

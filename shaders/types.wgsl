@@ -85,7 +85,7 @@ struct StepConfig {
     radial_ratio: f32,
     implicit_friction: u32,
     damper_coefficient: f32,
-    pad2: u32,
+    lateral_compliance: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

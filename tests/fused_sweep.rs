@@ -11,7 +11,9 @@
 use auger::low_level::integrate::banded::BandedMatrix;
 use auger::low_level::integrate::effective::SystemTables;
 use auger::low_level::integrate::scheme::Integrator;
-use auger::low_level::integrate::system::{integrate_system, ForceRows, History, Scheme};
+use auger::low_level::integrate::system::{
+    integrate_system, ForceRows, History, Scheme, StepOutputs,
+};
 
 /// A deterministic spread of values in [−1, 1).
 fn noise(seed: u64, k: usize) -> f32 {
@@ -181,7 +183,10 @@ fn fused_sweeps_equal_the_seven_passes_bit_for_bit() {
                             every,
                         },
                         &mut pivoted,
-                        Some(&mut v_got),
+                        StepOutputs {
+                            velocity: Some(&mut v_got),
+                            increments: None,
+                        },
                         damper,
                         None,
                         Scheme {

@@ -6,7 +6,9 @@
 use auger::low_level::integrate::banded::BandedMatrix;
 use auger::low_level::integrate::effective::SystemTables;
 use auger::low_level::integrate::scheme::Integrator;
-use auger::low_level::integrate::system::{integrate_system, ForceRows, History, Scheme};
+use auger::low_level::integrate::system::{
+    integrate_system, ForceRows, History, Scheme, StepOutputs,
+};
 use auger::model::rod::LinearSystem;
 
 /// Simulates x'' + ω²x = 0 from x = cos(ωt) and returns the samples x[0..steps].
@@ -45,7 +47,10 @@ fn oscillate(integrator: Integrator, omega: f64, dt: f64, steps: usize) -> Vec<f
                 every: 1,
             },
             &mut pivoted,
-            Some(&mut vel),
+            StepOutputs {
+                velocity: Some(&mut vel),
+                increments: None,
+            },
             None,
             None,
             scheme,

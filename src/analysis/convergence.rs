@@ -5,6 +5,7 @@
 //! the converged quantity is the distribution rather than the trajectory.
 
 use serde::Serialize;
+use statrs::distribution::{Beta, ContinuousCDF};
 
 use crate::analysis::stats::{quantile_sorted, MeanCi};
 use crate::observe::{Observables, POINT_FIELDS, ROD_FIELDS};
@@ -12,6 +13,10 @@ use crate::observe::{Observables, POINT_FIELDS, ROD_FIELDS};
 /// Within this fraction of the finest step's mean (or its 95 % interval, if wider) the
 /// ensemble mean at the step used counts as converged.
 pub const RELATIVE_ALLOWANCE: f64 = 0.01;
+/// An observable that at most this many of the finest step's rods have at all (the rest 0) is a
+/// rare event: its mean's normal interval is then wrong (with one such rod of 32 its lower end
+/// is negative and it covers far less than 95 %), and `rare_event_interval` replaces it.
+pub const RARE_RODS: usize = 3;
 /// A rod counts as chaotic in an observable when the twins part by at least this fraction of
 /// what the step changes.
 pub const CHAOTIC_SHARE: f64 = 0.5;
@@ -25,10 +30,15 @@ pub struct ObservableConvergence {
     pub mean: Vec<MeanCi>,
     pub p95: Vec<f64>,
     /// The mean at the step used less the mean at the finest, and what the criterion allows:
-    /// max(1 % of the finest mean, the half-width of its interval).
+    /// max(1 % of the finest mean, the half-width of its interval; for a rare event, the reach
+    /// of its exact interval on the change's side).
     pub change: f64,
     pub allowance: f64,
     pub converged: bool,
+    /// The finest step's 95 % interval of the mean the criterion used, and whether it is
+    /// `rare_event_interval`'s (else the normal interval of `mean`).
+    pub reference_ci95: [f64; 2],
+    pub rare_event: bool,
     /// The same change rod by rod, value(step used) − value(finest), as a mean with its 95 %
     /// interval: the ensemble's spread cancels, so this shows a bias the wide interval of a
     /// mean hides.
@@ -148,9 +158,20 @@ fn observable(name: &str, per_level: &[Vec<f64>], twin: &[f64]) -> ObservableCon
     let m: Vec<f64> = mean.iter().map(|c| c.mean).collect();
     let last = m.len() - 1;
     let change = m[0] - m[last];
-    let half = 0.5 * (mean[last].ci95[1] - mean[last].ci95[0]);
+    let rare = rare_event_interval(&per_level[last]);
+    let reference_ci95 = rare.unwrap_or(mean[last].ci95);
+    // How far the finest interval reaches on the side the change went.
+    let reach = if rare.is_some() {
+        if change > 0.0 {
+            reference_ci95[1] - m[last]
+        } else {
+            m[last] - reference_ci95[0]
+        }
+    } else {
+        0.5 * (reference_ci95[1] - reference_ci95[0])
+    };
     let allowance =
-        (RELATIVE_ALLOWANCE * m[last].abs()).max(if half.is_finite() { half } else { 0.0 });
+        (RELATIVE_ALLOWANCE * m[last].abs()).max(if reach.is_finite() { reach } else { 0.0 });
     let converged = change.abs() <= allowance;
     let (observed_order, richardson_error) = order(&m);
     let spread = |a: &[f64], b: &[f64]| -> f64 {
@@ -177,6 +198,8 @@ fn observable(name: &str, per_level: &[Vec<f64>], twin: &[f64]) -> ObservableCon
         change,
         allowance,
         converged,
+        reference_ci95,
+        rare_event: rare.is_some(),
         paired_change,
         step_bias,
         observed_order,
@@ -185,6 +208,33 @@ fn observable(name: &str, per_level: &[Vec<f64>], twin: &[f64]) -> ObservableCon
         step_spread,
         chaotic: step_spread > 0.0 && twin_spread >= CHAOTIC_SHARE * step_spread,
     }
+}
+
+/// The 95 % interval of the mean of a non-negative observable that only 1 to `RARE_RODS` of the
+/// rods have (impacts or contact at a point the rod seldom reaches): the exact Clopper–Pearson
+/// interval of the share of rods that have it, times their mean value. None where the
+/// observable is not rare (or negative anywhere, or no rod has it).
+pub fn rare_event_interval(values: &[f64]) -> Option<[f64; 2]> {
+    if values.len() < 2 || values.iter().any(|v| !(*v >= 0.0)) {
+        return None;
+    }
+    let n = values.len();
+    let k = values.iter().filter(|v| **v > 0.0).count();
+    if k == 0 || k > RARE_RODS {
+        return None;
+    }
+    let size = values.iter().sum::<f64>() / k as f64;
+    let lower = Beta::new(k as f64, (n - k + 1) as f64)
+        .ok()?
+        .inverse_cdf(0.025);
+    let upper = if k == n {
+        1.0
+    } else {
+        Beta::new((k + 1) as f64, (n - k) as f64)
+            .ok()?
+            .inverse_cdf(0.975)
+    };
+    Some([lower * size, upper * size])
 }
 
 /// The observed order from the first three means (steps Δt, Δt/2, Δt/4) and the Richardson
@@ -205,6 +255,58 @@ pub fn order(m: &[f64]) -> (Option<f64>, Option<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rare_event_interval_is_clopper_pearsons_closed_forms() {
+        // One rod of 32 with 3 events: Beta(1, 32)'s quantile is 1 − (1 − q)^(1/32).
+        let mut one = vec![0.0; 32];
+        one[7] = 3.0;
+        let [lo, hi] = rare_event_interval(&one).expect("rare");
+        let expected_lo = 3.0 * (1.0 - 0.975f64.powf(1.0 / 32.0));
+        assert!(
+            (lo - expected_lo).abs() < 1e-9 * expected_lo,
+            "{lo} {expected_lo}"
+        );
+        // Its upper end, Beta(2, 31) at 0.975: by the binomial identity the x where
+        // P(Binomial(32, x) ≥ 2) = 1 − (1 − x)³² − 32·x·(1 − x)³¹ = 0.975, solved by bisection.
+        assert!((hi / 3.0 - 0.162_170_994_2).abs() < 1e-6, "{hi}");
+        // Three of four rods: the upper end is Beta(4, 1)'s 0.975^(1/4), the lower Beta(3, 2)'s.
+        let [lo, hi] = rare_event_interval(&[1.0, 0.0, 2.0, 3.0]).expect("rare");
+        assert!((hi - 2.0 * 0.975f64.powf(0.25)).abs() < 1e-9, "{hi}");
+        assert!(lo > 0.0 && lo < 2.0 * 0.75, "{lo}");
+        // Not rare: four rods of 32, none, or a negative value.
+        let mut four = vec![0.0; 32];
+        four[..4].fill(1.0);
+        assert!(rare_event_interval(&four).is_none());
+        assert!(rare_event_interval(&[0.0; 32]).is_none());
+        assert!(rare_event_interval(&[0.0, -1.0, 2.0]).is_none());
+    }
+
+    #[test]
+    fn a_rare_events_change_is_judged_by_its_exact_interval() {
+        // One rod of 32: 3 events at the coarse step, 1 at the finest. The normal interval's
+        // half-width (0.0612) is under the change (0.0625); the exact one reaches 0.162.
+        let mut coarse = vec![0.0; 32];
+        coarse[7] = 3.0;
+        let mut fine = vec![0.0; 32];
+        fine[7] = 1.0;
+        let o = observable("impacts@4m", &[coarse.clone(), fine.clone(), fine], &coarse);
+        assert!(o.rare_event && o.converged, "{o:?}");
+        assert!(
+            (o.allowance - (0.162_170_994_2 - 1.0 / 32.0)).abs() < 1e-6,
+            "{o:?}"
+        );
+        // Ten times the events is not within it.
+        let mut far = vec![0.0; 32];
+        far[7] = 10.0;
+        let fine = {
+            let mut v = vec![0.0; 32];
+            v[7] = 1.0;
+            v
+        };
+        let o = observable("impacts@4m", &[far.clone(), fine.clone(), fine], &far);
+        assert!(o.rare_event && !o.converged, "{o:?}");
+    }
 
     #[test]
     fn a_second_order_sequence_gives_order_two_and_its_exact_error() {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use serde::Serialize;
 
-use auger::analysis::convergence::{CaseConvergence, RELATIVE_ALLOWANCE};
+use auger::analysis::convergence::{CaseConvergence, RARE_RODS, RELATIVE_ALLOWANCE};
 use auger::backend::BackendChoice;
 use auger::output::atomic;
 use auger::output::outdir::OutDir;
@@ -101,6 +101,13 @@ pub fn run(a: ConvergenceArgs) -> Result<()> {
                 line_of(o)
             );
         }
+        for o in case
+            .observables
+            .iter()
+            .filter(|o| o.converged && o.rare_event && o.change != 0.0)
+        {
+            println!("  converged as a rare event: {}", line_of(o));
+        }
     }
     println!("wrote {}", a.out.display());
     Ok(())
@@ -129,7 +136,14 @@ fn line_of(o: &auger::analysis::convergence::ObservableConvergence) -> String {
         o.observed_order.map_or("n/a".into(), |p| format!("{p:.2}")),
         o.richardson_error.map_or("n/a".into(), pct),
         if o.chaotic { ", chaotic" } else { "" }
-    )
+    ) + &if o.rare_event {
+        format!(
+            ", a rare event (exact interval at the finest step [{:.4}, {:.4}])",
+            o.reference_ci95[0], o.reference_ci95[1]
+        )
+    } else {
+        String::new()
+    }
 }
 
 fn markdown(r: &Report) -> String {
@@ -138,11 +152,12 @@ fn markdown(r: &Report) -> String {
     let _ = writeln!(s, "# Time-step convergence: {}\n", r.file);
     let _ = writeln!(
         s,
-        "Steps {} s on the {} backend ({}). An observable is converged when its ensemble mean at the step used is within {} % of the finest step's, or within that mean's 95 % interval if wider; \"step bias resolved\": the rod-by-rod change's 95 % interval excludes zero and the change is over 1 %. \"Chaotic\": twins whose hardness differs by {:e} part by at least half as much as the step changes the rods.\n",
+        "Steps {} s on the {} backend ({}). An observable is converged when its ensemble mean at the step used is within {} % of the finest step's, or within that mean's 95 % interval if wider (for a rare event, which at most {} of the rods have at all, the interval is the exact Clopper–Pearson interval of the share of rods that have it, times their mean value: the normal interval fails there); \"step bias resolved\": the rod-by-rod change's 95 % interval excludes zero and the change is over 1 %. \"Chaotic\": twins whose hardness differs by {:e} part by at least half as much as the step changes the rods.\n",
         steps.join(", "),
         r.backend,
         r.device,
         100.0 * r.relative_allowance,
+        RARE_RODS,
         r.twin_relative_hardness
     );
     for case in r.cases {
@@ -182,6 +197,13 @@ fn markdown(r: &Report) -> String {
             .to_string();
             if o.step_bias {
                 verdict.push_str("; step bias resolved");
+            }
+            if o.rare_event {
+                let _ = write!(
+                    verdict,
+                    "; rare event: exact interval [{:.4}, {:.4}]",
+                    o.reference_ci95[0], o.reference_ci95[1]
+                );
             }
             let _ = writeln!(
                 s,

@@ -19,6 +19,9 @@ pub struct SystemTables<R> {
     /// which a chain with per-lane dampers is factored per lane (`LaneDampers`).
     pub effective_diagonal: Vec<R>,
     pub effective_lower: Vec<R>,
+    /// A⁻¹(i, i) per DOF: how far DOF i's increment moves under a unit force on its own row,
+    /// for a force correction found after the solve (the lateral friction's implicit slope).
+    pub self_compliance: Vec<R>,
 }
 
 impl<R: Real> SystemTables<R> {
@@ -35,7 +38,15 @@ impl<R: Real> SystemTables<R> {
         a.add_diagonal(&mass.iter().map(|m| co.mass * m).collect::<Vec<_>>());
         let factor = a.factor().expect("effective matrix is positive definite");
         let n = mass.len();
+        let self_compliance = (0..n)
+            .map(|i| {
+                let mut e = vec![0.0; n];
+                e[i] = 1.0;
+                R::of(factor.solve_one(&e)[i])
+            })
+            .collect();
         SystemTables {
+            self_compliance,
             effective_diagonal: (0..n).map(|i| R::of(a.get(i, i))).collect(),
             effective_lower: (0..n)
                 .map(|i| R::of(if i > 0 { a.get(i, i - 1) } else { 0.0 }))

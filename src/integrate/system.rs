@@ -73,6 +73,50 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
     }
 }
 
+/// Adds δ (all lanes) to DOF `i`'s newest increment, after `integrate_system`: the state the
+/// step would have reached with A⁻¹·f more (Houbolt: u[n+1] and Δ[n+1]; Newmark: u, and v and a
+/// by their linear dependence on the increment, 2/Δt and 4/Δt²).
+pub fn add_increment<R: Real>(
+    hist: &mut History<R>,
+    i: usize,
+    lanes: usize,
+    delta: &[R],
+    scheme: Scheme<R>,
+) {
+    let at = i * lanes..(i + 1) * lanes;
+    let [u, b, c] = &mut hist.h;
+    let (u, b, c) = (&mut u[at.clone()], &mut b[at.clone()], &mut c[at]);
+    match scheme.integrator {
+        Integrator::Houbolt => {
+            for l in 0..lanes {
+                u[l] = u[l] + delta[l];
+                b[l] = b[l] + delta[l];
+            }
+        }
+        Integrator::Newmark => {
+            let (dv, da) = (
+                r::<R>(2.0) / scheme.dt,
+                r::<R>(4.0) / (scheme.dt * scheme.dt),
+            );
+            for l in 0..lanes {
+                u[l] = u[l] + delta[l];
+                b[l] = b[l] + dv * delta[l];
+                c[l] = c[l] + da * delta[l];
+            }
+        }
+    }
+}
+
+/// The predictor's increment Δₚ = uₚ − u[n] from a DOF's history values (b, c) = (Δ[n], Δ[n−1])
+/// under Houbolt, (v, a) under Newmark (`Form::predicted_increment`).
+#[inline(always)]
+pub fn predicted_increment<R: Real>(b: R, c: R, integ: Integrator, dt: R) -> R {
+    match integ {
+        Integrator::Houbolt => r::<R>(2.0) * b - c,
+        Integrator::Newmark => dt * b + r::<R>(0.5) * dt * dt * c,
+    }
+}
+
 /// One implicit step of one system in increment form, for every lane: solves A·Δ = r for the
 /// increment Δ = u[n+1] − u[n], so that f32 never subtracts two nearly equal displacements.
 /// Writes the velocity at t[n+1] of every DOF into `velocity` where one is asked for. `force`
@@ -101,12 +145,16 @@ pub fn integrate_system<R: Real>(
     sys: &SystemTables<R>,
     force: ForceRows<R>,
     pivoted: &mut Vec<R>,
-    velocity: Option<&mut [R]>,
+    outputs: StepOutputs<R>,
     last_damper: Option<(&[R], &[R])>,
     lane_dampers: Option<LaneDampers<R>>,
     scheme: Scheme<R>,
     lanes: usize,
 ) {
+    let StepOutputs {
+        velocity,
+        increments,
+    } = outputs;
     // One scratch for every system: grown to the largest, never shrunk (a regrowth would
     // rewrite its tail every step).
     let len = sys.mass.len() * lanes;
@@ -130,6 +178,7 @@ pub fn integrate_system<R: Real>(
         force,
         pivoted,
         velocity,
+        increments,
         last_damper,
         lane_dampers,
         lanes,
@@ -145,6 +194,14 @@ pub fn integrate_system<R: Real>(
         // The new increment was written over Δ[n−1]: the two increment slots swap roles.
         hist.h.swap(1, 2);
     }
+}
+
+/// What a step writes besides the history, where asked: per DOF and lane the velocity at n+1
+/// and the increment Δ = u[n+1] − u[n] (which Newmark's history does not keep).
+#[derive(Default)]
+pub struct StepOutputs<'a, R> {
+    pub velocity: Option<&'a mut [R]>,
+    pub increments: Option<&'a mut [R]>,
 }
 
 /// Dampers that differ per lane on a chain's diagonal: the linearised wall friction, whose slope
@@ -320,6 +377,7 @@ struct Rows<'a, R> {
     force: ForceRows<'a, R>,
     pivoted: &'a mut [R],
     velocity: Option<&'a mut [R]>,
+    increments: Option<&'a mut [R]>,
     last_damper: Option<(&'a [R], &'a [R])>,
     /// `LaneDampers`' rows: (e per DOF and lane, the inverse pivots' scratch).
     lane_dampers: Option<(&'a [R], &'a mut [R])>,
@@ -571,6 +629,9 @@ fn finish_dof<R: Real, F: Form<R>, const W: usize>(
     } else {
         rows.hist.h[1][at.clone()].copy_from_slice(&new[1]);
         rows.hist.h[2][at.clone()].copy_from_slice(&new[2]);
+    }
+    if let Some(increments) = rows.increments.as_deref_mut() {
+        increments[at.clone()].copy_from_slice(&x);
     }
     if let Some(velocity) = rows.velocity.as_deref_mut() {
         velocity[at].copy_from_slice(&v);

@@ -109,7 +109,9 @@ pub struct StepConfig {
     /// the scheme's damper coefficient they are multiplied by.
     pub implicit_friction: u32,
     pub damper_coefficient: f32,
-    pub pad2: u32,
+    /// The lateral planes' self-compliance A⁻¹(w, w) per node (tables), for the friction's
+    /// lateral correction.
+    pub lateral_compliance: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -180,7 +182,7 @@ pub fn device_structs() -> Vec<StructLayout> {
                 bit_speed_pred, normal, bouncing, acc, static_shape, axial_spring, geometric_unit,
                 geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, pad2),
+                inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance),
         ),
         (
             "DispatchRange",
@@ -345,6 +347,15 @@ impl DeviceLayout {
             radial_ratio: t.radial_ratio,
             implicit_friction: t.implicit_friction as u32,
             damper_coefficient: t.torsion.damper_coefficient as f32,
+            lateral_compliance: push(
+                &mut tables,
+                &t.lateral
+                    .self_compliance
+                    .iter()
+                    .step_by(2)
+                    .copied()
+                    .collect::<Vec<_>>(),
+            ),
             ..Default::default()
         };
         DeviceLayout {
@@ -394,6 +405,20 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
             .sum::<u64>()
         + run(points)
         + run(cells)
+        + if c.implicit_friction != 0 {
+            // lateral_friction_correction, where a node's slope is stiff: the rows' clearing,
+            // the nodes, two solve_shared and the update.
+            let lateral = &c.systems[SYS_LATERAL_X as usize];
+            let (n, bw) = (lateral.n as u64, lateral.bandwidth as u64);
+            let solve = run(n - 1)
+                + (1..n).map(|i| run(bw.min(i))).sum::<u64>()
+                + run(n)
+                + run(n - 1)
+                + (1..n).map(|ii| run(bw.min(ii))).sum::<u64>();
+            run(n) + run(cells) + 2 * solve + run(n)
+        } else {
+            0
+        }
         + if c.geometric != 0 {
             run(nodes) + nodes * run(2) + run(2)
         } else {

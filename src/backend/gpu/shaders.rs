@@ -35,6 +35,7 @@ pub fn constants(workgroup_size: u32) -> String {
         ("INTEGRATOR_HOUBOLT", integrator_code(Integrator::Houbolt)),
         ("NO_ROW", NO_ROW),
         ("MAX_DOFS", MAX_DOFS),
+        ("MAX_NODES", MAX_DOFS / 2),
         ("MAX_BANDWIDTH", MAX_BANDWIDTH as u32),
         ("STREAM_PICK_BASE", stream::PICK_BASE),
         ("SLOT_RADIUS_MAX", slot::RADIUS_MAX as u32),
@@ -96,6 +97,10 @@ pub fn constants(workgroup_size: u32) -> String {
     out.push_str(&format!(
         "const DIVERGENCE_YIELD_MULTIPLE: f32 = {:?};\n",
         crate::observe::DIVERGENCE_YIELD_MULTIPLE as f32
+    ));
+    out.push_str(&format!(
+        "const STIFF_SLOPE: f32 = {:?};\n",
+        crate::backend::cpu::batch::lateral_friction::STIFF_SLOPE as f32
     ));
     out
 }

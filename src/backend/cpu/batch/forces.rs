@@ -5,9 +5,12 @@
 //! writes the block back (`by_tiers`), so that the loop over a block's lanes vectorises with no
 //! aliasing question left for the compiler, in the widest vector unit the CPU has.
 
+use super::lateral_friction::STIFF_SLOPE;
 use super::{r, Batch};
 use crate::integrate::scheme::Integrator;
-use crate::integrate::system::{history_row, predict, predict_values, tiers, BLOCK};
+use crate::integrate::system::{
+    history_row, predict, predict_values, predicted_increment, tiers, BLOCK,
+};
 use crate::real::Real;
 use crate::setup::tables::DriveState;
 
@@ -75,16 +78,20 @@ impl<R: Real> Batch<'_, R> {
             .then(|| R::of(t.torsion.damper_coefficient));
         // -f32::MAX as in the WGSL, not -∞: the same start on both sides.
         self.worst_penetration.fill(-R::max_value());
+        self.any_stiff = false;
         for i in 0..t.cells {
             let w = 2 * i;
             let row = i * lanes..(i + 1) * lanes;
             let wrow = w * lanes..(w + 1) * lanes;
             let [damping_t, damping_a] = &mut self.friction_damping;
+            let [normal_x, normal_z, lateral_gain, slip_pred] = &mut self.lateral_slope;
             let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
             let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
+            let (ta, tb, tc) = history_row(&self.torsion, i, lanes);
             let inputs = ContactInputs {
                 x: [xa, xb, xc],
                 z: [za, zb, zc],
+                torsion: [ta, tb, tc],
                 x_static: &self.static_offset_x[row.clone()],
                 z_static: &self.static_lateral[wrow.clone()],
                 reaction_x: &self.static_reaction_x[row.clone()],
@@ -103,6 +110,11 @@ impl<R: Real> Batch<'_, R> {
                 vreg2,
                 tiny,
                 implicit,
+                compliance: if implicit.is_some() {
+                    t.lateral.self_compliance[2 * i]
+                } else {
+                    R::zero()
+                },
             };
             contact_row(
                 &inputs,
@@ -112,7 +124,14 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.f_axial[row.clone()],
                 &mut self.normal[row.clone()],
                 &mut self.axial_friction[row.clone()],
-                [&mut damping_t[row.clone()], &mut damping_a[row]],
+                [&mut damping_t[row.clone()], &mut damping_a[row.clone()]],
+                [
+                    &mut normal_x[row.clone()],
+                    &mut normal_z[row.clone()],
+                    &mut lateral_gain[row.clone()],
+                    &mut slip_pred[row],
+                ],
+                &mut self.any_stiff,
                 &mut self.worst_penetration,
             );
         }
@@ -261,6 +280,7 @@ struct ContactInputs<'a, R> {
     /// The lateral x and z history rows of the node's w DOF.
     x: [&'a [R]; 3],
     z: [&'a [R]; 3],
+    torsion: [&'a [R]; 3],
     /// The node's static offset from the hole's centre (x, z) and the wall's static reaction.
     x_static: &'a [R],
     z_static: &'a [R],
@@ -281,6 +301,8 @@ struct ContactInputs<'a, R> {
     tiny: R,
     /// The scheme's damper coefficient where the friction's slope is implicit.
     implicit: Option<R>,
+    /// The node's lateral self-compliance A⁻¹(w, w) (`ForceResponse`), where implicit.
+    compliance: R,
 }
 
 /// The gap element on one node's row, every lane.
@@ -294,6 +316,8 @@ fn contact_row<R: Real>(
     normal: &mut [R],
     friction_out: &mut [R],
     friction_damping: [&mut [R]; 2],
+    lateral_slope: [&mut [R]; 4],
+    any_stiff: &mut bool,
     worst_penetration: &mut [R],
 ) {
     let lanes = f_x.len();
@@ -307,6 +331,8 @@ fn contact_row<R: Real>(
             normal,
             friction: friction_out,
             friction_damping,
+            lateral_slope,
+            any_stiff,
             worst_penetration,
         },
     };
@@ -394,6 +420,11 @@ struct ContactOutputs<'a, R> {
     friction: &'a mut [R],
     /// The friction's implicit slopes e (torsion, axial; `LaneDampers`), written where implicit.
     friction_damping: [&'a mut [R]; 2],
+    /// The lateral friction's linearisation (nx, nz, gain, predicted tangential speed;
+    /// `Batch::lateral_friction_correction`), written where implicit.
+    lateral_slope: [&'a mut [R]; 4],
+    /// Set where some block wrote a positive gain.
+    any_stiff: &'a mut bool,
     worst_penetration: &'a mut [R],
 }
 
@@ -418,7 +449,10 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let zero = [R::zero(); W];
     let (mut f_x, mut f_z, mut normal, mut friction_out) = (zero, zero, zero, zero);
     let (mut damping_t, mut damping_a) = (zero, zero);
+    let (mut gain, mut slip_pred) = (zero, zero);
+    let (mut normal_x, mut normal_z) = (zero, zero);
     let damper_coefficient = c.implicit.unwrap_or(R::zero());
+    let stiff_slope = R::of(STIFF_SLOPE);
     for l in 0..W {
         let (dx, vx) = predict_values(xs[0][l], xs[1][l], xs[2][l], integ, dt);
         let (dz, vz) = predict_values(zs[0][l], zs[1][l], zs[2][l], integ, dt);
@@ -447,6 +481,20 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         let slope_scale = damper_coefficient * fn_ * inv_slip3;
         damping_t[l] = slope_scale * mu * radius * radius * (va * va + c.vreg2);
         damping_a[l] = slope_scale * mu_axial * (slip * slip + c.vreg2);
+        // The slope in the slip speed, c = μ·N·(v_a² + v_reg²)/S³, as a stiffness on the slip's
+        // increment part (v − vₚ = β·(Δ − Δₚ) under either scheme): the force change −c·(v − vₚ)
+        // after the node's own response to it, β·c/(1 + c·β·A⁻¹(w, w)).
+        // Only a stiff slope takes it (`STIFF_SLOPE`); elsewhere the gain is 0.
+        let lateral = fn_ * inv_slip3 * mu * (va * va + c.vreg2);
+        let beta_c = damper_coefficient * lateral;
+        let ratio = beta_c * c.compliance;
+        gain[l] = if ratio > stiff_slope {
+            beta_c / (R::one() + ratio)
+        } else {
+            R::zero()
+        };
+        normal_x[l] = nx;
+        normal_z[l] = nz;
         // The static reaction balanced gravity; only the change acts on the offset.
         // The lateral rows' first writer (from zero, as the WGSL's).
         f_x[l] = R::zero() - reaction_x[l] - fn_ * nx + ft * nz;
@@ -469,6 +517,22 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     if c.implicit.is_some() {
         out.friction_damping[0][rows.clone()].copy_from_slice(&damping_t);
         out.friction_damping[1][rows.clone()].copy_from_slice(&damping_a);
+        let [nx_out, nz_out, gain_out, slip_out] = &mut out.lateral_slope;
+        gain_out[rows.clone()].copy_from_slice(&gain);
+        // The rest of the linearisation only where a lane of the block takes it (the
+        // correction reads a node's rows only where its gain is positive).
+        if gain.iter().any(|&g| g > R::zero()) {
+            *out.any_stiff = true;
+            let ts = c.torsion.map(get);
+            for l in 0..W {
+                let inc = |h: &[[R; W]; 3]| predicted_increment(h[1][l], h[2][l], integ, dt);
+                slip_pred[l] =
+                    inc(&xs) * normal_z[l] - inc(&zs) * normal_x[l] + radius_c[l] * inc(&ts);
+            }
+            nx_out[rows.clone()].copy_from_slice(&normal_x);
+            nz_out[rows.clone()].copy_from_slice(&normal_z);
+            slip_out[rows.clone()].copy_from_slice(&slip_pred);
+        }
     }
     out.worst_penetration[rows].copy_from_slice(&worst);
 }

@@ -11,11 +11,15 @@
 mod contact;
 mod forces;
 mod geometric;
+pub(crate) mod lateral_friction;
 mod observation;
 
 pub use contact::{contact_surface, Surface};
 
-use crate::integrate::system::{integrate_system, ForceRows, History, LaneDampers, Scheme};
+use crate::integrate::scheme::Integrator;
+use crate::integrate::system::{
+    integrate_system, ForceRows, History, LaneDampers, Scheme, StepOutputs,
+};
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
 use crate::observe::{self, slot};
@@ -70,6 +74,18 @@ pub struct Batch<'t, R> {
     /// The friction's implicit slopes per rod node (torsion, axial: `LaneDampers::diagonal`);
     /// the bit's row stays zero (no wall there). Unused where the friction is explicit.
     friction_damping: [Vec<R>; 2],
+    /// The lateral friction's linearisation per rod node (nx, nz, gain, the predicted slip's
+    /// increment part), for `lateral_friction_correction`; unused where the friction is explicit.
+    lateral_slope: [Vec<R>; 4],
+    /// This step's increments of the lateral planes (x, z) and of the torsion, where the friction
+    /// is implicit under Newmark (Houbolt's history keeps them): the slip's change from the
+    /// predicted is β times theirs.
+    lateral_increments: [Vec<R>; 2],
+    torsion_increments: Vec<R>,
+    /// Whether this step's contact pass found a stiff lateral slope (`STIFF_SLOPE`) anywhere.
+    any_stiff: bool,
+    /// The lateral force correction per node (x, z): its scratch.
+    lateral_correction: [Vec<R>; 2],
     /// The per-lane sweeps' inverse pivots.
     inv_pivot: Vec<R>,
     /// Per lane, for observation: the largest radius and penetration anywhere, and the rod's
@@ -166,6 +182,11 @@ impl<'t, R: Real> Batch<'t, R> {
             bouncing: vec![false; lanes],
             axial_friction: zeros(n),
             friction_damping: [zeros(n), zeros(n)],
+            lateral_slope: std::array::from_fn(|_| zeros(n)),
+            lateral_increments: [zeros(2 * n), zeros(2 * n)],
+            torsion_increments: zeros(n),
+            any_stiff: false,
+            lateral_correction: [zeros(n), zeros(n)],
             inv_pivot: zeros(n),
             rod_sums: std::array::from_fn(|_| vec![R::zero(); lanes]),
             bit_damping,
@@ -197,6 +218,8 @@ impl<'t, R: Real> Batch<'t, R> {
         let face = Some((&self.bit_damping[..], &self.axial_last_inv[..]));
         let [damping_t, damping_a] = &self.friction_damping;
         let implicit = t.implicit_friction;
+        // The lateral correction reads this step's increments: Houbolt's history holds them.
+        let keep_increments = implicit && t.integrator == Integrator::Newmark;
         integrate_system(
             &mut self.torsion,
             &t.torsion,
@@ -205,7 +228,10 @@ impl<'t, R: Real> Batch<'t, R> {
                 every: 1,
             },
             &mut self.pivoted,
-            Some(&mut self.v_torsion_new),
+            StepOutputs {
+                velocity: Some(&mut self.v_torsion_new),
+                increments: keep_increments.then_some(&mut self.torsion_increments[..]),
+            },
             None,
             implicit.then_some(LaneDampers {
                 diagonal: damping_t,
@@ -222,7 +248,10 @@ impl<'t, R: Real> Batch<'t, R> {
                 every: 1,
             },
             &mut self.pivoted,
-            Some(&mut self.v_axial_new),
+            StepOutputs {
+                velocity: Some(&mut self.v_axial_new),
+                increments: None,
+            },
             face,
             implicit.then_some(LaneDampers {
                 diagonal: damping_a,
@@ -232,9 +261,10 @@ impl<'t, R: Real> Batch<'t, R> {
             lanes,
         );
         // The two lateral planes share the beam's tables.
-        for (plane, force) in [
-            (&mut self.lateral_x, &self.f_x),
-            (&mut self.lateral_z, &self.f_z),
+        let [inc_x, inc_z] = &mut self.lateral_increments;
+        for (plane, force, increments) in [
+            (&mut self.lateral_x, &self.f_x, inc_x),
+            (&mut self.lateral_z, &self.f_z, inc_z),
         ] {
             integrate_system(
                 plane,
@@ -244,12 +274,18 @@ impl<'t, R: Real> Batch<'t, R> {
                     every: 1,
                 },
                 &mut self.pivoted,
-                None,
+                StepOutputs {
+                    velocity: None,
+                    increments: keep_increments.then_some(&mut increments[..]),
+                },
                 None,
                 None,
                 scheme,
                 lanes,
             );
+        }
+        if implicit {
+            self.lateral_friction_correction(scheme);
         }
         self.step = target;
         self.check_divergence(target);
