@@ -4,6 +4,7 @@
 
 mod common;
 
+use auger::backend::gpu::layout::{loop_headers_per_step, DeviceLayout, SOFTWARE_LOOP_BUDGET};
 use auger::backend::gpu::{rng_check, GpuContext, GpuStepper, RunOptions};
 use auger::backend::Engine;
 use auger::low_level::rng;
@@ -438,9 +439,16 @@ fn the_launch_configuration_does_not_change_gpu_results() {
         let tuned = GpuStepper::with_tuning(GpuContext::new().unwrap(), tuning).unwrap();
         let got = run(&tuned);
         if let Some(s) = steps_per_dispatch {
+            // Within llvmpipe's loop limiter, which caps a dispatch's steps.
+            let cap = if tuned.ctx.adapter.software {
+                let per_step = loop_headers_per_step(&DeviceLayout::new(&tables).config);
+                (SOFTWARE_LOOP_BUDGET / per_step) as u32
+            } else {
+                u32::MAX
+            };
             assert_eq!(
                 got.dispatches,
-                tables.steps.div_ceil(s) as usize,
+                tables.steps.div_ceil(s.min(cap)) as usize,
                 "{tuning:?}"
             );
         }

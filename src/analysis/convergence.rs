@@ -215,7 +215,7 @@ fn observable(name: &str, per_level: &[Vec<f64>], twin: &[f64]) -> ObservableCon
 /// interval of the share of rods that have it, times their mean value. None where the
 /// observable is not rare (or negative anywhere, or no rod has it).
 pub fn rare_event_interval(values: &[f64]) -> Option<[f64; 2]> {
-    if values.len() < 2 || values.iter().any(|v| !(*v >= 0.0)) {
+    if values.len() < 2 || values.iter().any(|v| v.is_nan() || *v < 0.0) {
         return None;
     }
     let n = values.len();

@@ -169,8 +169,10 @@ impl StepTraffic {
                 Words::new(n * 6.0, n * 4.0 + 2.0),
                 (Words::new(4.0 * n, 0.0), Reuse::Row),
             );
-            // With the implicit friction it also stores each chain's slope row.
-            let slopes = if t.implicit_friction { 2.0 } else { 0.0 };
+            // With the implicit friction it also stores each chain's slope row and the lateral
+            // slope's gain (its other rows only where a lane's slope is stiff, as the correction
+            // after the solves: rare, not counted; lateral_friction.rs).
+            let slopes = if t.implicit_friction { 3.0 } else { 0.0 };
             pass(
                 "contact_forces",
                 Words::new(
@@ -212,8 +214,9 @@ impl StepTraffic {
         // The GPU's node_forces keeps the implicit friction's slopes in private memory: a
         // store per node and chain.
         let mut slopes_private = Words::default();
+        // And the lateral slope's gain per cell (its other entries only where stiff).
         if t.implicit_friction && !cpu {
-            slopes_private = Words::new(0.0, 2.0 * n);
+            slopes_private = Words::new(0.0, 2.0 * n + cells);
         }
         for (name, sys, velocity, damper, force_every) in [
             ("integrate_torsion", &t.torsion, true, false, 1.0),
@@ -257,6 +260,12 @@ impl StepTraffic {
                 dofs * (1.0 + increments),
                 dofs * (2.0 + if rotates { 0.0 } else { 1.0 } + if velocity { 1.0 } else { 0.0 }),
             ));
+            // Under Newmark the CPU's finish_dof also stores the torsion's and the lateral
+            // planes' increments for the lateral friction's correction (Houbolt's history
+            // keeps them).
+            if cpu && !rotates && t.implicit_friction && name != "integrate_axial" {
+                state.add(Words::new(0.0, dofs));
+            }
             // Tables: the mass and pivot per row, the band of K and L (forward and backward).
             let band: f64 = (1..=sys.factor.bandwidth)
                 .map(|k| (dofs - k as f64).max(0.0))
@@ -267,6 +276,12 @@ impl StepTraffic {
                 (Words::new(dofs * 3.0 + 4.0 * band, 0.0), Reuse::SweepBlock),
             );
             if !cpu {
+                // finish_dof keeps the torsion's and the lateral w rows' increments for the
+                // lateral friction's correction.
+                if t.implicit_friction && name != "integrate_axial" {
+                    let kept = if velocity { dofs } else { dofs / 2.0 };
+                    pivoted.add(Words::new(0.0, kept));
+                }
                 private.push((k, pivoted));
             }
         }

@@ -1,0 +1,68 @@
+//! The lateral wall friction's stiff slope, taken implicitly (src/backend/cpu/batch/
+//! lateral_friction.rs, `lateral_friction_correction` in shaders/step.wgsl): the one rod of the
+//! convergence study (sweeps/convergence.toml, f = 4.65 without stabilizers, instance 42) whose
+//! grazing bursts 4 m from the drive the paper's step overstated. With the slope explicit in the
+//! lateral planes its largest radius there was 30.82 mm at Δt = 2·10⁻⁴ s against 25.98 mm at
+//! Δt/4 (8 impacts against 2); with it implicit the two steps agree within 1 mm, on both
+//! backends.
+
+mod common;
+
+use auger::backend::Engine;
+use auger::low_level::setup::Tables;
+use auger::model::instance::InstanceParams;
+use auger::observe::Observables;
+use auger::progress::Stage;
+use auger::sweep::SweepPlan;
+
+const ROD: u32 = 42;
+
+fn rod_at(engine: &Engine, dt: f64) -> Observables {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/convergence.toml"
+    ))
+    .unwrap();
+    let plan =
+        SweepPlan::new(auger::sweep::schema::parse(&text, "convergence.toml").unwrap()).unwrap();
+    let (mut p, _) = plan.instance(ROD).unwrap();
+    assert_eq!((p.hardness_f, p.stabilizer_spacing_m), (4.65, None));
+    p.dt_s = dt;
+    let (seed, key) = plan.noise_key(ROD);
+    let tables = Tables::<f32>::new(&p);
+    let mut out = engine
+        .run(
+            &tables,
+            &[InstanceParams::new(&p, seed, key)],
+            &Stage::quiet(),
+        )
+        .unwrap();
+    out.remove(0)
+}
+
+fn the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(engine: &Engine, what: &str) {
+    let coarse = rod_at(engine, 2e-4).points[0].max_radius_mm;
+    let fine = rod_at(engine, 5e-5).points[0].max_radius_mm;
+    println!("{what}: largest radius 4 m from the drive {coarse:.3} mm at 2e-4 s, {fine:.3} mm at 5e-5 s");
+    assert!(
+        (coarse - fine).abs() < 1.0,
+        "{what}: {coarse} mm at 2e-4 s against {fine} mm at 5e-5 s"
+    );
+}
+
+#[test]
+fn the_lateral_friction_leaves_no_step_burst_on_the_cpu() {
+    the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(&Engine::cpu(0), "cpu");
+}
+
+#[test]
+fn the_lateral_friction_leaves_no_step_burst_on_the_gpu() {
+    let Some(gpu) = common::gpu_or_skip("the_lateral_friction_leaves_no_step_burst_on_the_gpu")
+    else {
+        return;
+    };
+    the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(
+        &Engine::Gpu(Box::new(gpu)),
+        "gpu",
+    );
+}
