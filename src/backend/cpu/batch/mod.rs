@@ -142,6 +142,9 @@ impl<'t, R: Real> Batch<'t, R> {
             axial_history,
         } = InitialState::in_holes(tables, &params, holes);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
+        // The lateral friction's copies of the increments only under Newmark (Houbolt's history
+        // keeps them).
+        let keep_increments = tables.implicit_friction && tables.integrator == Integrator::Newmark;
         let contact = ContactRows::new(tables, &params);
         let bit_torque = params
             .iter()
@@ -183,8 +186,14 @@ impl<'t, R: Real> Batch<'t, R> {
             axial_friction: zeros(n),
             friction_damping: [zeros(n), zeros(n)],
             lateral_slope: std::array::from_fn(|_| zeros(n)),
-            lateral_increments: [zeros(2 * n), zeros(2 * n)],
-            torsion_increments: zeros(n),
+            lateral_increments: std::array::from_fn(|_| {
+                if keep_increments {
+                    zeros(2 * n)
+                } else {
+                    vec![]
+                }
+            }),
+            torsion_increments: if keep_increments { zeros(n) } else { vec![] },
             any_stiff: false,
             lateral_correction: [zeros(n), zeros(n)],
             inv_pivot: zeros(n),
