@@ -27,6 +27,9 @@ pub const STIFF_SLOPE: f64 = 1e-4;
 impl<R: Real> Batch<'_, R> {
     /// Corrects the lateral planes' new state by the friction's implicit slope.
     pub(super) fn lateral_friction_correction(&mut self, scheme: Scheme<R>) {
+        if !self.any_stiff {
+            return;
+        }
         let t = self.tables;
         let lanes = self.lanes;
         let [nx, nz, gain, slip_pred] = &self.lateral_slope;
@@ -45,9 +48,6 @@ impl<R: Real> Batch<'_, R> {
         };
         let radius = &self.contact.radius;
         let [fx, fz] = &mut self.lateral_correction;
-        if !self.any_stiff {
-            return;
-        }
         for j in 0..t.cells {
             let row = j * lanes..(j + 1) * lanes;
             let w = 2 * j * lanes..(2 * j + 1) * lanes;
@@ -61,14 +61,15 @@ impl<R: Real> Batch<'_, R> {
             let (fx, fz) = (&mut fx[row.clone()], &mut fz[row]);
             for l in 0..lanes {
                 let slip = inc_x[l] * nz[l] - inc_z[l] * nx[l] + radius[l] * inc_t[l];
-                // Where the gain is 0 the other rows may be stale: nothing of them is used.
-                let change = if gain[l] > R::zero() {
-                    -gain[l] * (slip - slip_pred[l])
+                // Where the gain is 0 the other rows may be stale: none of them is used.
+                let (x, z) = if gain[l] > R::zero() {
+                    let change = -gain[l] * (slip - slip_pred[l]);
+                    (change * nz[l], -change * nx[l])
                 } else {
-                    R::zero()
+                    (R::zero(), R::zero())
                 };
-                fx[l] = change * nz[l];
-                fz[l] = -change * nx[l];
+                fx[l] = x;
+                fz[l] = z;
             }
         }
         // The correction's force rows (x then z; the rotations' and the bit's stay zero), solved
