@@ -332,9 +332,9 @@ fn node_forces(d: vec4<f32>) {
         friction_damping[n + i] = slope_scale * mu_axial * (slip * slip + vreg2);
         // The lateral slope as a stiffness on the slip's increment part, where stiff
         // (contact_block).
-        let beta_c = cfg.damper_coefficient * normal_force * inv_slip3 * mu * (va * va + vreg2);
+        let beta_c = slope_scale * mu * (va * va + vreg2);
         let ratio = beta_c * tables[cfg.lateral_compliance + i];
-        if ratio > STIFF_SLOPE {
+        if cfg.implicit_friction != 0u && ratio > STIFF_SLOPE {
             let slip_pred = predicted_increment(SYS_LATERAL_X, w) * nz
                 - predicted_increment(SYS_LATERAL_Z, w) * nx
                 + radius * predicted_increment(SYS_TORSION, i);

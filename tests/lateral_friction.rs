@@ -66,3 +66,46 @@ fn the_lateral_friction_leaves_no_step_burst_on_the_gpu() {
         "gpu",
     );
 }
+
+/// What the correction leans on (docs/VALIDATION.md, "The lateral friction, implicit"): each
+/// node's force change is found from its own response A⁻¹(w, w) alone, which holds where the
+/// mass dominates the lateral planes' effective matrix: at the paper's step a force at a wall
+/// node moves its neighbours' w by at most 5.5·10⁻³ of its own (next to the drive; 3·10⁻³
+/// mid-rod). The table's self-compliances are the
+/// diagonal of the inverse, found here column by column from the f64 factor.
+#[test]
+fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
+    let p = auger::Params::paper();
+    let t = Tables::<f64>::new(&p);
+    let n = t.lateral.mass.len();
+    let (mut worst, mut at, mut interior) = (0.0f64, 0, 0.0f64);
+    // The wall's nodes (the bit's has no contact).
+    for j in 0..p.cells as usize {
+        let mut e = vec![0.0; n];
+        e[2 * j] = 1.0;
+        let column = t.lateral.factor.solve_one(&e);
+        let own = column[2 * j];
+        assert!(
+            (own - t.lateral.self_compliance[2 * j]).abs() <= 1e-12 * own.abs(),
+            "node {j}: {own} against {}",
+            t.lateral.self_compliance[2 * j]
+        );
+        for k in [2 * j as isize - 2, 2 * j as isize + 2] {
+            if let Some(&neighbour) = usize::try_from(k).ok().and_then(|k| column.get(k)) {
+                let share = (neighbour / own).abs();
+                if share > worst {
+                    (worst, at) = (share, j);
+                }
+                if j == n / 4 {
+                    interior = interior.max(share);
+                }
+            }
+        }
+    }
+    println!(
+        "neighbour response: {interior:.2e} of the node's own mid-rod, {worst:.2e} at node {at} of {}; A⁻¹(w, w) mid-rod {:.3e} m/N",
+        p.cells,
+        t.lateral.self_compliance[2 * (p.cells as usize / 2)]
+    );
+    assert!(worst < 1e-2, "{worst} at node {at}");
+}

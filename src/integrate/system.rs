@@ -198,7 +198,6 @@ pub fn integrate_system<R: Real>(
 
 /// What a step writes besides the history, where asked: per DOF and lane the velocity at n+1
 /// and the increment Δ = u[n+1] − u[n] (which Newmark's history does not keep).
-#[derive(Default)]
 pub struct StepOutputs<'a, R> {
     pub velocity: Option<&'a mut [R]>,
     pub increments: Option<&'a mut [R]>,

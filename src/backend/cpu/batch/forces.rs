@@ -301,7 +301,8 @@ struct ContactInputs<'a, R> {
     tiny: R,
     /// The scheme's damper coefficient where the friction's slope is implicit.
     implicit: Option<R>,
-    /// The node's lateral self-compliance A⁻¹(w, w) (`ForceResponse`), where implicit.
+    /// The node's lateral self-compliance A⁻¹(w, w) (`SystemTables::self_compliance`), where
+    /// implicit.
     compliance: R,
 }
 
@@ -420,8 +421,8 @@ struct ContactOutputs<'a, R> {
     friction: &'a mut [R],
     /// The friction's implicit slopes e (torsion, axial; `LaneDampers`), written where implicit.
     friction_damping: [&'a mut [R]; 2],
-    /// The lateral friction's linearisation (nx, nz, gain, predicted tangential speed;
-    /// `Batch::lateral_friction_correction`), written where implicit.
+    /// The lateral friction's linearisation (nx, nz, gain, the predicted slip's increment part;
+    /// `Batch::lateral_friction_correction`): the gain where implicit, the rest where stiff.
     lateral_slope: [&'a mut [R]; 4],
     /// Set where some block wrote a positive gain.
     any_stiff: &'a mut bool,
@@ -485,8 +486,7 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         // increment part (v − vₚ = β·(Δ − Δₚ) under either scheme): the force change −c·(v − vₚ)
         // after the node's own response to it, β·c/(1 + c·β·A⁻¹(w, w)).
         // Only a stiff slope takes it (`STIFF_SLOPE`); elsewhere the gain is 0.
-        let lateral = fn_ * inv_slip3 * mu * (va * va + c.vreg2);
-        let beta_c = damper_coefficient * lateral;
+        let beta_c = slope_scale * mu * (va * va + c.vreg2);
         let ratio = beta_c * c.compliance;
         gain[l] = if ratio > stiff_slope {
             beta_c / (R::one() + ratio)

@@ -10,7 +10,8 @@
 //! change, gives ΔF = −c/(1 + c·β·A⁻¹(w, w))·(v¹ − vₚ) (v¹ the solved slip speed, with the
 //! torsion's solved spin); the increments then take A⁻¹·ΔF, a second right-hand side of the
 //! planes' factor. Each node's change is found from its own response only: its neighbours'
-//! (5·10⁻³ of it at the paper's step, where the mass dominates A) act in the next step.
+//! (at most 5.5·10⁻³ of it at the paper's step, where the mass dominates A; tests/
+//! lateral_friction.rs) act in the next step.
 
 use super::Batch;
 use crate::integrate::scheme::Integrator;
@@ -20,8 +21,9 @@ use crate::real::Real;
 /// The friction's stiffness ratio β·c·A⁻¹(w, w) (its slope against the node's own effective
 /// stiffness) above which a node takes the implicit correction. Below it the correction would
 /// move the node by under 10⁻⁴ of its slip increment's departure from the predicted, which the
-/// explicit force already resolves (a sliding contact sits near 10⁻⁷; the whirl bursts the
-/// correction mends, at 0.1–0.5).
+/// explicit force already resolves (at the paper's step, β = 11/(6Δt) and A⁻¹(w, w) ≈ 2.5·10⁻¹⁰
+/// m/N: a node sliding at the rod's surface speed, 1.4 m/s, on 1 kN sits near 2·10⁻⁸, one
+/// rolling under 25 kN near 2).
 pub const STIFF_SLOPE: f64 = 1e-4;
 
 impl<R: Real> Batch<'_, R> {

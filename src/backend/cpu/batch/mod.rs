@@ -112,6 +112,12 @@ fn r<R: Real>(x: f64) -> R {
     R::of(x)
 }
 
+/// Whether the solves copy out their increments for the lateral friction's correction: where
+/// it is implicit under Newmark (Houbolt's rotated history keeps them).
+fn keeps_increments<R>(t: &Tables<R>) -> bool {
+    t.implicit_friction && t.integrator == Integrator::Newmark
+}
+
 impl<'t, R: Real> Batch<'t, R> {
     /// A batch at rest in static equilibrium under gravity, in straight holes.
     pub fn new(tables: &'t Tables<R>, params: Vec<InstanceParams>) -> Self {
@@ -142,9 +148,7 @@ impl<'t, R: Real> Batch<'t, R> {
             axial_history,
         } = InitialState::in_holes(tables, &params, holes);
         let zeros = |k: usize| vec![R::zero(); k * lanes];
-        // The lateral friction's copies of the increments only under Newmark (Houbolt's history
-        // keeps them).
-        let keep_increments = tables.implicit_friction && tables.integrator == Integrator::Newmark;
+        let keep_increments = keeps_increments(tables);
         let contact = ContactRows::new(tables, &params);
         let bit_torque = params
             .iter()
@@ -227,8 +231,7 @@ impl<'t, R: Real> Batch<'t, R> {
         let face = Some((&self.bit_damping[..], &self.axial_last_inv[..]));
         let [damping_t, damping_a] = &self.friction_damping;
         let implicit = t.implicit_friction;
-        // The lateral correction reads this step's increments: Houbolt's history holds them.
-        let keep_increments = implicit && t.integrator == Integrator::Newmark;
+        let keep_increments = keeps_increments(t);
         integrate_system(
             &mut self.torsion,
             &t.torsion,
