@@ -471,8 +471,9 @@ fn enter<R: Real, F: Form<R>, const W: usize>(
     );
     let mut f = [R::zero(); W];
     let every = rows.force.every;
-    if j.is_multiple_of(every) {
-        let row = j / every * rows.lanes + l0;
+    // Every DOF's row in the step: no integer division per DOF there.
+    if every == 1 || j.is_multiple_of(every) {
+        let row = if every == 1 { j } else { j / every } * rows.lanes + l0;
         f.copy_from_slice(&rows.force.rows[row..row + W]);
     }
     let m = sys.mass[j];

@@ -253,22 +253,32 @@ fn base_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let (ta, tb, tc) = (get(c.torsion.0), get(c.torsion.1), get(c.torsion.2));
     let (aa, ab, ac) = (get(c.axial.0), get(c.axial.1), get(c.axial.2));
     let (t0s, w0s) = (get(c.t0s), get(c.w0s));
+    // One loop per output, each over the lanes alone: in one loop the compiler paired the
+    // torsion's and the axial's operations into 2-wide vectors and left the lanes scalar.
     let mut res = [[R::zero(); W]; 4];
+    let bit_load = s + s_dot * c.damping;
     for l in 0..W {
-        let (t0, w0) = (t0s[l], w0s[l]);
-        let mut ft = -jt * c.omega * s_dot + s_ddot * t0 * jt * gt;
-        let mut fa = -ma * c.feed * s_dot + s_ddot * w0 * ma * ga;
+        let mut ft = -jt * c.omega * s_dot + s_ddot * t0s[l] * jt * gt;
         if c.at_bit {
-            ft = ft + (s + s_dot * c.damping) * t0;
-            fa = fa + (s + s_dot * c.damping) * w0;
+            ft = ft + bit_load * t0s[l];
         }
-        // Physical speeds at the predicted state, for friction and the bit law.
-        let (_, qt) = predict_values(ta[l], tb[l], tc[l], integ, c.dt);
-        let (_, qa) = predict_values(aa[l], ab[l], ac[l], integ, c.dt);
         res[0][l] = ft;
+    }
+    for l in 0..W {
+        let mut fa = -ma * c.feed * s_dot + s_ddot * w0s[l] * ma * ga;
+        if c.at_bit {
+            fa = fa + bit_load * w0s[l];
+        }
         res[1][l] = fa;
-        res[2][l] = s * c.omega - s_dot * t0 * gt + qt;
-        res[3][l] = s * c.feed - s_dot * w0 * ga + qa;
+    }
+    // Physical speeds at the predicted state, for friction and the bit law.
+    for l in 0..W {
+        let (_, qt) = predict_values(ta[l], tb[l], tc[l], integ, c.dt);
+        res[2][l] = s * c.omega - s_dot * t0s[l] * gt + qt;
+    }
+    for l in 0..W {
+        let (_, qa) = predict_values(aa[l], ab[l], ac[l], integ, c.dt);
+        res[3][l] = s * c.feed - s_dot * w0s[l] * ga + qa;
     }
     for (row, v) in out.iter_mut().zip(&res) {
         row[l0..l0 + W].copy_from_slice(v);
