@@ -165,15 +165,16 @@ impl BandedFactor<f64> {
 }
 
 impl<R: Real> BandedFactor<R> {
-    /// Solves A·x = b in place for `lanes` right-hand sides stored lane-major.
-    #[inline]
+    /// Solves A·x = b in place for `lanes` right-hand sides stored lane-major (inlined, so that
+    /// a caller under `simd::widest` gets its vector width).
+    #[inline(always)]
     pub fn solve_lanes(&self, x: &mut [R], lanes: usize) {
         self.solve_lanes_last(x, lanes, None);
     }
 
     /// As `solve_lanes`, with lane l's last pivot replaced by `last_inv_d[l]`: a change of
     /// A[n−1][n−1] alone changes only the last pivot, so per-instance bit terms need no refactor.
-    #[inline]
+    #[inline(always)]
     pub fn solve_lanes_last(&self, x: &mut [R], lanes: usize, last_inv_d: Option<&[R]>) {
         let (n, bw) = (self.n, self.bandwidth);
         debug_assert_eq!(x.len(), n * lanes);

@@ -76,6 +76,7 @@ pub fn predict_values<R: Real>(a: R, b: R, c: R, integ: Integrator, dt: R) -> (R
 /// Adds δ (all lanes) to DOF `i`'s newest increment, after `integrate_system`: the state the
 /// step would have reached with A⁻¹·f more (Houbolt: u[n+1] and Δ[n+1]; Newmark: u, and v and a
 /// by their linear dependence on the increment, 2/Δt and 4/Δt²).
+#[inline(always)]
 pub fn add_increment<R: Real>(
     hist: &mut History<R>,
     i: usize,
@@ -243,7 +244,9 @@ pub fn sweep_block_lanes() -> usize {
 
 /// The widest half-bandwidth the sweeps' windows hold (the beam's is 3, the chains' 1).
 pub const MAX_BANDWIDTH: usize = 3;
-const WINDOW: usize = 2 * MAX_BANDWIDTH + 1;
+/// The sweeps' rings of DOF rows: a power of two (an index is a mask) covering a window of
+/// 2·MAX_BANDWIDTH + 1 DOFs.
+const RING: usize = (2 * MAX_BANDWIDTH + 1).next_power_of_two();
 
 /// What a scheme contributes to the sweeps: a DOF's right-hand side and K-operand from its
 /// history, the bit damper's history term, and the update from the increment.
@@ -438,21 +441,6 @@ fn block_at<R: Real, F: Form<R>, const BW: usize, const W: usize>(
     }
 }
 
-/// Shifts a substitution window of `BW` rows by one (entry k − 1: the row k DOFs away) and puts
-/// `row` first.
-#[inline(always)]
-fn push_front<R: Copy, const W: usize, const BW: usize>(
-    window: &mut [[R; W]; MAX_BANDWIDTH],
-    row: [R; W],
-) {
-    for k in (1..BW).rev() {
-        window[k] = window[k - 1];
-    }
-    if BW > 0 {
-        window[0] = row;
-    }
-}
-
 /// DOF j's right-hand side (without K·x), K-operand and predicted increment Δₚ (for a lane's
 /// damper; unused, it compiles away), lanes l0..l0 + W.
 #[inline(always)]
@@ -502,32 +490,35 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
     let (k_band, l_band) = (&sys.stiffness.lower, &sys.factor.l);
     let kw = BW + 1;
     let zero = [R::zero(); W];
-    // rhs[k], combo[BW + k]: DOF i + k's right-hand side and K-operand, k = −BW..=BW (the
-    // right-hand sides only from k = 0); fwd[k − 1]: DOF i − k after forward substitution.
-    let mut rhs = [zero; MAX_BANDWIDTH + 1];
-    let mut combo = [zero; WINDOW];
-    let mut fwd = [zero; MAX_BANDWIDTH];
+    // Rings indexed by DOF modulo RING, so that moving on a DOF copies nothing (shifting a window
+    // of W-lane rows stores every row again at each DOF): rhs[j % RING] and combo[j % RING] hold
+    // DOF j's right-hand side and K-operand for DOFs i..=i + BW and i − BW..=i + BW; fwd[j % RING]
+    // DOF j after forward substitution, for i − BW..i.
+    let mut rhs = [zero; RING];
+    let mut combo = [zero; RING];
+    let mut fwd = [zero; RING];
+    let ring = |j: usize| j & (RING - 1);
     for j in 0..=BW.min(n - 1) {
-        (rhs[j], combo[BW + j], _) = enter::<R, F, W>(form, sys, rows, l0, j);
+        (rhs[j], combo[j], _) = enter::<R, F, W>(form, sys, rows, l0, j);
     }
     for i in 0..n {
-        let mut y = rhs[0];
+        let mut y = rhs[ring(i)];
         // y −= K·combo, in mul_add_lanes's order: the diagonal, then each k below and above.
         let d = -k_band[i * kw];
         for l in 0..W {
-            y[l] = y[l] + d * combo[BW][l];
+            y[l] = y[l] + d * combo[ring(i)][l];
         }
         for k in 1..=BW {
             if i >= k {
                 let a = -k_band[i * kw + k];
                 for l in 0..W {
-                    y[l] = y[l] + a * combo[BW - k][l];
+                    y[l] = y[l] + a * combo[ring(i - k)][l];
                 }
             }
             if i + k < n {
                 let a = -k_band[(i + k) * kw + k];
                 for l in 0..W {
-                    y[l] = y[l] + a * combo[BW + k][l];
+                    y[l] = y[l] + a * combo[ring(i + k)][l];
                 }
             }
         }
@@ -543,11 +534,11 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
             if k <= i {
                 let lik = l_band[i * BW + k - 1];
                 for l in 0..W {
-                    y[l] = y[l] - lik * fwd[k - 1][l];
+                    y[l] = y[l] - lik * fwd[ring(i - k)][l];
                 }
             }
         }
-        push_front::<R, W, BW>(&mut fwd, y);
+        fwd[ring(i)] = y;
         let mut z = y;
         match (is_last, rows.last_damper) {
             (true, Some((_, last_inv))) => {
@@ -563,30 +554,25 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
             }
         }
         rows.pivoted[at(i)].copy_from_slice(&z);
-        for k in 0..BW {
-            rhs[k] = rhs[k + 1];
-        }
-        for k in 0..2 * BW {
-            combo[k] = combo[k + 1];
-        }
         let j = i + BW + 1;
         if j < n {
-            (rhs[BW], combo[2 * BW], _) = enter::<R, F, W>(form, sys, rows, l0, j);
+            (rhs[ring(j)], combo[ring(j)], _) = enter::<R, F, W>(form, sys, rows, l0, j);
         }
     }
-    // Backward substitution Lᵀ·x = z, k = 1..=min(BW, n − 1 − i), then the update.
-    let mut back = [zero; MAX_BANDWIDTH];
+    // Backward substitution Lᵀ·x = z, k = 1..=min(BW, n − 1 − i), then the update; back[j % RING]:
+    // DOF j's x, for i + 1..=i + BW.
+    let mut back = [zero; RING];
     for i in (0..n).rev() {
         let mut x = load(rows.pivoted, i);
         for k in 1..=BW {
             if i + k < n {
                 let lki = l_band[(i + k) * BW + k - 1];
                 for l in 0..W {
-                    x[l] = x[l] - lki * back[k - 1][l];
+                    x[l] = x[l] - lki * back[ring(i + k)][l];
                 }
             }
         }
-        push_front::<R, W, BW>(&mut back, x);
+        back[ring(i)] = x;
         finish_dof::<R, F, W>(form, rows, l0, i, x);
     }
 }

@@ -29,9 +29,17 @@ pub const STIFF_SLOPE: f64 = 1e-4;
 impl<R: Real> Batch<'_, R> {
     /// Corrects the lateral planes' new state by the friction's implicit slope.
     pub(super) fn lateral_friction_correction(&mut self, scheme: Scheme<R>) {
-        if !self.any_stiff {
-            return;
+        if self.any_stiff {
+            crate::simd::widest(
+                #[inline(always)]
+                || self.correct_lateral(scheme),
+            );
         }
+    }
+
+    /// `lateral_friction_correction`'s work, inlined into the widest vector unit's copy.
+    #[inline(always)]
+    fn correct_lateral(&mut self, scheme: Scheme<R>) {
         let t = self.tables;
         let lanes = self.lanes;
         let [nx, nz, gain, slip_pred] = &self.lateral_slope;

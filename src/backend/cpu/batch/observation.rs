@@ -25,6 +25,7 @@ struct Derived<'a, R> {
 impl<R: Real> Derived<'_, R> {
     /// Lane `l`'s lateral (x, z) offset from its static position at measure point `m`
     /// (WGSL `lateral_offset`).
+    #[inline(always)]
     fn lateral_offset(&self, l: usize, m: &MeasurePoint) -> (R, R) {
         let (i0, i1) = (
             2 * m.node * self.lanes + l,
@@ -35,8 +36,59 @@ impl<R: Real> Derived<'_, R> {
         (lerp(self.x), lerp(self.z))
     }
 
+    /// `lateral_offset` of lanes l0..l0 + W, the same operations.
+    #[inline(always)]
+    fn lateral_offset_block<const W: usize>(
+        &self,
+        l0: usize,
+        m: &MeasurePoint,
+    ) -> ([R; W], [R; W]) {
+        let (i0, i1) = (
+            2 * m.node * self.lanes + l0,
+            2 * (m.node + 1) * self.lanes + l0,
+        );
+        let wt = R::of(m.weight);
+        let lerp = |v: &[R]| -> [R; W] {
+            let (a, b): ([R; W], [R; W]) = (
+                v[i0..i0 + W].try_into().expect("W lanes"),
+                v[i1..i1 + W].try_into().expect("W lanes"),
+            );
+            std::array::from_fn(|l| a[l] + wt * (b[l] - a[l]))
+        };
+        (lerp(self.x), lerp(self.z))
+    }
+
+    /// `axial_vibration` of lanes l0..l0 + W, the same operations.
+    #[inline(always)]
+    fn axial_vibration_block<const W: usize>(
+        &self,
+        l0: usize,
+        s_dot: R,
+        m: &MeasurePoint,
+    ) -> [R; W] {
+        let t = self.tables;
+        let (j0, j1) = (m.node * self.lanes + l0, (m.node + 1) * self.lanes + l0);
+        let block = |v: &[R], at: usize| -> [R; W] { v[at..at + W].try_into().expect("W lanes") };
+        let (w0, a, b) = (
+            block(self.bit_weight, l0),
+            block(self.v_axial, j0),
+            block(self.v_axial, j1),
+        );
+        let (g0, g1, wt) = (
+            t.axial_green[m.node],
+            t.axial_green[m.node + 1],
+            R::of(m.weight),
+        );
+        std::array::from_fn(|l| {
+            let v0 = a[l] - s_dot * w0[l] * g0;
+            let v1 = b[l] - s_dot * w0[l] * g1;
+            v0 + wt * (v1 - v0)
+        })
+    }
+
     /// Lane `l`'s axial vibration velocity at measure point `m`: the physical speed less the
     /// nominal feed (WGSL `axial_vibration`).
+    #[inline(always)]
     fn axial_vibration(&self, l: usize, s_dot: R, m: &MeasurePoint) -> R {
         let t = self.tables;
         let w0 = self.bit_weight[l];
@@ -46,7 +98,24 @@ impl<R: Real> Derived<'_, R> {
         v0 + R::of(m.weight) * (v1 - v0)
     }
 
+    /// `bit_speed_ratio` of lanes l0..l0 + W, the same operations.
+    #[inline(always)]
+    fn bit_speed_ratio_block<const W: usize>(&self, l0: usize, d: &DriveState) -> [R; W] {
+        let t = self.tables;
+        let bit = t.nodes - 1;
+        let at = bit * self.lanes + l0;
+        let spin: [R; W] = self.v_torsion[at..at + W].try_into().expect("W lanes");
+        let torque: [R; W] = self.bit_torque[l0..l0 + W].try_into().expect("W lanes");
+        std::array::from_fn(|l| {
+            let omega_bit = r::<R>(d.s) * t.omega
+                - r::<R>(d.s_dot) * torque[l] * t.torsion_green[bit]
+                + spin[l];
+            omega_bit / t.omega
+        })
+    }
+
     /// Lane `l`'s bit angular speed over Ω (WGSL `bit_speed_ratio`).
+    #[inline(always)]
     fn bit_speed_ratio(&self, l: usize, d: &DriveState) -> R {
         let t = self.tables;
         let bit = t.nodes - 1;
@@ -73,6 +142,15 @@ impl<R: Real> Batch<'_, R> {
 
     /// Accumulates the observables of step n+1 (`count` = steps observed so far, this one too).
     pub(super) fn observe(&mut self, d: &DriveState, count: f64) {
+        crate::simd::widest(
+            #[inline(always)]
+            || self.observe_in_width(d, count),
+        );
+    }
+
+    /// `observe`'s work, inlined into the widest vector unit's copy.
+    #[inline(always)]
+    fn observe_in_width(&mut self, d: &DriveState, count: f64) {
         let t = self.tables;
         let lanes = self.lanes;
         let g = t.measure.len() * slot::PER_POINT;
@@ -112,104 +190,51 @@ impl<R: Real> Batch<'_, R> {
         let mut acc = std::mem::take(&mut self.acc);
         let derived = self.derived();
         let (point_acc, global_acc) = acc.split_at_mut(g * lanes);
-        let global: [&mut [R]; slot::GLOBAL] = {
+        let mut global: [&mut [R]; slot::GLOBAL] = {
             let mut rows = global_acc.chunks_exact_mut(lanes);
             std::array::from_fn(|_| rows.next().expect("a global slot's row"))
         };
-        let [any_row, pen_row, speed_mean, speed_m2, speed_min, bounce, friction_mean, normal_mean, bit_x, bit_z, tilt_x, tilt_z, diverged, speed_mean_lost, speed_m2_lost, friction_mean_lost, normal_mean_lost, bit_x_lost, bit_z_lost, tilt_x_lost, tilt_z_lost] =
-            global;
-        let dead = |l: usize| diverged[l] > R::zero();
-        let one = R::one();
+        let [full, quarter] = tiers(lanes);
         for (p, m) in t.measure.iter().enumerate() {
             let rows =
                 &mut point_acc[p * slot::PER_POINT * lanes..(p + 1) * slot::PER_POINT * lanes];
-            let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak, r_mean_lost, r_m2_lost]: [&mut [R]; slot::PER_POINT] = {
+            let mut point_rows: [&mut [R]; slot::PER_POINT] = {
                 let mut it = rows.chunks_exact_mut(lanes);
                 std::array::from_fn(|_| it.next().expect("a point slot's row"))
             };
-            for l in 0..lanes {
-                let keep = dead(l);
-                let (x, dz) = derived.lateral_offset(l, m);
-                let radius = (x * x + dz * dz).sqrt();
-                let v = derived.axial_vibration(l, s_dot, m);
-                let fn_ = self.normal[m.nearest * lanes + l];
-                let pick = |new: R, old: R| if keep { old } else { new };
-                r_max[l] = pick(r_max[l].max(radius), r_max[l]);
-                let mean = r_mean[l];
-                let delta = radius - mean;
-                let (mean_new, mean_lost) = compensated_add(mean, r_mean_lost[l], delta / count);
-                let (m2_new, m2_lost) =
-                    compensated_add(r_m2[l], r_m2_lost[l], delta * (radius - mean_new));
-                r_mean[l] = pick(mean_new, mean);
-                r_mean_lost[l] = pick(mean_lost, r_mean_lost[l]);
-                r_m2[l] = pick(m2_new, r_m2[l]);
-                r_m2_lost[l] = pick(m2_lost, r_m2_lost[l]);
-                a_peak[l] = pick(a_peak[l].max(v.abs()), a_peak[l]);
-                // Zero crossings of the vibration velocity (its mean is zero: see
-                // PointObservables::axial_frequency_hz).
-                let last = a_last[l];
-                let crossed = count > one && v * last < R::zero();
-                a_cross[l] = if crossed && !keep {
-                    a_cross[l] + one
-                } else {
-                    a_cross[l]
-                };
-                a_last[l] = pick(v, last);
-                let touching = fn_ > R::zero();
-                let was = in_contact[l] > R::zero();
-                // The first observed step sets the contact state without counting: a node
-                // resting on the wall when observation starts has not hit it.
-                let hit = touching && !was && count > one;
-                impacts[l] = if hit && !keep {
-                    impacts[l] + one
-                } else {
-                    impacts[l]
-                };
-                c_steps[l] = if touching && !keep {
-                    c_steps[l] + one
-                } else {
-                    c_steps[l]
-                };
-                in_contact[l] = pick(if touching { one } else { R::zero() }, in_contact[l]);
-                n_peak[l] = pick(n_peak[l].max(fn_), n_peak[l]);
+            let inputs = PointInputs {
+                derived: &derived,
+                point: m,
+                normal: &self.normal[m.nearest * lanes..(m.nearest + 1) * lanes],
+                diverged: &global[slot::DIVERGED_STEP][..],
+                s_dot,
+                count,
+            };
+            for l0 in (0..full).step_by(BLOCK) {
+                point_block::<R, BLOCK>(&inputs, l0, &mut point_rows);
+            }
+            for l0 in (full..quarter).step_by(BLOCK / 4) {
+                point_block::<R, { BLOCK / 4 }>(&inputs, l0, &mut point_rows);
+            }
+            for l0 in quarter..lanes {
+                point_block::<R, 1>(&inputs, l0, &mut point_rows);
             }
         }
-        let [any, pen, friction, normal] = &self.rod_sums;
-        for l in 0..lanes {
-            if dead(l) {
-                continue;
-            }
-            any_row[l] = any[l];
-            pen_row[l] = pen[l];
-            let ratio = derived.bit_speed_ratio(l, d);
-            let mean = speed_mean[l];
-            let delta = ratio - mean;
-            let mean_new;
-            (mean_new, speed_mean_lost[l]) =
-                compensated_add(mean, speed_mean_lost[l], delta / count);
-            speed_mean[l] = mean_new;
-            (speed_m2[l], speed_m2_lost[l]) =
-                compensated_add(speed_m2[l], speed_m2_lost[l], delta * (ratio - mean_new));
-            speed_min[l] = speed_min[l].min(ratio);
-            if self.bouncing[l] {
-                bounce[l] = bounce[l] + one;
-            }
-            // A running mean, compensated: mean += (x − mean)/count.
-            let running = |mean: &mut R, lost: &mut R, x: R| {
-                (*mean, *lost) = compensated_add(*mean, *lost, (x - *mean) / count);
-            };
-            running(
-                &mut friction_mean[l],
-                &mut friction_mean_lost[l],
-                friction[l],
-            );
-            running(&mut normal_mean[l], &mut normal_mean_lost[l], normal[l]);
-            let bit_w = 2 * (t.nodes - 1) * lanes + l;
-            let (x, z) = (derived.x, derived.z);
-            running(&mut bit_x[l], &mut bit_x_lost[l], x[bit_w]);
-            running(&mut bit_z[l], &mut bit_z_lost[l], z[bit_w]);
-            running(&mut tilt_x[l], &mut tilt_x_lost[l], x[bit_w + lanes]);
-            running(&mut tilt_z[l], &mut tilt_z_lost[l], z[bit_w + lanes]);
+        let inputs = GlobalInputs {
+            derived: &derived,
+            rod_sums: &self.rod_sums,
+            bouncing: &self.bouncing,
+            drive: d,
+            count,
+        };
+        for l0 in (0..full).step_by(BLOCK) {
+            global_block::<R, BLOCK>(&inputs, l0, &mut global);
+        }
+        for l0 in (full..quarter).step_by(BLOCK / 4) {
+            global_block::<R, { BLOCK / 4 }>(&inputs, l0, &mut global);
+        }
+        for l0 in quarter..lanes {
+            global_block::<R, 1>(&inputs, l0, &mut global);
         }
         self.acc = acc;
     }
@@ -298,16 +323,231 @@ fn rod_sums_block<R: Real, const W: usize>(rows: &RodRows<R>, l0: usize, out: &m
     }
     let mut friction = [R::zero(); W];
     let mut normal = [R::zero(); W];
+    // The largest radius is the square root of the largest square, the same bits as the largest
+    // of the roots (a correctly rounded root is monotone), for one root per lane, not per cell.
+    let mut largest_square = [R::zero(); W];
     for i in 0..rows.cells {
         let (x, z) = (block(rows.x, 2 * i), block(rows.z, 2 * i));
         let (fa, fn_) = (block(rows.friction, i), block(rows.normal, i));
         for l in 0..W {
-            any[l] = any[l].max((x[l] * x[l] + z[l] * z[l]).sqrt());
+            largest_square[l] = largest_square[l].max(x[l] * x[l] + z[l] * z[l]);
             friction[l] = friction[l] - fa[l];
             normal[l] = normal[l] + fn_[l];
         }
     }
+    for l in 0..W {
+        any[l] = any[l].max(largest_square[l].sqrt());
+    }
     for (k, v) in [any, pen, friction, normal].iter().enumerate() {
         out[k][l0..l0 + W].copy_from_slice(v);
+    }
+}
+
+/// What a measure point's accumulators read: the derived quantities' rows, the nearest node's
+/// normal forces, which lanes diverged, and the step's drive and count.
+struct PointInputs<'a, R> {
+    derived: &'a Derived<'a, R>,
+    point: &'a MeasurePoint,
+    normal: &'a [R],
+    diverged: &'a [R],
+    s_dot: R,
+    count: R,
+}
+
+/// A measure point's accumulators (`slot` order) for lanes l0..l0 + W, a block at a time so that
+/// the lanes vectorise: per lane the operations of the WGSL's `observe` in its order. A diverged
+/// lane keeps every accumulator as it was.
+#[inline(always)]
+fn point_block<R: Real, const W: usize>(
+    c: &PointInputs<R>,
+    l0: usize,
+    acc: &mut [&mut [R]; slot::PER_POINT],
+) {
+    let one = R::one();
+    let count = c.count;
+    let mut a: [[R; W]; slot::PER_POINT] =
+        std::array::from_fn(|k| acc[k][l0..l0 + W].try_into().expect("W lanes"));
+    let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak, r_mean_lost, r_m2_lost] =
+        &mut a;
+    // Every input row as a block first: indexing the rows lane by lane inside the loops kept
+    // them scalar.
+    let (x, dz) = c.derived.lateral_offset_block::<W>(l0, c.point);
+    let v = c.derived.axial_vibration_block::<W>(l0, c.s_dot, c.point);
+    let get = |row: &[R]| -> [R; W] { row[l0..l0 + W].try_into().expect("W lanes") };
+    let (normal, diverged) = (get(c.normal), get(c.diverged));
+    let mut radius = [R::zero(); W];
+    for l in 0..W {
+        radius[l] = (x[l] * x[l] + dz[l] * dz[l]).sqrt();
+    }
+    // One loop per accumulator group, each over the lanes alone (one loop for all of them
+    // stayed scalar). A diverged lane keeps every accumulator: `pick`.
+    let pick = |l: usize, new: R, old: R| if diverged[l] > R::zero() { old } else { new };
+    for l in 0..W {
+        r_max[l] = pick(l, r_max[l].max(radius[l]), r_max[l]);
+    }
+    for l in 0..W {
+        let mean = r_mean[l];
+        let delta = radius[l] - mean;
+        let (mean_new, mean_lost) = compensated_add(mean, r_mean_lost[l], delta / count);
+        let (m2_new, m2_lost) =
+            compensated_add(r_m2[l], r_m2_lost[l], delta * (radius[l] - mean_new));
+        r_mean[l] = pick(l, mean_new, mean);
+        r_mean_lost[l] = pick(l, mean_lost, r_mean_lost[l]);
+        r_m2[l] = pick(l, m2_new, r_m2[l]);
+        r_m2_lost[l] = pick(l, m2_lost, r_m2_lost[l]);
+    }
+    for l in 0..W {
+        a_peak[l] = pick(l, a_peak[l].max(v[l].abs()), a_peak[l]);
+    }
+    // Zero crossings of the vibration velocity (its mean is zero: see
+    // PointObservables::axial_frequency_hz).
+    let counting = count > one;
+    for l in 0..W {
+        let last = a_last[l];
+        let crossed = counting && v[l] * last < R::zero();
+        a_cross[l] = pick(
+            l,
+            if crossed {
+                a_cross[l] + one
+            } else {
+                a_cross[l]
+            },
+            a_cross[l],
+        );
+        a_last[l] = pick(l, v[l], last);
+    }
+    // The first observed step sets the contact state without counting: a node resting on the
+    // wall when observation starts has not hit it.
+    for l in 0..W {
+        let touching = normal[l] > R::zero();
+        let was = in_contact[l] > R::zero();
+        let hit = touching && !was && counting;
+        impacts[l] = pick(
+            l,
+            if hit { impacts[l] + one } else { impacts[l] },
+            impacts[l],
+        );
+        c_steps[l] = pick(
+            l,
+            if touching {
+                c_steps[l] + one
+            } else {
+                c_steps[l]
+            },
+            c_steps[l],
+        );
+        in_contact[l] = pick(l, if touching { one } else { R::zero() }, in_contact[l]);
+    }
+    for l in 0..W {
+        n_peak[l] = pick(l, n_peak[l].max(normal[l]), n_peak[l]);
+    }
+    for (row, block) in acc.iter_mut().zip(&a) {
+        row[l0..l0 + W].copy_from_slice(block);
+    }
+}
+
+/// What the rod-wide and bit accumulators read.
+struct GlobalInputs<'a, R> {
+    derived: &'a Derived<'a, R>,
+    rod_sums: &'a [Vec<R>; 4],
+    bouncing: &'a [bool],
+    drive: &'a DriveState,
+    count: R,
+}
+
+/// The rod-wide and bit accumulators (`slot`'s global order) for lanes l0..l0 + W, a block at a
+/// time: per lane the operations of the WGSL's `observe` in its order. A diverged lane keeps
+/// every accumulator as it was.
+#[inline(always)]
+fn global_block<R: Real, const W: usize>(
+    c: &GlobalInputs<R>,
+    l0: usize,
+    acc: &mut [&mut [R]; slot::GLOBAL],
+) {
+    let count = c.count;
+    let old: [[R; W]; slot::GLOBAL] =
+        std::array::from_fn(|k| acc[k][l0..l0 + W].try_into().expect("W lanes"));
+    let mut new = old;
+    let derived = c.derived;
+    let lanes = derived.lanes;
+    // Every input row as a block first (indexing the rows lane by lane kept the loops scalar),
+    // then one loop per accumulator group.
+    let block = |row: &[R], at: usize| -> [R; W] { row[at..at + W].try_into().expect("W lanes") };
+    let [any, pen, friction, normal] = c.rod_sums.each_ref().map(|row| block(row, l0));
+    let bouncing: [bool; W] = c.bouncing[l0..l0 + W].try_into().expect("W lanes");
+    let ratio = derived.bit_speed_ratio_block::<W>(l0, c.drive);
+    let bit_w = 2 * (derived.tables.nodes - 1) * lanes + l0;
+    let (x, z) = (derived.x, derived.z);
+    let bit_rows = [
+        block(x, bit_w),
+        block(z, bit_w),
+        block(x, bit_w + lanes),
+        block(z, bit_w + lanes),
+    ];
+    new[slot::RADIUS_ANY_MAX] = any;
+    new[slot::PENETRATION_MAX] = pen;
+    for l in 0..W {
+        let mean = old[slot::SPEED_MEAN][l];
+        let delta = ratio[l] - mean;
+        let mean_new;
+        (mean_new, new[slot::SPEED_MEAN_LOST][l]) =
+            compensated_add(mean, old[slot::SPEED_MEAN_LOST][l], delta / count);
+        new[slot::SPEED_MEAN][l] = mean_new;
+        (new[slot::SPEED_M2][l], new[slot::SPEED_M2_LOST][l]) = compensated_add(
+            old[slot::SPEED_M2][l],
+            old[slot::SPEED_M2_LOST][l],
+            delta * (ratio[l] - mean_new),
+        );
+    }
+    for l in 0..W {
+        new[slot::SPEED_MIN][l] = old[slot::SPEED_MIN][l].min(ratio[l]);
+    }
+    for l in 0..W {
+        if bouncing[l] {
+            new[slot::BOUNCE_STEPS][l] = old[slot::BOUNCE_STEPS][l] + R::one();
+        }
+    }
+    // Running means, compensated: mean += (x − mean)/count.
+    let runnings = [
+        (slot::FRICTION_MEAN, slot::FRICTION_MEAN_LOST, friction),
+        (slot::NORMAL_SUM_MEAN, slot::NORMAL_SUM_MEAN_LOST, normal),
+        (
+            slot::BIT_OFFSET_X_MEAN,
+            slot::BIT_OFFSET_X_MEAN_LOST,
+            bit_rows[0],
+        ),
+        (
+            slot::BIT_OFFSET_Z_MEAN,
+            slot::BIT_OFFSET_Z_MEAN_LOST,
+            bit_rows[1],
+        ),
+        (
+            slot::BIT_TILT_X_MEAN,
+            slot::BIT_TILT_X_MEAN_LOST,
+            bit_rows[2],
+        ),
+        (
+            slot::BIT_TILT_Z_MEAN,
+            slot::BIT_TILT_Z_MEAN_LOST,
+            bit_rows[3],
+        ),
+    ];
+    for (mean, lost, value) in runnings {
+        for l in 0..W {
+            (new[mean][l], new[lost][l]) = compensated_add(
+                old[mean][l],
+                old[lost][l],
+                (value[l] - old[mean][l]) / count,
+            );
+        }
+    }
+    let dead: [bool; W] = std::array::from_fn(|l| old[slot::DIVERGED_STEP][l] > R::zero());
+    for k in 0..slot::GLOBAL {
+        for l in 0..W {
+            if dead[l] {
+                new[k][l] = old[k][l];
+            }
+        }
+        acc[k][l0..l0 + W].copy_from_slice(&new[k]);
     }
 }
