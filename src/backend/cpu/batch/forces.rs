@@ -8,11 +8,9 @@
 use super::lateral_friction::STIFF_SLOPE;
 use super::{r, Batch};
 use crate::integrate::scheme::Integrator;
-use crate::integrate::system::{
-    history_row, predict, predict_values, predicted_increment, tiers, BLOCK,
-};
+use crate::integrate::system::{history_row, predict_values, predicted_increment, tiers, BLOCK};
 use crate::real::Real;
-use crate::setup::tables::DriveState;
+use crate::setup::tables::{DriveState, Tables};
 
 impl<R: Real> Batch<'_, R> {
     /// Gravity, the nominal motion's inertia and the quasi-static split's correction terms.
@@ -147,59 +145,171 @@ impl<R: Real> Batch<'_, R> {
         let t = self.tables;
         let lanes = self.lanes;
         let bit = t.nodes - 1;
-        let picks = t.pick_radius.len();
-        let (s, s_dot) = (r::<R>(d.s), r::<R>(d.s_dot));
-        let inv_picks = R::one() / R::of(picks as f64);
-        for l in 0..lanes {
-            let ip = &self.params[l];
-            let k = bit * lanes + l;
-            let c_bit = self.bit_damping[l];
-            let v_bit = self.axial_speed_pred[k];
-            let cutting = v_bit > R::zero();
-            self.bouncing[l] = !cutting;
-            let t0 = R::of(ip.bit_torque_n_m as f64);
-            let w0 = R::of(ip.bit_weight_n as f64);
-            if !cutting {
-                let (_, q_dot) = predict(&self.axial, bit, l, lanes, t.integrator, t.dt);
-                // No load on the bit: the split's nominal terms stay, the implicit damper goes.
-                self.f_axial[k] = self.f_axial[k] + c_bit * q_dot;
-                continue;
-            }
+        // The knot fraction per lane (each lane has its own knot length), as f64 then cast, as
+        // the per-lane loop had it.
+        for (l, ip) in self.params.iter().enumerate() {
             let knot_steps = ip.perturbation_knot_steps;
-            let frac = R::of(((self.step + 1) % knot_steps) as f64 / knot_steps as f64);
-            let depth_ratio = v_bit / t.feed;
-            let (q_bit, _) = predict(&self.torsion, bit, l, lanes, t.integrator, t.dt);
-            let angle = r::<R>(d.phase) - s * t0 * t.torsion_green[bit] + q_bit;
-            let (sin_a, cos_a) = (angle.sin(), angle.cos());
-            let tangential_unit = t0 * t.inv_radius_sum;
-            let mut torque = R::zero();
-            let mut xi_sum = R::zero();
-            let mut fx = R::zero();
-            let mut fz = R::zero();
-            for j in 0..picks {
-                let xa = self.xi_prev[j * lanes + l];
-                let xb = self.xi_next[j * lanes + l];
-                let xi = xa + frac * (xb - xa);
-                let tangential = tangential_unit * (depth_ratio + s * xi);
-                torque = torque + t.pick_radius[j] * tangential;
-                xi_sum = xi_sum + xi;
-                // α_j = α_j0 + θ_bit; eq. 9's direction π + α_j.
-                let ca = t.pick_cos0[j] * cos_a - t.pick_sin0[j] * sin_a;
-                let sa = t.pick_sin0[j] * cos_a + t.pick_cos0[j] * sin_a;
-                let radial = t.radial_ratio * tangential;
-                fx = fx - radial * ca;
-                fz = fz - radial * sa;
-            }
+            self.knot_fraction[l] =
+                R::of(((self.step + 1) % knot_steps) as f64 / knot_steps as f64);
+        }
+        let w = 2 * bit * lanes;
+        let mut kernel = BitKernel {
+            c: BitInputs {
+                tables: t,
+                drive: [r::<R>(d.s), r::<R>(d.s_dot), r::<R>(d.phase)],
+                inv_picks: R::one() / R::of(t.pick_radius.len() as f64),
+                torsion: history_row(&self.torsion, bit, lanes),
+                axial: history_row(&self.axial, bit, lanes),
+                axial_speed: &self.axial_speed_pred[bit * lanes..(bit + 1) * lanes],
+                bit_damping: &self.bit_damping,
+                bit_torque: &self.bit_torque,
+                bit_weight: &self.bit_weight,
+                knot_fraction: &self.knot_fraction,
+                xi_prev: &self.xi_prev,
+                xi_next: &self.xi_next,
+                lanes,
+            },
+            out: BitOutputs {
+                f_axial: &mut self.f_axial[bit * lanes..(bit + 1) * lanes],
+                f_torsion: &mut self.f_torsion[bit * lanes..(bit + 1) * lanes],
+                f_x: &mut self.f_x[w..w + lanes],
+                f_z: &mut self.f_z[w..w + lanes],
+                bouncing: &mut self.bouncing,
+            },
+        };
+        by_tiers(lanes, t.integrator, &mut kernel);
+    }
+}
+
+/// What the bit's law reads: the bit DOF's history rows, this step's predicted axial speed there,
+/// each lane's nominal loads and perturbation knots.
+struct BitInputs<'a, R> {
+    tables: &'a Tables<R>,
+    /// s, ṡ and the nominal bit angle.
+    drive: [R; 3],
+    inv_picks: R,
+    torsion: (&'a [R], &'a [R], &'a [R]),
+    axial: (&'a [R], &'a [R], &'a [R]),
+    axial_speed: &'a [R],
+    bit_damping: &'a [R],
+    bit_torque: &'a [R],
+    bit_weight: &'a [R],
+    knot_fraction: &'a [R],
+    xi_prev: &'a [R],
+    xi_next: &'a [R],
+    lanes: usize,
+}
+
+/// What the bit's law writes: the bit's rows of the force vectors, and whether each lane's bit
+/// left the face.
+struct BitOutputs<'a, R> {
+    f_axial: &'a mut [R],
+    f_torsion: &'a mut [R],
+    f_x: &'a mut [R],
+    f_z: &'a mut [R],
+    bouncing: &'a mut [bool],
+}
+
+struct BitKernel<'a, R> {
+    c: BitInputs<'a, R>,
+    out: BitOutputs<'a, R>,
+}
+
+impl<R: Real> BlockKernel for BitKernel<'_, R> {
+    #[inline(always)]
+    fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
+        bit_block::<R, W, HOUBOLT>(&self.c, l0, &mut self.out);
+    }
+}
+
+/// The bit's law on lanes l0..l0 + W, a lane's operations those of WGSL's `bit_forces` in its
+/// order: where the bit cuts, the pick loads (each pick's share of the nominal torque with its
+/// perturbation, and its radial push along the pick's direction, π + α_j), else only the
+/// implicit face damper's history term. The angles' sine and cosine stay libm's, a lane at a time.
+#[inline(always)]
+fn bit_block<R: Real, const W: usize, const HOUBOLT: bool>(
+    c: &BitInputs<R>,
+    l0: usize,
+    out: &mut BitOutputs<R>,
+) {
+    let t = c.tables;
+    let integ = block_integrator::<HOUBOLT>();
+    let bit = t.nodes - 1;
+    let [s, s_dot, phase] = c.drive;
+    let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
+    let (ta, tb, tc) = (get(c.torsion.0), get(c.torsion.1), get(c.torsion.2));
+    let (aa, ab, ac) = (get(c.axial.0), get(c.axial.1), get(c.axial.2));
+    let (v_bit, c_bit) = (get(c.axial_speed), get(c.bit_damping));
+    let (t0, w0, frac) = (get(c.bit_torque), get(c.bit_weight), get(c.knot_fraction));
+    let (f_axial, f_torsion) = (get(out.f_axial), get(out.f_torsion));
+    let (f_x, f_z) = (get(out.f_x), get(out.f_z));
+    let cutting: [bool; W] = std::array::from_fn(|l| v_bit[l] > R::zero());
+    let mut angle = [R::zero(); W];
+    for l in 0..W {
+        let (q_bit, _) = predict_values(ta[l], tb[l], tc[l], integ, t.dt);
+        angle[l] = phase - s * t0[l] * t.torsion_green[bit] + q_bit;
+    }
+    let (mut sin_a, mut cos_a) = ([R::zero(); W], [R::zero(); W]);
+    for l in 0..W {
+        (sin_a[l], cos_a[l]) = (angle[l].sin(), angle[l].cos());
+    }
+    let mut depth_ratio = [R::zero(); W];
+    let mut tangential_unit = [R::zero(); W];
+    for l in 0..W {
+        depth_ratio[l] = v_bit[l] / t.feed;
+        tangential_unit[l] = t0[l] * t.inv_radius_sum;
+    }
+    let zero = [R::zero(); W];
+    let (mut torque, mut xi_sum, mut fx, mut fz) = (zero, zero, zero, zero);
+    for j in 0..t.pick_radius.len() {
+        let row = j * c.lanes + l0;
+        let xa: [R; W] = c.xi_prev[row..row + W].try_into().expect("W lanes");
+        let xb: [R; W] = c.xi_next[row..row + W].try_into().expect("W lanes");
+        let (radius, cos0, sin0) = (t.pick_radius[j], t.pick_cos0[j], t.pick_sin0[j]);
+        for l in 0..W {
+            let xi = xa[l] + frac[l] * (xb[l] - xa[l]);
+            let tangential = tangential_unit[l] * (depth_ratio[l] + s * xi);
+            torque[l] = torque[l] + radius * tangential;
+            xi_sum[l] = xi_sum[l] + xi;
+            // α_j = α_j0 + θ_bit; eq. 9's direction π + α_j.
+            let ca = cos0 * cos_a[l] - sin0 * sin_a[l];
+            let sa = sin0 * cos_a[l] + cos0 * sin_a[l];
+            let radial = t.radial_ratio * tangential;
+            fx[l] = fx[l] - radial * ca;
+            fz[l] = fz[l] - radial * sa;
+        }
+    }
+    let rows = l0..l0 + W;
+    let mut new = [f_axial, f_torsion, f_x, f_z];
+    for l in 0..W {
+        if cutting[l] {
             // −W's explicit part: −c_bit·(s·V − ṡ·W₀·g) − s·W₀·ξ̄; with the split's +s·W₀ the
             // nominal cancels (c_bit·V = W₀).
-            let explicit_weight = c_bit * (s * t.feed - s_dot * w0 * t.axial_green[bit])
-                + s * w0 * xi_sum * inv_picks;
-            self.f_axial[k] = self.f_axial[k] - explicit_weight;
-            self.f_torsion[k] = self.f_torsion[k] - torque;
-            let w = 2 * bit * lanes + l;
-            self.f_x[w] = self.f_x[w] + fx;
-            self.f_z[w] = self.f_z[w] + fz;
+            let explicit_weight = c_bit[l] * (s * t.feed - s_dot * w0[l] * t.axial_green[bit])
+                + s * w0[l] * xi_sum[l] * c.inv_picks;
+            new[0][l] = f_axial[l] - explicit_weight;
+            new[1][l] = f_torsion[l] - torque[l];
+            new[2][l] = f_x[l] + fx[l];
+            new[3][l] = f_z[l] + fz[l];
+        } else {
+            // No load on the bit: the split's nominal terms stay, the implicit damper goes.
+            let (_, q_dot) = predict_values(aa[l], ab[l], ac[l], integ, t.dt);
+            new[0][l] = f_axial[l] + c_bit[l] * q_dot;
         }
+    }
+    for (row, block) in [
+        &mut *out.f_axial,
+        &mut *out.f_torsion,
+        &mut *out.f_x,
+        &mut *out.f_z,
+    ]
+    .into_iter()
+    .zip(&new)
+    {
+        row[rows.clone()].copy_from_slice(block);
+    }
+    for l in 0..W {
+        out.bouncing[l0 + l] = !cutting[l];
     }
 }
 

@@ -102,6 +102,8 @@ pub struct Batch<'t, R> {
     /// Per lane: the nominal bit torque T₀ and weight W₀.
     bit_torque: Vec<R>,
     bit_weight: Vec<R>,
+    /// Per lane: this step's fraction of the way between perturbation knots (`bit_forces`).
+    knot_fraction: Vec<R>,
     /// Velocities at n+1 (for observation), per node; the lateral ones nothing reads.
     v_axial_new: Vec<R>,
     v_torsion_new: Vec<R>,
@@ -207,6 +209,7 @@ impl<'t, R: Real> Batch<'t, R> {
             contact,
             bit_torque,
             bit_weight,
+            knot_fraction: vec![R::zero(); lanes],
             v_axial_new: zeros(n),
             v_torsion_new: zeros(n),
         }
