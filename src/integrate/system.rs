@@ -175,7 +175,7 @@ pub fn integrate_system<R: Real>(
         (d.diagonal, &mut d.inv_pivot[..len])
     });
     let rows = Rows {
-        hist: &mut *hist,
+        hist: hist.h.each_mut().map(|v| &mut v[..]),
         force,
         pivoted,
         velocity,
@@ -375,7 +375,9 @@ fn by_bandwidth<R: Real, F: Form<R>>(form: &F, sys: &SystemTables<R>, rows: Rows
 
 /// The lane-major rows the sweeps read and write.
 struct Rows<'a, R> {
-    hist: &'a mut History<R>,
+    /// The history's three rows as slices held here, so that the sweeps read their pointers
+    /// and lengths from this struct (a local) rather than from the batch after every store.
+    hist: [&'a mut [R]; 3],
     force: ForceRows<'a, R>,
     pivoted: &'a mut [R],
     velocity: Option<&'a mut [R]>,
@@ -453,9 +455,9 @@ fn enter<R: Real, F: Form<R>, const W: usize>(
 ) -> ([R; W], [R; W], [R; W]) {
     let at = j * rows.lanes + l0..j * rows.lanes + l0 + W;
     let (u, h1, h2) = (
-        &rows.hist.h[0][at.clone()],
-        &rows.hist.h[1][at.clone()],
-        &rows.hist.h[2][at.clone()],
+        &rows.hist[0][at.clone()],
+        &rows.hist[1][at.clone()],
+        &rows.hist[2][at.clone()],
     );
     let mut f = [R::zero(); W];
     let every = rows.force.every;
@@ -486,7 +488,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
     let lanes = rows.lanes;
     let at = |i: usize| i * lanes + l0..i * lanes + l0 + W;
     let load = |v: &[R], i: usize| -> [R; W] { v[at(i)].try_into().expect("a block of W lanes") };
-    let history = |h: &History<R>, i: usize| [load(&h.h[0], i), load(&h.h[1], i), load(&h.h[2], i)];
+    let history = |h: &[&mut [R]; 3], i: usize| [load(h[0], i), load(h[1], i), load(h[2], i)];
     let (k_band, l_band) = (&sys.stiffness.lower, &sys.factor.l);
     let kw = BW + 1;
     let zero = [R::zero(); W];
@@ -524,7 +526,7 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
         }
         let is_last = i == n - 1;
         if let (true, Some((damper, _))) = (is_last, rows.last_damper) {
-            let h = history(rows.hist, i);
+            let h = history(&rows.hist, i);
             for l in 0..W {
                 y[l] = y[l] + form.damper(damper[l0 + l], [h[0][l], h[1][l], h[2][l]]);
             }
@@ -592,10 +594,10 @@ fn finish_dof<R: Real, F: Form<R>, const W: usize>(
     let load = |v: &[R]| -> [R; W] { v[at.clone()].try_into().expect("a block of W lanes") };
     let zero = [R::zero(); W];
     // A rotating history without a velocity to give needs only u[n] here.
-    let u = load(&rows.hist.h[0]);
+    let u = load(rows.hist[0]);
     let increments_read = !F::ROTATES || rows.velocity.is_some();
     let (h1, h2) = if increments_read {
-        (load(&rows.hist.h[1]), load(&rows.hist.h[2]))
+        (load(rows.hist[1]), load(rows.hist[2]))
     } else {
         (zero, zero)
     };
@@ -608,13 +610,13 @@ fn finish_dof<R: Real, F: Form<R>, const W: usize>(
             new[s][l] = hl[s];
         }
     }
-    rows.hist.h[0][at.clone()].copy_from_slice(&new[0]);
+    rows.hist[0][at.clone()].copy_from_slice(&new[0]);
     if F::ROTATES {
         // The new Δ over Δ[n−1]; the slots swap after the sweeps.
-        rows.hist.h[2][at.clone()].copy_from_slice(&new[1]);
+        rows.hist[2][at.clone()].copy_from_slice(&new[1]);
     } else {
-        rows.hist.h[1][at.clone()].copy_from_slice(&new[1]);
-        rows.hist.h[2][at.clone()].copy_from_slice(&new[2]);
+        rows.hist[1][at.clone()].copy_from_slice(&new[1]);
+        rows.hist[2][at.clone()].copy_from_slice(&new[2]);
     }
     if let Some(increments) = rows.increments.as_deref_mut() {
         increments[at.clone()].copy_from_slice(&x);
@@ -640,7 +642,7 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
     let lanes = rows.lanes;
     let at = |i: usize| i * lanes + l0..i * lanes + l0 + W;
     let load = |v: &[R], i: usize| -> [R; W] { v[at(i)].try_into().expect("a block of W lanes") };
-    let history = |h: &History<R>, i: usize| [load(&h.h[0], i), load(&h.h[1], i), load(&h.h[2], i)];
+    let history = |h: &[&mut [R]; 3], i: usize| [load(h[0], i), load(h[1], i), load(h[2], i)];
     let k_band = &sys.stiffness.lower;
     let (a_diag, a_lower) = (&sys.effective_diagonal, &sys.effective_lower);
     let damper_coefficient = R::of(sys.damper_coefficient);
@@ -703,7 +705,7 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
             pivot[l] = pivot[l] + e_here[l];
         }
         if let (true, Some((damper, _))) = (i == n - 1, rows.last_damper) {
-            let h = history(rows.hist, i);
+            let h = history(&rows.hist, i);
             for l in 0..W {
                 y[l] = y[l] + form.damper(damper[l0 + l], [h[0][l], h[1][l], h[2][l]]);
                 pivot[l] = pivot[l] + damper[l0 + l] * damper_coefficient;
