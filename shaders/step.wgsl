@@ -813,11 +813,15 @@ fn observe(d: vec4<f32>, count: f32) {
     // Anywhere on the rod first, then each measure point, then the bit: the CPU's order.
     var any = state[at(cfg.acc + g + SLOT_RADIUS_ANY_MAX)];
     var pen = state[at(cfg.acc + g + SLOT_PENETRATION_MAX)];
+    // The largest radius as the root of the largest square: one root, not one per cell (the
+    // CPU's rod_sums_block).
+    var largest_square = 0.0;
     for (var i = 0u; i < cfg.cells; i++) {
         let x = state[hist(SYS_LATERAL_X, 0u, 2u * i)];
         let dz = state[hist(SYS_LATERAL_Z, 0u, 2u * i)];
-        any = max(any, sqrt(x * x + dz * dz));
+        largest_square = max(largest_square, x * x + dz * dz);
     }
+    any = max(any, sqrt(largest_square));
     // The step's worst penetration is the cells' maximum (a NaN never gets here: it diverged).
     pen = max(pen, worst_penetration);
     let friction = rod_friction;

@@ -2,4 +2,4 @@
 
 pub mod batch;
 
-pub use batch::Batch;
+pub use batch::{Batch, Pass};

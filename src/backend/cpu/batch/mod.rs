@@ -29,6 +29,47 @@ use crate::setup::tables::Tables;
 use crate::setup::InitialState;
 use contact::ContactRows;
 
+/// The passes of `Batch::step`, in their order (`Batch::step_marking`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// The perturbation knots.
+    Perturbations,
+    /// Gravity, the nominal motion's inertia and the predicted speeds.
+    Base,
+    /// The gap element at every rod node.
+    Contact,
+    /// The axial load's geometric stiffness (nothing where it is off).
+    Geometric,
+    /// The bit's cutting law and pick loads.
+    Bit,
+    /// The torsional and axial chains' sweeps.
+    Chains,
+    /// The two lateral planes' sweeps.
+    Lateral,
+    /// The lateral friction's implicit correction (nothing where no node is stiff).
+    LateralFriction,
+    /// The divergence check.
+    Divergence,
+    /// The observation's accumulators.
+    Observation,
+}
+
+impl Pass {
+    /// Every pass, in step order.
+    pub const ALL: [Pass; 10] = [
+        Pass::Perturbations,
+        Pass::Base,
+        Pass::Contact,
+        Pass::Geometric,
+        Pass::Bit,
+        Pass::Chains,
+        Pass::Lateral,
+        Pass::LateralFriction,
+        Pass::Divergence,
+        Pass::Observation,
+    ];
+}
+
 /// A batch of `lanes` instances of one rod.
 pub struct Batch<'t, R> {
     pub tables: &'t Tables<R>,
@@ -217,13 +258,25 @@ impl<'t, R: Real> Batch<'t, R> {
 
     /// Advances every lane by one step, t[n] → t[n+1].
     pub fn step(&mut self) {
+        self.step_marking(&mut |_| {});
+    }
+
+    /// `step`, calling `done` as each pass ends (a profile's timer; `step` passes one that does
+    /// nothing, which compiles away).
+    #[inline(always)]
+    pub fn step_marking(&mut self, done: &mut impl FnMut(Pass)) {
         let target = self.step + 1;
         let drive = self.tables.drive(target);
         self.advance_perturbations(target);
+        done(Pass::Perturbations);
         self.base_forces(&drive);
+        done(Pass::Base);
         self.contact_forces();
+        done(Pass::Contact);
         self.geometric_forces(&drive);
+        done(Pass::Geometric);
         self.bit_forces(&drive);
+        done(Pass::Bit);
         let t = self.tables;
         let lanes = self.lanes;
         let scheme = Scheme {
@@ -275,6 +328,7 @@ impl<'t, R: Real> Batch<'t, R> {
             scheme,
             lanes,
         );
+        done(Pass::Chains);
         // The two lateral planes share the beam's tables.
         let [inc_x, inc_z] = &mut self.lateral_increments;
         for (plane, force, increments) in [
@@ -299,14 +353,18 @@ impl<'t, R: Real> Batch<'t, R> {
                 lanes,
             );
         }
+        done(Pass::Lateral);
         if implicit {
             self.lateral_friction_correction(scheme);
         }
+        done(Pass::LateralFriction);
         self.step = target;
         self.check_divergence(target);
+        done(Pass::Divergence);
         if target > t.settle_steps {
             self.observe(&drive, (target - t.settle_steps) as f64);
         }
+        done(Pass::Observation);
     }
 
     /// Runs `steps` steps, calling `sample` after each one; stops early once every lane has
