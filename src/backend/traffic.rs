@@ -204,11 +204,21 @@ impl StepTraffic {
             );
         }
         // The bit: its damper and predicted speed, the bouncing flag (a byte on the CPU), the
-        // torsion history at the bit, each pick's two knots, four forces read and written.
+        // torsion history at the bit, each pick's two knots, four forces read and written. The
+        // CPU's block kernel also reads the axial history at the bit (a bouncing lane's damper
+        // term, selected), the lane's nominal torque and weight rows and its knot fraction,
+        // which a loop over the lanes first writes from the lane's knot length.
         let flag = if cpu { 0.25 } else { 1.0 };
+        let bit_cpu = if cpu {
+            Words::new(3.0 + 2.0 + 1.0 + 1.0, 1.0)
+        } else {
+            Words::default()
+        };
+        let mut bit = Words::new(2.0 + 3.0 + 2.0 * picks + 4.0, flag + 4.0);
+        bit.add(bit_cpu);
         pass(
             "bit_forces",
-            Words::new(2.0 + 3.0 + 2.0 * picks + 4.0, flag + 4.0),
+            bit,
             (Words::new(2.0 + 3.0 * picks, 0.0), Reuse::Lane),
         );
         // The GPU's node_forces keeps the implicit friction's slopes in private memory: a
@@ -316,11 +326,19 @@ impl StepTraffic {
             points * (4.0 + 2.0 + if cpu { 2.0 } else { 0.0 } + 1.0 + accumulators),
             points * accumulators,
         ));
-        // The rod-wide running sums' eight compensations, read and written.
-        observe.add(Words::new(
-            1.0 + if cpu { 1.0 } else { 0.0 } + flag + 5.0 + 8.0 + 8.0,
-            5.0 + 4.0 + 8.0,
-        ));
+        // The rod-wide running sums' eight compensations, read and written. The CPU's block of
+        // lanes reads and writes every one of the global slots (a diverged lane keeps its values
+        // by a select; the diverged slot's read and the two maxima's write are counted above),
+        // and reads the flag, the torsion velocity and the lane's torque, and the bit's four
+        // offsets and tilts (the rod sums' rows are counted above).
+        observe.add(if cpu {
+            Words::new(
+                slot::GLOBAL as f64 - 1.0 + flag + 2.0 + 4.0,
+                slot::GLOBAL as f64 - 2.0,
+            )
+        } else {
+            Words::new(1.0 + flag + 5.0 + 8.0 + 8.0, 5.0 + 4.0 + 8.0)
+        });
         // Tables: per point its (node, weight, nearest) and two axial Green's values, the bit's
         // torsion Green's value.
         pass(
