@@ -22,12 +22,12 @@ trap 'rm -rf "$scratch"' EXIT
 runs() {
     local exe=$1 out=$2
     mkdir -p "$out"
-    "$exe" simulate --backend cpu --hardness 4.65 --duration 2 --seed 28 --out "$out/none" >/dev/null
-    "$exe" simulate --backend cpu --hardness 3.7 --spacing 4 --duration 2 --seed 3 --out "$out/every4" >/dev/null
+    "$exe" simulate --backend cpu --hardness 4.65 --duration 2 --seed 28 --out "$out/none" >/dev/null 2>&1
+    "$exe" simulate --backend cpu --hardness 3.7 --spacing 4 --duration 2 --seed 3 --out "$out/every4" >/dev/null 2>&1
     "$exe" simulate --backend cpu --hardness 2.7 --duration 2 --seed 5 --set integrator=newmark \
-        --out "$out/newmark" >/dev/null
+        --out "$out/newmark" >/dev/null 2>&1
     "$exe" simulate --backend cpu --hardness 4.65 --duration 2 --seed 9 --set perturbation_std=3 \
-        --out "$out/bouncing" >/dev/null
+        --out "$out/bouncing" >/dev/null 2>&1
     "$exe" sweep sweeps/smoke.toml --backend cpu --out "$out/smoke" >/dev/null 2>&1
     (
         cd "$out"
