@@ -10,6 +10,25 @@ use crate::observe::{self, compensated_add, slot, Observables, Sample};
 use crate::real::Real;
 use crate::setup::tables::{DriveState, MeasurePoint, Tables};
 
+/// `$block::<R, W>($input, l0, $out)` over a row of `lanes` lanes: full blocks of `BLOCK`, then
+/// quarter blocks, then the rest a lane at a time (`tiers`); every lane sees the same operations
+/// whatever its block.
+macro_rules! in_blocks {
+    ($lanes:expr, $block:ident, $input:expr, $out:expr) => {{
+        let lanes = $lanes;
+        let [full, quarter] = tiers(lanes);
+        for l0 in (0..full).step_by(BLOCK) {
+            $block::<R, BLOCK>($input, l0, $out);
+        }
+        for l0 in (full..quarter).step_by(BLOCK / 4) {
+            $block::<R, { BLOCK / 4 }>($input, l0, $out);
+        }
+        for l0 in quarter..lanes {
+            $block::<R, 1>($input, l0, $out);
+        }
+    }};
+}
+
 /// What the derived quantities read: the new state's rows and each lane's nominal loads.
 struct Derived<'a, R> {
     tables: &'a Tables<R>,
@@ -172,16 +191,7 @@ impl<R: Real> Batch<'_, R> {
                 cells: t.cells,
                 lanes,
             };
-            let [full, quarter] = tiers(lanes);
-            for l0 in (0..full).step_by(BLOCK) {
-                rod_sums_block::<R, BLOCK>(&rows, l0, &mut self.rod_sums);
-            }
-            for l0 in (full..quarter).step_by(BLOCK / 4) {
-                rod_sums_block::<R, { BLOCK / 4 }>(&rows, l0, &mut self.rod_sums);
-            }
-            for l0 in quarter..lanes {
-                rod_sums_block::<R, 1>(&rows, l0, &mut self.rod_sums);
-            }
+            in_blocks!(lanes, rod_sums_block, &rows, &mut self.rod_sums);
         }
         // Then slot by slot over all lanes (unit stride: an accumulator's lanes are one row), per
         // lane the operations of the WGSL's `observe` in its order. A diverged lane keeps every
@@ -194,7 +204,6 @@ impl<R: Real> Batch<'_, R> {
             let mut rows = global_acc.chunks_exact_mut(lanes);
             std::array::from_fn(|_| rows.next().expect("a global slot's row"))
         };
-        let [full, quarter] = tiers(lanes);
         for (p, m) in t.measure.iter().enumerate() {
             let rows =
                 &mut point_acc[p * slot::PER_POINT * lanes..(p + 1) * slot::PER_POINT * lanes];
@@ -210,15 +219,7 @@ impl<R: Real> Batch<'_, R> {
                 s_dot,
                 count,
             };
-            for l0 in (0..full).step_by(BLOCK) {
-                point_block::<R, BLOCK>(&inputs, l0, &mut point_rows);
-            }
-            for l0 in (full..quarter).step_by(BLOCK / 4) {
-                point_block::<R, { BLOCK / 4 }>(&inputs, l0, &mut point_rows);
-            }
-            for l0 in quarter..lanes {
-                point_block::<R, 1>(&inputs, l0, &mut point_rows);
-            }
+            in_blocks!(lanes, point_block, &inputs, &mut point_rows);
         }
         let inputs = GlobalInputs {
             derived: &derived,
@@ -227,15 +228,7 @@ impl<R: Real> Batch<'_, R> {
             drive: d,
             count,
         };
-        for l0 in (0..full).step_by(BLOCK) {
-            global_block::<R, BLOCK>(&inputs, l0, &mut global);
-        }
-        for l0 in (full..quarter).step_by(BLOCK / 4) {
-            global_block::<R, { BLOCK / 4 }>(&inputs, l0, &mut global);
-        }
-        for l0 in quarter..lanes {
-            global_block::<R, 1>(&inputs, l0, &mut global);
-        }
+        in_blocks!(lanes, global_block, &inputs, &mut global);
         self.acc = acc;
     }
 
