@@ -15,6 +15,7 @@ while [[ "${1:-}" == --* ]]; do
     esac
 done
 [[ -n "$before" ]] || { echo "usage: benches/same-bits.sh --before BINARY" >&2; exit 2; }
+[[ -x "$before" ]] || { echo "--before $before: not an executable" >&2; exit 2; }
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
 scratch=$(mktemp -d)

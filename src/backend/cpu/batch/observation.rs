@@ -41,54 +41,36 @@ struct Derived<'a, R> {
     bit_torque: &'a [R],
 }
 
-impl<R: Real> Derived<'_, R> {
-    /// Lane `l`'s lateral (x, z) offset from its static position at measure point `m`
-    /// (WGSL `lateral_offset`).
-    #[inline(always)]
-    fn lateral_offset(&self, l: usize, m: &MeasurePoint) -> (R, R) {
-        let (i0, i1) = (
-            2 * m.node * self.lanes + l,
-            2 * (m.node + 1) * self.lanes + l,
-        );
-        let wt = R::of(m.weight);
-        let lerp = |v: &[R]| v[i0] + wt * (v[i1] - v[i0]);
-        (lerp(self.x), lerp(self.z))
-    }
+/// Lanes at..at + W of a lane-major row, as a block.
+#[inline(always)]
+fn block<R: Copy, const W: usize>(row: &[R], at: usize) -> [R; W] {
+    row[at..at + W].try_into().expect("a block of W lanes")
+}
 
-    /// `lateral_offset` of lanes l0..l0 + W, the same operations.
+impl<R: Real> Derived<'_, R> {
+    /// Lanes l0..l0 + W's lateral (x, z) offsets from their static positions at measure point
+    /// `m` (WGSL `lateral_offset`, a lane at a time).
     #[inline(always)]
-    fn lateral_offset_block<const W: usize>(
-        &self,
-        l0: usize,
-        m: &MeasurePoint,
-    ) -> ([R; W], [R; W]) {
+    fn lateral_offset<const W: usize>(&self, l0: usize, m: &MeasurePoint) -> ([R; W], [R; W]) {
         let (i0, i1) = (
             2 * m.node * self.lanes + l0,
             2 * (m.node + 1) * self.lanes + l0,
         );
         let wt = R::of(m.weight);
         let lerp = |v: &[R]| -> [R; W] {
-            let (a, b): ([R; W], [R; W]) = (
-                v[i0..i0 + W].try_into().expect("W lanes"),
-                v[i1..i1 + W].try_into().expect("W lanes"),
-            );
+            let (a, b): ([R; W], [R; W]) = (block(v, i0), block(v, i1));
             std::array::from_fn(|l| a[l] + wt * (b[l] - a[l]))
         };
         (lerp(self.x), lerp(self.z))
     }
 
-    /// `axial_vibration` of lanes l0..l0 + W, the same operations.
+    /// Lanes l0..l0 + W's axial vibration velocities at measure point `m`: the physical speed
+    /// less the nominal feed (WGSL `axial_vibration`).
     #[inline(always)]
-    fn axial_vibration_block<const W: usize>(
-        &self,
-        l0: usize,
-        s_dot: R,
-        m: &MeasurePoint,
-    ) -> [R; W] {
+    fn axial_vibration<const W: usize>(&self, l0: usize, s_dot: R, m: &MeasurePoint) -> [R; W] {
         let t = self.tables;
         let (j0, j1) = (m.node * self.lanes + l0, (m.node + 1) * self.lanes + l0);
-        let block = |v: &[R], at: usize| -> [R; W] { v[at..at + W].try_into().expect("W lanes") };
-        let (w0, a, b) = (
+        let (w0, a, b): ([R; W], [R; W], [R; W]) = (
             block(self.bit_weight, l0),
             block(self.v_axial, j0),
             block(self.v_axial, j1),
@@ -105,43 +87,19 @@ impl<R: Real> Derived<'_, R> {
         })
     }
 
-    /// Lane `l`'s axial vibration velocity at measure point `m`: the physical speed less the
-    /// nominal feed (WGSL `axial_vibration`).
+    /// Lanes l0..l0 + W's bit angular speeds over Ω (WGSL `bit_speed_ratio`).
     #[inline(always)]
-    fn axial_vibration(&self, l: usize, s_dot: R, m: &MeasurePoint) -> R {
-        let t = self.tables;
-        let w0 = self.bit_weight[l];
-        let (j0, j1) = (m.node * self.lanes + l, (m.node + 1) * self.lanes + l);
-        let v0 = self.v_axial[j0] - s_dot * w0 * t.axial_green[m.node];
-        let v1 = self.v_axial[j1] - s_dot * w0 * t.axial_green[m.node + 1];
-        v0 + R::of(m.weight) * (v1 - v0)
-    }
-
-    /// `bit_speed_ratio` of lanes l0..l0 + W, the same operations.
-    #[inline(always)]
-    fn bit_speed_ratio_block<const W: usize>(&self, l0: usize, d: &DriveState) -> [R; W] {
+    fn bit_speed_ratio<const W: usize>(&self, l0: usize, d: &DriveState) -> [R; W] {
         let t = self.tables;
         let bit = t.nodes - 1;
-        let at = bit * self.lanes + l0;
-        let spin: [R; W] = self.v_torsion[at..at + W].try_into().expect("W lanes");
-        let torque: [R; W] = self.bit_torque[l0..l0 + W].try_into().expect("W lanes");
+        let spin: [R; W] = block(self.v_torsion, bit * self.lanes + l0);
+        let torque: [R; W] = block(self.bit_torque, l0);
         std::array::from_fn(|l| {
             let omega_bit = r::<R>(d.s) * t.omega
                 - r::<R>(d.s_dot) * torque[l] * t.torsion_green[bit]
                 + spin[l];
             omega_bit / t.omega
         })
-    }
-
-    /// Lane `l`'s bit angular speed over Ω (WGSL `bit_speed_ratio`).
-    #[inline(always)]
-    fn bit_speed_ratio(&self, l: usize, d: &DriveState) -> R {
-        let t = self.tables;
-        let bit = t.nodes - 1;
-        let omega_bit = r::<R>(d.s) * t.omega
-            - r::<R>(d.s_dot) * self.bit_torque[l] * t.torsion_green[bit]
-            + self.v_torsion[bit * self.lanes + l];
-        omega_bit / t.omega
     }
 }
 
@@ -259,12 +217,13 @@ impl<R: Real> Batch<'_, R> {
             .measure
             .iter()
             .map(|m| {
-                let (x, dz) = self.derived().lateral_offset(0, m);
+                let ([x], [dz]) = self.derived().lateral_offset::<1>(0, m);
                 let (i0, i1) = (2 * m.node * self.lanes, 2 * (m.node + 1) * self.lanes);
                 let (z0, z1) = (self.static_lateral[i0], self.static_lateral[i1]);
                 let z = z0 + R::of(m.weight) * (z1 - z0) + dz;
                 let radius = (x * x + dz * dz).sqrt();
-                [x, z, radius, self.derived().axial_vibration(0, s_dot, m)].map(Real::f64)
+                let [v] = self.derived().axial_vibration::<1>(0, s_dot, m);
+                [x, z, radius, v].map(Real::f64)
             })
             .collect();
         Sample {
@@ -276,9 +235,10 @@ impl<R: Real> Batch<'_, R> {
 
     /// Lane `l`'s bit angular speed over Ω at the last step.
     pub fn bit_speed_ratio_now(&self, l: usize) -> f64 {
-        self.derived()
-            .bit_speed_ratio(l, &self.tables.drive(self.step))
-            .f64()
+        let [ratio] = self
+            .derived()
+            .bit_speed_ratio::<1>(l, &self.tables.drive(self.step));
+        ratio.f64()
     }
 }
 
@@ -300,17 +260,11 @@ struct RodRows<'a, R> {
 #[inline(always)]
 fn rod_sums_block<R: Real, const W: usize>(rows: &RodRows<R>, l0: usize, out: &mut [Vec<R>; 4]) {
     let lanes = rows.lanes;
-    let block = |v: &[R], row: usize| -> [R; W] {
-        v[row * lanes + l0..][..W]
-            .try_into()
-            .expect("a block of W lanes")
-    };
-    let mut any: [R; W] = rows.any[l0..][..W].try_into().expect("W lanes");
+    let row_block = |v: &[R], row: usize| -> [R; W] { block(v, row * lanes + l0) };
+    let mut any: [R; W] = block(rows.any, l0);
     // The step's worst penetration is the cells' maximum (a NaN never counts: it diverged).
-    let worst: [R; W] = rows.worst_penetration[l0..][..W]
-        .try_into()
-        .expect("W lanes");
-    let mut pen: [R; W] = rows.pen[l0..][..W].try_into().expect("W lanes");
+    let worst: [R; W] = block(rows.worst_penetration, l0);
+    let mut pen: [R; W] = block(rows.pen, l0);
     for l in 0..W {
         pen[l] = pen[l].max(worst[l]);
     }
@@ -320,8 +274,8 @@ fn rod_sums_block<R: Real, const W: usize>(rows: &RodRows<R>, l0: usize, out: &m
     // of the roots (a correctly rounded root is monotone), for one root per lane, not per cell.
     let mut largest_square = [R::zero(); W];
     for i in 0..rows.cells {
-        let (x, z) = (block(rows.x, 2 * i), block(rows.z, 2 * i));
-        let (fa, fn_) = (block(rows.friction, i), block(rows.normal, i));
+        let (x, z) = (row_block(rows.x, 2 * i), row_block(rows.z, 2 * i));
+        let (fa, fn_) = (row_block(rows.friction, i), row_block(rows.normal, i));
         for l in 0..W {
             largest_square[l] = largest_square[l].max(x[l] * x[l] + z[l] * z[l]);
             friction[l] = friction[l] - fa[l];
@@ -358,16 +312,14 @@ fn point_block<R: Real, const W: usize>(
 ) {
     let one = R::one();
     let count = c.count;
-    let mut a: [[R; W]; slot::PER_POINT] =
-        std::array::from_fn(|k| acc[k][l0..l0 + W].try_into().expect("W lanes"));
+    let mut a: [[R; W]; slot::PER_POINT] = std::array::from_fn(|k| block(acc[k], l0));
     let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak, r_mean_lost, r_m2_lost] =
         &mut a;
     // Every input row as a block first: indexing the rows lane by lane inside the loops kept
     // them scalar.
-    let (x, dz) = c.derived.lateral_offset_block::<W>(l0, c.point);
-    let v = c.derived.axial_vibration_block::<W>(l0, c.s_dot, c.point);
-    let get = |row: &[R]| -> [R; W] { row[l0..l0 + W].try_into().expect("W lanes") };
-    let (normal, diverged) = (get(c.normal), get(c.diverged));
+    let (x, dz) = c.derived.lateral_offset::<W>(l0, c.point);
+    let v = c.derived.axial_vibration::<W>(l0, c.s_dot, c.point);
+    let (normal, diverged): ([R; W], [R; W]) = (block(c.normal, l0), block(c.diverged, l0));
     let mut radius = [R::zero(); W];
     for l in 0..W {
         radius[l] = (x[l] * x[l] + dz[l] * dz[l]).sqrt();
@@ -458,17 +410,15 @@ fn global_block<R: Real, const W: usize>(
     acc: &mut [&mut [R]; slot::GLOBAL],
 ) {
     let count = c.count;
-    let old: [[R; W]; slot::GLOBAL] =
-        std::array::from_fn(|k| acc[k][l0..l0 + W].try_into().expect("W lanes"));
+    let old: [[R; W]; slot::GLOBAL] = std::array::from_fn(|k| block(acc[k], l0));
     let mut new = old;
     let derived = c.derived;
     let lanes = derived.lanes;
     // Every input row as a block first (indexing the rows lane by lane kept the loops scalar),
     // then one loop per accumulator group.
-    let block = |row: &[R], at: usize| -> [R; W] { row[at..at + W].try_into().expect("W lanes") };
     let [any, pen, friction, normal] = c.rod_sums.each_ref().map(|row| block(row, l0));
-    let bouncing: [bool; W] = c.bouncing[l0..l0 + W].try_into().expect("W lanes");
-    let ratio = derived.bit_speed_ratio_block::<W>(l0, c.drive);
+    let bouncing: [bool; W] = block(c.bouncing, l0);
+    let ratio = derived.bit_speed_ratio::<W>(l0, c.drive);
     let bit_w = 2 * (derived.tables.nodes - 1) * lanes + l0;
     let (x, z) = (derived.x, derived.z);
     let bit_rows = [
