@@ -63,7 +63,7 @@ var<private> pivoted: array<f32, MAX_DOFS>;
 var<private> friction_damping: array<f32, MAX_DOFS>;
 var<private> inv_pivot: array<f32, MAX_DOFS>;
 // The lateral friction's linearisation per node (nx, nz, gain, the predicted slip's increment
-// part; lateral_friction.rs), from node_forces to lateral_friction_correction, whether any node
+// part; friction_correction.rs), from node_forces to friction_correction, whether any node
 // took it this step, and this step's increments per node (lateral x and z at w, torsion).
 var<private> lateral_slope: array<vec4<f32>, MAX_NODES>;
 var<private> any_stiff: bool;
@@ -149,7 +149,7 @@ fn step_to(next: u32) {
     integrate_system(SYS_LATERAL_X, false, false, 0u);
     integrate_system(SYS_LATERAL_Z, false, false, 0u);
     if damped && any_stiff {
-        lateral_friction_correction();
+        friction_correction();
     }
     if check_divergence(next) {
         return;
@@ -694,11 +694,11 @@ fn finish_dof(sys: u32, c: SystemConfig, i: u32, x: f32) {
     }
 }
 
-// lateral_friction.rs: the lateral friction's implicit slope, after the planes' solves. Per node
+// friction_correction.rs: the lateral friction's implicit slope, after the planes' solves. Per node
 // the force change ΔF = −gain·(slip increment − predicted), on each plane's w rows (x: ΔF·nz,
 // z: −ΔF·nx), solved with the planes' shared factor in private memory and added to the newest
 // increment (u[n+1] and Δ[n+1]; Newmark's v and a by 2/Δt and 4/Δt²).
-fn lateral_friction_correction() {
+fn friction_correction() {
     let n = cfg.systems[SYS_LATERAL_X].n;
     for (var i = 0u; i < n; i++) {
         pivoted[i] = 0.0;

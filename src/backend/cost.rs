@@ -38,7 +38,7 @@ impl StepCost {
         // torsion's (6) and the axial's (4).
         let implicit = t.implicit_friction;
         // And the lateral slope's stiffness ratio (5) and, where stiff, its gain (2; the rare
-        // correction after the solves is not counted: see lateral_friction.rs).
+        // correction after the solves is not counted: see friction_correction.rs).
         let contact = contact + if implicit { cells * (14 + 7) } else { 0 };
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.

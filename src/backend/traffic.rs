@@ -171,7 +171,7 @@ impl StepTraffic {
             );
             // With the implicit friction it also stores each chain's slope row and the lateral
             // slope's gain (its other rows only where a lane's slope is stiff, as the correction
-            // after the solves: rare, not counted; lateral_friction.rs).
+            // after the solves: rare, not counted; friction_correction.rs).
             let slopes = if t.implicit_friction { 3.0 } else { 0.0 };
             pass(
                 "contact_forces",

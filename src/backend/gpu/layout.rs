@@ -406,7 +406,7 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
         + run(points)
         + run(cells)
         + if c.implicit_friction != 0 {
-            // lateral_friction_correction, where a node's slope is stiff: the rows' clearing,
+            // friction_correction, where a node's slope is stiff: the rows' clearing,
             // the nodes, two solve_shared and the update.
             let lateral = &c.systems[SYS_LATERAL_X as usize];
             let (n, bw) = (lateral.n as u64, lateral.bandwidth as u64);

@@ -100,7 +100,7 @@ pub fn constants(workgroup_size: u32) -> String {
     ));
     out.push_str(&format!(
         "const STIFF_SLOPE: f32 = {:?};\n",
-        crate::backend::cpu::batch::lateral_friction::STIFF_SLOPE as f32
+        crate::backend::cpu::batch::friction_correction::STIFF_SLOPE as f32
     ));
     out
 }

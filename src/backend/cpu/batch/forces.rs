@@ -5,7 +5,7 @@
 //! writes the block back (`by_tiers`), so that the loop over a block's lanes vectorises with no
 //! aliasing question left for the compiler, in the widest vector unit the CPU has.
 
-use super::lateral_friction::STIFF_SLOPE;
+use super::friction_correction::{SlopeRow, SLOPE_ROWS, STIFF_SLOPE};
 use super::{r, Batch};
 use crate::integrate::scheme::Integrator;
 use crate::integrate::system::{history_row, predict_values, predicted_increment, tiers, BLOCK};
@@ -82,14 +82,15 @@ impl<R: Real> Batch<'_, R> {
             let row = i * lanes..(i + 1) * lanes;
             let wrow = w * lanes..(w + 1) * lanes;
             let [damping_t, damping_a] = &mut self.friction_damping;
-            let [normal_x, normal_z, lateral_gain, slip_pred] = &mut self.lateral_slope;
             let (xa, xb, xc) = history_row(&self.lateral_x, w, lanes);
             let (za, zb, zc) = history_row(&self.lateral_z, w, lanes);
             let (ta, tb, tc) = history_row(&self.torsion, i, lanes);
+            let (aa, ab, ac) = history_row(&self.axial, i, lanes);
             let inputs = ContactInputs {
                 x: [xa, xb, xc],
                 z: [za, zb, zc],
                 torsion: [ta, tb, tc],
+                axial: [aa, ab, ac],
                 x_static: &self.static_offset_x[row.clone()],
                 z_static: &self.static_lateral[wrow.clone()],
                 reaction_x: &self.static_reaction_x[row.clone()],
@@ -109,9 +110,13 @@ impl<R: Real> Batch<'_, R> {
                 tiny,
                 implicit,
                 compliance: if implicit.is_some() {
-                    t.lateral.self_compliance[2 * i]
+                    [
+                        t.lateral.self_compliance[2 * i],
+                        t.torsion.self_compliance[i],
+                        t.axial.self_compliance[i],
+                    ]
                 } else {
-                    R::zero()
+                    [R::zero(); 3]
                 },
             };
             contact_row(
@@ -123,12 +128,7 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.normal[row.clone()],
                 &mut self.axial_friction[row.clone()],
                 [&mut damping_t[row.clone()], &mut damping_a[row.clone()]],
-                [
-                    &mut normal_x[row.clone()],
-                    &mut normal_z[row.clone()],
-                    &mut lateral_gain[row.clone()],
-                    &mut slip_pred[row],
-                ],
+                self.friction_slope.each_mut().map(|r| &mut r[row.clone()]),
                 &mut self.any_stiff,
                 &mut self.worst_penetration,
             );
@@ -401,6 +401,7 @@ struct ContactInputs<'a, R> {
     x: [&'a [R]; 3],
     z: [&'a [R]; 3],
     torsion: [&'a [R]; 3],
+    axial: [&'a [R]; 3],
     /// The node's static offset from the hole's centre (x, z) and the wall's static reaction.
     x_static: &'a [R],
     z_static: &'a [R],
@@ -421,9 +422,9 @@ struct ContactInputs<'a, R> {
     tiny: R,
     /// The scheme's damper coefficient where the friction's slope is implicit.
     implicit: Option<R>,
-    /// The node's lateral self-compliance A⁻¹(w, w) (`SystemTables::self_compliance`), where
-    /// implicit.
-    compliance: R,
+    /// The node's self-compliances (`SystemTables::self_compliance`) where implicit: lateral
+    /// A⁻¹(w, w), torsional, axial.
+    compliance: [R; 3],
 }
 
 /// The gap element on one node's row, every lane.
@@ -437,7 +438,7 @@ fn contact_row<R: Real>(
     normal: &mut [R],
     friction_out: &mut [R],
     friction_damping: [&mut [R]; 2],
-    lateral_slope: [&mut [R]; 4],
+    friction_slope: [&mut [R]; SLOPE_ROWS],
     any_stiff: &mut bool,
     worst_penetration: &mut [R],
 ) {
@@ -452,7 +453,7 @@ fn contact_row<R: Real>(
             normal,
             friction: friction_out,
             friction_damping,
-            lateral_slope,
+            friction_slope,
             any_stiff,
             worst_penetration,
         },
@@ -541,10 +542,10 @@ struct ContactOutputs<'a, R> {
     friction: &'a mut [R],
     /// The friction's implicit slopes e (torsion, axial; `LaneDampers`), written where implicit.
     friction_damping: [&'a mut [R]; 2],
-    /// The lateral friction's linearisation (nx, nz, gain, the predicted slip's increment part;
-    /// `Batch::lateral_friction_correction`): the gain where implicit, the rest where stiff.
-    lateral_slope: [&'a mut [R]; 4],
-    /// Set where some block wrote a positive gain.
+    /// The friction's linearisation for `Batch::friction_correction` (`SlopeRow`): the
+    /// stiffness where implicit, the rest where stiff.
+    friction_slope: [&'a mut [R]; SLOPE_ROWS],
+    /// Set where some block wrote a positive stiffness.
     any_stiff: &'a mut bool,
     worst_penetration: &'a mut [R],
 }
@@ -570,8 +571,9 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let zero = [R::zero(); W];
     let (mut f_x, mut f_z, mut normal, mut friction_out) = (zero, zero, zero, zero);
     let (mut damping_t, mut damping_a) = (zero, zero);
-    let (mut gain, mut slip_pred) = (zero, zero);
+    let (mut stiffness_out, mut cross) = (zero, zero);
     let (mut normal_x, mut normal_z) = (zero, zero);
+    let [lateral_compliance, torsion_compliance, axial_compliance] = c.compliance;
     let damper_coefficient = c.implicit.unwrap_or(R::zero());
     let stiff_slope = R::of(STIFF_SLOPE);
     for l in 0..W {
@@ -593,7 +595,8 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         // turning rod's axial friction is small.
         let slip = omega[l] * radius + (vx * nz - vz * nx);
         let va = speed[l];
-        let inv_slip = R::one() / (slip * slip + va * va + c.vreg2).sqrt();
+        let slip2 = slip * slip + va * va + c.vreg2;
+        let inv_slip = R::one() / slip2.sqrt();
         let ft = -mu * fn_ * slip * inv_slip;
         let fa = -mu_axial * fn_ * va * inv_slip;
         // Each chain's slope in its own speed, −∂F/∂v = μ·N·(v_other² + v_reg²)/S³, times the
@@ -602,14 +605,18 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         let slope_scale = damper_coefficient * fn_ * inv_slip3;
         damping_t[l] = slope_scale * mu * radius * radius * (va * va + c.vreg2);
         damping_a[l] = slope_scale * mu_axial * (slip * slip + c.vreg2);
-        // The slope in the slip speed, c = μ·N·(v_a² + v_reg²)/S³, as a stiffness on the slip's
-        // increment part (v − vₚ = β·(Δ − Δₚ) under either scheme): the force change −c·(v − vₚ)
-        // after the node's own response to it, β·c/(1 + c·β·A⁻¹(w, w)).
-        // Only a stiff slope takes it (`STIFF_SLOPE`); elsewhere the gain is 0.
+        // The slope in the circumferential slip, c = μ·N·(v_a² + v_reg²)/S³, and the cross
+        // slope's N·s·v_a/S³ (times μ or μ_a), as stiffnesses on the slips' increment parts
+        // (v − vₚ = β·(Δ − Δₚ) under either scheme), for the correction after the solves.
+        // Only a node whose largest slope, β·N·max(μ, μ_a)/S, is stiff against its summed
+        // compliance takes it (`STIFF_SLOPE`); elsewhere the stiffness row is 0.
         let beta_c = slope_scale * mu * (va * va + c.vreg2);
-        let ratio = beta_c * c.compliance;
-        gain[l] = if ratio > stiff_slope {
-            beta_c / (R::one() + ratio)
+        cross[l] = slope_scale * slip * va;
+        let compliance =
+            lateral_compliance + radius * radius * torsion_compliance + axial_compliance;
+        let ratio = slope_scale * mu.max(mu_axial) * slip2 * compliance;
+        stiffness_out[l] = if ratio > stiff_slope {
+            beta_c
         } else {
             R::zero()
         };
@@ -637,21 +644,30 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     if c.implicit.is_some() {
         out.friction_damping[0][rows.clone()].copy_from_slice(&damping_t);
         out.friction_damping[1][rows.clone()].copy_from_slice(&damping_a);
-        let [nx_out, nz_out, gain_out, slip_out] = &mut out.lateral_slope;
-        gain_out[rows.clone()].copy_from_slice(&gain);
+        let slope = &mut out.friction_slope;
+        slope[SlopeRow::Stiffness as usize][rows.clone()].copy_from_slice(&stiffness_out);
         // The rest of the linearisation only where a lane of the block takes it (the
-        // correction reads a node's rows only where its gain is positive).
-        if gain.iter().any(|&g| g > R::zero()) {
+        // correction reads a node's rows only where its stiffness is positive).
+        if stiffness_out.iter().any(|&k| k > R::zero()) {
             *out.any_stiff = true;
-            let ts = c.torsion.map(get);
+            let (ts, us) = (c.torsion.map(get), c.axial.map(get));
+            let (mut lateral_pred, mut torsion_pred, mut axial_pred) = (zero, zero, zero);
             for l in 0..W {
                 let inc = |h: &[[R; W]; 3]| predicted_increment(h[1][l], h[2][l], integ, dt);
-                slip_pred[l] =
-                    inc(&xs) * normal_z[l] - inc(&zs) * normal_x[l] + radius_c[l] * inc(&ts);
+                lateral_pred[l] = inc(&xs) * normal_z[l] - inc(&zs) * normal_x[l];
+                torsion_pred[l] = radius_c[l] * inc(&ts);
+                axial_pred[l] = inc(&us);
             }
-            nx_out[rows.clone()].copy_from_slice(&normal_x);
-            nz_out[rows.clone()].copy_from_slice(&normal_z);
-            slip_out[rows.clone()].copy_from_slice(&slip_pred);
+            for (row, block) in [
+                (SlopeRow::NormalX, &normal_x),
+                (SlopeRow::NormalZ, &normal_z),
+                (SlopeRow::Cross, &cross),
+                (SlopeRow::LateralPredicted, &lateral_pred),
+                (SlopeRow::TorsionPredicted, &torsion_pred),
+                (SlopeRow::AxialPredicted, &axial_pred),
+            ] {
+                slope[row as usize][rows.clone()].copy_from_slice(block);
+            }
         }
     }
     out.worst_penetration[rows].copy_from_slice(&worst);

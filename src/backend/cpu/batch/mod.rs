@@ -11,7 +11,7 @@
 mod contact;
 mod forces;
 mod geometric;
-pub(crate) mod lateral_friction;
+pub(crate) mod friction_correction;
 mod observation;
 
 pub use contact::{contact_surface, Surface};
@@ -28,6 +28,7 @@ use crate::setup::perturbation::{knot_normal, ou_step};
 use crate::setup::tables::Tables;
 use crate::setup::InitialState;
 use contact::ContactRows;
+use friction_correction::SLOPE_ROWS;
 
 /// The passes of `Batch::step`, in their order (`Batch::step_marking`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,8 +47,8 @@ pub enum Pass {
     Chains,
     /// The two lateral planes' sweeps.
     Lateral,
-    /// The lateral friction's implicit correction (nothing where no node is stiff).
-    LateralFriction,
+    /// The friction's implicit correction after the solves (nothing where no node is stiff).
+    FrictionCorrection,
     /// The divergence check.
     Divergence,
     /// The observation's accumulators.
@@ -64,7 +65,7 @@ impl Pass {
         Pass::Bit,
         Pass::Chains,
         Pass::Lateral,
-        Pass::LateralFriction,
+        Pass::FrictionCorrection,
         Pass::Divergence,
         Pass::Observation,
     ];
@@ -115,18 +116,21 @@ pub struct Batch<'t, R> {
     /// The friction's implicit slopes per rod node (torsion, axial: `LaneDampers::diagonal`);
     /// the bit's row stays zero (no wall there). Unused where the friction is explicit.
     friction_damping: [Vec<R>; 2],
-    /// The lateral friction's linearisation per rod node (nx, nz, gain, the predicted slip's
-    /// increment part), for `lateral_friction_correction`; unused where the friction is explicit.
-    lateral_slope: [Vec<R>; 4],
-    /// This step's increments of the lateral planes (x, z) and of the torsion, where the friction
-    /// is implicit under Newmark (Houbolt's history keeps them): the slip's change from the
-    /// predicted is β times theirs.
+    /// The friction's linearisation per rod node (`SlopeRow`), for `friction_correction`;
+    /// unused where the friction is explicit.
+    friction_slope: [Vec<R>; SLOPE_ROWS],
+    /// This step's increments of the lateral planes (x, z), the torsion and the axial chain,
+    /// where the friction is implicit under Newmark (Houbolt's history keeps them): the slips'
+    /// changes from the predicted are β times theirs.
     lateral_increments: [Vec<R>; 2],
     torsion_increments: Vec<R>,
-    /// Whether this step's contact pass found a stiff lateral slope (`STIFF_SLOPE`) anywhere.
+    axial_increments: Vec<R>,
+    /// Whether this step's contact pass found a stiff friction slope (`STIFF_SLOPE`) anywhere.
     any_stiff: bool,
-    /// The lateral force correction per node (x, z): its scratch.
+    /// The friction correction's scratch: the lateral force per node (x, z), and the torsion's
+    /// and the axial chain's increment changes per node.
     lateral_correction: [Vec<R>; 2],
+    chain_correction: [Vec<R>; 2],
     /// The per-lane sweeps' inverse pivots.
     inv_pivot: Vec<R>,
     /// Per lane, for observation: the largest radius and penetration anywhere, and the rod's
@@ -155,8 +159,8 @@ fn r<R: Real>(x: f64) -> R {
     R::of(x)
 }
 
-/// Whether the solves copy out their increments for the lateral friction's correction: where
-/// it is implicit under Newmark (Houbolt's rotated history keeps them).
+/// Whether the solves copy out their increments for the friction's correction: where it is
+/// implicit under Newmark (Houbolt's rotated history keeps them).
 fn keeps_increments<R>(t: &Tables<R>) -> bool {
     t.implicit_friction && t.integrator == Integrator::Newmark
 }
@@ -232,7 +236,7 @@ impl<'t, R: Real> Batch<'t, R> {
             bouncing: vec![false; lanes],
             axial_friction: zeros(n),
             friction_damping: [zeros(n), zeros(n)],
-            lateral_slope: std::array::from_fn(|_| zeros(n)),
+            friction_slope: std::array::from_fn(|_| zeros(n)),
             lateral_increments: std::array::from_fn(|_| {
                 if keep_increments {
                     zeros(2 * n)
@@ -241,8 +245,10 @@ impl<'t, R: Real> Batch<'t, R> {
                 }
             }),
             torsion_increments: if keep_increments { zeros(n) } else { vec![] },
+            axial_increments: if keep_increments { zeros(n) } else { vec![] },
             any_stiff: false,
             lateral_correction: [zeros(n), zeros(n)],
+            chain_correction: [zeros(n), zeros(n)],
             inv_pivot: zeros(n),
             rod_sums: std::array::from_fn(|_| vec![R::zero(); lanes]),
             bit_damping,
@@ -318,7 +324,7 @@ impl<'t, R: Real> Batch<'t, R> {
             &mut self.pivoted,
             StepOutputs {
                 velocity: Some(&mut self.v_axial_new),
-                increments: None,
+                increments: keep_increments.then_some(&mut self.axial_increments[..]),
             },
             face,
             implicit.then_some(LaneDampers {
@@ -355,9 +361,9 @@ impl<'t, R: Real> Batch<'t, R> {
         }
         done(Pass::Lateral);
         if implicit {
-            self.lateral_friction_correction(scheme);
+            self.friction_correction(scheme);
         }
-        done(Pass::LateralFriction);
+        done(Pass::FrictionCorrection);
         self.step = target;
         self.check_divergence(target);
         done(Pass::Divergence);

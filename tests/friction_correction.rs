@@ -1,5 +1,5 @@
 //! The lateral wall friction's stiff slope, taken implicitly (src/backend/cpu/batch/
-//! lateral_friction.rs, `lateral_friction_correction` in shaders/step.wgsl): the one rod of the
+//! friction_correction.rs, `friction_correction` in shaders/step.wgsl): the one rod of the
 //! convergence study (sweeps/convergence.toml, f = 4.65 without stabilizers, instance 42) whose
 //! grazing bursts 4 m from the drive the paper's step overstated. With the slope explicit in the
 //! lateral planes its largest radius there was 30.82 mm at Δt = 2·10⁻⁴ s against 25.98 mm at
