@@ -62,12 +62,15 @@ var<private> pivoted: array<f32, MAX_DOFS>;
 // (system.rs `LaneDampers`): private like `pivoted`, so they cost the state buffer nothing.
 var<private> friction_damping: array<f32, MAX_DOFS>;
 var<private> inv_pivot: array<f32, MAX_DOFS>;
-// The lateral friction's linearisation per node (nx, nz, gain, the predicted slip's increment
-// part; friction_correction.rs), from node_forces to friction_correction, whether any node
-// took it this step, and this step's increments per node (lateral x and z at w, torsion).
-var<private> lateral_slope: array<vec4<f32>, MAX_NODES>;
+// The friction's linearisation per node (friction_correction.rs `SlopeRow`: nx, nz, the
+// torsion's own slope β·c where the node takes the correction, else 0, and the predicted slip
+// speed; then the predicted slips' increment parts, lateral, torsion, axial, and the predicted
+// axial speed), from node_forces to friction_correction, whether any node took it this step,
+// and this step's increments per node (lateral x and z at w, torsion, axial).
+var<private> friction_slope: array<vec4<f32>, MAX_NODES>;
+var<private> friction_predicted: array<vec4<f32>, MAX_NODES>;
 var<private> any_stiff: bool;
-var<private> newest_increment: array<vec3<f32>, MAX_NODES>;
+var<private> newest_increment: array<vec4<f32>, MAX_NODES>;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -322,7 +325,8 @@ fn node_forces(d: vec4<f32>) {
         let normal_force = select(0.0, pushed, e > 0.0);
         let slip = omega_pred * radius + (vx * nz - vz * nx);
         let va = speed_pred;
-        let inv_slip = 1.0 / sqrt(slip * slip + va * va + vreg2);
+        let slip2 = slip * slip + va * va + vreg2;
+        let inv_slip = 1.0 / sqrt(slip2);
         let ft_wall = -mu * normal_force * slip * inv_slip;
         let fa_wall = -mu_axial * normal_force * va * inv_slip;
         // Each chain's slope in its own speed times the damper coefficient (contact_block).
@@ -330,18 +334,23 @@ fn node_forces(d: vec4<f32>) {
         let slope_scale = cfg.damper_coefficient * normal_force * inv_slip3;
         friction_damping[i] = slope_scale * mu * radius * radius * (va * va + vreg2);
         friction_damping[n + i] = slope_scale * mu_axial * (slip * slip + vreg2);
-        // The lateral slope as a stiffness on the slip's increment part, where stiff
-        // (contact_block).
+        // The torsion's slope in the slip as a stiffness on its increment part, where the
+        // node's largest slope is stiff against its summed compliance (contact_block).
         let beta_c = slope_scale * mu * (va * va + vreg2);
-        let ratio = beta_c * tables[cfg.lateral_compliance + i];
+        let compliance = tables[cfg.lateral_compliance + i]
+            + radius * radius * tables[cfg.torsion_compliance + i]
+            + tables[cfg.axial_compliance + i];
+        let ratio = slope_scale * max(mu, mu_axial) * slip2 * compliance;
         if cfg.implicit_friction != 0u && ratio > STIFF_SLOPE {
-            let slip_pred = predicted_increment(SYS_LATERAL_X, w) * nz
-                - predicted_increment(SYS_LATERAL_Z, w) * nx
-                + radius * predicted_increment(SYS_TORSION, i);
-            lateral_slope[i] = vec4<f32>(nx, nz, beta_c / (1.0 + ratio), slip_pred);
+            let lateral_pred = predicted_increment(SYS_LATERAL_X, w) * nz
+                - predicted_increment(SYS_LATERAL_Z, w) * nx;
+            let torsion_pred = radius * predicted_increment(SYS_TORSION, i);
+            let axial_pred = predicted_increment(SYS_AXIAL, i);
+            friction_slope[i] = vec4<f32>(nx, nz, beta_c, slip);
+            friction_predicted[i] = vec4<f32>(lateral_pred, torsion_pred, axial_pred, va);
             any_stiff = true;
         } else {
-            lateral_slope[i].z = 0.0;
+            friction_slope[i].z = 0.0;
         }
         // Node i's w row; its ψ row is the geometric stiffness's alone.
         state[at(f_x + w)] = 0.0 - fx_static - normal_force * nx + ft_wall * nz;
@@ -683,6 +692,8 @@ fn finish_dof(sys: u32, c: SystemConfig, i: u32, x: f32) {
     if cfg.implicit_friction != 0u {
         if sys == SYS_TORSION {
             newest_increment[i].z = x;
+        } else if sys == SYS_AXIAL {
+            newest_increment[i].w = x;
         } else if sys == SYS_LATERAL_X && i % 2u == 0u {
             newest_increment[i / 2u].x = x;
         } else if sys == SYS_LATERAL_Z && i % 2u == 0u {
@@ -694,25 +705,50 @@ fn finish_dof(sys: u32, c: SystemConfig, i: u32, x: f32) {
     }
 }
 
-// friction_correction.rs: the lateral friction's implicit slope, after the planes' solves. Per node
-// the force change ΔF = −gain·(slip increment − predicted), on each plane's w rows (x: ΔF·nz,
-// z: −ΔF·nx), solved with the planes' shared factor in private memory and added to the newest
-// increment (u[n+1] and Δ[n+1]; Newmark's v and a by 2/Δt and 4/Δt²).
+// friction_correction.rs: the friction's law solved at each stiff node's new state with its
+// three DOF groups' responses (NodeFriction::correction), after the solves. The lateral change
+// ΔF goes on each plane's w rows (x: ΔF·nz, z: −ΔF·nx), solved with the planes' shared factor in
+// private memory; the torsion's and the axial's move their node only, and its velocity at n+1 by
+// β times as much. Every change is added to the newest increment (u[n+1] and Δ[n+1]; Newmark's
+// v and a by 2/Δt and 4/Δt²).
 fn friction_correction() {
     let n = cfg.systems[SYS_LATERAL_X].n;
     for (var i = 0u; i < n; i++) {
         pivoted[i] = 0.0;
         inv_pivot[i] = 0.0;
     }
+    let beta = cfg.damper_coefficient;
+    let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
+    let tor = cfg.systems[SYS_TORSION];
+    let ax = cfg.systems[SYS_AXIAL];
     for (var j = 0u; j < cfg.cells; j++) {
-        let slope = lateral_slope[j];
+        let slope = friction_slope[j];
         if slope.z > 0.0 {
+            let pred = friction_predicted[j];
             let inc = newest_increment[j];
-            let radius = contact_surface(j).radius_m;
-            let slip = inc.x * slope.y - inc.y * slope.x + radius * inc.z;
-            let change = -slope.z * (slip - slope.w);
-            pivoted[2u * j] = change * slope.y;
-            inv_pivot[2u * j] = -change * slope.x;
+            let surface = contact_surface(j);
+            let r = surface.radius_m;
+            let torsion = tables[cfg.torsion_compliance + j];
+            let axial = tables[cfg.axial_compliance + j];
+            let delta = node_friction_correction(
+                state[at(cfg.normal + j)],
+                vec2<f32>(surface.friction, surface.axial_friction),
+                vec2<f32>(slope.w, pred.w),
+                vec2<f32>(-slope.z, -friction_damping[cfg.nodes + j]),
+                vec3<f32>(r * r * torsion, tables[cfg.lateral_compliance + j], axial),
+                vec3<f32>(r * inc.z, inc.x * slope.y - inc.y * slope.x, inc.w),
+                vec3<f32>(pred.y, pred.x, pred.z),
+                beta,
+                vreg2,
+            );
+            pivoted[2u * j] = delta.y * slope.y;
+            inv_pivot[2u * j] = -delta.y * slope.x;
+            let dq_t = torsion * (r * delta.x);
+            let dq_a = axial * delta.z;
+            add_increment(SYS_TORSION, j, dq_t);
+            state[at(tor.velocity + j)] = state[at(tor.velocity + j)] + beta * dq_t;
+            add_increment(SYS_AXIAL, j, dq_a);
+            state[at(ax.velocity + j)] = state[at(ax.velocity + j)] + beta * dq_a;
         }
     }
     solve_shared(SYS_LATERAL_X, &pivoted);
@@ -721,6 +757,54 @@ fn friction_correction() {
         add_increment(SYS_LATERAL_X, i, pivoted[i]);
         add_increment(SYS_LATERAL_Z, i, inv_pivot[i]);
     }
+}
+
+// NodeFriction::correction: the force changes (torsion, lateral, axial) that make a node's
+// friction the law's at its new slips; the arguments in NodeFriction's order.
+fn node_friction_correction(
+    normal: f32,
+    friction: vec2<f32>,
+    predicted_speed: vec2<f32>,
+    own_slope: vec2<f32>,
+    compliance: vec3<f32>,
+    solved: vec3<f32>,
+    predicted: vec3<f32>,
+    beta: f32,
+    vreg2: f32,
+) -> vec3<f32> {
+    let mu = friction.x;
+    let mu_axial = friction.y;
+    let s_p = predicted_speed.x;
+    let va_p = predicted_speed.y;
+    let inv_p = 1.0 / sqrt(s_p * s_p + va_p * va_p + vreg2);
+    let fs_p = -mu * normal * s_p * inv_p;
+    let fa_p = -mu_axial * normal * va_p * inv_p;
+    let used = vec3<f32>(
+        fs_p + own_slope.x * (solved.x - predicted.x),
+        fs_p,
+        fa_p + own_slope.y * (solved.z - predicted.z),
+    );
+    let free_s = s_p + beta * (solved.x + solved.y - compliance.x * used.x
+        - compliance.y * used.y - predicted.x - predicted.y);
+    let free_a = va_p + beta * (solved.z - compliance.z * used.z - predicted.z);
+    let d_s = beta * normal * mu * (compliance.x + compliance.y);
+    let d_a = beta * normal * mu_axial * compliance.z;
+    let excess = sqrt(free_s * free_s + free_a * free_a) - max(d_s, d_a);
+    var speed = sqrt(vreg2 + max(excess, 0.0) * max(excess, 0.0));
+    for (var k = 0u; k < SPEED_ITERATIONS; k++) {
+        let ps = 1.0 / (speed + d_s);
+        let pa = 1.0 / (speed + d_a);
+        let inv = 1.0 / speed;
+        let ts = free_s * free_s * ps * ps;
+        let ta = free_a * free_a * pa * pa;
+        let tr = vreg2 * inv * inv;
+        let residual = 1.0 - ts - ta - tr;
+        let slope = 2.0 * (ts * ps + ta * pa + tr * inv);
+        speed = speed - residual / slope;
+    }
+    let f_s = -mu * normal * free_s / (speed + d_s);
+    let f_a = -mu_axial * normal * free_a / (speed + d_a);
+    return vec3<f32>(f_s - used.x, f_s - used.y, f_a - used.z);
 }
 
 // A·x = b in place with system `sys`'s shared factor (banded.rs `solve_lanes`, its order).

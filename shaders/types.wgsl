@@ -86,6 +86,8 @@ struct StepConfig {
     implicit_friction: u32,
     damper_coefficient: f32,
     lateral_compliance: u32,
+    torsion_compliance: u32,
+    axial_compliance: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

@@ -1,10 +1,15 @@
-//! The lateral wall friction's stiff slope, taken implicitly (src/backend/cpu/batch/
-//! friction_correction.rs, `friction_correction` in shaders/step.wgsl): the one rod of the
-//! convergence study (sweeps/convergence.toml, f = 4.65 without stabilizers, instance 42) whose
-//! grazing bursts 4 m from the drive the paper's step overstated. With the slope explicit in the
-//! lateral planes its largest radius there was 30.82 mm at Δt = 2·10⁻⁴ s against 25.98 mm at
-//! Δt/4 (8 impacts against 2); with it implicit the two steps agree within 1 mm, on both
-//! backends.
+//! The wall friction's stiff slopes, taken implicitly after the solves (src/backend/cpu/batch/
+//! friction_correction.rs, `friction_correction` in shaders/step.wgsl), on the two rods whose
+//! bursts the paper's step overstated, f = 4.65 without stabilizers:
+//! - instance 42 of the convergence study (sweeps/convergence.toml): with the lateral slope
+//!   explicit its largest radius 4 m from the drive was 30.82 mm at Δt = 2·10⁻⁴ s against
+//!   25.98 mm at Δt/4;
+//! - `auger simulate --seed 28`: with only the lateral slope implicit it whirled at Δt (91.7 mm,
+//!   96 impacts) and not at Δt/4 (42.1 mm, none), through the friction's cross slopes between
+//!   the circumferential and the axial slip.
+//!
+//! And what the node-local correction leans on: a force at a wall node moves its neighbours by
+//! little against itself, in each of the three systems.
 
 mod common;
 
@@ -40,6 +45,48 @@ fn rod_at(engine: &Engine, dt: f64) -> Observables {
     out.remove(0)
 }
 
+/// `auger simulate --seed 28`'s rod at step `dt`: its largest radius over the measuring points
+/// and its impacts there.
+fn seed_28_at(engine: &Engine, dt: f64) -> (f64, f64) {
+    let mut p = auger::Params::paper();
+    p.dt_s = dt;
+    let tables = Tables::<f32>::new(&p);
+    let out = engine
+        .run(&tables, &[InstanceParams::new(&p, 28, 0)], &Stage::quiet())
+        .unwrap();
+    let points = &out[0].points;
+    (
+        points.iter().map(|q| q.max_radius_mm).fold(0.0, f64::max),
+        points.iter().map(|q| q.impacts).sum(),
+    )
+}
+
+fn the_whirl_is_gone_at_the_papers_step(engine: &Engine, what: &str) {
+    let (coarse, impacts) = seed_28_at(engine, 2e-4);
+    let (fine, fine_impacts) = seed_28_at(engine, 5e-5);
+    println!(
+        "{what}: seed 28's largest radius {coarse:.2} mm ({impacts} impacts) at 2e-4 s, {fine:.2} mm ({fine_impacts}) at 5e-5 s"
+    );
+    assert!(
+        coarse < 1.25 * fine,
+        "{what}: {coarse} mm at 2e-4 s against {fine} mm at 5e-5 s"
+    );
+}
+
+#[test]
+fn seed_28_does_not_whirl_at_the_papers_step_on_the_cpu() {
+    the_whirl_is_gone_at_the_papers_step(&Engine::cpu(0), "cpu");
+}
+
+#[test]
+fn seed_28_does_not_whirl_at_the_papers_step_on_the_gpu() {
+    let Some(gpu) = common::gpu_or_skip("seed_28_does_not_whirl_at_the_papers_step_on_the_gpu")
+    else {
+        return;
+    };
+    the_whirl_is_gone_at_the_papers_step(&Engine::Gpu(Box::new(gpu)), "gpu");
+}
+
 fn the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(engine: &Engine, what: &str) {
     let coarse = rod_at(engine, 2e-4).points[0].max_radius_mm;
     let fine = rod_at(engine, 5e-5).points[0].max_radius_mm;
@@ -51,13 +98,13 @@ fn the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(engine: &Engine,
 }
 
 #[test]
-fn the_lateral_friction_leaves_no_step_burst_on_the_cpu() {
+fn instance_42_has_no_step_burst_on_the_cpu() {
     the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(&Engine::cpu(0), "cpu");
 }
 
 #[test]
-fn the_lateral_friction_leaves_no_step_burst_on_the_gpu() {
-    let Some(gpu) = common::gpu_or_skip("the_lateral_friction_leaves_no_step_burst_on_the_gpu")
+fn instance_42_has_no_step_burst_on_the_gpu() {
+    let Some(gpu) = common::gpu_or_skip("instance_42_has_no_step_burst_on_the_gpu")
     else {
         return;
     };
@@ -108,4 +155,34 @@ fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
         t.lateral.self_compliance[2 * (p.cells as usize / 2)]
     );
     assert!(worst < 1e-2, "{worst} at node {at}");
+}
+
+/// The chains' part of the correction moves its node only: at the paper's step a force (or
+/// moment) at a wall node moves its neighbours in the torsional and the axial chain by at most
+/// 1.2·10⁻² of itself (the mass and inertia dominate their effective matrices).
+#[test]
+fn a_chain_force_moves_its_neighbours_by_under_a_fiftieth_of_itself() {
+    let p = auger::Params::paper();
+    let t = Tables::<f64>::new(&p);
+    for (name, system) in [("torsion", &t.torsion), ("axial", &t.axial)] {
+        let n = system.mass.len();
+        let mut worst = 0.0f64;
+        for j in 0..p.cells as usize {
+            let mut e = vec![0.0; n];
+            e[j] = 1.0;
+            let column = system.factor.solve_one(&e);
+            let own = column[j];
+            assert!(
+                (own - system.self_compliance[j]).abs() <= 1e-12 * own.abs(),
+                "{name} node {j}"
+            );
+            for k in [j.wrapping_sub(1), j + 1] {
+                if let Some(&neighbour) = column.get(k) {
+                    worst = worst.max((neighbour / own).abs());
+                }
+            }
+        }
+        println!("{name}: a neighbour moves by at most {worst:.2e} of the node's own");
+        assert!(worst < 2e-2, "{name}: {worst}");
+    }
 }

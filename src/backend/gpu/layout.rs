@@ -109,9 +109,11 @@ pub struct StepConfig {
     /// the scheme's damper coefficient they are multiplied by.
     pub implicit_friction: u32,
     pub damper_coefficient: f32,
-    /// The lateral planes' self-compliance A⁻¹(w, w) per node (tables), for the friction's
-    /// lateral correction.
+    /// The self-compliances per node (tables) for the friction's correction: the lateral
+    /// planes' A⁻¹(w, w), the torsion's and the axial chain's A⁻¹(i, i).
     pub lateral_compliance: u32,
+    pub torsion_compliance: u32,
+    pub axial_compliance: u32,
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -182,7 +184,8 @@ pub fn device_structs() -> Vec<StructLayout> {
                 bit_speed_pred, normal, bouncing, acc, static_shape, axial_spring, geometric_unit,
                 geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
-                inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance),
+                inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance,
+                torsion_compliance, axial_compliance),
         ),
         (
             "DispatchRange",
@@ -356,6 +359,8 @@ impl DeviceLayout {
                     .copied()
                     .collect::<Vec<_>>(),
             ),
+            torsion_compliance: push(&mut tables, &t.torsion.self_compliance),
+            axial_compliance: push(&mut tables, &t.axial.self_compliance),
             ..Default::default()
         };
         DeviceLayout {
@@ -407,7 +412,8 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
         + run(cells)
         + if c.implicit_friction != 0 {
             // friction_correction, where a node's slope is stiff: the rows' clearing,
-            // the nodes, two solve_shared and the update.
+            // the nodes (each stiff one with its speed's Newton steps), two solve_shared and the
+            // update.
             let lateral = &c.systems[SYS_LATERAL_X as usize];
             let (n, bw) = (lateral.n as u64, lateral.bandwidth as u64);
             let solve = run(n - 1)
@@ -415,7 +421,10 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
                 + run(n)
                 + run(n - 1)
                 + (1..n).map(|ii| run(bw.min(ii))).sum::<u64>();
-            run(n) + run(cells) + 2 * solve + run(n)
+            let newton = run(
+                crate::backend::cpu::batch::friction_correction::SPEED_ITERATIONS as u64,
+            );
+            run(n) + run(cells) + cells * newton + 2 * solve + run(n)
         } else {
             0
         }

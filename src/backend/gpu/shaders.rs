@@ -102,6 +102,10 @@ pub fn constants(workgroup_size: u32) -> String {
         "const STIFF_SLOPE: f32 = {:?};\n",
         crate::backend::cpu::batch::friction_correction::STIFF_SLOPE as f32
     ));
+    out.push_str(&format!(
+        "const SPEED_ITERATIONS: u32 = {}u;\n",
+        crate::backend::cpu::batch::friction_correction::SPEED_ITERATIONS
+    ));
     out
 }
 

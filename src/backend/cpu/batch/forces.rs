@@ -571,7 +571,7 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let zero = [R::zero(); W];
     let (mut f_x, mut f_z, mut normal, mut friction_out) = (zero, zero, zero, zero);
     let (mut damping_t, mut damping_a) = (zero, zero);
-    let (mut stiffness_out, mut cross) = (zero, zero);
+    let (mut stiffness_out, mut slip_speed) = (zero, zero);
     let (mut normal_x, mut normal_z) = (zero, zero);
     let [lateral_compliance, torsion_compliance, axial_compliance] = c.compliance;
     let damper_coefficient = c.implicit.unwrap_or(R::zero());
@@ -605,13 +605,12 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         let slope_scale = damper_coefficient * fn_ * inv_slip3;
         damping_t[l] = slope_scale * mu * radius * radius * (va * va + c.vreg2);
         damping_a[l] = slope_scale * mu_axial * (slip * slip + c.vreg2);
-        // The slope in the circumferential slip, c = μ·N·(v_a² + v_reg²)/S³, and the cross
-        // slope's N·s·v_a/S³ (times μ or μ_a), as stiffnesses on the slips' increment parts
-        // (v − vₚ = β·(Δ − Δₚ) under either scheme), for the correction after the solves.
-        // Only a node whose largest slope, β·N·max(μ, μ_a)/S, is stiff against its summed
-        // compliance takes it (`STIFF_SLOPE`); elsewhere the stiffness row is 0.
+        // The torsion's slope in the circumferential slip, β·c = β·μ·N·(v_a² + v_reg²)/S³, as a
+        // stiffness on the slip's increment part (v − vₚ = β·(Δ − Δₚ) under either scheme), for
+        // the correction after the solves. Only a node whose largest slope, β·N·max(μ, μ_a)/S,
+        // is stiff against its summed compliance takes it (`STIFF_SLOPE`); elsewhere it is 0.
         let beta_c = slope_scale * mu * (va * va + c.vreg2);
-        cross[l] = slope_scale * slip * va;
+        slip_speed[l] = slip;
         let compliance =
             lateral_compliance + radius * radius * torsion_compliance + axial_compliance;
         let ratio = slope_scale * mu.max(mu_axial) * slip2 * compliance;
@@ -661,10 +660,10 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
             for (row, block) in [
                 (SlopeRow::NormalX, &normal_x),
                 (SlopeRow::NormalZ, &normal_z),
-                (SlopeRow::Cross, &cross),
                 (SlopeRow::LateralPredicted, &lateral_pred),
                 (SlopeRow::TorsionPredicted, &torsion_pred),
                 (SlopeRow::AxialPredicted, &axial_pred),
+                (SlopeRow::SlipSpeed, &slip_speed),
             ] {
                 slope[row as usize][rows.clone()].copy_from_slice(block);
             }

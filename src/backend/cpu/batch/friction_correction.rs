@@ -3,22 +3,23 @@
 //!
 //! Near rolling (slip speed under the regularisation v_reg) the regularised friction's slope
 //! μ·N/S in the slip is stiff: 0.3 × 25 kN / 0.01 m/s on a 78 kg node is a time scale of 1e-4 s,
-//! under the paper's step. The chains take the slope in their own speed in their pivots
-//! (`LaneDampers`). What they cannot take is the rest of the 2×2 slope of the friction in the
-//! slip (circumferential s = r·ω + the lateral tangential speed, axial v_a): the lateral planes'
-//! part of s (they share one factored matrix) and the cross slopes ∂F_s/∂v_a, ∂F_a/∂s, as large
-//! as the own slopes where both slips are near v_reg. Taken from the predicted state, they fed
-//! whirl bursts that a step four times smaller did not have.
+//! under the paper's step. The chains take the slope in their own speed, linearised at the
+//! predicted state, in their pivots (`LaneDampers`). What they cannot take is the rest: the
+//! lateral planes' part of the circumferential slip s = r·ω + (the lateral tangential speed)
+//! (the planes share one factored matrix), the cross slopes ∂F_s/∂v_a and ∂F_a/∂s (as large as
+//! the own slopes where both slips are near v_reg), and the law's curvature between the
+//! predicted and the new state (a stick within the step). Taken from the predicted state they fed
+//! whirl bursts that a step four times smaller did not have, and one linearised (Newton) step
+//! of the three together did not remove them.
 //!
-//! So after the solves each stiff node solves its linearised friction law F = Fₚ + K·(σ − σₚ)
-//! (σ the slips' increment parts, K = β·∂F/∂v) together with its three DOF groups' own
-//! responses (torsion, lateral, axial: each moves its slip by its compliance times the force
-//! change), a 3×3 per node (`node_correction`). The lateral change is solved with the planes'
-//! shared factor as a second right-hand side; the torsion's and the axial's move their node
-//! only, because their neighbours' response is at most 1.2·10⁻² of the node's own at the paper's
-//! step, where the mass dominates the effective matrix (tests/friction_correction.rs). Each
-//! node's change is found from its own response only: its neighbours' (at most 5.5·10⁻³ of it
-//! laterally) act in the next step.
+//! So after the solves each stiff node solves its friction law at the new state exactly,
+//! together with its three DOF groups' responses to it (torsion, lateral, axial: each moves its
+//! slip by its compliance times its force change; `NodeFriction::correction`). The lateral change
+//! is solved with the planes' shared factor as a second right-hand side; the torsion's and the
+//! axial's move their node only, because their neighbours' response is at most 1.2·10⁻² of the
+//! node's own at the paper's step, where the mass dominates the effective matrix
+//! (tests/friction_correction.rs). Each node's change is found from its own response only: its
+//! neighbours' (at most 5.5·10⁻³ of it laterally) act in the next step.
 
 use super::Batch;
 use crate::integrate::scheme::Integrator;
@@ -28,69 +29,154 @@ use crate::real::Real;
 /// The friction's largest slope against its node's summed compliance, β·N·max(μ, μ_a)/S ×
 /// (A⁻¹_lateral(w, w) + r²·A⁻¹_torsion(i, i) + A⁻¹_axial(i, i)), above which a node takes the
 /// correction. Below it the correction would move the node by under 10⁻⁴ of its slip
-/// increment's departure from the predicted, which the explicit force already resolves (at the
-/// paper's step, β = 11/(6Δt) and the summed compliance ≈ 7·10⁻¹⁰ m/N: a node sliding at the
-/// rod's surface speed, 1.4 m/s, on 1 kN sits near 5·10⁻⁸, one rolling under 25 kN near 5).
+/// increment's departure from the predicted, which the explicit force already resolves.
 pub const STIFF_SLOPE: f64 = 1e-4;
+
+/// Newton steps for the friction's speed at the new state (`NodeFriction::correction`): from
+/// its lower bound they rise monotonically to the root, within 10⁻⁶ of it in at most 12 over the
+/// law's whole range (the unit test below).
+pub const SPEED_ITERATIONS: usize = 12;
 
 /// The rows of the friction's linearisation per rod node (`Batch::friction_slope`), written by
 /// the contact pass: the circumferential slip's own slope β·c where the node takes the
-/// correction (else 0, and the other rows may be stale), the cross slope's β·N·s·v_a/S³ (times μ
-/// or μ_a), the contact normal, and the predicted slips' increment parts.
+/// correction (else 0, and the other rows may be stale), the contact normal, the predicted slips'
+/// increment parts and the predicted circumferential slip speed.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum SlopeRow {
     Stiffness,
-    Cross,
     NormalX,
     NormalZ,
     LateralPredicted,
     TorsionPredicted,
     AxialPredicted,
+    SlipSpeed,
 }
 
 pub(crate) const SLOPE_ROWS: usize = 7;
 
-/// One contact node's linearised friction and the responses of the DOF groups it moves.
+/// One contact node after the solves: its friction law, and the three DOF groups it moves
+/// (torsion, lateral, axial; in that order in every array of three).
 #[derive(Clone, Copy, Debug)]
-pub struct NodeSlopes<R> {
-    /// K_ss = β·∂F_s/∂s ≤ 0: the circumferential force's slope in its own slip.
-    pub circumferential: R,
-    /// K_sa = β·∂F_s/∂v_a and K_as = β·∂F_a/∂s: the cross slopes.
-    pub circumferential_by_axial: R,
-    pub axial_by_circumferential: R,
-    /// How far each group's slip increment moves under a unit force of its own (torsion
-    /// r²·A⁻¹(i, i) and axial A⁻¹(i, i), each with its own slope in its pivot; lateral
-    /// A⁻¹(w, w)).
+pub struct NodeFriction<R> {
+    /// The normal force (held at the predicted state's: its slope is not stiff).
+    pub normal: R,
+    /// μ and μ_a.
+    pub friction: [R; 2],
+    /// The slip speeds (s, v_a) at the predicted state, where the law was linearised.
+    pub predicted_speed: [R; 2],
+    /// The slopes the chains took in their pivots, as stiffnesses on their slip increments
+    /// (β·∂F_s/∂s for the torsion, β·∂F_a/∂v_a for the axial chain, both ≤ 0).
+    pub own_slope: [R; 2],
+    /// How far each group's slip increment moves under a unit force of its own, without any
+    /// friction slope: r²·A⁻¹(i, i), A⁻¹(w, w), A⁻¹(i, i).
     pub compliance: [R; 3],
+    /// Each group's slip increment as solved, and as predicted.
+    pub solved: [R; 3],
+    pub predicted: [R; 3],
 }
 
-/// The force changes [torsion, lateral, axial] that make a node's friction consistent with its
-/// final slips, from the solved slips' departures e = [torsion, lateral, axial] from the
-/// predicted.
-///
-/// The torsion took F_s's slope in its own part of s, the axial chain F_a's in v_a, the lateral
-/// planes nothing; with σ* = σ¹ + a·δ per group, the three conditions
-///   δ_t = K_ss·(σ_l* − σ_lₚ) + K_sa·(σ_a* − σ_aₚ)
-///   δ_l = K_ss·(σ_t* + σ_l* − σₚ) + K_sa·(σ_a* − σ_aₚ)
-///   δ_a = K_as·(σ_t* + σ_l* − σₚ)
-/// give δ_l = (1 + K_ss·a_t)·δ_t + K_ss·e_t and δ_a in terms of δ_t, and one division for δ_t.
-#[inline(always)]
-pub fn node_correction<R: Real>(k: &NodeSlopes<R>, e: [R; 3]) -> [R; 3] {
-    let [a_t, a_l, a_a] = k.compliance;
-    let [e_t, e_l, e_a] = e;
-    let k_ss = k.circumferential;
-    let (k_sa, k_as) = (k.circumferential_by_axial, k.axial_by_circumferential);
-    let p = R::one() + k_ss * a_t;
-    let q = k_ss * e_t;
-    let g = k_sa * k_as * a_a;
-    let lateral_base = e_l + a_l * q;
-    let axial_base = e_t + lateral_base;
-    let axial_gain = a_t + a_l * p;
-    let den = R::one() - k_ss * a_l * p - g * axial_gain;
-    let delta_t = (k_ss * lateral_base + k_sa * e_a + g * axial_base) / den;
-    let delta_l = p * delta_t + q;
-    let delta_a = k_as * (axial_base + axial_gain * delta_t);
-    [delta_t, delta_l, delta_a]
+impl<R: Real> NodeFriction<R> {
+    /// The force changes [torsion, lateral, axial] that make each group's friction the law's at
+    /// the node's new slips.
+    ///
+    /// The solves applied F_used: the law at the predicted state, plus each chain's own slope
+    /// times its departure. Without friction the slips would be v_f = v¹ − β·a·F_used; with it,
+    /// v = v_f + β·a·F(v), F(v) = −N·(μ·s, μ_a·v_a)/S, S = √(s² + v_a² + v_reg²) (the torsion
+    /// and the lateral planes both carry F_s, so the circumferential compliance is theirs
+    /// summed). Per component v = v_f·S/(S + D) with D = β·N·μ·a, so S is the one root of
+    /// 1 = s_f²/(S + D_s)² + v_af²/(S + D_a)² + v_reg²/S², increasing and concave in S: Newton
+    /// from the lower bound √(v_reg² + (|v_f| − max D)²) climbs to it without overshooting.
+    #[inline(always)]
+    pub fn correction(&self, beta: R, vreg2: R) -> [R; 3] {
+        let [mu, mu_axial] = self.friction;
+        let n = self.normal;
+        let [s_p, va_p] = self.predicted_speed;
+        let [own_t, own_a] = self.own_slope;
+        let [a_t, a_l, a_a] = self.compliance;
+        let [solved_t, solved_l, solved_a] = self.solved;
+        let [pred_t, pred_l, pred_a] = self.predicted;
+        // The law at the predicted state (the contact pass's forces) and what each group used.
+        let inv_p = R::one() / (s_p * s_p + va_p * va_p + vreg2).sqrt();
+        let fs_p = -mu * n * s_p * inv_p;
+        let fa_p = -mu_axial * n * va_p * inv_p;
+        let used = [
+            fs_p + own_t * (solved_t - pred_t),
+            fs_p,
+            fa_p + own_a * (solved_a - pred_a),
+        ];
+        // The frictionless slips, as speeds.
+        let free_s = s_p
+            + beta * (solved_t + solved_l - a_t * used[0] - a_l * used[1] - pred_t - pred_l);
+        let free_a = va_p + beta * (solved_a - a_a * used[2] - pred_a);
+        let d_s = beta * n * mu * (a_t + a_l);
+        let d_a = beta * n * mu_axial * a_a;
+        let excess = (free_s * free_s + free_a * free_a).sqrt() - d_s.max(d_a);
+        let mut speed = (vreg2 + excess.max(R::zero()) * excess.max(R::zero())).sqrt();
+        for _ in 0..SPEED_ITERATIONS {
+            let (ps, pa) = (R::one() / (speed + d_s), R::one() / (speed + d_a));
+            let inv = R::one() / speed;
+            let (ts, ta, tr) = (
+                free_s * free_s * ps * ps,
+                free_a * free_a * pa * pa,
+                vreg2 * inv * inv,
+            );
+            let residual = R::one() - ts - ta - tr;
+            let slope = R::of(2.0) * (ts * ps + ta * pa + tr * inv);
+            speed = speed - residual / slope;
+        }
+        let f_s = -mu * n * free_s / (speed + d_s);
+        let f_a = -mu_axial * n * free_a / (speed + d_a);
+        [f_s - used[0], f_s - used[1], f_a - used[2]]
+    }
+}
+
+/// A·x = b in place for a chain whose lanes each add `diagonal` (and `last_damper` times the
+/// damper coefficient on the last DOF) to the shared effective matrix: the factor
+/// `lane_pivot_block` builds, rebuilt the same way to the bit, then the two substitutions.
+fn solve_chain<R: Real>(
+    sys: &crate::integrate::effective::SystemTables<R>,
+    diagonal: &[R],
+    last_damper: Option<&[R]>,
+    x: &mut [R],
+    inv_pivot: &mut Vec<R>,
+    lanes: usize,
+) {
+    let n = sys.mass.len();
+    if inv_pivot.len() < n * lanes {
+        inv_pivot.resize(n * lanes, R::zero());
+    }
+    let (a_diag, a_lower) = (&sys.effective_diagonal, &sys.effective_lower);
+    let damper_coefficient = R::of(sys.damper_coefficient);
+    for i in 0..n {
+        let row = i * lanes..(i + 1) * lanes;
+        for l in 0..lanes {
+            let mut pivot = a_diag[i] + diagonal[i * lanes + l];
+            if let (true, Some(damper)) = (i == n - 1, last_damper) {
+                pivot = pivot + damper[l] * damper_coefficient;
+            }
+            let mut y = x[i * lanes + l];
+            if i >= 1 {
+                let a = a_lower[i];
+                let li = a * inv_pivot[(i - 1) * lanes + l];
+                pivot = pivot - a * li;
+                y = y - li * x[(i - 1) * lanes + l];
+            }
+            x[i * lanes + l] = y;
+            inv_pivot[i * lanes + l] = R::one() / pivot;
+        }
+        let _ = row;
+    }
+    // z = y/d, then x_i = z_i − l_{i+1}·x_{i+1} with l_{i+1} = A(i+1, i)/d_i.
+    for i in (0..n).rev() {
+        for l in 0..lanes {
+            let inv = inv_pivot[i * lanes + l];
+            let mut v = x[i * lanes + l] * inv;
+            if i + 1 < n {
+                v = v - a_lower[i + 1] * inv * x[(i + 1) * lanes + l];
+            }
+            x[i * lanes + l] = v;
+        }
+    }
 }
 
 impl<R: Real> Batch<'_, R> {
@@ -130,14 +216,16 @@ impl<R: Real> Batch<'_, R> {
             )
         };
         let c = &self.contact;
-        let [damping_t, damping_a] = &self.friction_damping;
+        let damping_a = &self.friction_damping[1];
+        let beta = R::of(t.torsion.damper_coefficient);
+        let vreg2 = t.friction_regularisation * t.friction_regularisation;
         let [fx, fz] = &mut self.lateral_correction;
         let [torsion_change, axial_change] = &mut self.chain_correction;
         for j in 0..t.cells {
             let row = j * lanes..(j + 1) * lanes;
             let w = 2 * j * lanes..(2 * j + 1) * lanes;
             let at = |r: SlopeRow| &slope[r as usize][row.clone()];
-            let (stiffness, cross) = (at(SlopeRow::Stiffness), at(SlopeRow::Cross));
+            let stiffness = at(SlopeRow::Stiffness);
             let (nx, nz) = (at(SlopeRow::NormalX), at(SlopeRow::NormalZ));
             let (lateral_pred, torsion_pred, axial_pred) = (
                 at(SlopeRow::LateralPredicted),
@@ -149,9 +237,12 @@ impl<R: Real> Batch<'_, R> {
                 &c.axial_friction[row.clone()],
                 &c.radius[row.clone()],
             );
+            let slip_speed = at(SlopeRow::SlipSpeed);
+            let va_pred = &self.axial_speed_pred[row.clone()];
+            let normal = &self.normal[row.clone()];
             let (inc_x, inc_z) = (&inc_x[w.clone()], &inc_z[w]);
             let (inc_t, inc_a) = (&inc_t[row.clone()], &inc_a[row.clone()]);
-            let (damping_t, damping_a) = (&damping_t[row.clone()], &damping_a[row.clone()]);
+            let damping_a = &damping_a[row.clone()];
             let (lateral, torsion, axial) = (
                 t.lateral.self_compliance[2 * j],
                 t.torsion.self_compliance[j],
@@ -163,27 +254,29 @@ impl<R: Real> Batch<'_, R> {
             for l in 0..lanes {
                 // Where the stiffness is 0 the other rows may be stale: none of them is used.
                 let (x, z, dq_t, dq_a) = if stiffness[l] > R::zero() {
-                    // The chains' compliances with their own slopes in their pivots.
-                    let c_t = torsion / (R::one() + damping_t[l] * torsion);
-                    let c_a = axial / (R::one() + damping_a[l] * axial);
                     let r = radius[l];
-                    let slopes = NodeSlopes {
-                        circumferential: -stiffness[l],
-                        circumferential_by_axial: mu[l] * cross[l],
-                        axial_by_circumferential: mu_axial[l] * cross[l],
-                        compliance: [r * r * c_t, lateral, c_a],
+                    let node = NodeFriction {
+                        normal: normal[l],
+                        friction: [mu[l], mu_axial[l]],
+                        predicted_speed: [slip_speed[l], va_pred[l]],
+                        own_slope: [-stiffness[l], -damping_a[l]],
+                        compliance: [r * r * torsion, lateral, axial],
+                        solved: [
+                            r * inc_t[l],
+                            inc_x[l] * nz[l] - inc_z[l] * nx[l],
+                            inc_a[l],
+                        ],
+                        predicted: [torsion_pred[l], lateral_pred[l], axial_pred[l]],
                     };
-                    let departures = [
-                        r * inc_t[l] - torsion_pred[l],
-                        inc_x[l] * nz[l] - inc_z[l] * nx[l] - lateral_pred[l],
-                        inc_a[l] - axial_pred[l],
-                    ];
-                    let [delta_t, delta_l, delta_a] = node_correction(&slopes, departures);
+                    let [delta_t, delta_l, delta_a] = node.correction(beta, vreg2);
+                    // The chains' factors hold their own slopes, which answer part of the change
+                    // themselves: what is applied is the rest, (1 − own·a) of it.
+                    let [a_t, _, a_a] = node.compliance;
                     (
                         delta_l * nz[l],
                         -delta_l * nx[l],
-                        c_t * (r * delta_t),
-                        c_a * delta_a,
+                        r * (delta_t * (R::one() + stiffness[l] * a_t)),
+                        delta_a * (R::one() + damping_a[l] * a_a),
                     )
                 } else {
                     (R::zero(), R::zero(), R::zero(), R::zero())
@@ -194,24 +287,36 @@ impl<R: Real> Batch<'_, R> {
                 axial_change[l] = dq_a;
             }
         }
-        // The chains' changes move their node only (see the module's comment), and its velocity
-        // at n+1 by β times as much under either scheme.
-        let beta = R::of(t.torsion.damper_coefficient);
-        for (chain, change, velocity) in [
-            (&mut self.torsion, &*torsion_change, &mut self.v_torsion_new),
-            (&mut self.axial, &*axial_change, &mut self.v_axial_new),
+        // The chains' changes, solved with each lane's factor (its own slopes and, on the
+        // axial chain, the face's damper on the diagonal, refactored as the sweep did); the
+        // velocity at n+1 moves by β times the increment under either scheme.
+        let [damping_t, damping_a] = &self.friction_damping;
+        let face = &self.bit_damping;
+        for (chain, tables, forces, diagonal, last_damper, velocity) in [
+            (
+                &mut self.torsion,
+                &t.torsion,
+                &mut *torsion_change,
+                damping_t,
+                None,
+                &mut self.v_torsion_new,
+            ),
+            (
+                &mut self.axial,
+                &t.axial,
+                &mut *axial_change,
+                damping_a,
+                Some(&face[..]),
+                &mut self.v_axial_new,
+            ),
         ] {
-            for j in 0..t.cells {
-                let row = j * lanes..(j + 1) * lanes;
-                let change = &change[row.clone()];
-                if slope[SlopeRow::Stiffness as usize][row.clone()]
-                    .iter()
-                    .any(|&k| k > R::zero())
-                {
-                    add_increment(chain, j, lanes, change, scheme);
-                    for (v, &d) in velocity[row].iter_mut().zip(change) {
-                        *v = *v + beta * d;
-                    }
+            solve_chain(tables, diagonal, last_damper, forces, &mut self.inv_pivot, lanes);
+            for i in 0..t.nodes {
+                let row = i * lanes..(i + 1) * lanes;
+                let change = &forces[row.clone()];
+                add_increment(chain, i, lanes, change, scheme);
+                for (v, &d) in velocity[row].iter_mut().zip(change) {
+                    *v = *v + beta * d;
                 }
             }
         }
@@ -243,52 +348,33 @@ impl<R: Real> Batch<'_, R> {
 mod tests {
     use super::*;
 
-    /// The 3×3 of `node_correction`'s conditions, written out as a matrix and solved by Gaussian
-    /// elimination with partial pivoting in f64: an independent reference for the substitution.
-    fn by_elimination(k: &NodeSlopes<f64>, e: [f64; 3]) -> [f64; 3] {
-        let [a_t, a_l, a_a] = k.compliance;
-        let [e_t, e_l, e_a] = e;
-        let (k_ss, k_sa, k_as) = (
-            k.circumferential,
-            k.circumferential_by_axial,
-            k.axial_by_circumferential,
-        );
-        // Unknowns (δ_t, δ_l, δ_a); each row is a condition minus its right-hand side.
-        let mut m = [
-            [1.0, -k_ss * a_l, -k_sa * a_a, k_ss * e_l + k_sa * e_a],
-            [
-                -k_ss * a_t,
-                1.0 - k_ss * a_l,
-                -k_sa * a_a,
-                k_ss * (e_t + e_l) + k_sa * e_a,
+    /// A node drawn over the law's range at the paper's step: slip speeds from 10⁻³ to 2 m/s of
+    /// either sign, normal forces 10 N to 50 kN, μ and μ_a 0.1–0.4, compliances around the
+    /// paper's, solved and predicted increments as a step moves them.
+    fn random_node(uniform: &mut impl FnMut() -> f64) -> NodeFriction<f64> {
+        let mut speed = || (uniform() - 0.5) * 4.0 * 10f64.powf(-3.0 * uniform());
+        let predicted_speed = [speed(), speed()];
+        let increments: [f64; 6] = std::array::from_fn(|_| (uniform() - 0.5) * 2e-4);
+        NodeFriction {
+            normal: 10f64.powf(1.0 + 3.7 * uniform()),
+            friction: [0.1 + 0.3 * uniform(), 0.1 + 0.3 * uniform()],
+            predicted_speed,
+            own_slope: [-1e6 * uniform(), -1e6 * uniform()],
+            compliance: [
+                (0.5 + uniform()) * 3e-10,
+                (0.5 + uniform()) * 2.5e-10,
+                (0.5 + uniform()) * 1.5e-10,
             ],
-            [-k_as * a_t, -k_as * a_l, 1.0, k_as * (e_t + e_l)],
-        ];
-        for col in 0..3 {
-            let pivot = (col..3)
-                .max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))
-                .unwrap();
-            m.swap(col, pivot);
-            for row in col + 1..3 {
-                let f = m[row][col] / m[col][col];
-                for k in col..4 {
-                    m[row][k] -= f * m[col][k];
-                }
-            }
+            solved: [increments[0], increments[1], increments[2]],
+            predicted: [increments[3], increments[4], increments[5]],
         }
-        let mut x = [0.0; 3];
-        for row in (0..3).rev() {
-            let s: f64 = (row + 1..3).map(|k| m[row][k] * x[k]).sum();
-            x[row] = (m[row][3] - s) / m[row][row];
-        }
-        x
     }
 
-    /// Over the friction law's own range (both slips from 0 to 100 v_reg, either sign; normal
-    /// forces 10 N to 50 kN; the paper's compliances), the substitution matches the elimination,
-    /// and the corrected forces obey the linearised law at the corrected slips.
+    /// The defining property, checked from outside the method: after the changes, each group's
+    /// force (what its solve used plus its change) is the law at the node's final slips (each
+    /// group's solved slip plus its compliance times its change).
     #[test]
-    fn node_correction_solves_the_three_conditions() {
+    fn the_corrected_forces_are_the_law_at_the_final_slips() {
         let mut rng = 0x2545_f491_4f6c_dd1du64;
         let mut uniform = || {
             rng ^= rng << 13;
@@ -298,42 +384,66 @@ mod tests {
         };
         let (beta, vreg) = (11.0 / (6.0 * 2e-4), 0.01);
         let mut worst = 0.0f64;
-        for _ in 0..10_000 {
-            let s = (uniform() - 0.5) * 200.0 * vreg;
-            let va = (uniform() - 0.5) * 200.0 * vreg;
-            let normal = 10f64.powf(1.0 + 3.7 * uniform());
-            let (mu, mu_a) = (0.1 + 0.3 * uniform(), 0.1 + 0.3 * uniform());
-            let s3 = (s * s + va * va + vreg * vreg).powf(1.5);
-            let slopes = NodeSlopes {
-                circumferential: -beta * mu * normal * (va * va + vreg * vreg) / s3,
-                circumferential_by_axial: beta * mu * normal * s * va / s3,
-                axial_by_circumferential: beta * mu_a * normal * s * va / s3,
-                compliance: [
-                    (0.5 + uniform()) * 3e-10,
-                    (0.5 + uniform()) * 2.5e-10,
-                    (0.5 + uniform()) * 1.5e-10,
-                ],
+        for _ in 0..100_000 {
+            let node = random_node(&mut uniform);
+            let delta = node.correction(beta, vreg * vreg);
+            let [mu, mu_a] = node.friction;
+            let [s_p, va_p] = node.predicted_speed;
+            let law = |s: f64, va: f64| {
+                let norm = (s * s + va * va + vreg * vreg).sqrt();
+                [-mu * node.normal * s / norm, -mu_a * node.normal * va / norm]
             };
-            let e = [
-                (uniform() - 0.5) * 1e-5,
-                (uniform() - 0.5) * 1e-5,
-                (uniform() - 0.5) * 1e-5,
+            let [fs_p, fa_p] = law(s_p, va_p);
+            let used = [
+                fs_p + node.own_slope[0] * (node.solved[0] - node.predicted[0]),
+                fs_p,
+                fa_p + node.own_slope[1] * (node.solved[2] - node.predicted[2]),
             ];
-            let got = node_correction(&slopes, e);
-            let want = by_elimination(&slopes, e);
-            let scale = want.iter().fold(1e-30f64, |m, v| m.max(v.abs()));
-            for (g, w) in got.iter().zip(want) {
-                worst = worst.max((g - w).abs() / scale);
+            let last: [f64; 3] = std::array::from_fn(|g| node.solved[g] + node.compliance[g] * delta[g]);
+            let s = s_p + beta * (last[0] + last[1] - node.predicted[0] - node.predicted[1]);
+            let va = va_p + beta * (last[2] - node.predicted[2]);
+            let [fs, fa] = law(s, va);
+            let scale = mu.max(mu_a) * node.normal;
+            for (g, want) in [fs, fs, fa].into_iter().enumerate() {
+                worst = worst.max((used[g] + delta[g] - want).abs() / scale);
             }
-            // The law at the corrected slips: the lateral planes (which took nothing) carry the
-            // whole circumferential change, the axial chain its cross part.
-            let [a_t, a_l, a_a] = slopes.compliance;
-            let s_change = e[0] + a_t * got[0] + e[1] + a_l * got[1];
-            let a_change = e[2] + a_a * got[2];
-            let law = slopes.circumferential * s_change + slopes.circumferential_by_axial * a_change;
-            assert!((got[1] - law).abs() <= 1e-9 * scale.max(law.abs()));
         }
-        println!("node_correction against elimination: worst relative difference {worst:.2e}");
+        println!("law at the final slips: worst residual {worst:.2e} of μ·N");
         assert!(worst < 1e-9, "{worst}");
+    }
+
+    /// The same in the step's f32, to its precision: the GPU's and the CPU's f32 step take the
+    /// method as it is here.
+    #[test]
+    fn the_correction_holds_in_f32() {
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (beta, vreg) = (11.0 / (6.0 * 2e-4), 0.01f64);
+        let mut worst = 0.0f64;
+        for _ in 0..100_000 {
+            let node = random_node(&mut uniform);
+            let single = NodeFriction {
+                normal: node.normal as f32,
+                friction: node.friction.map(|v| v as f32),
+                predicted_speed: node.predicted_speed.map(|v| v as f32),
+                own_slope: node.own_slope.map(|v| v as f32),
+                compliance: node.compliance.map(|v| v as f32),
+                solved: node.solved.map(|v| v as f32),
+                predicted: node.predicted.map(|v| v as f32),
+            };
+            let exact = node.correction(beta, vreg * vreg);
+            let got = single.correction(beta as f32, (vreg * vreg) as f32);
+            let scale = node.friction[0].max(node.friction[1]) * node.normal;
+            for g in 0..3 {
+                worst = worst.max((got[g] as f64 - exact[g]).abs() / scale);
+            }
+        }
+        println!("f32 against f64: worst {worst:.2e} of μ·N");
+        assert!(worst < 1e-4, "{worst}");
     }
 }
