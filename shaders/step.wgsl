@@ -71,6 +71,8 @@ var<private> friction_slope: array<vec4<f32>, MAX_NODES>;
 var<private> friction_predicted: array<vec4<f32>, MAX_NODES>;
 var<private> any_stiff: bool;
 var<private> newest_increment: array<vec4<f32>, MAX_NODES>;
+// friction_correction's chain changes per node (the torsion's moment, the axial force).
+var<private> chain_force: array<vec2<f32>, MAX_NODES>;
 
 // Index of row `row` of this invocation's lane.
 fn at(row: u32) -> u32 {
@@ -708,14 +710,17 @@ fn finish_dof(sys: u32, c: SystemConfig, i: u32, x: f32) {
 // friction_correction.rs: the friction's law solved at each stiff node's new state with its
 // three DOF groups' responses (NodeFriction::correction), after the solves. The lateral change
 // ΔF goes on each plane's w rows (x: ΔF·nz, z: −ΔF·nx), solved with the planes' shared factor in
-// private memory; the torsion's and the axial's move their node only, and its velocity at n+1 by
-// β times as much. Every change is added to the newest increment (u[n+1] and Δ[n+1]; Newmark's
-// v and a by 2/Δt and 4/Δt²).
+// private memory; the torsion's moment and the axial force with the chain's per-lane factor
+// (solve_chain), moving its velocities at n+1 by β times the increments. Every change is added to
+// the newest increment (u[n+1] and Δ[n+1]; Newmark's v and a by 2/Δt and 4/Δt²).
 fn friction_correction() {
     let n = cfg.systems[SYS_LATERAL_X].n;
     for (var i = 0u; i < n; i++) {
         pivoted[i] = 0.0;
         inv_pivot[i] = 0.0;
+    }
+    for (var i = 0u; i < cfg.nodes; i++) {
+        chain_force[i] = vec2<f32>(0.0, 0.0);
     }
     let beta = cfg.damper_coefficient;
     let vreg2 = cfg.friction_regularisation * cfg.friction_regularisation;
@@ -743,12 +748,11 @@ fn friction_correction() {
             );
             pivoted[2u * j] = delta.y * slope.y;
             inv_pivot[2u * j] = -delta.y * slope.x;
-            let dq_t = torsion * (r * delta.x);
-            let dq_a = axial * delta.z;
-            add_increment(SYS_TORSION, j, dq_t);
-            state[at(tor.velocity + j)] = state[at(tor.velocity + j)] + beta * dq_t;
-            add_increment(SYS_AXIAL, j, dq_a);
-            state[at(ax.velocity + j)] = state[at(ax.velocity + j)] + beta * dq_a;
+            // The chains' factors hold their own slopes: what is applied is the rest.
+            chain_force[j] = vec2<f32>(
+                r * (delta.x * (1.0 + slope.z * (r * r * torsion))),
+                delta.z * (1.0 + friction_damping[cfg.nodes + j] * axial),
+            );
         }
     }
     solve_shared(SYS_LATERAL_X, &pivoted);
@@ -756,6 +760,56 @@ fn friction_correction() {
     for (var i = 0u; i < n; i++) {
         add_increment(SYS_LATERAL_X, i, pivoted[i]);
         add_increment(SYS_LATERAL_Z, i, inv_pivot[i]);
+    }
+    for (var i = 0u; i < cfg.nodes; i++) {
+        pivoted[i] = chain_force[i].x;
+    }
+    solve_chain(SYS_TORSION, 0u, false, &pivoted);
+    for (var i = 0u; i < cfg.nodes; i++) {
+        add_increment(SYS_TORSION, i, pivoted[i]);
+        state[at(tor.velocity + i)] = state[at(tor.velocity + i)] + beta * pivoted[i];
+    }
+    for (var i = 0u; i < cfg.nodes; i++) {
+        pivoted[i] = chain_force[i].y;
+    }
+    solve_chain(SYS_AXIAL, cfg.nodes, true, &pivoted);
+    for (var i = 0u; i < cfg.nodes; i++) {
+        add_increment(SYS_AXIAL, i, pivoted[i]);
+        state[at(ax.velocity + i)] = state[at(ax.velocity + i)] + beta * pivoted[i];
+    }
+}
+
+// friction_correction.rs `solve_chain`: A·x = b in place with a chain's per-lane factor (its
+// slopes e in friction_damping from damping_base, the face's damper on the axial's last DOF),
+// rebuilt as integrate_system's damped sweep builds it; inv_pivot is the scratch.
+fn solve_chain(sys: u32, damping_base: u32, with_damper: bool, x: ptr<private, array<f32, MAX_DOFS>>) {
+    let c = cfg.systems[sys];
+    let n = c.n;
+    var inv_prev = 0.0;
+    for (var i = 0u; i < n; i++) {
+        var pivot = tables[c.effective_diagonal + i] + friction_damping[damping_base + i];
+        if with_damper && i == n - 1u {
+            pivot = pivot + state[at(cfg.bit_damping)] * cfg.damper_coefficient;
+        }
+        var y = (*x)[i];
+        if i >= 1u {
+            let a = tables[c.effective_lower + i];
+            let li = a * inv_prev;
+            pivot = pivot - a * li;
+            y = y - li * (*x)[i - 1u];
+        }
+        (*x)[i] = y;
+        inv_prev = 1.0 / pivot;
+        inv_pivot[i] = inv_prev;
+    }
+    for (var ii = 0u; ii < n; ii++) {
+        let i = n - 1u - ii;
+        let inv = inv_pivot[i];
+        var v = (*x)[i] * inv;
+        if i + 1u < n {
+            v = v - tables[c.effective_lower + i + 1u] * inv * (*x)[i + 1u];
+        }
+        (*x)[i] = v;
     }
 }
 

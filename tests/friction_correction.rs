@@ -8,8 +8,8 @@
 //!   96 impacts) and not at Δt/4 (42.1 mm, none), through the friction's cross slopes between
 //!   the circumferential and the axial slip.
 //!
-//! And what the node-local correction leans on: a force at a wall node moves its neighbours by
-//! little against itself, in each of the three systems.
+//! And what the lateral correction's node-local gain leans on: a force at a wall node moves its
+//! neighbours by little against itself.
 
 mod common;
 
@@ -104,8 +104,7 @@ fn instance_42_has_no_step_burst_on_the_cpu() {
 
 #[test]
 fn instance_42_has_no_step_burst_on_the_gpu() {
-    let Some(gpu) = common::gpu_or_skip("instance_42_has_no_step_burst_on_the_gpu")
-    else {
+    let Some(gpu) = common::gpu_or_skip("instance_42_has_no_step_burst_on_the_gpu") else {
         return;
     };
     the_burst_is_the_same_at_the_papers_step_and_a_quarter_of_it(
@@ -155,34 +154,4 @@ fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
         t.lateral.self_compliance[2 * (p.cells as usize / 2)]
     );
     assert!(worst < 1e-2, "{worst} at node {at}");
-}
-
-/// The chains' part of the correction moves its node only: at the paper's step a force (or
-/// moment) at a wall node moves its neighbours in the torsional and the axial chain by at most
-/// 1.2·10⁻² of itself (the mass and inertia dominate their effective matrices).
-#[test]
-fn a_chain_force_moves_its_neighbours_by_under_a_fiftieth_of_itself() {
-    let p = auger::Params::paper();
-    let t = Tables::<f64>::new(&p);
-    for (name, system) in [("torsion", &t.torsion), ("axial", &t.axial)] {
-        let n = system.mass.len();
-        let mut worst = 0.0f64;
-        for j in 0..p.cells as usize {
-            let mut e = vec![0.0; n];
-            e[j] = 1.0;
-            let column = system.factor.solve_one(&e);
-            let own = column[j];
-            assert!(
-                (own - system.self_compliance[j]).abs() <= 1e-12 * own.abs(),
-                "{name} node {j}"
-            );
-            for k in [j.wrapping_sub(1), j + 1] {
-                if let Some(&neighbour) = column.get(k) {
-                    worst = worst.max((neighbour / own).abs());
-                }
-            }
-        }
-        println!("{name}: a neighbour moves by at most {worst:.2e} of the node's own");
-        assert!(worst < 2e-2, "{name}: {worst}");
-    }
 }

@@ -37,9 +37,10 @@ impl StepCost {
         // The implicit friction's two slopes: the inverse norm cubed (2), its scale (2), the
         // torsion's (6) and the axial's (4).
         let implicit = t.implicit_friction;
-        // And the lateral slope's stiffness ratio (5) and, where stiff, its gain (2; the rare
-        // correction after the solves is not counted: see friction_correction.rs).
-        let contact = contact + if implicit { cells * (14 + 7) } else { 0 };
+        // And the node's stiffness test: the torsion's slope in the slip (2), the summed
+        // compliance (3) and the largest slope against it (4) (the rare correction after the
+        // solves is not counted: see friction_correction.rs).
+        let contact = contact + if implicit { cells * (14 + 9) } else { 0 };
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.
         let bit = 20 + 2 * predict + picks * 20;

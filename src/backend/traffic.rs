@@ -169,8 +169,8 @@ impl StepTraffic {
                 Words::new(n * 6.0, n * 4.0 + 2.0),
                 (Words::new(4.0 * n, 0.0), Reuse::Row),
             );
-            // With the implicit friction it also stores each chain's slope row and the lateral
-            // slope's gain (its other rows only where a lane's slope is stiff, as the correction
+            // With the implicit friction it also stores each chain's slope row and the node's
+            // stiffness (its other rows only where a lane's slope is stiff, as the correction
             // after the solves: rare, not counted; friction_correction.rs).
             let slopes = if t.implicit_friction { 3.0 } else { 0.0 };
             pass(
@@ -224,7 +224,7 @@ impl StepTraffic {
         // The GPU's node_forces keeps the implicit friction's slopes in private memory: a
         // store per node and chain.
         let mut slopes_private = Words::default();
-        // And the lateral slope's gain per cell (its other entries only where stiff).
+        // And the node's stiffness per cell (its other entries only where stiff).
         if t.implicit_friction && !cpu {
             slopes_private = Words::new(0.0, 2.0 * n + cells);
         }
@@ -270,10 +270,9 @@ impl StepTraffic {
                 dofs * (1.0 + increments),
                 dofs * (2.0 + if rotates { 0.0 } else { 1.0 } + if velocity { 1.0 } else { 0.0 }),
             ));
-            // Under Newmark the CPU's finish_dof also stores the torsion's and the lateral
-            // planes' increments for the lateral friction's correction (Houbolt's history
-            // keeps them).
-            if cpu && !rotates && t.implicit_friction && name != "integrate_axial" {
+            // Under Newmark the CPU's finish_dof also stores every system's increments for the
+            // friction's correction (Houbolt's history keeps them).
+            if cpu && !rotates && t.implicit_friction {
                 state.add(Words::new(0.0, dofs));
             }
             // Tables: the mass and pivot per row, the band of K and L (forward and backward).
@@ -286,9 +285,9 @@ impl StepTraffic {
                 (Words::new(dofs * 3.0 + 4.0 * band, 0.0), Reuse::SweepBlock),
             );
             if !cpu {
-                // finish_dof keeps the torsion's and the lateral w rows' increments for the
-                // lateral friction's correction.
-                if t.implicit_friction && name != "integrate_axial" {
+                // finish_dof keeps the chains' and the lateral w rows' increments for the
+                // friction's correction.
+                if t.implicit_friction {
                     let kept = if velocity { dofs } else { dofs / 2.0 };
                     pivoted.add(Words::new(0.0, kept));
                 }

@@ -411,9 +411,9 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
         + run(points)
         + run(cells)
         + if c.implicit_friction != 0 {
-            // friction_correction, where a node's slope is stiff: the rows' clearing,
-            // the nodes (each stiff one with its speed's Newton steps), two solve_shared and the
-            // update.
+            // friction_correction, where a node's slope is stiff: the rows' clearing (lateral,
+            // chains), the nodes (each stiff one with its speed's Newton steps), two solve_shared
+            // and the update.
             let lateral = &c.systems[SYS_LATERAL_X as usize];
             let (n, bw) = (lateral.n as u64, lateral.bandwidth as u64);
             let solve = run(n - 1)
@@ -421,10 +421,11 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
                 + run(n)
                 + run(n - 1)
                 + (1..n).map(|ii| run(bw.min(ii))).sum::<u64>();
-            let newton = run(
-                crate::backend::cpu::batch::friction_correction::SPEED_ITERATIONS as u64,
-            );
-            run(n) + run(cells) + cells * newton + 2 * solve + run(n)
+            let newton =
+                run(crate::backend::cpu::batch::friction_correction::SPEED_ITERATIONS as u64);
+            // Then each chain: its force rows copied, solve_chain's two sweeps and the update.
+            let chain = 4 * run(nodes);
+            run(n) + run(nodes) + run(cells) + cells * newton + 2 * solve + run(n) + 2 * chain
         } else {
             0
         }

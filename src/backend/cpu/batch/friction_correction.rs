@@ -14,12 +14,12 @@
 //!
 //! So after the solves each stiff node solves its friction law at the new state exactly,
 //! together with its three DOF groups' responses to it (torsion, lateral, axial: each moves its
-//! slip by its compliance times its force change; `NodeFriction::correction`). The lateral change
-//! is solved with the planes' shared factor as a second right-hand side; the torsion's and the
-//! axial's move their node only, because their neighbours' response is at most 1.2·10⁻² of the
-//! node's own at the paper's step, where the mass dominates the effective matrix
-//! (tests/friction_correction.rs). Each node's change is found from its own response only: its
-//! neighbours' (at most 5.5·10⁻³ of it laterally) act in the next step.
+//! slip by its self-compliance times its force change; `NodeFriction::correction`). The changes
+//! are then solved as second right-hand sides: the lateral one with the planes' shared factor,
+//! the torsion's and the axial's with each lane's factor of its chain (`solve_chain`), so that
+//! every node's neighbours answer it within the step. Each node's change is found from its own
+//! response only: the neighbours' (at most 5.5·10⁻³ of it laterally, 1.1·10⁻¹ in torsion;
+//! tests/friction_correction.rs) reach it in the next step.
 
 use super::Batch;
 use crate::integrate::scheme::Integrator;
@@ -105,8 +105,8 @@ impl<R: Real> NodeFriction<R> {
             fa_p + own_a * (solved_a - pred_a),
         ];
         // The frictionless slips, as speeds.
-        let free_s = s_p
-            + beta * (solved_t + solved_l - a_t * used[0] - a_l * used[1] - pred_t - pred_l);
+        let free_s =
+            s_p + beta * (solved_t + solved_l - a_t * used[0] - a_l * used[1] - pred_t - pred_l);
         let free_a = va_p + beta * (solved_a - a_a * used[2] - pred_a);
         let d_s = beta * n * mu * (a_t + a_l);
         let d_a = beta * n * mu_axial * a_a;
@@ -148,7 +148,6 @@ fn solve_chain<R: Real>(
     let (a_diag, a_lower) = (&sys.effective_diagonal, &sys.effective_lower);
     let damper_coefficient = R::of(sys.damper_coefficient);
     for i in 0..n {
-        let row = i * lanes..(i + 1) * lanes;
         for l in 0..lanes {
             let mut pivot = a_diag[i] + diagonal[i * lanes + l];
             if let (true, Some(damper)) = (i == n - 1, last_damper) {
@@ -164,7 +163,6 @@ fn solve_chain<R: Real>(
             x[i * lanes + l] = y;
             inv_pivot[i * lanes + l] = R::one() / pivot;
         }
-        let _ = row;
     }
     // z = y/d, then x_i = z_i − l_{i+1}·x_{i+1} with l_{i+1} = A(i+1, i)/d_i.
     for i in (0..n).rev() {
@@ -253,7 +251,7 @@ impl<R: Real> Batch<'_, R> {
                 (&mut torsion_change[row.clone()], &mut axial_change[row]);
             for l in 0..lanes {
                 // Where the stiffness is 0 the other rows may be stale: none of them is used.
-                let (x, z, dq_t, dq_a) = if stiffness[l] > R::zero() {
+                let (x, z, moment, axial_force) = if stiffness[l] > R::zero() {
                     let r = radius[l];
                     let node = NodeFriction {
                         normal: normal[l],
@@ -261,11 +259,7 @@ impl<R: Real> Batch<'_, R> {
                         predicted_speed: [slip_speed[l], va_pred[l]],
                         own_slope: [-stiffness[l], -damping_a[l]],
                         compliance: [r * r * torsion, lateral, axial],
-                        solved: [
-                            r * inc_t[l],
-                            inc_x[l] * nz[l] - inc_z[l] * nx[l],
-                            inc_a[l],
-                        ],
+                        solved: [r * inc_t[l], inc_x[l] * nz[l] - inc_z[l] * nx[l], inc_a[l]],
                         predicted: [torsion_pred[l], lateral_pred[l], axial_pred[l]],
                     };
                     let [delta_t, delta_l, delta_a] = node.correction(beta, vreg2);
@@ -283,8 +277,8 @@ impl<R: Real> Batch<'_, R> {
                 };
                 fx[l] = x;
                 fz[l] = z;
-                torsion_change[l] = dq_t;
-                axial_change[l] = dq_a;
+                torsion_change[l] = moment;
+                axial_change[l] = axial_force;
             }
         }
         // The chains' changes, solved with each lane's factor (its own slopes and, on the
@@ -292,6 +286,7 @@ impl<R: Real> Batch<'_, R> {
         // velocity at n+1 moves by β times the increment under either scheme.
         let [damping_t, damping_a] = &self.friction_damping;
         let face = &self.bit_damping;
+        // (The chains' rows hold forces here, the torsion's as moments.)
         for (chain, tables, forces, diagonal, last_damper, velocity) in [
             (
                 &mut self.torsion,
@@ -310,7 +305,14 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.v_axial_new,
             ),
         ] {
-            solve_chain(tables, diagonal, last_damper, forces, &mut self.inv_pivot, lanes);
+            solve_chain(
+                tables,
+                diagonal,
+                last_damper,
+                forces,
+                &mut self.inv_pivot,
+                lanes,
+            );
             for i in 0..t.nodes {
                 let row = i * lanes..(i + 1) * lanes;
                 let change = &forces[row.clone()];
@@ -391,7 +393,10 @@ mod tests {
             let [s_p, va_p] = node.predicted_speed;
             let law = |s: f64, va: f64| {
                 let norm = (s * s + va * va + vreg * vreg).sqrt();
-                [-mu * node.normal * s / norm, -mu_a * node.normal * va / norm]
+                [
+                    -mu * node.normal * s / norm,
+                    -mu_a * node.normal * va / norm,
+                ]
             };
             let [fs_p, fa_p] = law(s_p, va_p);
             let used = [
@@ -399,7 +404,8 @@ mod tests {
                 fs_p,
                 fa_p + node.own_slope[1] * (node.solved[2] - node.predicted[2]),
             ];
-            let last: [f64; 3] = std::array::from_fn(|g| node.solved[g] + node.compliance[g] * delta[g]);
+            let last: [f64; 3] =
+                std::array::from_fn(|g| node.solved[g] + node.compliance[g] * delta[g]);
             let s = s_p + beta * (last[0] + last[1] - node.predicted[0] - node.predicted[1]);
             let va = va_p + beta * (last[2] - node.predicted[2]);
             let [fs, fa] = law(s, va);

@@ -10,8 +10,8 @@
 
 mod contact;
 mod forces;
-mod geometric;
 pub(crate) mod friction_correction;
+mod geometric;
 mod observation;
 
 pub use contact::{contact_surface, Surface};
@@ -128,7 +128,7 @@ pub struct Batch<'t, R> {
     /// Whether this step's contact pass found a stiff friction slope (`STIFF_SLOPE`) anywhere.
     any_stiff: bool,
     /// The friction correction's scratch: the lateral force per node (x, z), and the torsion's
-    /// and the axial chain's increment changes per node.
+    /// moment and the axial force per node, solved in place into their increments.
     lateral_correction: [Vec<R>; 2],
     chain_correction: [Vec<R>; 2],
     /// The per-lane sweeps' inverse pivots.
