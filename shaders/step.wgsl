@@ -719,7 +719,8 @@ fn friction_correction() {
         pivoted[i] = 0.0;
         inv_pivot[i] = 0.0;
     }
-    for (var i = 0u; i < cfg.nodes; i++) {
+    let nodes = cfg.nodes * u32(range.one);
+    for (var i = 0u; i < nodes; i++) {
         chain_force[i] = vec2<f32>(0.0, 0.0);
     }
     let beta = cfg.damper_coefficient;
@@ -761,19 +762,19 @@ fn friction_correction() {
         add_increment(SYS_LATERAL_X, i, pivoted[i]);
         add_increment(SYS_LATERAL_Z, i, inv_pivot[i]);
     }
-    for (var i = 0u; i < cfg.nodes; i++) {
+    for (var i = 0u; i < nodes; i++) {
         pivoted[i] = chain_force[i].x;
     }
     solve_chain(SYS_TORSION, 0u, false, &pivoted);
-    for (var i = 0u; i < cfg.nodes; i++) {
+    for (var i = 0u; i < nodes; i++) {
         add_increment(SYS_TORSION, i, pivoted[i]);
         state[at(tor.velocity + i)] = state[at(tor.velocity + i)] + beta * pivoted[i];
     }
-    for (var i = 0u; i < cfg.nodes; i++) {
+    for (var i = 0u; i < nodes; i++) {
         pivoted[i] = chain_force[i].y;
     }
     solve_chain(SYS_AXIAL, cfg.nodes, true, &pivoted);
-    for (var i = 0u; i < cfg.nodes; i++) {
+    for (var i = 0u; i < nodes; i++) {
         add_increment(SYS_AXIAL, i, pivoted[i]);
         state[at(ax.velocity + i)] = state[at(ax.velocity + i)] + beta * pivoted[i];
     }
@@ -784,7 +785,10 @@ fn friction_correction() {
 // rebuilt as integrate_system's damped sweep builds it; inv_pivot is the scratch.
 fn solve_chain(sys: u32, damping_base: u32, with_damper: bool, x: ptr<private, array<f32, MAX_DOFS>>) {
     let c = cfg.systems[sys];
-    let n = c.n;
+    // A bound the compiler cannot see: lavapipe inlines the uniform's values, and a recurrence
+    // over a known short chain, unrolled, made its compile explode (tests/accumulators.rs, 8
+    // cells). range.one is 1.0 in a storage buffer.
+    let n = c.n * u32(range.one);
     var inv_prev = 0.0;
     for (var i = 0u; i < n; i++) {
         var pivot = tables[c.effective_diagonal + i] + friction_damping[damping_base + i];
@@ -845,7 +849,8 @@ fn node_friction_correction(
     let d_a = beta * normal * mu_axial * compliance.z;
     let excess = sqrt(free_s * free_s + free_a * free_a) - max(d_s, d_a);
     var speed = sqrt(vreg2 + max(excess, 0.0) * max(excess, 0.0));
-    for (var k = 0u; k < SPEED_ITERATIONS; k++) {
+    // The bound opaque to the compiler, as solve_chain's.
+    for (var k = 0u; k < SPEED_ITERATIONS * u32(range.one); k++) {
         let ps = 1.0 / (speed + d_s);
         let pa = 1.0 / (speed + d_a);
         let inv = 1.0 / speed;
