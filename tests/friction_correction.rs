@@ -154,4 +154,12 @@ fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
         t.lateral.self_compliance[2 * (p.cells as usize / 2)]
     );
     assert!(worst < 1e-2, "{worst} at node {at}");
+    // The stiffness test's summed compliance (friction_correction.rs `STIFF_SLOPE`), mid-rod.
+    let mid = p.cells as usize / 2;
+    let radius = p.rod_diameter_m / 2.0;
+    let summed = t.lateral.self_compliance[2 * mid]
+        + radius * radius * t.torsion.self_compliance[mid]
+        + t.axial.self_compliance[mid];
+    println!("summed self-compliance mid-rod {summed:.3e} m/N");
+    assert!((3e-9..8e-9).contains(&summed), "{summed}");
 }

@@ -28,9 +28,15 @@ use crate::real::Real;
 
 /// The friction's largest slope against its node's summed compliance, β·N·max(μ, μ_a)/S ×
 /// (A⁻¹_lateral(w, w) + r²·A⁻¹_torsion(i, i) + A⁻¹_axial(i, i)), above which a node takes the
-/// correction. Below it the correction would move the node by under 10⁻⁴ of its slip
-/// increment's departure from the predicted, which the explicit force already resolves.
-pub const STIFF_SLOPE: f64 = 1e-4;
+/// correction: there the law's slope is stiffer than the node's own effective stiffness, and a
+/// force from the predicted state (with the chains' own slopes) misses its new state by as much
+/// as its change. At the paper's step (β = 11/(6Δt), the summed compliance 5.0·10⁻⁹ m/N mid-rod,
+/// nine tenths of it the torsion's; tests/friction_correction.rs) a node sliding at the rod's
+/// surface speed, 1.4 m/s, on 700 N sits near 7·10⁻³; one sticking (S ≈ v_reg) under 700 N near
+/// 1, under 25 kN near 30. Lower thresholds (10⁻⁴, 10⁻², 10⁻¹) moved seed 28
+/// (docs/VALIDATION.md) by no more than the step's own scatter and cost the step up to 25 times
+/// more in the correction, which then runs on nearly every node of a sticking rod.
+pub const STIFF_SLOPE: f64 = 1.0;
 
 /// Newton steps for the friction's speed at the new state (`NodeFriction::correction`): from
 /// its lower bound they rise monotonically to the root, within 10⁻⁶ of it in at most 12 over the
@@ -249,9 +255,14 @@ impl<R: Real> Batch<'_, R> {
             let (fx, fz) = (&mut fx[row.clone()], &mut fz[row.clone()]);
             let (torsion_change, axial_change) =
                 (&mut torsion_change[row.clone()], &mut axial_change[row]);
-            for l in 0..lanes {
-                // Where the stiffness is 0 the other rows may be stale: none of them is used.
-                let (x, z, moment, axial_force) = if stiffness[l] > R::zero() {
+            fx.fill(R::zero());
+            fz.fill(R::zero());
+            torsion_change.fill(R::zero());
+            axial_change.fill(R::zero());
+            for l in (0..lanes).filter(|&l| stiffness[l] > R::zero()) {
+                // Only a stiff lane's rows are fresh (the contact pass wrote the rest only
+                // where its block had one): the others keep the zeros above.
+                let (x, z, moment, axial_force) = {
                     let r = radius[l];
                     let node = NodeFriction {
                         normal: normal[l],
@@ -272,8 +283,6 @@ impl<R: Real> Batch<'_, R> {
                         r * (delta_t * (R::one() + stiffness[l] * a_t)),
                         delta_a * (R::one() + damping_a[l] * a_a),
                     )
-                } else {
-                    (R::zero(), R::zero(), R::zero(), R::zero())
                 };
                 fx[l] = x;
                 fz[l] = z;
