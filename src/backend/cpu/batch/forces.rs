@@ -657,16 +657,15 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
                 torsion_pred[l] = radius_c[l] * inc(&ts);
                 axial_pred[l] = inc(&us);
             }
-            for (row, block) in [
-                (SlopeRow::NormalX, &normal_x),
-                (SlopeRow::NormalZ, &normal_z),
-                (SlopeRow::LateralPredicted, &lateral_pred),
-                (SlopeRow::TorsionPredicted, &torsion_pred),
-                (SlopeRow::AxialPredicted, &axial_pred),
-                (SlopeRow::SlipSpeed, &slip_speed),
-            ] {
+            let mut put = |row: SlopeRow, block: &[R; W]| {
                 slope[row as usize][rows.clone()].copy_from_slice(block);
-            }
+            };
+            put(SlopeRow::NormalX, &normal_x);
+            put(SlopeRow::NormalZ, &normal_z);
+            put(SlopeRow::LateralPredicted, &lateral_pred);
+            put(SlopeRow::TorsionPredicted, &torsion_pred);
+            put(SlopeRow::AxialPredicted, &axial_pred);
+            put(SlopeRow::SlipSpeed, &slip_speed);
         }
     }
     out.worst_penetration[rows].copy_from_slice(&worst);

@@ -139,6 +139,7 @@ impl<R: Real> NodeFriction<R> {
 /// A·x = b in place for a chain whose lanes each add `diagonal` (and `last_damper` times the
 /// damper coefficient on the last DOF) to the shared effective matrix: the factor
 /// `lane_pivot_block` builds, rebuilt the same way to the bit, then the two substitutions.
+#[inline(always)]
 fn solve_chain<R: Real>(
     sys: &crate::integrate::effective::SystemTables<R>,
     diagonal: &[R],
