@@ -3,7 +3,11 @@
 //! every byte the step reads and writes in each heap block (the batch's state and scratch, the
 //! rod's shared tables).
 //!
-//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric]
+//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric] [vreg=M_PER_S]
+//!
+//! `vreg=` sets the friction's regularisation: tests/traffic.rs widens it so that no node's
+//! slope is stiff and the friction correction after the solves, which the count leaves out,
+//! never runs.
 
 use auger::low_level::bench::{bench_instances, bench_params};
 use auger::low_level::cpu::Batch;
@@ -11,8 +15,12 @@ use auger::low_level::integrate::scheme::Integrator;
 use auger::low_level::setup::Tables;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark] [geometric]";
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark] [geometric] [vreg=M_PER_S]";
+    let vreg = match args.iter().position(|a| a.starts_with("vreg=")) {
+        Some(k) => Some(args.remove(k)["vreg=".len()..].parse::<f64>()?),
+        None => None,
+    };
     let [lanes, steps, cells] = match &args[..args.len().min(3)] {
         [a, b, c] => [a.parse::<u32>()?, b.parse()?, c.parse()?],
         _ => return Err(usage.into()),
@@ -28,6 +36,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some("geometric") => true,
         Some(other) => return Err(format!("{other:?}: {usage}").into()),
     };
+    if let Some(v) = vreg {
+        p.friction_regularisation_m_s = v;
+    }
     let tables = Tables::<f32>::new(&p);
     let mut batch = Batch::new(&tables, bench_instances(&p, lanes));
     batch.run_with(steps, |_| {});

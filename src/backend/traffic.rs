@@ -170,8 +170,9 @@ impl StepTraffic {
                 (Words::new(4.0 * n, 0.0), Reuse::Row),
             );
             // With the implicit friction it also stores each chain's slope row and the node's
-            // stiffness (its other rows only where a lane's slope is stiff, as the correction
-            // after the solves: rare, not counted; friction_correction.rs).
+            // stiffness. Its other rows, and the correction after the solves, run only where a
+            // node's slope is stiff, which depends on the state (a sticking rod's nodes): not
+            // counted (friction_correction.rs; docs/PERFORMANCE.md measures what they add).
             let slopes = if t.implicit_friction { 3.0 } else { 0.0 };
             pass(
                 "contact_forces",
