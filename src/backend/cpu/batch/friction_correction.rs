@@ -360,6 +360,17 @@ impl<R: Real> Batch<'_, R> {
 mod tests {
     use super::*;
 
+    /// Uniform draws on [0, 1) from a xorshift generator: reproducible, and no dependency.
+    fn uniform_from(seed: u64) -> impl FnMut() -> f64 {
+        let mut rng = seed;
+        move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// A node drawn over the law's range at the paper's step: slip speeds from 10⁻³ to 2 m/s of
     /// either sign, normal forces 10 N to 50 kN, μ and μ_a 0.1–0.4, compliances around the
     /// paper's, solved and predicted increments as a step moves them.
@@ -387,13 +398,7 @@ mod tests {
     /// group's solved slip plus its compliance times its change).
     #[test]
     fn the_corrected_forces_are_the_law_at_the_final_slips() {
-        let mut rng = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_from(0x2545_f491_4f6c_dd1du64);
         let (beta, vreg) = (11.0 / (6.0 * 2e-4), 0.01);
         let mut worst = 0.0f64;
         for _ in 0..100_000 {
@@ -432,13 +437,7 @@ mod tests {
     /// method as it is here.
     #[test]
     fn the_correction_holds_in_f32() {
-        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
-        let mut uniform = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_from(0x9e37_79b9_7f4a_7c15u64);
         let (beta, vreg) = (11.0 / (6.0 * 2e-4), 0.01f64);
         let mut worst = 0.0f64;
         for _ in 0..100_000 {
