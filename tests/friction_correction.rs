@@ -162,4 +162,21 @@ fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
         + t.axial.self_compliance[mid];
     println!("summed self-compliance mid-rod {summed:.3e} m/N");
     assert!((3e-9..8e-9).contains(&summed), "{summed}");
+    // The torsion's neighbours answer a node's moment far more than the planes' (its inertia is
+    // small against its stiffness): why the chains' changes are solved with their factors, not
+    // applied to their node alone.
+    let nt = t.torsion.mass.len();
+    let mut torsion_worst = 0.0f64;
+    for j in 0..p.cells as usize {
+        let mut e = vec![0.0; nt];
+        e[j] = 1.0;
+        let column = t.torsion.factor.solve_one(&e);
+        for k in [j.wrapping_sub(1), j + 1] {
+            if let Some(&neighbour) = column.get(k) {
+                torsion_worst = torsion_worst.max((neighbour / column[j]).abs());
+            }
+        }
+    }
+    println!("torsion: a neighbour answers at most {torsion_worst:.2e} of the node's own");
+    assert!((0.05..0.2).contains(&torsion_worst), "{torsion_worst}");
 }
