@@ -160,7 +160,11 @@ fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
     let summed = t.lateral.self_compliance[2 * mid]
         + radius * radius * t.torsion.self_compliance[mid]
         + t.axial.self_compliance[mid];
-    println!("summed self-compliance mid-rod {summed:.3e} m/N");
+    println!(
+        "summed self-compliance mid-rod {summed:.3e} m/N (torsion r²·A⁻¹ {:.3e}, axial {:.3e})",
+        radius * radius * t.torsion.self_compliance[mid],
+        t.axial.self_compliance[mid]
+    );
     assert!((3e-9..8e-9).contains(&summed), "{summed}");
     // The torsion's neighbours answer a node's moment far more than the planes' (its inertia is
     // small against its stiffness): why the chains' changes are solved with their factors, not

@@ -38,8 +38,9 @@ impl StepCost {
         // torsion's (6) and the axial's (4).
         let implicit = t.implicit_friction;
         // And the node's stiffness test: the torsion's slope in the slip (2), the summed
-        // compliance (3) and the largest slope against it (4) (the rare correction after the
-        // solves is not counted: see friction_correction.rs).
+        // compliance (3) and the largest slope against it (4) (the correction after the solves,
+        // which runs only where a node's slope is stiff, is not counted: see
+        // friction_correction.rs).
         let contact = contact + if implicit { cells * (14 + 9) } else { 0 };
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.

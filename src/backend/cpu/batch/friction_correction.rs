@@ -33,14 +33,17 @@ use crate::real::Real;
 /// as its change. At the paper's step (β = 11/(6Δt), the summed compliance 5.0·10⁻⁹ m/N mid-rod,
 /// nine tenths of it the torsion's; tests/friction_correction.rs) a node sliding at the rod's
 /// surface speed, 1.4 m/s, on 700 N sits near 7·10⁻³; one sticking (S ≈ v_reg) under 700 N near
-/// 1, under 25 kN near 30. Lower thresholds (10⁻⁴, 10⁻², 10⁻¹) moved seed 28
-/// (docs/VALIDATION.md) by no more than the step's own scatter and cost the step up to 25 times
-/// more in the correction, which then runs on nearly every node of a sticking rod.
+/// 1, under 25 kN near 30. In builds with lower thresholds (10⁻⁴, 10⁻², 10⁻¹) seed 28
+/// (docs/VALIDATION.md) moved by no more than the step's own scatter, and at 10⁻⁴ the correction,
+/// which then runs on nearly every node of a sticking rod, cost 26 times as much
+/// (docs/PERFORMANCE.md).
 pub const STIFF_SLOPE: f64 = 1.0;
 
 /// Newton steps for the friction's speed at the new state (`NodeFriction::correction`): from
-/// its lower bound they rise monotonically to the root, within 10⁻⁶ of it in at most 12 over the
-/// law's whole range (the unit test below).
+/// its lower bound they rise monotonically to the root. A fixed count, so that every SIMD width
+/// and the GPU take the same steps. After 12 the unit tests below find the law held at the final
+/// slips to 1.4·10⁻¹⁴ of μ·N (f64) where the torsion's compliance is a tenth of the paper's, but
+/// only to 1.8·10⁻³ of μ·N in the worst of 10⁵ draws at the paper's own.
 pub const SPEED_ITERATIONS: usize = 12;
 
 /// The rows of the friction's linearisation per rod node (`Batch::friction_slope`), written by
@@ -263,32 +266,24 @@ impl<R: Real> Batch<'_, R> {
             for l in (0..lanes).filter(|&l| stiffness[l] > R::zero()) {
                 // Only a stiff lane's rows are fresh (the contact pass wrote the rest only
                 // where its block had one): the others keep the zeros above.
-                let (x, z, moment, axial_force) = {
-                    let r = radius[l];
-                    let node = NodeFriction {
-                        normal: normal[l],
-                        friction: [mu[l], mu_axial[l]],
-                        predicted_speed: [slip_speed[l], va_pred[l]],
-                        own_slope: [-stiffness[l], -damping_a[l]],
-                        compliance: [r * r * torsion, lateral, axial],
-                        solved: [r * inc_t[l], inc_x[l] * nz[l] - inc_z[l] * nx[l], inc_a[l]],
-                        predicted: [torsion_pred[l], lateral_pred[l], axial_pred[l]],
-                    };
-                    let [delta_t, delta_l, delta_a] = node.correction(beta, vreg2);
-                    // The chains' factors hold their own slopes, which answer part of the change
-                    // themselves: what is applied is the rest, (1 − own·a) of it.
-                    let [a_t, _, a_a] = node.compliance;
-                    (
-                        delta_l * nz[l],
-                        -delta_l * nx[l],
-                        r * (delta_t * (R::one() + stiffness[l] * a_t)),
-                        delta_a * (R::one() + damping_a[l] * a_a),
-                    )
+                let r = radius[l];
+                let node = NodeFriction {
+                    normal: normal[l],
+                    friction: [mu[l], mu_axial[l]],
+                    predicted_speed: [slip_speed[l], va_pred[l]],
+                    own_slope: [-stiffness[l], -damping_a[l]],
+                    compliance: [r * r * torsion, lateral, axial],
+                    solved: [r * inc_t[l], inc_x[l] * nz[l] - inc_z[l] * nx[l], inc_a[l]],
+                    predicted: [torsion_pred[l], lateral_pred[l], axial_pred[l]],
                 };
-                fx[l] = x;
-                fz[l] = z;
-                torsion_change[l] = moment;
-                axial_change[l] = axial_force;
+                let [delta_t, delta_l, delta_a] = node.correction(beta, vreg2);
+                fx[l] = delta_l * nz[l];
+                fz[l] = -delta_l * nx[l];
+                // The chains' factors hold their own slopes, which answer part of the change
+                // themselves: what is applied is the rest, (1 − own·a) of it.
+                let [a_t, _, a_a] = node.compliance;
+                torsion_change[l] = r * (delta_t * (R::one() + stiffness[l] * a_t));
+                axial_change[l] = delta_a * (R::one() + damping_a[l] * a_a);
             }
         }
         // The chains' changes, solved with each lane's factor (its own slopes and, on the
@@ -371,10 +366,17 @@ mod tests {
         }
     }
 
+    /// Compliances (torsion, lateral, axial) of the first tests' draws, the torsion's a tenth of
+    /// the paper's.
+    const NARROW: [f64; 3] = [3e-10, 2.5e-10, 1.5e-10];
+    /// The paper's mid-rod compliances: torsion r²·A⁻¹, lateral A⁻¹(w, w), axial A⁻¹ (m/N;
+    /// tests/friction_correction.rs prints them).
+    const PAPERS: [f64; 3] = [4.6e-9, 2.5e-10, 1.9e-10];
+
     /// A node drawn over the law's range at the paper's step: slip speeds from 10⁻³ to 2 m/s of
-    /// either sign, normal forces 10 N to 50 kN, μ and μ_a 0.1–0.4, compliances around the
-    /// paper's, solved and predicted increments as a step moves them.
-    fn random_node(uniform: &mut impl FnMut() -> f64) -> NodeFriction<f64> {
+    /// either sign, normal forces 10 N to 50 kN, μ and μ_a 0.1–0.4, compliances from half to one
+    /// and a half times `compliance`, solved and predicted increments as a step moves them.
+    fn random_node(uniform: &mut impl FnMut() -> f64, compliance: [f64; 3]) -> NodeFriction<f64> {
         let mut speed = || (uniform() - 0.5) * 4.0 * 10f64.powf(-3.0 * uniform());
         let predicted_speed = [speed(), speed()];
         let increments: [f64; 6] = std::array::from_fn(|_| (uniform() - 0.5) * 2e-4);
@@ -384,25 +386,24 @@ mod tests {
             predicted_speed,
             own_slope: [-1e6 * uniform(), -1e6 * uniform()],
             compliance: [
-                (0.5 + uniform()) * 3e-10,
-                (0.5 + uniform()) * 2.5e-10,
-                (0.5 + uniform()) * 1.5e-10,
+                (0.5 + uniform()) * compliance[0],
+                (0.5 + uniform()) * compliance[1],
+                (0.5 + uniform()) * compliance[2],
             ],
             solved: [increments[0], increments[1], increments[2]],
             predicted: [increments[3], increments[4], increments[5]],
         }
     }
 
-    /// The defining property, checked from outside the method: after the changes, each group's
-    /// force (what its solve used plus its change) is the law at the node's final slips (each
-    /// group's solved slip plus its compliance times its change).
-    #[test]
-    fn the_corrected_forces_are_the_law_at_the_final_slips() {
-        let mut uniform = uniform_from(0x2545_f491_4f6c_dd1du64);
+    /// The worst residual, in μ·N, of the law at the final slips over `draws` nodes: each group's
+    /// force (what its solve used plus its change) against the law at the node's final slips
+    /// (each group's solved slip plus its compliance times its change).
+    fn worst_law_residual(seed: u64, compliance: [f64; 3], draws: usize) -> f64 {
+        let mut uniform = uniform_from(seed);
         let (beta, vreg) = (11.0 / (6.0 * 2e-4), 0.01);
         let mut worst = 0.0f64;
-        for _ in 0..100_000 {
-            let node = random_node(&mut uniform);
+        for _ in 0..draws {
+            let node = random_node(&mut uniform, compliance);
             let delta = node.correction(beta, vreg * vreg);
             let [mu, mu_a] = node.friction;
             let [s_p, va_p] = node.predicted_speed;
@@ -429,8 +430,29 @@ mod tests {
                 worst = worst.max((used[g] + delta[g] - want).abs() / scale);
             }
         }
+        worst
+    }
+
+    /// The defining property, checked from outside the method: after the changes, each group's
+    /// force is the law at the node's final slips (`worst_law_residual`).
+    #[test]
+    fn the_corrected_forces_are_the_law_at_the_final_slips() {
+        let worst = worst_law_residual(0x2545_f491_4f6c_dd1du64, NARROW, 100_000);
         println!("law at the final slips: worst residual {worst:.2e} of μ·N");
         assert!(worst < 1e-9, "{worst}");
+    }
+
+    /// At the paper's torsion compliance D is larger and the Newton steps start further below
+    /// the root: the fixed `SPEED_ITERATIONS` then leave a residual in the worst draws (1.8·10⁻³
+    /// of μ·N in 10⁵), above the f32 step's own 10⁻⁵. More steps would close it; this test pins
+    /// what the method gives now, so a change that loosens it fails.
+    #[test]
+    fn at_the_papers_compliances_the_fixed_steps_leave_a_small_residual() {
+        let worst = worst_law_residual(0x5851_f42d_4c95_7f2du64, PAPERS, 100_000);
+        println!(
+            "law at the final slips, the paper's compliances: worst residual {worst:.2e} of μ·N"
+        );
+        assert!(worst < 1e-2, "{worst}");
     }
 
     /// The same in the step's f32, to its precision: the GPU's and the CPU's f32 step take the
@@ -441,7 +463,7 @@ mod tests {
         let (beta, vreg) = (11.0 / (6.0 * 2e-4), 0.01f64);
         let mut worst = 0.0f64;
         for _ in 0..100_000 {
-            let node = random_node(&mut uniform);
+            let node = random_node(&mut uniform, NARROW);
             let single = NodeFriction {
                 normal: node.normal as f32,
                 friction: node.friction.map(|v| v as f32),
