@@ -14,6 +14,7 @@
 mod common;
 
 use auger::backend::Engine;
+use auger::low_level::cpu::Batch;
 use auger::low_level::setup::Tables;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
@@ -183,4 +184,29 @@ fn a_lateral_force_moves_its_neighbours_by_under_a_hundredth_of_itself() {
     }
     println!("torsion: a neighbour answers at most {torsion_worst:.2e} of the node's own");
     assert!((0.05..0.2).contains(&torsion_worst), "{torsion_worst}");
+}
+
+/// The correction solves only the blocks of lanes with a stiff node, and every lane's result is
+/// its own: seed 28 (which sticks, so its block is corrected) and a lane of another block give
+/// the same bits in a batch of 40 as alone.
+#[test]
+fn a_lane_gets_the_same_bits_alone_and_beside_a_sticking_rod() {
+    let p = common::short_rod(1.5, 0.5);
+    let tables = Tables::<f32>::new(&p);
+    let seeds: Vec<u64> = (0..40)
+        .map(|l| if l == 21 { 28 } else { 1000 + l })
+        .collect();
+    let mut batch = Batch::new(
+        &tables,
+        seeds
+            .iter()
+            .map(|&s| InstanceParams::new(&p, s, 0))
+            .collect(),
+    );
+    batch.run_with(p.steps(), |_| {});
+    let together = batch.observables();
+    for lane in [21, 3] {
+        let alone = common::run_one::<f32>(&p, seeds[lane]);
+        assert_eq!(together[lane], alone, "lane {lane} (seed {})", seeds[lane]);
+    }
 }

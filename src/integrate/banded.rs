@@ -4,6 +4,7 @@
 //! over instances with unit stride and vectorise.
 
 use crate::real::Real;
+use std::ops::Range;
 
 /// A symmetric matrix stored by its lower band: `lower[i][k] = A[i][i-k]`, `k = 0..=bandwidth`.
 #[derive(Clone, Debug, PartialEq)]
@@ -170,6 +171,41 @@ impl<R: Real> BandedFactor<R> {
     #[inline(always)]
     pub fn solve_lanes(&self, x: &mut [R], lanes: usize) {
         self.solve_lanes_last(x, lanes, None);
+    }
+
+    /// As `solve_lanes`, for the lanes in `within` only (the others' rows are left as they
+    /// are): the same operations in the same order, lane by lane.
+    #[inline(always)]
+    pub fn solve_lanes_within(&self, x: &mut [R], lanes: usize, within: Range<usize>) {
+        let (n, bw) = (self.n, self.bandwidth);
+        debug_assert_eq!(x.len(), n * lanes);
+        let row = |i: usize| i * lanes + within.start..i * lanes + within.end;
+        for i in 1..n {
+            for k in 1..=bw.min(i) {
+                let lik = self.l[i * bw + k - 1];
+                let (head, tail) = x.split_at_mut(i * lanes);
+                let src = &head[row(i - k)];
+                for (xi, &xj) in tail[row(0)].iter_mut().zip(src) {
+                    *xi = *xi - lik * xj;
+                }
+            }
+        }
+        for i in 0..n {
+            let inv = self.inv_d[i];
+            for xi in &mut x[row(i)] {
+                *xi = *xi * inv;
+            }
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            for k in 1..=bw.min(n - 1 - i) {
+                let lki = self.l[(i + k) * bw + k - 1];
+                let (head, tail) = x.split_at_mut((i + 1) * lanes);
+                let src = &tail[(k - 1) * lanes + within.start..(k - 1) * lanes + within.end];
+                for (xi, &xj) in head[row(i)].iter_mut().zip(src) {
+                    *xi = *xi - lki * xj;
+                }
+            }
+        }
     }
 
     /// As `solve_lanes`, with lane l's last pivot replaced by `last_inv_d[l]`: a change of

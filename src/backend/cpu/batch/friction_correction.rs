@@ -21,8 +21,11 @@
 //! response only: the neighbours' (at most 5.5·10⁻³ of it laterally, 1.1·10⁻¹ in torsion;
 //! tests/friction_correction.rs) reach it in the next step.
 
+use std::ops::Range;
+
 use super::Batch;
 use crate::integrate::scheme::Integrator;
+use crate::integrate::system::BLOCK;
 use crate::integrate::system::{add_increment, Scheme};
 use crate::real::Real;
 
@@ -139,9 +142,10 @@ impl<R: Real> NodeFriction<R> {
     }
 }
 
-/// A·x = b in place for a chain whose lanes each add `diagonal` (and `last_damper` times the
-/// damper coefficient on the last DOF) to the shared effective matrix: the factor
-/// `lane_pivot_block` builds, rebuilt the same way to the bit, then the two substitutions.
+/// A·x = b in place, for the lanes in `within`, for a chain whose lanes each add `diagonal`
+/// (and `last_damper` times the damper coefficient on the last DOF) to the shared effective
+/// matrix: the factor `lane_pivot_block` builds, rebuilt the same way to the bit, then the two
+/// substitutions.
 #[inline(always)]
 fn solve_chain<R: Real>(
     sys: &crate::integrate::effective::SystemTables<R>,
@@ -150,6 +154,7 @@ fn solve_chain<R: Real>(
     x: &mut [R],
     inv_pivot: &mut Vec<R>,
     lanes: usize,
+    within: Range<usize>,
 ) {
     let n = sys.mass.len();
     if inv_pivot.len() < n * lanes {
@@ -157,32 +162,53 @@ fn solve_chain<R: Real>(
     }
     let (a_diag, a_lower) = (&sys.effective_diagonal, &sys.effective_lower);
     let damper_coefficient = R::of(sys.damper_coefficient);
+    // Row slices of the lanes in `within`, each of the run's length, so that the loops over
+    // the lanes carry no bounds checks and vectorise.
+    let width = within.len();
     for i in 0..n {
-        for l in 0..lanes {
-            let mut pivot = a_diag[i] + diagonal[i * lanes + l];
-            if let (true, Some(damper)) = (i == n - 1, last_damper) {
+        let here = i * lanes + within.start;
+        let (x_before, x_rest) = x.split_at_mut(here);
+        let (inv_before, inv_rest) = inv_pivot.split_at_mut(here);
+        let (x_here, inv_here) = (&mut x_rest[..width], &mut inv_rest[..width]);
+        let diagonal = &diagonal[here..here + width];
+        let damper = last_damper
+            .filter(|_| i == n - 1)
+            .map(|d| &d[within.clone()]);
+        for l in 0..width {
+            let mut pivot = a_diag[i] + diagonal[l];
+            if let Some(damper) = damper {
                 pivot = pivot + damper[l] * damper_coefficient;
             }
-            let mut y = x[i * lanes + l];
             if i >= 1 {
+                let previous = here - lanes;
+                let (x_prev, inv_prev) = (
+                    &x_before[previous..previous + width],
+                    &inv_before[previous..previous + width],
+                );
                 let a = a_lower[i];
-                let li = a * inv_pivot[(i - 1) * lanes + l];
+                let li = a * inv_prev[l];
                 pivot = pivot - a * li;
-                y = y - li * x[(i - 1) * lanes + l];
+                x_here[l] = x_here[l] - li * x_prev[l];
             }
-            x[i * lanes + l] = y;
-            inv_pivot[i * lanes + l] = R::one() / pivot;
+            inv_here[l] = R::one() / pivot;
         }
     }
     // z = y/d, then x_i = z_i − l_{i+1}·x_{i+1} with l_{i+1} = A(i+1, i)/d_i.
     for i in (0..n).rev() {
-        for l in 0..lanes {
-            let inv = inv_pivot[i * lanes + l];
-            let mut v = x[i * lanes + l] * inv;
-            if i + 1 < n {
-                v = v - a_lower[i + 1] * inv * x[(i + 1) * lanes + l];
+        let here = i * lanes + within.start;
+        let (x_to, x_after) = x.split_at_mut(here + width);
+        let x_here = &mut x_to[here..];
+        let inv = &inv_pivot[here..here + width];
+        if i + 1 < n {
+            let a = a_lower[i + 1];
+            let x_next = &x_after[lanes - width..lanes];
+            for l in 0..width {
+                x_here[l] = x_here[l] * inv[l] - a * inv[l] * x_next[l];
             }
-            x[i * lanes + l] = v;
+        } else {
+            for l in 0..width {
+                x_here[l] = x_here[l] * inv[l];
+            }
         }
     }
 }
@@ -229,6 +255,16 @@ impl<R: Real> Batch<'_, R> {
         let vreg2 = t.friction_regularisation * t.friction_regularisation;
         let [fx, fz] = &mut self.lateral_correction;
         let [torsion_change, axial_change] = &mut self.chain_correction;
+        // Every node's row, the bit's included (the loop below writes the cells' only): a row
+        // left from the last correction would be applied again as a force.
+        torsion_change.fill(R::zero());
+        axial_change.fill(R::zero());
+        // Blocks of BLOCK lanes with a stiff node: only their changes are solved. Elsewhere the
+        // change is zero, and so, to the bit, would its solution be (+0 through positive
+        // pivots), so skipping those lanes' solves leaves every value as it was.
+        let stiff_block = &mut self.stiff_block;
+        stiff_block.clear();
+        stiff_block.resize(lanes.div_ceil(BLOCK), false);
         for j in 0..t.cells {
             let row = j * lanes..(j + 1) * lanes;
             let w = 2 * j * lanes..(2 * j + 1) * lanes;
@@ -261,11 +297,10 @@ impl<R: Real> Batch<'_, R> {
                 (&mut torsion_change[row.clone()], &mut axial_change[row]);
             fx.fill(R::zero());
             fz.fill(R::zero());
-            torsion_change.fill(R::zero());
-            axial_change.fill(R::zero());
             for l in (0..lanes).filter(|&l| stiffness[l] > R::zero()) {
                 // Only a stiff lane's rows are fresh (the contact pass wrote the rest only
                 // where its block had one): the others keep the zeros above.
+                stiff_block[l / BLOCK] = true;
                 let r = radius[l];
                 let node = NodeFriction {
                     normal: normal[l],
@@ -284,6 +319,15 @@ impl<R: Real> Batch<'_, R> {
                 let [a_t, _, a_a] = node.compliance;
                 torsion_change[l] = r * (delta_t * (R::one() + stiffness[l] * a_t));
                 axial_change[l] = delta_a * (R::one() + damping_a[l] * a_a);
+            }
+        }
+        // The stiff blocks as runs of lanes.
+        let mut stiff_lanes: Vec<Range<usize>> = Vec::new();
+        for (b, _) in stiff_block.iter().enumerate().filter(|(_, &s)| s) {
+            let block = b * BLOCK..((b + 1) * BLOCK).min(lanes);
+            match stiff_lanes.last_mut() {
+                Some(run) if run.end == block.start => run.end = block.end,
+                _ => stiff_lanes.push(block),
             }
         }
         // The chains' changes, solved with each lane's factor (its own slopes and, on the
@@ -310,14 +354,17 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.v_axial_new,
             ),
         ] {
-            solve_chain(
-                tables,
-                diagonal,
-                last_damper,
-                forces,
-                &mut self.inv_pivot,
-                lanes,
-            );
+            for run in &stiff_lanes {
+                solve_chain(
+                    tables,
+                    diagonal,
+                    last_damper,
+                    forces,
+                    &mut self.inv_pivot,
+                    lanes,
+                    run.clone(),
+                );
+            }
             for i in 0..t.nodes {
                 let row = i * lanes..(i + 1) * lanes;
                 let change = &forces[row.clone()];
@@ -337,7 +384,11 @@ impl<R: Real> Batch<'_, R> {
                 correction[2 * j * lanes..(2 * j + 1) * lanes]
                     .copy_from_slice(&force[j * lanes..(j + 1) * lanes]);
             }
-            t.lateral.factor.solve_lanes(correction, lanes);
+            for run in &stiff_lanes {
+                t.lateral
+                    .factor
+                    .solve_lanes_within(correction, lanes, run.clone());
+            }
             for i in 0..2 * t.nodes {
                 add_increment(
                     plane,

@@ -127,6 +127,9 @@ pub struct Batch<'t, R> {
     axial_increments: Vec<R>,
     /// Whether this step's contact pass found a stiff friction slope (`STIFF_SLOPE`) anywhere.
     any_stiff: bool,
+    /// Per block of `BLOCK` lanes, whether it holds a stiff node this step (the correction's
+    /// scratch).
+    stiff_block: Vec<bool>,
     /// The friction correction's scratch: the lateral force per node (x, z), and the torsion's
     /// moment and the axial force per node, solved in place into their increments.
     lateral_correction: [Vec<R>; 2],
@@ -247,6 +250,7 @@ impl<'t, R: Real> Batch<'t, R> {
             torsion_increments: if keep_increments { zeros(n) } else { vec![] },
             axial_increments: if keep_increments { zeros(n) } else { vec![] },
             any_stiff: false,
+            stiff_block: Vec::new(),
             lateral_correction: [zeros(n), zeros(n)],
             chain_correction: [zeros(n), zeros(n)],
             inv_pivot: zeros(n),
