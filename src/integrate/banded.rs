@@ -3,8 +3,9 @@
 //! Vectors are lane-major: entry `i` of lane `l` is `x[i * lanes + l]`, so the inner loops run
 //! over instances with unit stride and vectorise.
 
-use crate::real::Real;
 use std::ops::Range;
+
+use crate::real::Real;
 
 /// A symmetric matrix stored by its lower band: `lower[i][k] = A[i][i-k]`, `k = 0..=bandwidth`.
 #[derive(Clone, Debug, PartialEq)]
@@ -166,20 +167,37 @@ impl BandedFactor<f64> {
 }
 
 impl<R: Real> BandedFactor<R> {
-    /// Solves A·x = b in place for `lanes` right-hand sides stored lane-major (inlined, so that
-    /// a caller under `simd::widest` gets its vector width).
-    #[inline(always)]
-    pub fn solve_lanes(&self, x: &mut [R], lanes: usize) {
-        self.solve_lanes_last(x, lanes, None);
-    }
-
-    /// As `solve_lanes`, for the lanes in `within` only (the others' rows are left as they
-    /// are): the same operations in the same order, lane by lane.
+    /// Solves A·x = b in place for the lanes in `within` of `lanes` right-hand sides stored
+    /// lane-major, the other lanes' rows left as they are (inlined, so that a caller under
+    /// `simd::widest` gets its vector width).
     #[inline(always)]
     pub fn solve_lanes_within(&self, x: &mut [R], lanes: usize, within: Range<usize>) {
+        self.solve_rows(x, lanes, within, None);
+    }
+
+    /// As `solve_lanes_within` for every lane, with lane l's last pivot replaced by
+    /// `last_inv_d[l]`: a change of A[n−1][n−1] alone changes only the last pivot, so
+    /// per-instance bit terms need no refactor.
+    #[inline(always)]
+    pub fn solve_lanes_last(&self, x: &mut [R], lanes: usize, last_inv_d: Option<&[R]>) {
+        self.solve_rows(x, lanes, 0..lanes, last_inv_d);
+    }
+
+    /// The lanes in `within`, lane by lane the same operations in the same order whatever the
+    /// range.
+    #[inline(always)]
+    fn solve_rows(
+        &self,
+        x: &mut [R],
+        lanes: usize,
+        within: Range<usize>,
+        last_inv_d: Option<&[R]>,
+    ) {
         let (n, bw) = (self.n, self.bandwidth);
         debug_assert_eq!(x.len(), n * lanes);
+        // Row i's lanes in `within`, as offsets into x.
         let row = |i: usize| i * lanes + within.start..i * lanes + within.end;
+        // Forward: L·y = b.
         for i in 1..n {
             for k in 1..=bw.min(i) {
                 let lik = self.l[i * bw + k - 1];
@@ -190,54 +208,18 @@ impl<R: Real> BandedFactor<R> {
                 }
             }
         }
-        for i in 0..n {
-            let inv = self.inv_d[i];
-            for xi in &mut x[row(i)] {
-                *xi = *xi * inv;
-            }
-        }
-        for i in (0..n.saturating_sub(1)).rev() {
-            for k in 1..=bw.min(n - 1 - i) {
-                let lki = self.l[(i + k) * bw + k - 1];
-                let (head, tail) = x.split_at_mut((i + 1) * lanes);
-                let src = &tail[(k - 1) * lanes + within.start..(k - 1) * lanes + within.end];
-                for (xi, &xj) in head[row(i)].iter_mut().zip(src) {
-                    *xi = *xi - lki * xj;
-                }
-            }
-        }
-    }
-
-    /// As `solve_lanes`, with lane l's last pivot replaced by `last_inv_d[l]`: a change of
-    /// A[n−1][n−1] alone changes only the last pivot, so per-instance bit terms need no refactor.
-    #[inline(always)]
-    pub fn solve_lanes_last(&self, x: &mut [R], lanes: usize, last_inv_d: Option<&[R]>) {
-        let (n, bw) = (self.n, self.bandwidth);
-        debug_assert_eq!(x.len(), n * lanes);
-        // Forward: L·y = b.
-        for i in 1..n {
-            let kmax = bw.min(i);
-            for k in 1..=kmax {
-                let lik = self.l[i * bw + k - 1];
-                let (head, tail) = x.split_at_mut(i * lanes);
-                let src = &head[(i - k) * lanes..(i - k + 1) * lanes];
-                for (xi, &xj) in tail[..lanes].iter_mut().zip(src) {
-                    *xi = *xi - lik * xj;
-                }
-            }
-        }
         // Diagonal: D·z = y.
         for i in 0..n {
             let inv = self.inv_d[i];
-            let row = &mut x[i * lanes..(i + 1) * lanes];
+            let dst = &mut x[row(i)];
             match last_inv_d {
                 Some(last) if i == n - 1 => {
-                    for (xi, &li) in row.iter_mut().zip(last) {
+                    for (xi, &li) in dst.iter_mut().zip(&last[within.clone()]) {
                         *xi = *xi * li;
                     }
                 }
                 _ => {
-                    for xi in row {
+                    for xi in dst {
                         *xi = *xi * inv;
                     }
                 }
@@ -245,13 +227,11 @@ impl<R: Real> BandedFactor<R> {
         }
         // Backward: Lᵀ·x = z.
         for i in (0..n.saturating_sub(1)).rev() {
-            let kmax = bw.min(n - 1 - i);
-            for k in 1..=kmax {
+            for k in 1..=bw.min(n - 1 - i) {
                 let lki = self.l[(i + k) * bw + k - 1];
                 let (head, tail) = x.split_at_mut((i + 1) * lanes);
-                let dst = &mut head[i * lanes..];
-                let src = &tail[(k - 1) * lanes..k * lanes];
-                for (xi, &xj) in dst.iter_mut().zip(src) {
+                let src = &tail[row(k - 1)];
+                for (xi, &xj) in head[row(i)].iter_mut().zip(src) {
                     *xi = *xi - lki * xj;
                 }
             }

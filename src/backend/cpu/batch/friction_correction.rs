@@ -25,8 +25,7 @@ use std::ops::Range;
 
 use super::Batch;
 use crate::integrate::scheme::Integrator;
-use crate::integrate::system::BLOCK;
-use crate::integrate::system::{add_increment, Scheme};
+use crate::integrate::system::{add_increment, Scheme, BLOCK};
 use crate::real::Real;
 
 /// The friction's largest slope against its node's summed compliance, β·N·max(μ, μ_a)/S ×
@@ -174,18 +173,21 @@ fn solve_chain<R: Real>(
         let damper = last_damper
             .filter(|_| i == n - 1)
             .map(|d| &d[within.clone()]);
+        // DOF i − 1's solved row and inverse pivots, with A(i, i − 1).
+        let previous = (i >= 1).then(|| {
+            let at = here - lanes;
+            (
+                a_lower[i],
+                &x_before[at..at + width],
+                &inv_before[at..at + width],
+            )
+        });
         for l in 0..width {
             let mut pivot = a_diag[i] + diagonal[l];
             if let Some(damper) = damper {
                 pivot = pivot + damper[l] * damper_coefficient;
             }
-            if i >= 1 {
-                let previous = here - lanes;
-                let (x_prev, inv_prev) = (
-                    &x_before[previous..previous + width],
-                    &inv_before[previous..previous + width],
-                );
-                let a = a_lower[i];
+            if let Some((a, x_prev, inv_prev)) = previous {
                 let li = a * inv_prev[l];
                 pivot = pivot - a * li;
                 x_here[l] = x_here[l] - li * x_prev[l];
@@ -211,6 +213,21 @@ fn solve_chain<R: Real>(
             }
         }
     }
+}
+
+/// The runs of consecutive blocks of `BLOCK` lanes flagged in `stiff_block`, as lane ranges.
+fn stiff_runs(stiff_block: &[bool], lanes: usize) -> impl Iterator<Item = Range<usize>> + '_ {
+    let mut b = 0;
+    std::iter::from_fn(move || {
+        while b < stiff_block.len() && !stiff_block[b] {
+            b += 1;
+        }
+        let start = b;
+        while b < stiff_block.len() && stiff_block[b] {
+            b += 1;
+        }
+        (start < b).then(|| start * BLOCK..(b * BLOCK).min(lanes))
+    })
 }
 
 impl<R: Real> Batch<'_, R> {
@@ -321,15 +338,6 @@ impl<R: Real> Batch<'_, R> {
                 axial_change[l] = delta_a * (R::one() + damping_a[l] * a_a);
             }
         }
-        // The stiff blocks as runs of lanes.
-        let mut stiff_lanes: Vec<Range<usize>> = Vec::new();
-        for (b, _) in stiff_block.iter().enumerate().filter(|(_, &s)| s) {
-            let block = b * BLOCK..((b + 1) * BLOCK).min(lanes);
-            match stiff_lanes.last_mut() {
-                Some(run) if run.end == block.start => run.end = block.end,
-                _ => stiff_lanes.push(block),
-            }
-        }
         // The chains' changes, solved with each lane's factor (its own slopes and, on the
         // axial chain, the face's damper on the diagonal, refactored as the sweep did); the
         // velocity at n+1 moves by β times the increment under either scheme.
@@ -354,7 +362,7 @@ impl<R: Real> Batch<'_, R> {
                 &mut self.v_axial_new,
             ),
         ] {
-            for run in &stiff_lanes {
+            for run in stiff_runs(&self.stiff_block, lanes) {
                 solve_chain(
                     tables,
                     diagonal,
@@ -362,7 +370,7 @@ impl<R: Real> Batch<'_, R> {
                     forces,
                     &mut self.inv_pivot,
                     lanes,
-                    run.clone(),
+                    run,
                 );
             }
             for i in 0..t.nodes {
@@ -384,10 +392,8 @@ impl<R: Real> Batch<'_, R> {
                 correction[2 * j * lanes..(2 * j + 1) * lanes]
                     .copy_from_slice(&force[j * lanes..(j + 1) * lanes]);
             }
-            for run in &stiff_lanes {
-                t.lateral
-                    .factor
-                    .solve_lanes_within(correction, lanes, run.clone());
+            for run in stiff_runs(&self.stiff_block, lanes) {
+                t.lateral.factor.solve_lanes_within(correction, lanes, run);
             }
             for i in 0..2 * t.nodes {
                 add_increment(
@@ -486,6 +492,14 @@ mod tests {
 
     /// The defining property, checked from outside the method: after the changes, each group's
     /// force is the law at the node's final slips (`worst_law_residual`).
+    #[test]
+    fn stiff_blocks_merge_into_runs_of_lanes() {
+        let flags = [false, true, true, false, true];
+        let runs: Vec<_> = stiff_runs(&flags, 70).collect();
+        assert_eq!(runs, [BLOCK..3 * BLOCK, 4 * BLOCK..70]);
+        assert_eq!(stiff_runs(&[false; 3], 48).count(), 0);
+    }
+
     #[test]
     fn the_corrected_forces_are_the_law_at_the_final_slips() {
         let worst = worst_law_residual(0x2545_f491_4f6c_dd1du64, NARROW, 100_000);
