@@ -1,7 +1,7 @@
 //! One CPU batch of the bench rod stepped on one core at a chosen SIMD width, timed: the
-//! per-width rows of docs/PERFORMANCE.md ("Chains in flight in the sweeps"). The sweeps' block
-//! (`WIDE_BLOCK` in src/integrate/system.rs) is a constant: its other values are measured by
-//! rebuilding with it changed.
+//! per-width rows and pass-by-pass profiles of docs/PERFORMANCE.md. Under AVX-512 the sweeps'
+//! block is `WIDE_BLOCK` (src/integrate/system.rs), the 64 lanes of `lanes::F32x64`, checked at
+//! compile time: another width needs another block type, not just another constant.
 //!
 //!     cargo run --release --example step_width -- [avx512|avx2|baseline] [LANES] [STEPS] [CELLS] [passes]
 //!
@@ -19,12 +19,7 @@ use auger::low_level::simd::{chosen_width, limit_width, Width};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let width = match args.first().map(String::as_str) {
-        None | Some("avx512") => Width::Avx512,
-        Some("avx2") => Width::Avx2,
-        Some("baseline") => Width::Baseline,
-        Some(other) => return Err(format!("width {other:?}: avx512, avx2 or baseline").into()),
-    };
+    let width: Width = args.first().map_or(Ok(Width::Avx512), |a| a.parse())?;
     let number = |k: usize, default: u32| -> Result<u32, std::num::ParseIntError> {
         args.get(k).map_or(Ok(default), |a| a.parse())
     };

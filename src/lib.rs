@@ -20,7 +20,7 @@ pub mod studies;
 pub mod sweep;
 
 pub mod low_level;
-pub(crate) use low_level::{integrate, real, rng, setup, simd};
+pub(crate) use low_level::{integrate, lanes, real, rng, setup, simd};
 
 // The front door: what a program that runs sweeps needs, by name. Everything else is reachable
 // through its module for tests, benches and tools, with no promise that it stays put.

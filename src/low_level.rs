@@ -1,5 +1,5 @@
 //! The step's building blocks (the rod's tables, the integrators, the CPU batch, the SIMD
-//! dispatch, the generator, the counted FLOPs and bytes, the plots, the benchmarks), public for
+//! dispatch and blocks of lanes, the generator, the counted FLOPs and bytes, the plots, the benchmarks), public for
 //! the tests, benches and tools that check them, with no promise that they stay put. Inside the
 //! crate they keep their short paths (`crate::setup`, `crate::backend::cpu`).
 
@@ -11,6 +11,8 @@ pub mod cost;
 pub mod cpu;
 #[path = "integrate/mod.rs"]
 pub mod integrate;
+#[path = "lanes.rs"]
+pub mod lanes;
 #[path = "report/plot.rs"]
 pub mod plot;
 #[path = "real.rs"]

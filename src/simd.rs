@@ -15,6 +15,19 @@ pub enum Width {
     Avx512 = 2,
 }
 
+impl std::str::FromStr for Width {
+    type Err = String;
+    /// `avx512`, `avx2` or `baseline`, as the examples that compare the widths take them.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "avx512" => Ok(Width::Avx512),
+            "avx2" => Ok(Width::Avx2),
+            "baseline" => Ok(Width::Baseline),
+            other => Err(format!("width {other:?}: avx512, avx2 or baseline")),
+        }
+    }
+}
+
 static LIMIT: AtomicU8 = AtomicU8::new(Width::Avx512 as u8);
 
 /// Caps the width `widest` chooses, process-wide (for tests and benchmarks that compare the
@@ -64,4 +77,22 @@ unsafe fn avx512<T>(f: impl FnOnce() -> T) -> T {
 #[target_feature(enable = "avx2")]
 unsafe fn avx2<T>(f: impl FnOnce() -> T) -> T {
     f()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Width;
+
+    #[test]
+    fn widths_parse_by_name_and_refuse_others() {
+        for (name, width) in [
+            ("avx512", Width::Avx512),
+            ("avx2", Width::Avx2),
+            ("baseline", Width::Baseline),
+        ] {
+            assert_eq!(name.parse::<Width>(), Ok(width));
+        }
+        let refused = "sse4".parse::<Width>().unwrap_err();
+        assert!(refused.contains("\"sse4\""), "{refused}");
+    }
 }

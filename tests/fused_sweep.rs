@@ -2,8 +2,8 @@
 //! here from the banded operator and factor (`BandedOperator::mul_add_lanes`,
 //! `BandedFactor::solve_lanes_last`): the new history and velocities must be the same to the bit,
 //! for both schemes, a chain (half-bandwidth 1) and a beam-like band (3), the bit's damper, force
-//! rows on every DOF and on every other one, and a lane count with full blocks, a quarter block
-//! and a tail.
+//! rows on every DOF and on every other one, and a lane count with a wide block, a full block, a
+//! quarter block and a tail.
 
 // The reference keeps the old passes' form (index loops, `a = a + b`) as they were written.
 #![allow(clippy::needless_range_loop, clippy::assign_op_pattern)]
@@ -127,7 +127,9 @@ fn reference(
 
 #[test]
 fn fused_sweeps_equal_the_seven_passes_bit_for_bit() {
-    let lanes = 37;
+    // A wide block (AVX-512's 64 lanes, `lanes::F32x64`), a full block, a quarter
+    // block and a tail lane.
+    let lanes = 85;
     let dt = 1e-4f32;
     let c = 1e-4f32;
     let mut cases = 0;

@@ -1,6 +1,6 @@
 //! The step compiled for each vector unit gives the same bits (simd.rs): Rust contracts no
 //! multiply–add into an FMA, so AVX2 and AVX-512 copies of the hot loops must agree with the
-//! baseline to the last bit, full blocks, quarter blocks and a tail lane alike. Its own binary
+//! baseline to the last bit, wide, full and quarter blocks and a tail lane alike. Its own binary
 //! without the test harness, since the width limit is process-wide (the trials run one at a
 //! time) and a width this CPU lacks is reported as ignored, not passed.
 
@@ -14,8 +14,8 @@ fn run(integrator: Integrator) -> Vec<u64> {
     let mut p = bench_params(20, 400).unwrap();
     p.integrator = integrator;
     let tables = Tables::<f32>::new(&p);
-    // Two full blocks, a quarter block and a tail lane.
-    let mut batch = Batch::new(&tables, bench_instances(&p, 37));
+    // A wide block (AVX-512's 64 lanes), a full block, a quarter block and a tail lane.
+    let mut batch = Batch::new(&tables, bench_instances(&p, 85));
     batch.run_with(tables.steps, |_| {});
     let obs = batch.observables();
     let json = serde_json::to_value(&obs).unwrap();

@@ -3,6 +3,7 @@
 
 use crate::integrate::effective::SystemTables;
 use crate::integrate::scheme::Integrator;
+use crate::lanes::{Lanes, Scalars};
 use crate::real::Real;
 
 #[inline(always)]
@@ -109,12 +110,13 @@ pub fn add_increment<R: Real>(
 }
 
 /// The predictor's increment Δₚ = uₚ − u[n] from a DOF's history values (b, c) = (Δ[n], Δ[n−1])
-/// under Houbolt, (v, a) under Newmark (`Form::predicted_increment`).
+/// under Houbolt, (v, a) under Newmark (`Form::predicted_increment`): one lane's, or a block's.
 #[inline(always)]
-pub fn predicted_increment<R: Real>(b: R, c: R, integ: Integrator, dt: R) -> R {
+pub fn predicted_increment<R: Real, V: Lanes<R>>(b: V, c: V, integ: Integrator, dt: R) -> V {
+    let dt = V::splat(dt);
     match integ {
-        Integrator::Houbolt => r::<R>(2.0) * b - c,
-        Integrator::Newmark => dt * b + r::<R>(0.5) * dt * dt * c,
+        Integrator::Houbolt => all::<R, V>(2.0) * b - c,
+        Integrator::Newmark => dt * b + all::<R, V>(0.5) * dt * dt * c,
     }
 }
 
@@ -134,11 +136,11 @@ pub fn predicted_increment<R: Real>(b: R, c: R, integ: Integrator, dt: R) -> R {
 /// rows it needs, and stores only the pivoted row z = D⁻¹·L⁻¹·r in `pivoted`; the backward sweep
 /// finishes the solve and updates the history. Houbolt's history rotates instead of being copied:
 /// the new increment is written over Δ[n−1] and the two increment slots swap (`History::h`
-/// stays in logical order), so Δ[n] is never rewritten. The windows hold a block of `BLOCK` lanes in
-/// registers (or L1), so per DOF and lane the sweeps read the history in the forward sweep, u[n]
-/// (and the increments where a velocity is asked for) in the backward one, the force and
-/// `pivoted` rows, and nothing else (backend/traffic.rs counts it). Each entry sees the same operations in the same
-/// order as `BandedOperator::mul_add_lanes` then `BandedFactor::solve_lanes_last`, so the result
+/// stays in logical order), so Δ[n] is never rewritten. The windows hold a block of lanes
+/// (`lanes::Lanes`) in registers (or L1), so per DOF and lane the sweeps read the history in the
+/// forward sweep, u[n] (and the increments where a velocity is asked for) in the backward one,
+/// the force and `pivoted` rows, and nothing else (backend/traffic.rs counts it). Each entry
+/// sees the same operations in the same order as `BandedOperator::mul_add_lanes` then `BandedFactor::solve_lanes_last`, so the result
 /// is the same to the bit (tests/fused_sweep.rs) and the WGSL twin's `integrate_system` agrees.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_system<R: Real>(
@@ -227,8 +229,8 @@ pub struct ForceRows<'a, R> {
 /// 10 000 instances, default SSE2 target): see docs/PERFORMANCE.md.
 pub const BLOCK: usize = 16;
 
-/// Lanes per block of the sweeps under AVX-512: four vectors of 16 lanes, so that four
-/// independent lanes' chains of dependent multiply-adds are in flight at each DOF (one 16-lane
+/// Lanes per block of the sweeps under AVX-512: four vectors of 16 lanes (`lanes::F32x64` for
+/// f32), so that four independent lanes' chains of dependent multiply-adds are in flight at each DOF (one 16-lane
 /// vector left the FMA units waiting on each result). AVX2 and SSE2 already hold `BLOCK` lanes in
 /// two and four vectors, and wider blocks ran slower there (docs/PERFORMANCE.md).
 pub const WIDE_BLOCK: usize = 64;
@@ -249,21 +251,29 @@ pub const MAX_BANDWIDTH: usize = 3;
 const RING: usize = (2 * MAX_BANDWIDTH + 1).next_power_of_two();
 
 /// What a scheme contributes to the sweeps: a DOF's right-hand side and K-operand from its
-/// history, the bit damper's history term, and the update from the increment.
+/// history, the bit damper's history term, and the update from the increment. Each is written
+/// once over a block of lanes `V`, so that every kind of block computes the same operations.
 trait Form<R: Real> {
     /// Whether the update's third slot is the second's old value, so that the slots rotate.
     const ROTATES: bool;
     /// (right-hand side without K·x, the vector K multiplies) of a DOF.
-    fn entry(&self, mass: R, force: R, h: [R; 3]) -> (R, R);
+    fn entry<V: Lanes<R>>(&self, mass: V, force: V, h: [V; 3]) -> (V, V);
     /// The history part of −c_bit·v[n+1] at the bit.
-    fn damper(&self, damper: R, h: [R; 3]) -> R;
+    fn damper<V: Lanes<R>>(&self, damper: V, h: [V; 3]) -> V;
     /// (v[n+1], new history) from the increment Δ.
-    fn update(&self, h: [R; 3], d: R) -> (R, [R; 3]);
+    fn update<V: Lanes<R>>(&self, h: [V; 3], d: V) -> (V, [V; 3]);
     /// The predictor's increment Δₚ = uₚ − u[n], about which a lane's linearised damper acts.
-    fn predicted_increment(&self, h: [R; 3]) -> R;
+    fn predicted_increment<V: Lanes<R>>(&self, h: [V; 3]) -> V;
+}
+
+/// A constant in every lane.
+#[inline(always)]
+fn all<R: Real, V: Lanes<R>>(x: f64) -> V {
+    V::splat(r::<R>(x))
 }
 
 struct HouboltForm<R> {
+    dt: R,
     inv_dt2: R,
     c_dt: R,
     inv_6dt: R,
@@ -272,6 +282,7 @@ struct HouboltForm<R> {
 impl<R: Real> HouboltForm<R> {
     fn new(s: Scheme<R>) -> Self {
         HouboltForm {
+            dt: s.dt,
             inv_dt2: R::one() / (s.dt * s.dt),
             c_dt: s.damping / s.dt,
             inv_6dt: R::one() / (r::<R>(6.0) * s.dt),
@@ -283,29 +294,30 @@ impl<R: Real> Form<R> for HouboltForm<R> {
     const ROTATES: bool = true;
 
     #[inline(always)]
-    fn entry(&self, mass: R, force: R, [u, d1, d2]: [R; 3]) -> (R, R) {
-        let m = mass * self.inv_dt2;
+    fn entry<V: Lanes<R>>(&self, mass: V, force: V, [u, d1, d2]: [V; 3]) -> (V, V) {
+        let m = mass * V::splat(self.inv_dt2);
         (
-            force + m * (r::<R>(3.0) * d1 - d2),
-            u - self.c_dt * (r::<R>(7.0 / 6.0) * d1 - d2 / r::<R>(3.0)),
+            force + m * (all::<R, V>(3.0) * d1 - d2),
+            u - V::splat(self.c_dt) * (all::<R, V>(7.0 / 6.0) * d1 - d2 / all::<R, V>(3.0)),
         )
     }
 
     #[inline(always)]
-    fn damper(&self, damper: R, [_, d1, d2]: [R; 3]) -> R {
+    fn damper<V: Lanes<R>>(&self, damper: V, [_, d1, d2]: [V; 3]) -> V {
         // −c·v[n+1]: its 11Δ/(6Δt) part sits in the pivot, the history part here.
-        damper * (r::<R>(7.0) * d1 - r::<R>(2.0) * d2) * self.inv_6dt
+        damper * (all::<R, V>(7.0) * d1 - all::<R, V>(2.0) * d2) * V::splat(self.inv_6dt)
     }
 
     #[inline(always)]
-    fn update(&self, [u, d1, d2]: [R; 3], d: R) -> (R, [R; 3]) {
-        let v = (r::<R>(11.0) * d - r::<R>(7.0) * d1 + r::<R>(2.0) * d2) * self.inv_6dt;
+    fn update<V: Lanes<R>>(&self, [u, d1, d2]: [V; 3], d: V) -> (V, [V; 3]) {
+        let v = (all::<R, V>(11.0) * d - all::<R, V>(7.0) * d1 + all::<R, V>(2.0) * d2)
+            * V::splat(self.inv_6dt);
         (v, [u + d, d, d1])
     }
 
     #[inline(always)]
-    fn predicted_increment(&self, [_, d1, d2]: [R; 3]) -> R {
-        r::<R>(2.0) * d1 - d2
+    fn predicted_increment<V: Lanes<R>>(&self, [_, d1, d2]: [V; 3]) -> V {
+        predicted_increment(d1, d2, Integrator::Houbolt, self.dt)
     }
 }
 
@@ -331,26 +343,29 @@ impl<R: Real> Form<R> for NewmarkForm<R> {
     const ROTATES: bool = false;
 
     #[inline(always)]
-    fn entry(&self, mass: R, force: R, [u, v, a]: [R; 3]) -> (R, R) {
-        (force + mass * (self.a1 * v + a), u - self.damping * v)
+    fn entry<V: Lanes<R>>(&self, mass: V, force: V, [u, v, a]: [V; 3]) -> (V, V) {
+        (
+            force + mass * (V::splat(self.a1) * v + a),
+            u - V::splat(self.damping) * v,
+        )
     }
 
     #[inline(always)]
-    fn damper(&self, damper: R, [_, v, _]: [R; 3]) -> R {
+    fn damper<V: Lanes<R>>(&self, damper: V, [_, v, _]: [V; 3]) -> V {
         // −c·v[n+1] = −c·(2Δ/Δt − v): 2c/Δt sits in the pivot, c·v here.
         damper * v
     }
 
     #[inline(always)]
-    fn update(&self, [u, v, a]: [R; 3], d: R) -> (R, [R; 3]) {
-        let a_new = self.a0 * (d - self.dt * v) - a;
-        let v_new = v + r::<R>(0.5) * self.dt * (a + a_new);
+    fn update<V: Lanes<R>>(&self, [u, v, a]: [V; 3], d: V) -> (V, [V; 3]) {
+        let a_new = V::splat(self.a0) * (d - V::splat(self.dt) * v) - a;
+        let v_new = v + all::<R, V>(0.5) * V::splat(self.dt) * (a + a_new);
         (v_new, [u + d, v_new, a_new])
     }
 
     #[inline(always)]
-    fn predicted_increment(&self, [_, v, a]: [R; 3]) -> R {
-        self.dt * v + r::<R>(0.5) * self.dt * self.dt * a
+    fn predicted_increment<V: Lanes<R>>(&self, [_, v, a]: [V; 3]) -> V {
+        predicted_increment(v, a, Integrator::Newmark, self.dt)
     }
 }
 
@@ -397,32 +412,34 @@ pub fn tiers(lanes: usize) -> [usize; 2] {
     [full, quarter]
 }
 
-/// Full blocks of `sweep_block_lanes()` lanes, then of `BLOCK`, then quarter blocks, then the
-/// rest a lane at a time. Every lane sees the same operations whatever its block.
+/// Full blocks of `sweep_block_lanes()` lanes (`Real::Wide`), then of `BLOCK`, then quarter
+/// blocks, then the rest a lane at a time. Every lane sees the same operations whatever its
+/// block.
 #[inline(always)]
 fn by_block<R: Real, F: Form<R>, const BW: usize>(
     form: &F,
     sys: &SystemTables<R>,
     mut rows: Rows<R>,
 ) {
+    const { assert!(<R::Wide as Lanes<R>>::WIDTH == WIDE_BLOCK) };
     let lanes = rows.lanes;
     let mut l0 = 0;
     if sweep_block_lanes() == WIDE_BLOCK {
         while l0 + WIDE_BLOCK <= lanes {
-            block_at::<R, F, BW, WIDE_BLOCK>(form, sys, &mut rows, l0);
+            block_at::<R, R::Wide, F, BW>(form, sys, &mut rows, l0);
             l0 += WIDE_BLOCK;
         }
     }
     while l0 + BLOCK <= lanes {
-        block_at::<R, F, BW, BLOCK>(form, sys, &mut rows, l0);
+        block_at::<R, Scalars<R, BLOCK>, F, BW>(form, sys, &mut rows, l0);
         l0 += BLOCK;
     }
     while l0 + BLOCK / 4 <= lanes {
-        block_at::<R, F, BW, { BLOCK / 4 }>(form, sys, &mut rows, l0);
+        block_at::<R, Scalars<R, { BLOCK / 4 }>, F, BW>(form, sys, &mut rows, l0);
         l0 += BLOCK / 4;
     }
     while l0 < lanes {
-        block_at::<R, F, BW, 1>(form, sys, &mut rows, l0);
+        block_at::<R, Scalars<R, 1>, F, BW>(form, sys, &mut rows, l0);
         l0 += 1;
     }
 }
@@ -430,55 +447,55 @@ fn by_block<R: Real, F: Form<R>, const BW: usize>(
 /// One block's sweeps: the per-lane pivots where the chain's friction is implicit, else the
 /// shared factor's.
 #[inline(always)]
-fn block_at<R: Real, F: Form<R>, const BW: usize, const W: usize>(
+fn block_at<R: Real, V: Lanes<R>, F: Form<R>, const BW: usize>(
     form: &F,
     sys: &SystemTables<R>,
     rows: &mut Rows<R>,
     l0: usize,
 ) {
     if rows.lane_dampers.is_some() && BW == 1 {
-        lane_pivot_block::<R, F, W>(form, sys, rows, l0);
+        lane_pivot_block::<R, V, F>(form, sys, rows, l0);
     } else {
-        sweep_block::<R, F, BW, W>(form, sys, rows, l0);
+        sweep_block::<R, V, F, BW>(form, sys, rows, l0);
     }
 }
 
-/// DOF j's right-hand side (without K·x), K-operand and predicted increment Δₚ (for a lane's
-/// damper; unused, it compiles away), lanes l0..l0 + W.
+/// DOF i's three history values, lanes l0.. of a block.
 #[inline(always)]
-fn enter<R: Real, F: Form<R>, const W: usize>(
+fn history<R: Real, V: Lanes<R>>(rows: &Rows<R>, l0: usize, i: usize) -> [V; 3] {
+    let at = i * rows.lanes + l0;
+    // Not `map`: its closure would be a function of its own, compiled without the caller's
+    // vector unit, and every load in it a call.
+    let [u, h1, h2] = &rows.hist;
+    [V::load(&u[at..]), V::load(&h1[at..]), V::load(&h2[at..])]
+}
+
+/// DOF j's right-hand side (without K·x), K-operand and predicted increment Δₚ (for a lane's
+/// damper; unused, it compiles away), lanes l0.. of a block.
+#[inline(always)]
+fn enter<R: Real, V: Lanes<R>, F: Form<R>>(
     form: &F,
     sys: &SystemTables<R>,
     rows: &Rows<R>,
     l0: usize,
     j: usize,
-) -> ([R; W], [R; W], [R; W]) {
-    let at = j * rows.lanes + l0..j * rows.lanes + l0 + W;
-    let (u, h1, h2) = (
-        &rows.hist[0][at.clone()],
-        &rows.hist[1][at.clone()],
-        &rows.hist[2][at.clone()],
-    );
-    let mut f = [R::zero(); W];
+) -> (V, V, V) {
+    let h = history::<R, V>(rows, l0, j);
     let every = rows.force.every;
     // Every DOF's row in the step: no integer division per DOF there.
-    if every == 1 || j.is_multiple_of(every) {
+    let f = if every == 1 || j.is_multiple_of(every) {
         let row = if every == 1 { j } else { j / every } * rows.lanes + l0;
-        f.copy_from_slice(&rows.force.rows[row..row + W]);
-    }
-    let m = sys.mass[j];
-    let (mut rhs, mut combo, mut dp) = ([R::zero(); W], [R::zero(); W], [R::zero(); W]);
-    for l in 0..W {
-        let h = [u[l], h1[l], h2[l]];
-        (rhs[l], combo[l]) = form.entry(m, f[l], h);
-        dp[l] = form.predicted_increment(h);
-    }
-    (rhs, combo, dp)
+        V::load(&rows.force.rows[row..])
+    } else {
+        V::splat(R::zero())
+    };
+    let (rhs, combo) = form.entry(V::splat(sys.mass[j]), f, h);
+    (rhs, combo, form.predicted_increment(h))
 }
 
-/// Both sweeps for lanes l0..l0 + W.
+/// Both sweeps for the block of lanes at l0.
 #[inline(always)]
-fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
+fn sweep_block<R: Real, V: Lanes<R>, F: Form<R>, const BW: usize>(
     form: &F,
     sys: &SystemTables<R>,
     rows: &mut Rows<R>,
@@ -486,153 +503,126 @@ fn sweep_block<R: Real, F: Form<R>, const BW: usize, const W: usize>(
 ) {
     let n = sys.mass.len();
     let lanes = rows.lanes;
-    let at = |i: usize| i * lanes + l0..i * lanes + l0 + W;
-    let load = |v: &[R], i: usize| -> [R; W] { v[at(i)].try_into().expect("a block of W lanes") };
-    let history = |h: &[&mut [R]; 3], i: usize| [load(h[0], i), load(h[1], i), load(h[2], i)];
+    let at = |i: usize| i * lanes + l0;
     let (k_band, l_band) = (&sys.stiffness.lower, &sys.factor.l);
     let kw = BW + 1;
-    let zero = [R::zero(); W];
-    // Rings indexed by DOF modulo RING, so that moving on a DOF copies nothing (shifting a window
-    // of W-lane rows stores every row again at each DOF): rhs[j % RING] and combo[j % RING] hold
-    // DOF j's right-hand side and K-operand for DOFs i..=i + BW and i − BW..=i + BW; fwd[j % RING]
-    // DOF j after forward substitution, for i − BW..i.
+    let zero = V::splat(R::zero());
+    // Rings indexed by DOF modulo RING, so that moving on a DOF copies nothing: rhs[j % RING] and
+    // combo[j % RING] hold DOF j's right-hand side and K-operand for DOFs i..=i + BW and
+    // i − BW..=i + BW. They are written BW + 1 DOFs before they are read, off the chain of
+    // dependent operations, so they may live in L1.
     let mut rhs = [zero; RING];
     let mut combo = [zero; RING];
-    let mut fwd = [zero; RING];
     let ring = |j: usize| j & (RING - 1);
     for j in 0..=BW.min(n - 1) {
-        (rhs[j], combo[j], _) = enter::<R, F, W>(form, sys, rows, l0, j);
+        (rhs[j], combo[j], _) = enter::<R, V, F>(form, sys, rows, l0, j);
     }
+    // fwd[k − 1]: DOF i − k after forward substitution. Each DOF's substitution waits on the
+    // last, so this window is values (registers), shifted at each DOF.
+    let mut fwd = [zero; BW];
     for i in 0..n {
         let mut y = rhs[ring(i)];
         // y −= K·combo, in mul_add_lanes's order: the diagonal, then each k below and above.
-        let d = -k_band[i * kw];
-        for l in 0..W {
-            y[l] = y[l] + d * combo[ring(i)][l];
-        }
+        y = y + V::splat(-k_band[i * kw]) * combo[ring(i)];
         for k in 1..=BW {
             if i >= k {
-                let a = -k_band[i * kw + k];
-                for l in 0..W {
-                    y[l] = y[l] + a * combo[ring(i - k)][l];
-                }
+                y = y + V::splat(-k_band[i * kw + k]) * combo[ring(i - k)];
             }
             if i + k < n {
-                let a = -k_band[(i + k) * kw + k];
-                for l in 0..W {
-                    y[l] = y[l] + a * combo[ring(i + k)][l];
-                }
+                y = y + V::splat(-k_band[(i + k) * kw + k]) * combo[ring(i + k)];
             }
         }
         let is_last = i == n - 1;
         if let (true, Some((damper, _))) = (is_last, rows.last_damper) {
-            let h = history(&rows.hist, i);
-            for l in 0..W {
-                y[l] = y[l] + form.damper(damper[l0 + l], [h[0][l], h[1][l], h[2][l]]);
-            }
+            y = y + form.damper(V::load(&damper[l0..]), history::<R, V>(rows, l0, i));
         }
         // Forward substitution L·y = b, k = 1..=min(BW, i) in solve_lanes_last's order.
         for k in 1..=BW {
             if k <= i {
-                let lik = l_band[i * BW + k - 1];
-                for l in 0..W {
-                    y[l] = y[l] - lik * fwd[ring(i - k)][l];
-                }
+                y = y - V::splat(l_band[i * BW + k - 1]) * fwd[k - 1];
             }
         }
-        fwd[ring(i)] = y;
-        let mut z = y;
-        match (is_last, rows.last_damper) {
-            (true, Some((_, last_inv))) => {
-                for l in 0..W {
-                    z[l] = z[l] * last_inv[l0 + l];
-                }
+        if BW > 0 {
+            for k in (1..BW).rev() {
+                fwd[k] = fwd[k - 1];
             }
-            _ => {
-                let inv = sys.factor.inv_d[i];
-                for l in 0..W {
-                    z[l] = z[l] * inv;
-                }
-            }
+            fwd[0] = y;
         }
-        rows.pivoted[at(i)].copy_from_slice(&z);
+        let z = match (is_last, rows.last_damper) {
+            (true, Some((_, last_inv))) => y * V::load(&last_inv[l0..]),
+            _ => y * V::splat(sys.factor.inv_d[i]),
+        };
+        z.store(&mut rows.pivoted[at(i)..]);
         let j = i + BW + 1;
         if j < n {
-            (rhs[ring(j)], combo[ring(j)], _) = enter::<R, F, W>(form, sys, rows, l0, j);
+            (rhs[ring(j)], combo[ring(j)], _) = enter::<R, V, F>(form, sys, rows, l0, j);
         }
     }
-    // Backward substitution Lᵀ·x = z, k = 1..=min(BW, n − 1 − i), then the update; back[j % RING]:
-    // DOF j's x, for i + 1..=i + BW.
-    let mut back = [zero; RING];
+    // Backward substitution Lᵀ·x = z, k = 1..=min(BW, n − 1 − i), then the update; back[k − 1]:
+    // DOF i + k's x.
+    let mut back = [zero; BW];
     for i in (0..n).rev() {
-        let mut x = load(rows.pivoted, i);
+        let mut x = V::load(&rows.pivoted[at(i)..]);
         for k in 1..=BW {
             if i + k < n {
-                let lki = l_band[(i + k) * BW + k - 1];
-                for l in 0..W {
-                    x[l] = x[l] - lki * back[ring(i + k)][l];
-                }
+                x = x - V::splat(l_band[(i + k) * BW + k - 1]) * back[k - 1];
             }
         }
-        back[ring(i)] = x;
-        finish_dof::<R, F, W>(form, rows, l0, i, x);
+        if BW > 0 {
+            for k in (1..BW).rev() {
+                back[k] = back[k - 1];
+            }
+            back[0] = x;
+        }
+        finish_dof::<R, V, F>(form, rows, l0, i, x);
     }
 }
 
-/// DOF i's update from its increment x, lanes l0..l0 + W: the history and the velocity at n+1
-/// where one is asked for.
+/// DOF i's update from its increment x, lanes l0.. of a block: the history and the velocity at
+/// n+1 where one is asked for.
 #[inline(always)]
-fn finish_dof<R: Real, F: Form<R>, const W: usize>(
+fn finish_dof<R: Real, V: Lanes<R>, F: Form<R>>(
     form: &F,
     rows: &mut Rows<R>,
     l0: usize,
     i: usize,
-    x: [R; W],
+    x: V,
 ) {
-    let lanes = rows.lanes;
-    let at = i * lanes + l0..i * lanes + l0 + W;
-    let load = |v: &[R]| -> [R; W] { v[at.clone()].try_into().expect("a block of W lanes") };
-    let zero = [R::zero(); W];
+    let at = i * rows.lanes + l0;
+    let zero = V::splat(R::zero());
     // A rotating history without a velocity to give needs only u[n] here.
-    let u = load(rows.hist[0]);
+    let u = V::load(&rows.hist[0][at..]);
     let increments_read = !F::ROTATES || rows.velocity.is_some();
     let (h1, h2) = if increments_read {
-        (load(rows.hist[1]), load(rows.hist[2]))
+        (V::load(&rows.hist[1][at..]), V::load(&rows.hist[2][at..]))
     } else {
         (zero, zero)
     };
-    let mut v = zero;
-    let mut new = [zero; 3];
-    for l in 0..W {
-        let (vl, hl) = form.update([u[l], h1[l], h2[l]], x[l]);
-        v[l] = vl;
-        for s in 0..3 {
-            new[s][l] = hl[s];
-        }
-    }
-    rows.hist[0][at.clone()].copy_from_slice(&new[0]);
+    let (v, new) = form.update([u, h1, h2], x);
+    new[0].store(&mut rows.hist[0][at..]);
     if F::ROTATES {
         // The new Δ over Δ[n−1]; the slots swap after the sweeps.
-        rows.hist[2][at.clone()].copy_from_slice(&new[1]);
+        new[1].store(&mut rows.hist[2][at..]);
     } else {
-        rows.hist[1][at.clone()].copy_from_slice(&new[1]);
-        rows.hist[2][at.clone()].copy_from_slice(&new[2]);
+        new[1].store(&mut rows.hist[1][at..]);
+        new[2].store(&mut rows.hist[2][at..]);
     }
     if let Some(increments) = rows.increments.as_deref_mut() {
-        increments[at.clone()].copy_from_slice(&x);
+        x.store(&mut increments[at..]);
     }
     if let Some(velocity) = rows.velocity.as_deref_mut() {
-        velocity[at].copy_from_slice(&v);
+        v.store(&mut velocity[at..]);
     }
 }
 
-/// Both sweeps of a tridiagonal chain for lanes l0..l0 + W, each lane with its own pivots: the
-/// shared effective matrix A plus `LaneDampers`' e on the diagonal (and the bit damper's on the
-/// last), factored as it is solved. Per DOF i: lᵢ = A(i,i−1)/dᵢ₋₁, dᵢ = A(i,i) + eᵢ − A(i,i−1)·lᵢ,
-/// yᵢ = bᵢ − lᵢ·yᵢ₋₁ with bᵢ = rᵢ + eᵢ·Δₚ,ᵢ, zᵢ = yᵢ/dᵢ; then xᵢ = zᵢ − lᵢ₊₁·xᵢ₊₁. The right-hand side
-/// and K·x are `sweep_block`'s, term for term; WGSL's `integrate_system` computes the same.
+/// Both sweeps of a tridiagonal chain for the block of lanes at l0, each lane with its own
+/// pivots: the shared effective matrix A plus `LaneDampers`' e on the diagonal (and the bit
+/// damper's on the last), factored as it is solved. Per DOF i: lᵢ = A(i,i−1)/dᵢ₋₁,
+/// dᵢ = A(i,i) + eᵢ − A(i,i−1)·lᵢ, yᵢ = bᵢ − lᵢ·yᵢ₋₁ with bᵢ = rᵢ + eᵢ·Δₚ,ᵢ, zᵢ = yᵢ/dᵢ; then
+/// xᵢ = zᵢ − lᵢ₊₁·xᵢ₊₁. The right-hand side and K·x are `sweep_block`'s, term for term; WGSL's
+/// `integrate_system` computes the same.
 #[inline(always)]
-fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
+fn lane_pivot_block<R: Real, V: Lanes<R>, F: Form<R>>(
     form: &F,
     sys: &SystemTables<R>,
     rows: &mut Rows<R>,
@@ -640,13 +630,11 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
 ) {
     let n = sys.mass.len();
     let lanes = rows.lanes;
-    let at = |i: usize| i * lanes + l0..i * lanes + l0 + W;
-    let load = |v: &[R], i: usize| -> [R; W] { v[at(i)].try_into().expect("a block of W lanes") };
-    let history = |h: &[&mut [R]; 3], i: usize| [load(h[0], i), load(h[1], i), load(h[2], i)];
+    let at = |i: usize| i * lanes + l0;
     let k_band = &sys.stiffness.lower;
     let (a_diag, a_lower) = (&sys.effective_diagonal, &sys.effective_lower);
-    let damper_coefficient = R::of(sys.damper_coefficient);
-    let zero = [R::zero(); W];
+    let damper_coefficient = V::splat(R::of(sys.damper_coefficient));
+    let zero = V::splat(R::zero());
     // Out of `rows` while the sweeps borrow it, back at the end.
     let (diagonal, inv_pivot) = rows
         .lane_dampers
@@ -654,100 +642,73 @@ fn lane_pivot_block<R: Real, F: Form<R>, const W: usize>(
         .expect("lane_pivot_block runs with LaneDampers");
     // DOF j's right-hand side with its damper's e·Δₚ, and its K-operand.
     #[inline(always)]
-    fn enter_damped<R: Real, F: Form<R>, const W: usize>(
+    fn enter_damped<R: Real, V: Lanes<R>, F: Form<R>>(
         form: &F,
         sys: &SystemTables<R>,
         rows: &Rows<R>,
         l0: usize,
-        e: &[R; W],
+        e: V,
         j: usize,
-    ) -> ([R; W], [R; W]) {
-        let (mut rhs, combo, dp) = enter::<R, F, W>(form, sys, rows, l0, j);
-        for l in 0..W {
-            rhs[l] = rhs[l] + e[l] * dp[l];
-        }
-        (rhs, combo)
+    ) -> (V, V) {
+        let (rhs, combo, dp) = enter::<R, V, F>(form, sys, rows, l0, j);
+        (rhs + e * dp, combo)
     }
     // combo[k]: DOF i − 1 + k's K-operand; rhs_next: DOF i + 1's right-hand side.
     let mut combo = [zero; 3];
-    let mut e_here = load(diagonal, 0);
-    let (mut rhs_here, c0) = enter_damped::<R, F, W>(form, sys, rows, l0, &e_here, 0);
+    let mut e_here = V::load(&diagonal[at(0)..]);
+    let (mut rhs_here, c0) = enter_damped::<R, V, F>(form, sys, rows, l0, e_here, 0);
     combo[1] = c0;
     let mut e_next = zero;
     let mut rhs_next = zero;
     if n > 1 {
-        e_next = load(diagonal, 1);
-        (rhs_next, combo[2]) = enter_damped::<R, F, W>(form, sys, rows, l0, &e_next, 1);
+        e_next = V::load(&diagonal[at(1)..]);
+        (rhs_next, combo[2]) = enter_damped::<R, V, F>(form, sys, rows, l0, e_next, 1);
     }
     let mut y_prev = zero;
     let mut inv_prev = zero;
     for i in 0..n {
         let mut y = rhs_here;
         // y −= K·combo in sweep_block's order: the diagonal, then below, then above.
-        let d = -k_band[i * 2];
-        for l in 0..W {
-            y[l] = y[l] + d * combo[1][l];
-        }
+        y = y + V::splat(-k_band[i * 2]) * combo[1];
         if i >= 1 {
-            let a = -k_band[i * 2 + 1];
-            for l in 0..W {
-                y[l] = y[l] + a * combo[0][l];
-            }
+            y = y + V::splat(-k_band[i * 2 + 1]) * combo[0];
         }
         if i + 1 < n {
-            let a = -k_band[(i + 1) * 2 + 1];
-            for l in 0..W {
-                y[l] = y[l] + a * combo[2][l];
-            }
+            y = y + V::splat(-k_band[(i + 1) * 2 + 1]) * combo[2];
         }
-        let mut pivot = [a_diag[i]; W];
-        for l in 0..W {
-            pivot[l] = pivot[l] + e_here[l];
-        }
+        let mut pivot = V::splat(a_diag[i]) + e_here;
         if let (true, Some((damper, _))) = (i == n - 1, rows.last_damper) {
-            let h = history(&rows.hist, i);
-            for l in 0..W {
-                y[l] = y[l] + form.damper(damper[l0 + l], [h[0][l], h[1][l], h[2][l]]);
-                pivot[l] = pivot[l] + damper[l0 + l] * damper_coefficient;
-            }
+            let damper = V::load(&damper[l0..]);
+            y = y + form.damper(damper, history::<R, V>(rows, l0, i));
+            pivot = pivot + damper * damper_coefficient;
         }
         if i >= 1 {
-            let a = a_lower[i];
-            for l in 0..W {
-                let li = a * inv_prev[l];
-                pivot[l] = pivot[l] - a * li;
-                y[l] = y[l] - li * y_prev[l];
-            }
+            let a = V::splat(a_lower[i]);
+            let li = a * inv_prev;
+            pivot = pivot - a * li;
+            y = y - li * y_prev;
         }
-        let mut inv = zero;
-        let mut z = zero;
-        for l in 0..W {
-            inv[l] = R::one() / pivot[l];
-            z[l] = y[l] * inv[l];
-        }
-        rows.pivoted[at(i)].copy_from_slice(&z);
-        inv_pivot[at(i)].copy_from_slice(&inv);
+        let inv = V::splat(R::one()) / pivot;
+        (y * inv).store(&mut rows.pivoted[at(i)..]);
+        inv.store(&mut inv_pivot[at(i)..]);
         (y_prev, inv_prev) = (y, inv);
         combo = [combo[1], combo[2], zero];
         (rhs_here, e_here) = (rhs_next, e_next);
         if i + 2 < n {
-            e_next = load(diagonal, i + 2);
-            (rhs_next, combo[2]) = enter_damped::<R, F, W>(form, sys, rows, l0, &e_next, i + 2);
+            e_next = V::load(&diagonal[at(i + 2)..]);
+            (rhs_next, combo[2]) = enter_damped::<R, V, F>(form, sys, rows, l0, e_next, i + 2);
         }
     }
     // Backward substitution xᵢ = zᵢ − lᵢ₊₁·xᵢ₊₁, then sweep_block's update.
     let mut x_next = zero;
     for i in (0..n).rev() {
-        let mut x = load(rows.pivoted, i);
+        let mut x = V::load(&rows.pivoted[at(i)..]);
         if i + 1 < n {
-            let a = a_lower[i + 1];
-            let inv = load(inv_pivot, i);
-            for l in 0..W {
-                x[l] = x[l] - a * inv[l] * x_next[l];
-            }
+            let a = V::splat(a_lower[i + 1]);
+            x = x - a * V::load(&inv_pivot[at(i)..]) * x_next;
         }
         x_next = x;
-        finish_dof::<R, F, W>(form, rows, l0, i, x);
+        finish_dof::<R, V, F>(form, rows, l0, i, x);
     }
     rows.lane_dampers = Some((diagonal, inv_pivot));
 }

@@ -11,6 +11,7 @@ use crate::integrate::scheme::Integrator;
 use crate::integrate::system::{history_row, predict_values, predicted_increment, tiers, BLOCK};
 use crate::real::Real;
 use crate::setup::tables::{DriveState, Tables};
+use crate::simd::{chosen_width, Width};
 
 impl<R: Real> Batch<'_, R> {
     /// Gravity, the nominal motion's inertia and the quasi-static split's correction terms.
@@ -216,6 +217,8 @@ struct BitKernel<'a, R> {
 }
 
 impl<R: Real> BlockKernel for BitKernel<'_, R> {
+    const PAIRS: bool = true;
+
     #[inline(always)]
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
         bit_block::<R, W, HOUBOLT>(&self.c, l0, &mut self.out);
@@ -243,7 +246,10 @@ fn bit_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let (t0, w0, frac) = (get(c.bit_torque), get(c.bit_weight), get(c.knot_fraction));
     let (f_axial, f_torsion) = (get(out.f_axial), get(out.f_torsion));
     let (f_x, f_z) = (get(out.f_x), get(out.f_z));
-    let cutting: [bool; W] = std::array::from_fn(|l| v_bit[l] > R::zero());
+    let mut cutting = [false; W];
+    for l in 0..W {
+        cutting[l] = v_bit[l] > R::zero();
+    }
     let mut angle = [R::zero(); W];
     for l in 0..W {
         let (q_bit, _) = predict_values(ta[l], tb[l], tc[l], integ, t.dt);
@@ -463,9 +469,16 @@ fn contact_row<R: Real>(
 
 /// A row function's work on one block of lanes, for `by_tiers`.
 pub(super) trait BlockKernel {
+    /// Whether the kernel runs blocks of `PAIR_BLOCK` lanes under AVX-512 (two registers'
+    /// chains in flight). The gap element does not: its blocks of that width stayed on the stack
+    /// and ran 1.5 times slower (docs/PERFORMANCE.md, "The sweeps' windows in registers").
+    const PAIRS: bool;
     /// Lanes l0..l0 + W, under Houbolt's scheme where `HOUBOLT`, else Newmark's.
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize);
 }
+
+/// Lanes per block under AVX-512 of the kernels with `BlockKernel::PAIRS`.
+const PAIR_BLOCK: usize = 2 * BLOCK;
 
 /// The integrator a block runs, a constant in each copy.
 #[inline(always)]
@@ -482,11 +495,19 @@ pub(super) fn block_integrator<const HOUBOLT: bool>() -> Integrator {
 #[inline(always)]
 pub(super) fn by_tiers<K: BlockKernel>(lanes: usize, integ: Integrator, kernel: &mut K) {
     let [full, quarter] = tiers(lanes);
+    let pairs = if K::PAIRS && chosen_width() == Width::Avx512 {
+        lanes / PAIR_BLOCK * PAIR_BLOCK
+    } else {
+        0
+    };
     let houbolt = integ == Integrator::Houbolt;
     crate::simd::widest(
         #[inline(always)]
         || {
-            for l0 in (0..full).step_by(BLOCK) {
+            for l0 in (0..pairs).step_by(PAIR_BLOCK) {
+                block_of::<K, PAIR_BLOCK>(kernel, houbolt, l0);
+            }
+            for l0 in (pairs..full).step_by(BLOCK) {
                 block_of::<K, BLOCK>(kernel, houbolt, l0);
             }
             for l0 in (full..quarter).step_by(BLOCK / 4) {
@@ -514,6 +535,8 @@ struct BaseKernel<'a, 'b, R> {
 }
 
 impl<R: Real> BlockKernel for BaseKernel<'_, '_, R> {
+    const PAIRS: bool = true;
+
     #[inline(always)]
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
         base_block::<R, W, HOUBOLT>(self.c, l0, &mut self.out);
@@ -526,6 +549,8 @@ struct ContactKernel<'a, 'b, R> {
 }
 
 impl<R: Real> BlockKernel for ContactKernel<'_, '_, R> {
+    const PAIRS: bool = false;
+
     #[inline(always)]
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
         contact_block::<R, W, HOUBOLT>(self.c, l0, &mut self.out);
@@ -560,7 +585,9 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let integ = block_integrator::<HOUBOLT>();
     let dt = c.dt;
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
-    let (xs, zs) = (c.x.map(get), c.z.map(get));
+    // Not `map`: its closure would be compiled without the caller's vector unit.
+    let rows3 = |r: &[&[R]; 3]| [get(r[0]), get(r[1]), get(r[2])];
+    let (xs, zs) = (rows3(&c.x), rows3(&c.z));
     let (x_static, z_static) = (get(c.x_static), get(c.z_static));
     let (reaction_x, reaction) = (get(c.reaction_x), get(c.reaction));
     let (clearance, stiffness, damping) = (get(c.clearance), get(c.stiffness), get(c.damping));
@@ -649,7 +676,7 @@ fn contact_block<R: Real, const W: usize, const HOUBOLT: bool>(
         // correction reads a node's rows only where its stiffness is positive).
         if stiffness_out.iter().any(|&k| k > R::zero()) {
             *out.any_stiff = true;
-            let (ts, us) = (c.torsion.map(get), c.axial.map(get));
+            let (ts, us) = (rows3(&c.torsion), rows3(&c.axial));
             let (mut lateral_pred, mut torsion_pred, mut axial_pred) = (zero, zero, zero);
             for l in 0..W {
                 let inc = |h: &[[R; W]; 3]| predicted_increment(h[1][l], h[2][l], integ, dt);

@@ -59,6 +59,8 @@ struct GeometricKernel<'a, R> {
 }
 
 impl<R: Real> BlockKernel for GeometricKernel<'_, R> {
+    const PAIRS: bool = false;
+
     #[inline(always)]
     fn block<const W: usize, const HOUBOLT: bool>(&mut self, l0: usize) {
         geometric_block::<R, W, HOUBOLT>(self, l0);

@@ -47,6 +47,20 @@ fn block<R: Copy, const W: usize>(row: &[R], at: usize) -> [R; W] {
     row[at..at + W].try_into().expect("a block of W lanes")
 }
 
+/// Lanes at..at + W of each of K rows. A loop, not `from_fn` or `map`: their closures were
+/// compiled as functions of their own, without the caller's vector unit.
+#[inline(always)]
+fn blocks<R: Real, const W: usize, const K: usize>(
+    rows: &[impl std::ops::Deref<Target = [R]>; K],
+    at: usize,
+) -> [[R; W]; K] {
+    let mut out = [[R::zero(); W]; K];
+    for k in 0..K {
+        out[k] = block(&rows[k], at);
+    }
+    out
+}
+
 impl<R: Real> Derived<'_, R> {
     /// Lanes l0..l0 + W's lateral (x, z) offsets from their static positions at measure point
     /// `m` (WGSL `lateral_offset`, a lane at a time).
@@ -58,8 +72,11 @@ impl<R: Real> Derived<'_, R> {
         );
         let wt = R::of(m.weight);
         let lerp = |v: &[R]| -> [R; W] {
-            let (a, b): ([R; W], [R; W]) = (block(v, i0), block(v, i1));
-            std::array::from_fn(|l| a[l] + wt * (b[l] - a[l]))
+            let (mut a, b): ([R; W], [R; W]) = (block(v, i0), block(v, i1));
+            for l in 0..W {
+                a[l] = a[l] + wt * (b[l] - a[l]);
+            }
+            a
         };
         (lerp(self.x), lerp(self.z))
     }
@@ -80,11 +97,13 @@ impl<R: Real> Derived<'_, R> {
             t.axial_green[m.node + 1],
             R::of(m.weight),
         );
-        std::array::from_fn(|l| {
+        let mut v = [R::zero(); W];
+        for l in 0..W {
             let v0 = a[l] - s_dot * w0[l] * g0;
             let v1 = b[l] - s_dot * w0[l] * g1;
-            v0 + wt * (v1 - v0)
-        })
+            v[l] = v0 + wt * (v1 - v0);
+        }
+        v
     }
 
     /// Lanes l0..l0 + W's bit angular speeds over Ω (WGSL `bit_speed_ratio`).
@@ -94,12 +113,14 @@ impl<R: Real> Derived<'_, R> {
         let bit = t.nodes - 1;
         let spin: [R; W] = block(self.v_torsion, bit * self.lanes + l0);
         let torque: [R; W] = block(self.bit_torque, l0);
-        std::array::from_fn(|l| {
+        let mut ratio = [R::zero(); W];
+        for l in 0..W {
             let omega_bit = r::<R>(d.s) * t.omega
                 - r::<R>(d.s_dot) * torque[l] * t.torsion_green[bit]
                 + spin[l];
-            omega_bit / t.omega
-        })
+            ratio[l] = omega_bit / t.omega;
+        }
+        ratio
     }
 }
 
@@ -312,7 +333,7 @@ fn point_block<R: Real, const W: usize>(
 ) {
     let one = R::one();
     let count = c.count;
-    let mut a: [[R; W]; slot::PER_POINT] = std::array::from_fn(|k| block(acc[k], l0));
+    let mut a = blocks::<R, W, { slot::PER_POINT }>(acc, l0);
     let [r_max, r_mean, r_m2, a_peak, a_last, a_cross, impacts, c_steps, in_contact, n_peak, r_mean_lost, r_m2_lost] =
         &mut a;
     // Every input row as a block first: indexing the rows lane by lane inside the loops kept
@@ -410,13 +431,13 @@ fn global_block<R: Real, const W: usize>(
     acc: &mut [&mut [R]; slot::GLOBAL],
 ) {
     let count = c.count;
-    let old: [[R; W]; slot::GLOBAL] = std::array::from_fn(|k| block(acc[k], l0));
+    let old = blocks::<R, W, { slot::GLOBAL }>(acc, l0);
     let mut new = old;
     let derived = c.derived;
     let lanes = derived.lanes;
     // Every input row as a block first (indexing the rows lane by lane kept the loops scalar),
     // then one loop per accumulator group.
-    let [any, pen, friction, normal] = c.rod_sums.each_ref().map(|row| block(row, l0));
+    let [any, pen, friction, normal] = blocks::<R, W, 4>(c.rod_sums, l0);
     let bouncing: [bool; W] = block(c.bouncing, l0);
     let ratio = derived.bit_speed_ratio::<W>(l0, c.drive);
     let bit_w = 2 * (derived.tables.nodes - 1) * lanes + l0;
