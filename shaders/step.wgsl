@@ -116,6 +116,11 @@ fn is_stabilizer(node: u32) -> bool {
     return ((ip.stabilizer_mask[node / 32u] >> (node % 32u)) & 1u) == 1u;
 }
 
+// Whether a measure point reports node `node`'s contact (observe reads its normal force).
+fn is_observed(node: u32) -> bool {
+    return ((cfg.observed_mask[node / 32u] >> (node % 32u)) & 1u) == 1u;
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn run_steps(@builtin(global_invocation_id) gid: vec3<u32>) {
     if gid.x >= cfg.active_lanes {
@@ -343,7 +348,8 @@ fn node_forces(d: vec4<f32>) {
             + radius * radius * tables[cfg.torsion_compliance + i]
             + tables[cfg.axial_compliance + i];
         let ratio = slope_scale * max(mu, mu_axial) * slip2 * compliance;
-        if cfg.implicit_friction != 0u && ratio > STIFF_SLOPE {
+        let stiff = cfg.implicit_friction != 0u && ratio > STIFF_SLOPE;
+        if stiff {
             let lateral_pred = predicted_increment(SYS_LATERAL_X, w) * nz
                 - predicted_increment(SYS_LATERAL_Z, w) * nx;
             let torsion_pred = radius * predicted_increment(SYS_TORSION, i);
@@ -359,7 +365,11 @@ fn node_forces(d: vec4<f32>) {
         state[at(f_z + w)] = 0.0 - fz_static - normal_force * nz - ft_wall * nx;
         state[at(tor.force + i)] = ft + ft_wall * radius;
         state[at(ax.force + i)] = fa + fa_wall;
-        state[at(cfg.normal + i)] = normal_force;
+        // Read only at the measure points' nodes (observe) and the stiff ones
+        // (friction_correction): the other nodes' rows would be stores nobody reads.
+        if stiff || is_observed(i) {
+            state[at(cfg.normal + i)] = normal_force;
+        }
         rod_friction = rod_friction - fa_wall;
         rod_normal = rod_normal + normal_force;
         // The running maximum carries a NaN or ∞ once seen.

@@ -88,6 +88,8 @@ struct StepConfig {
     lateral_compliance: u32,
     torsion_compliance: u32,
     axial_compliance: u32,
+    // Bit k: node k is a measure point's nearest node (layout.rs `observed_mask`).
+    observed_mask: vec4<u32>,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

@@ -161,7 +161,8 @@ impl StepTraffic {
         // penetration, and stores the four forces, the normal and friction and the worst.
         //
         // The GPU's one loop keeps the speeds, the lane's loads and surface and the worst in
-        // registers: per cell it stores the four forces and the normal; at the bit the chains'
+        // registers: per cell it stores the four forces, and the normal at the measure points'
+        // nodes (and at a stiff node: state-dependent, not counted); at the bit the chains'
         // forces, the zeroed lateral rows and the predicted axial speed.
         if cpu {
             pass(
@@ -183,9 +184,13 @@ impl StepTraffic {
                 no_tables,
             );
         } else {
+            let mut observed: Vec<usize> = t.measure.iter().map(|m| m.nearest).collect();
+            observed.sort_unstable();
+            observed.dedup();
+            let observed = observed.iter().filter(|&&node| node < t.cells).count() as f64;
             node_pass = pass(
                 "node_forces",
-                Words::new(n * 4.0 + cells * 10.0, cells * 5.0 + 5.0),
+                Words::new(n * 4.0 + cells * 10.0, cells * 4.0 + observed + 5.0),
                 (Words::new(4.0 * n, 0.0), Reuse::Lane),
             );
         }

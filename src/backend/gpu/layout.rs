@@ -7,6 +7,7 @@ use crate::integrate::effective::SystemTables;
 use crate::integrate::scheme::Integrator;
 use crate::model::instance::InstanceParams;
 use crate::observe;
+use crate::setup::tables::MeasurePoint;
 use crate::setup::Tables;
 
 /// Systems in `StepConfig::systems`, in this order (the WGSL's SYS_* constants).
@@ -114,6 +115,20 @@ pub struct StepConfig {
     pub lateral_compliance: u32,
     pub torsion_compliance: u32,
     pub axial_compliance: u32,
+    /// Pads `observed_mask` to the 16-byte offset WGSL gives a vec4.
+    pub observed_pad: [u32; 3],
+    /// Bit k: node k is a measure point's nearest node, where `observe` reads the normal force,
+    /// so `node_forces` stores it there (and at a stiff node, for `friction_correction`) only.
+    pub observed_mask: [u32; 4],
+}
+
+/// The nodes whose normal force `observe` reads, as `StepConfig::observed_mask`'s bits.
+pub fn observed_mask(measure: &[MeasurePoint]) -> [u32; 4] {
+    let mut mask = [0u32; 4];
+    for m in measure {
+        mask[m.nearest / 32] |= 1 << (m.nearest % 32);
+    }
+    mask
 }
 
 /// What changes between dispatches (a storage buffer: see `DispatchRange` in types.wgsl).
@@ -185,7 +200,7 @@ pub fn device_structs() -> Vec<StructLayout> {
                 geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
                 inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance,
-                torsion_compliance, axial_compliance),
+                torsion_compliance, axial_compliance, observed_mask),
         ),
         (
             "DispatchRange",
@@ -361,6 +376,7 @@ impl DeviceLayout {
             ),
             torsion_compliance: push(&mut tables, &t.torsion.self_compliance),
             axial_compliance: push(&mut tables, &t.axial.self_compliance),
+            observed_mask: observed_mask(&t.measure),
             ..Default::default()
         };
         DeviceLayout {

@@ -47,6 +47,17 @@ fn block<R: Copy, const W: usize>(row: &[R], at: usize) -> [R; W] {
     row[at..at + W].try_into().expect("a block of W lanes")
 }
 
+/// Lanes at i0.. and i1.. of a row interpolated at `wt` (a function, not a closure: the closure
+/// was compiled out of line, without the caller's vector unit).
+#[inline(always)]
+fn lerp<R: Real, const W: usize>(row: &[R], i0: usize, i1: usize, wt: R) -> [R; W] {
+    let (mut a, b): ([R; W], [R; W]) = (block(row, i0), block(row, i1));
+    for l in 0..W {
+        a[l] = a[l] + wt * (b[l] - a[l]);
+    }
+    a
+}
+
 /// Lanes at..at + W of each of K rows. A loop, not `from_fn` or `map`: their closures were
 /// compiled as functions of their own, without the caller's vector unit.
 #[inline(always)]
@@ -71,14 +82,7 @@ impl<R: Real> Derived<'_, R> {
             2 * (m.node + 1) * self.lanes + l0,
         );
         let wt = R::of(m.weight);
-        let lerp = |v: &[R]| -> [R; W] {
-            let (mut a, b): ([R; W], [R; W]) = (block(v, i0), block(v, i1));
-            for l in 0..W {
-                a[l] = a[l] + wt * (b[l] - a[l]);
-            }
-            a
-        };
-        (lerp(self.x), lerp(self.z))
+        (lerp(self.x, i0, i1, wt), lerp(self.z, i0, i1, wt))
     }
 
     /// Lanes l0..l0 + W's axial vibration velocities at measure point `m`: the physical speed
@@ -505,7 +509,10 @@ fn global_block<R: Real, const W: usize>(
             );
         }
     }
-    let dead: [bool; W] = std::array::from_fn(|l| old[slot::DIVERGED_STEP][l] > R::zero());
+    let mut dead = [false; W];
+    for l in 0..W {
+        dead[l] = old[slot::DIVERGED_STEP][l] > R::zero();
+    }
     for k in 0..slot::GLOBAL {
         for l in 0..W {
             if dead[l] {
