@@ -122,10 +122,13 @@ pub struct StepConfig {
     pub observed_mask: [u32; 4],
 }
 
-/// The nodes whose normal force `observe` reads, as `StepConfig::observed_mask`'s bits.
-pub fn observed_mask(measure: &[MeasurePoint]) -> [u32; 4] {
+/// The nodes whose normal force `observe` reads, as `StepConfig::observed_mask`'s bits: the
+/// measure points' nearest nodes. `Tables::new` keeps them below `cells` (the bit's node has no
+/// contact) and `MAX_CELLS` is 128, so every bit fits; a node outside the cells is left out
+/// rather than indexing past the mask.
+pub fn observed_mask(measure: &[MeasurePoint], cells: usize) -> [u32; 4] {
     let mut mask = [0u32; 4];
-    for m in measure {
+    for m in measure.iter().filter(|m| m.nearest < cells) {
         mask[m.nearest / 32] |= 1 << (m.nearest % 32);
     }
     mask
@@ -376,7 +379,7 @@ impl DeviceLayout {
             ),
             torsion_compliance: push(&mut tables, &t.torsion.self_compliance),
             axial_compliance: push(&mut tables, &t.axial.self_compliance),
-            observed_mask: observed_mask(&t.measure),
+            observed_mask: observed_mask(&t.measure, t.cells),
             ..Default::default()
         };
         DeviceLayout {
@@ -455,3 +458,20 @@ pub fn loop_headers_per_step(c: &StepConfig) -> u64 {
 
 /// llvmpipe's per-invocation loop budget, with a margin.
 pub const SOFTWARE_LOOP_BUDGET: u64 = 60_000;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_observed_mask_marks_each_measure_points_node_and_never_the_bits() {
+        let at = |nearest: usize| MeasurePoint {
+            node: nearest.min(127),
+            weight: 0.0,
+            nearest,
+        };
+        // 128 cells, the most a rod may have: nodes 0..=127 meet the wall, node 128 is the bit's.
+        let mask = observed_mask(&[at(0), at(31), at(32), at(127), at(128), at(31)], 128);
+        assert_eq!(mask, [1 | 1 << 31, 1, 0, 1 << 31]);
+    }
+}
