@@ -10,6 +10,7 @@
 //! compiled code makes (tests/traffic.rs), so a pass that changes changes the count or fails that
 //! test. The GPU count follows step.wgsl line by line; where the two backends differ it says so.
 
+use crate::backend::gpu::layout::observed_mask;
 use crate::integrate::scheme::Integrator;
 use crate::integrate::system::{sweep_block_lanes, BLOCK};
 use crate::model::instance::perturbation_knot_steps;
@@ -184,10 +185,11 @@ impl StepTraffic {
                 no_tables,
             );
         } else {
-            let mut observed: Vec<usize> = t.measure.iter().map(|m| m.nearest).collect();
-            observed.sort_unstable();
-            observed.dedup();
-            let observed = observed.iter().filter(|&&node| node < t.cells).count() as f64;
+            let observed: u32 = observed_mask(&t.measure, t.cells)
+                .iter()
+                .map(|word| word.count_ones())
+                .sum();
+            let observed = observed as f64;
             node_pass = pass(
                 "node_forces",
                 Words::new(n * 4.0 + cells * 10.0, cells * 4.0 + observed + 5.0),
