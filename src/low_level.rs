@@ -1,7 +1,8 @@
 //! The step's building blocks (the rod's tables, the integrators, the CPU batch, the SIMD
-//! dispatch and blocks of lanes, the generator, the counted FLOPs and bytes, the plots, the benchmarks), public for
-//! the tests, benches and tools that check them, with no promise that they stay put. Inside the
-//! crate they keep their short paths (`crate::setup`, `crate::backend::cpu`).
+//! dispatch and blocks of lanes, the generator, the counted FLOPs and bytes, the plots, the
+//! benchmarks), public for the tests, benches and tools that check them, with no promise that
+//! they stay put. Inside the crate they keep their short paths (`crate::setup`,
+//! `crate::backend::cpu`).
 
 #[path = "bench/mod.rs"]
 pub mod bench;

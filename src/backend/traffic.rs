@@ -185,11 +185,10 @@ impl StepTraffic {
                 no_tables,
             );
         } else {
-            let observed: u32 = observed_mask(&t.measure, t.cells)
+            let observed: f64 = observed_mask(&t.measure, t.cells)
                 .iter()
-                .map(|word| word.count_ones())
+                .map(|word| word.count_ones() as f64)
                 .sum();
-            let observed = observed as f64;
             node_pass = pass(
                 "node_forces",
                 Words::new(n * 4.0 + cells * 10.0, cells * 4.0 + observed + 5.0),

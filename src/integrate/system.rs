@@ -140,8 +140,9 @@ pub fn predicted_increment<R: Real, V: Lanes<R>>(b: V, c: V, integ: Integrator, 
 /// (`lanes::Lanes`) in registers (or L1), so per DOF and lane the sweeps read the history in the
 /// forward sweep, u[n] (and the increments where a velocity is asked for) in the backward one,
 /// the force and `pivoted` rows, and nothing else (backend/traffic.rs counts it). Each entry
-/// sees the same operations in the same order as `BandedOperator::mul_add_lanes` then `BandedFactor::solve_lanes_last`, so the result
-/// is the same to the bit (tests/fused_sweep.rs) and the WGSL twin's `integrate_system` agrees.
+/// sees the same operations in the same order as `BandedOperator::mul_add_lanes` then
+/// `BandedFactor::solve_lanes_last`, so the result is the same to the bit (tests/fused_sweep.rs)
+/// and the WGSL twin's `integrate_system` agrees.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_system<R: Real>(
     hist: &mut History<R>,
@@ -230,8 +231,8 @@ pub struct ForceRows<'a, R> {
 pub const BLOCK: usize = 16;
 
 /// Lanes per block of the sweeps under AVX-512: four vectors of 16 lanes (`lanes::F32x64` for
-/// f32), so that four independent lanes' chains of dependent multiply-adds are in flight at each DOF (one 16-lane
-/// vector left the FMA units waiting on each result). AVX2 and SSE2 already hold `BLOCK` lanes in
+/// f32), so that four independent lanes' chains of dependent multiply-adds are in flight at each
+/// DOF (one 16-lane vector left the FMA units waiting on each result). AVX2 and SSE2 already hold `BLOCK` lanes in
 /// two and four vectors, and wider blocks ran slower there (docs/PERFORMANCE.md).
 pub const WIDE_BLOCK: usize = 64;
 
@@ -542,12 +543,7 @@ fn sweep_block<R: Real, V: Lanes<R>, F: Form<R>, const BW: usize>(
                 y = y - V::splat(l_band[i * BW + k - 1]) * fwd[k - 1];
             }
         }
-        if BW > 0 {
-            for k in (1..BW).rev() {
-                fwd[k] = fwd[k - 1];
-            }
-            fwd[0] = y;
-        }
+        shift_in(&mut fwd, y);
         let z = match (is_last, rows.last_damper) {
             (true, Some((_, last_inv))) => y * V::load(&last_inv[l0..]),
             _ => y * V::splat(sys.factor.inv_d[i]),
@@ -568,13 +564,20 @@ fn sweep_block<R: Real, V: Lanes<R>, F: Form<R>, const BW: usize>(
                 x = x - V::splat(l_band[(i + k) * BW + k - 1]) * back[k - 1];
             }
         }
-        if BW > 0 {
-            for k in (1..BW).rev() {
-                back[k] = back[k - 1];
-            }
-            back[0] = x;
-        }
+        shift_in(&mut back, x);
         finish_dof::<R, V, F>(form, rows, l0, i, x);
+    }
+}
+
+/// Moves a window of the last `BW` DOFs on by one, `newest` into slot 0 (values, not a ring:
+/// the compiler keeps them in registers).
+#[inline(always)]
+fn shift_in<V: Copy, const BW: usize>(window: &mut [V; BW], newest: V) {
+    if BW > 0 {
+        for k in (1..BW).rev() {
+            window[k] = window[k - 1];
+        }
+        window[0] = newest;
     }
 }
 
