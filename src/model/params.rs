@@ -39,10 +39,10 @@ pub struct Params {
     pub bit_rotational_stiffness_n_m_per_rad: f64,
     /// Whether the axial force's geometric stiffness acts on the lateral beam (beam-column):
     /// the compression of each element, from the axial state, times its consistent geometric
-    /// matrix on the rod's deflection. Off in the paper preset (a plain beam, as the paper's
-    /// model): at its assumed ζ the weight on bit exceeds the rod's Dawson–Paslay buckling load
-    /// at f = 4.65 (docs/VALIDATION.md, "The axial load's geometric stiffness").
-    #[serde(default)]
+    /// matrix on the rod's deflection. On by default (the weight on bit is the first-order
+    /// steering load of BHA theory); `false` deletes the load's lateral effect, kept only to
+    /// compare with a plain beam.
+    #[serde(default = "on_by_default")]
     pub geometric_stiffness: bool,
     // Drive and seam.
     pub rotary_speed_rpm: f64,
@@ -50,8 +50,29 @@ pub struct Params {
     pub spin_up_s: f64,
     pub incline_deg: f64,
     pub gravity_m_s2: f64,
+    /// Depth of the hole the rod stands in (m); `null` (None): the whole rod is in the hole.
+    /// The rod's first `length_m − hole_depth_m` from the drive end stand outside, a free span
+    /// without wall contact (the paper's §3: a 40 m hole, a 48.2 m rod).
+    #[serde(default)]
+    pub hole_depth_m: Option<f64>,
     // Coal and bit–coal law.
     pub hardness_f: f64,
+    /// The bit–coal law: `depth_of_cut` (the default), `prescribed` or `rate`
+    /// (docs/MODEL.md, "The bit on the coal face").
+    #[serde(default)]
+    pub bit_law: BitLaw,
+    /// Bins per revolution of each rod's rock-surface profile (the `depth_of_cut` law).
+    #[serde(default = "default_profile_bins")]
+    pub rock_profile_bins: u32,
+    /// Wear-flat length ℓ of the bit's frictional contact: W_f = a·ℓ·σ (`depth_of_cut`).
+    #[serde(default = "default_wear_flat")]
+    pub wear_flat_length_m: f64,
+    /// Contact strength σ of the wear flats over σ_c.
+    #[serde(default = "one")]
+    pub contact_strength_ratio: f64,
+    /// μ·γ of the wear flats' friction: T_f = ½·μγ·a·W_f.
+    #[serde(default = "default_bit_friction")]
+    pub bit_friction_coefficient: f64,
     /// Intrinsic specific energy over uniaxial strength, ε/σ_c (calibrated to the drive power).
     pub specific_energy_ratio: f64,
     /// Detournay's ζ: weight on bit over (ε·a·δ).
@@ -103,6 +124,79 @@ fn implicit_by_default() -> bool {
     true
 }
 
+fn on_by_default() -> bool {
+    true
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// 128 bins: the profile's linear interpolation then puts the delay's phase error at
+/// the chatter frequency well under the regenerative test's margin (docs/MODEL.md).
+fn default_profile_bins() -> u32 {
+    128
+}
+
+/// A worn pick's flat (docs/MODEL.md, "The bit on the coal face").
+fn default_wear_flat() -> f64 {
+    WEAR_FLAT_M
+}
+
+fn default_bit_friction() -> f64 {
+    BIT_FRICTION
+}
+
+const WEAR_FLAT_M: f64 = 1.0e-3;
+const BIT_FRICTION: f64 = 0.6;
+
+/// Fewest and most bins of the rock-surface profile (the GPU state reserves the most).
+pub const MIN_PROFILE_BINS: u32 = 16;
+pub const MAX_PROFILE_BINS: u32 = 512;
+
+/// The bit–coal law (docs/MODEL.md, "The bit on the coal face").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BitLaw {
+    /// The depth of cut from the rock surface the cutters ahead left (a state-dependent delay),
+    /// cutting and wear-flat contact, bit bounce when it is not positive.
+    #[default]
+    DepthOfCut,
+    /// The paper's ADAMS set-up: the nominal load and torque, perturbed per pick, whatever the
+    /// bit does.
+    Prescribed,
+    /// The quasi-static δ = 2π·v_bit/Ω: the face as a damper W₀/V.
+    Rate,
+}
+
+impl BitLaw {
+    pub const ALL: [BitLaw; 3] = [BitLaw::DepthOfCut, BitLaw::Prescribed, BitLaw::Rate];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BitLaw::DepthOfCut => "depth_of_cut",
+            BitLaw::Prescribed => "prescribed",
+            BitLaw::Rate => "rate",
+        }
+    }
+
+    /// The law's code on the device (`BIT_LAW_*` in shaders/types.wgsl).
+    pub fn code(self) -> u32 {
+        match self {
+            BitLaw::DepthOfCut => 0,
+            BitLaw::Prescribed => 1,
+            BitLaw::Rate => 2,
+        }
+    }
+}
+
+/// Steel's shear modulus, which Table 1's density implies.
+pub const STEEL_SHEAR_PA: f64 = 79.6e9;
+/// Table 1's shear modulus as printed.
+pub const PRINTED_SHEAR_PA: f64 = 7.96e9;
+/// ν of the torque tube (assumed): E = 2G(1+ν).
+pub const POISSON: f64 = 0.3;
+
 /// Largest cell count: stabilizer node masks are 128 bits wide on both backends.
 pub const MAX_CELLS: u32 = 128;
 /// Largest number of measure points an instance observes.
@@ -117,10 +211,12 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Table 1 and §3 of the paper, with documented assumptions for everything else.
+    /// Table 1 and §3 of the paper, with steel's shear modulus (the paper prints 7.96·10⁹ Pa
+    /// beside steel's density: the mantissa of steel's 79.6 GPa) and documented assumptions for
+    /// everything else.
     pub fn paper() -> Self {
-        let shear = 7.96e9;
-        let poisson = 0.3;
+        let shear = STEEL_SHEAR_PA;
+        let poisson = POISSON;
         Params {
             length_m: 48.2,
             cells: 40,
@@ -129,7 +225,7 @@ impl Params {
             density_kg_m3: 7801.0,
             bit_inertia_kg_m2: 10.79,
             damping_s: 0.001,
-            // E = 2G(1+ν): keeps Table 1's (low) G and the tube consistent.
+            // E = 2G(1+ν): keeps G and the tube consistent.
             young_modulus_pa: 2.0 * shear * (1.0 + poisson),
             // A 140 mm × 117.8 mm torque tube has Table 1's polar moment.
             area_m2: 4.495e-3,
@@ -142,14 +238,20 @@ impl Params {
             drive_axial_stiffness_n_per_m: 1.0e9,
             face_lateral_stiffness_n_per_m: 1.0e8,
             bit_rotational_stiffness_n_m_per_rad: 0.0,
-            geometric_stiffness: false,
+            geometric_stiffness: true,
             rotary_speed_rpm: 60.0,
             feed_speed_m_per_min: 1.0,
             // Steady start (docs/MODEL.md): a spin-up rings the 1.7 %-damped first axial mode.
             spin_up_s: 0.0,
             incline_deg: 0.0,
             gravity_m_s2: 9.81,
+            hole_depth_m: None,
             hardness_f: 4.65,
+            bit_law: BitLaw::DepthOfCut,
+            rock_profile_bins: default_profile_bins(),
+            wear_flat_length_m: WEAR_FLAT_M,
+            contact_strength_ratio: 1.0,
+            bit_friction_coefficient: BIT_FRICTION,
             // ε = P/(π a² V) with P = 220 kW at f = 4.65: 55.6 MPa = 1.195 σ_c.
             specific_energy_ratio: 1.195,
             cutting_force_ratio: 0.5,
@@ -183,18 +285,19 @@ impl Params {
     /// A preset by name.
     pub fn preset(name: &str) -> Result<Self> {
         match name {
-            "paper" => Ok(Self::paper()),
-            // Steel's shear modulus in place of Table 1's printed tenth of it.
-            "steel" => {
+            // `steel` names what `paper` now is.
+            "paper" | "steel" => Ok(Self::paper()),
+            // Table 1's printed G = 7.96·10⁹ Pa kept, for reproducing the paper literally.
+            "as-printed" => {
                 let mut p = Self::paper();
-                p.shear_modulus_pa = 79.6e9;
-                p.young_modulus_pa = 2.0 * 79.6e9 * 1.3;
+                p.shear_modulus_pa = PRINTED_SHEAR_PA;
+                p.young_modulus_pa = 2.0 * PRINTED_SHEAR_PA * (1.0 + POISSON);
                 Ok(p)
             }
             other => Err(Error::invalid(
                 "preset",
                 other,
-                "known presets: paper, steel",
+                "known presets: paper, as-printed, steel",
             )),
         }
     }
@@ -254,6 +357,10 @@ impl Params {
     }
     pub fn bending_stiffness_n_m2(&self) -> f64 {
         self.young_modulus_pa * 0.5 * self.polar_moment_m4
+    }
+    /// Length of rod outside the hole, from the drive end: a free span without wall (m).
+    pub fn free_span_m(&self) -> f64 {
+        self.hole_depth_m.map_or(0.0, |d| self.length_m - d)
     }
     pub fn steps(&self) -> u32 {
         (self.duration_s / self.dt_s).round() as u32
@@ -337,6 +444,9 @@ impl Params {
             ("stabilizer_oversize_m", self.stabilizer_oversize_m),
             ("stabilizer_friction", self.stabilizer_friction),
             ("settle_s", self.settle_s),
+            ("wear_flat_length_m", self.wear_flat_length_m),
+            ("contact_strength_ratio", self.contact_strength_ratio),
+            ("bit_friction_coefficient", self.bit_friction_coefficient),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -352,6 +462,22 @@ impl Params {
         }
         if self.cells < 4 || self.cells > MAX_CELLS {
             return Err(Error::invalid("cells", self.cells, "must lie in 4..=128"));
+        }
+        if !(MIN_PROFILE_BINS..=MAX_PROFILE_BINS).contains(&self.rock_profile_bins) {
+            return Err(Error::invalid(
+                "rock_profile_bins",
+                self.rock_profile_bins,
+                &format!("must lie in {MIN_PROFILE_BINS}..={MAX_PROFILE_BINS}"),
+            ));
+        }
+        if let Some(depth) = self.hole_depth_m {
+            if !(depth.is_finite() && depth > 0.0 && depth <= self.length_m) {
+                return Err(Error::invalid(
+                    "hole_depth_m",
+                    depth,
+                    &format!("must lie in (0, length_m = {} m], or none", self.length_m),
+                ));
+            }
         }
         if self.picks < 1 || self.picks > MAX_PICKS {
             return Err(Error::invalid("picks", self.picks, "must lie in 1..=16"));
