@@ -3,4 +3,4 @@
 # before (--before, optional), this build with the term off, and with it on.
 #
 #     benches/geometric-cost.sh [--backend cpu|gpu] [--before BINARY]
-exec "$(dirname "$0")/step-variants.sh" "$@" off= on=--geometric-stiffness
+exec "$(dirname "$0")/step-variants.sh" "$@" off="--geometric-stiffness false" on=

@@ -6,7 +6,7 @@
 #
 #     benches/step-variants.sh [--backend cpu|gpu] [--before BINARY] NAME=FLAGS...
 #
-# e.g. benches/step-variants.sh --before /tmp/before/auger off= on=--geometric-stiffness
+# e.g. benches/step-variants.sh rate="--bit-law rate" depth_of_cut="--bit-law depth_of_cut"
 set -euo pipefail
 backend=cpu
 before=

@@ -3,7 +3,7 @@
 //! every byte the step reads and writes in each heap block (the batch's state and scratch, the
 //! rod's shared tables).
 //!
-//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric] [vreg=M_PER_S]
+//!     cargo run --release --example traffic -- LANES STEPS CELLS [houbolt|newmark] [geometric] [vreg=M_PER_S] [law=BIT_LAW]
 //!
 //! `vreg=` sets the friction's regularisation: tests/traffic.rs widens it so that no node's
 //! slope is stiff and the friction correction after the solves, which the count leaves out,
@@ -16,9 +16,13 @@ use auger::low_level::setup::Tables;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark] [geometric] [vreg=M_PER_S]";
+    let usage = "usage: traffic LANES STEPS CELLS [houbolt|newmark] [geometric] [vreg=M_PER_S] [law=BIT_LAW]";
     let vreg = match args.iter().position(|a| a.starts_with("vreg=")) {
         Some(k) => Some(args.remove(k)["vreg=".len()..].parse::<f64>()?),
+        None => None,
+    };
+    let law = match args.iter().position(|a| a.starts_with("law=")) {
+        Some(k) => Some(args.remove(k)["law=".len()..].to_string()),
         None => None,
     };
     let [lanes, steps, cells] = match &args[..args.len().min(3)] {
@@ -36,6 +40,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some("geometric") => true,
         Some(other) => return Err(format!("{other:?}: {usage}").into()),
     };
+    if let Some(law) = law {
+        p.set("bit_law", &law)?;
+    }
     if let Some(v) = vreg {
         p.friction_regularisation_m_s = v;
     }

@@ -456,7 +456,54 @@ fn predicted_at(rows: vec3<u32>, i: u32) -> f32 {
     return a + dt * b + 0.5 * dt * dt * c;
 }
 
+// The bit–coal law at the predicted state (bit.rs `bit_forces`).
 fn bit_forces(d: vec4<f32>, next: u32) {
+    if cfg.bit_law == BIT_LAW_RATE {
+        rate_bit_forces(d, next);
+    } else if cfg.bit_law == BIT_LAW_PRESCRIBED {
+        prescribed_bit_forces(d, next);
+    } else {
+        depth_of_cut_bit_forces(d, next);
+    }
+}
+
+// The bit's twist φ = q̂ − s·T₀·g (bit.rs `bit_angles`); its angle is Ω∫s − s·T₀·g + q̂.
+fn bit_wound(d: vec4<f32>) -> f32 {
+    return d.x * ip.bit_torque_n_m * tables[cfg.torsion_green + cfg.nodes - 1u];
+}
+
+fn pick_xi(j: u32, frac: f32) -> f32 {
+    let xa = state[at(cfg.xi_prev + j)];
+    let xb = state[at(cfg.xi_next + j)];
+    return xa + frac * (xb - xa);
+}
+
+// Pick j's direction π + α_j (eq. 9), α_j = α_j0 + θ.
+fn pick_direction(j: u32, sin_a: f32, cos_a: f32) -> vec2<f32> {
+    let c0 = tables[cfg.pick_cos0 + j];
+    let s0 = tables[cfg.pick_sin0 + j];
+    return vec2<f32>(c0 * cos_a - s0 * sin_a, s0 * cos_a + c0 * sin_a);
+}
+
+fn add_bit_loads(weight: f32, torque: f32, fx: f32, fz: f32) {
+    let bit = cfg.nodes - 1u;
+    let k_a = at(cfg.systems[SYS_AXIAL].force + bit);
+    state[k_a] = state[k_a] - weight;
+    let k_t = at(cfg.systems[SYS_TORSION].force + bit);
+    state[k_t] = state[k_t] - torque;
+    let k_x = at(cfg.systems[SYS_LATERAL_X].force + 2u * bit);
+    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + 2u * bit);
+    state[k_x] = state[k_x] + fx;
+    state[k_z] = state[k_z] + fz;
+}
+
+fn knot_fraction(next: u32) -> f32 {
+    let knot_steps = ip.perturbation_knot_steps;
+    return f32(next % knot_steps) / f32(knot_steps);
+}
+
+// `rate` (bit.rs `rate_block`).
+fn rate_bit_forces(d: vec4<f32>, next: u32) {
     let s = d.x;
     let s_dot = d.y;
     let bit = cfg.nodes - 1u;
@@ -472,11 +519,10 @@ fn bit_forces(d: vec4<f32>, next: u32) {
         state[k_a] = state[k_a] + c_bit * q_dot;
         return;
     }
-    let knot_steps = ip.perturbation_knot_steps;
-    let frac = f32(next % knot_steps) / f32(knot_steps);
+    let frac = knot_fraction(next);
     let depth_ratio = v_bit / cfg.feed;
     let q_bit = predict(SYS_TORSION, bit).x;
-    let angle = d.w - s * t0 * tables[cfg.torsion_green + bit] + q_bit;
+    let angle = d.w - bit_wound(d) + q_bit;
     let sin_a = sin(angle);
     let cos_a = cos(angle);
     let tangential_unit = t0 * cfg.inv_radius_sum;
@@ -485,30 +531,102 @@ fn bit_forces(d: vec4<f32>, next: u32) {
     var fx = 0.0;
     var fz = 0.0;
     for (var j = 0u; j < cfg.picks; j++) {
-        let xa = state[at(cfg.xi_prev + j)];
-        let xb = state[at(cfg.xi_next + j)];
-        let xi = xa + frac * (xb - xa);
+        let xi = pick_xi(j, frac);
         let tangential = tangential_unit * (depth_ratio + s * xi);
         torque = torque + tables[cfg.pick_radius + j] * tangential;
         xi_sum = xi_sum + xi;
-        let c0 = tables[cfg.pick_cos0 + j];
-        let s0 = tables[cfg.pick_sin0 + j];
-        let ca = c0 * cos_a - s0 * sin_a;
-        let sa = s0 * cos_a + c0 * sin_a;
+        let dir = pick_direction(j, sin_a, cos_a);
         let radial = cfg.radial_ratio * tangential;
-        fx = fx - radial * ca;
-        fz = fz - radial * sa;
+        fx = fx - radial * dir.x;
+        fz = fz - radial * dir.y;
     }
     let inv_picks = 1.0 / f32(cfg.picks);
     let explicit_weight = c_bit * (s * cfg.feed - s_dot * w0 * tables[cfg.axial_green + bit])
         + s * w0 * xi_sum * inv_picks;
-    state[k_a] = state[k_a] - explicit_weight;
-    let k_t = at(cfg.systems[SYS_TORSION].force + bit);
-    state[k_t] = state[k_t] - torque;
-    let k_x = at(cfg.systems[SYS_LATERAL_X].force + 2u * bit);
-    let k_z = at(cfg.systems[SYS_LATERAL_Z].force + 2u * bit);
-    state[k_x] = state[k_x] + fx;
-    state[k_z] = state[k_z] + fz;
+    add_bit_loads(explicit_weight, torque, fx, fz);
+}
+
+// `prescribed` (bit.rs `prescribed_block`): the nominal loads with the picks' perturbations,
+// whatever the bit does; it never bounces.
+fn prescribed_bit_forces(d: vec4<f32>, next: u32) {
+    let s = d.x;
+    let bit = cfg.nodes - 1u;
+    state[at(cfg.bouncing)] = 0.0;
+    let frac = knot_fraction(next);
+    let q_bit = predict(SYS_TORSION, bit).x;
+    let angle = d.w - bit_wound(d) + q_bit;
+    let sin_a = sin(angle);
+    let cos_a = cos(angle);
+    let tangential_unit = ip.bit_torque_n_m * cfg.inv_radius_sum;
+    var torque = 0.0;
+    var xi_sum = 0.0;
+    var fx = 0.0;
+    var fz = 0.0;
+    for (var j = 0u; j < cfg.picks; j++) {
+        let xi = pick_xi(j, frac);
+        let tangential = tangential_unit * (s + s * xi);
+        torque = torque + tables[cfg.pick_radius + j] * tangential;
+        xi_sum = xi_sum + xi;
+        let dir = pick_direction(j, sin_a, cos_a);
+        let radial = cfg.radial_ratio * tangential;
+        fx = fx - radial * dir.x;
+        fz = fz - radial * dir.y;
+    }
+    let inv_picks = 1.0 / f32(cfg.picks);
+    let w0 = ip.bit_weight_n;
+    add_bit_loads(s * w0 + s * w0 * xi_sum * inv_picks, torque, fx, fz);
+}
+
+// `depth_of_cut` (bit.rs `depth_of_cut_block`): each pick cuts the depth between the bit and the
+// surface the pick ahead left (rock_surface.wgsl), and records the surface it leaves.
+fn depth_of_cut_bit_forces(d: vec4<f32>, next: u32) {
+    let s = d.x;
+    let bit = cfg.nodes - 1u;
+    let frac = knot_fraction(next);
+    let q_bit = predict(SYS_TORSION, bit).x;
+    let wound = bit_wound(d);
+    let angle = d.w - wound + q_bit;
+    let twist = q_bit - wound;
+    let w0 = ip.bit_weight_n;
+    let t0 = ip.bit_torque_n_m;
+    let wf = ip.bit_contact_weight_n;
+    let tf = ip.bit_contact_torque_n_m;
+    let q_axial = predict(SYS_AXIAL, bit).x;
+    let offset = q_axial - s * w0 * tables[cfg.axial_green + bit];
+    let w = offset - cfg.feed_per_rad * twist;
+    let pos = advance_bit(angle, w, state[at(cfg.rock_bit)], state[at(cfg.rock_bit + 1u)]);
+    state[at(cfg.rock_bit)] = pos.turn;
+    state[at(cfg.rock_bit + 1u)] = pos.angle;
+    let sin_a = sin(angle);
+    let cos_a = cos(angle);
+    let inv_picks = 1.0 / f32(cfg.picks);
+    let cut_unit = (w0 - wf) * cfg.inv_advance;
+    let tangential_unit = (t0 - tf) * cfg.inv_radius_sum * f32(cfg.picks) * cfg.inv_advance;
+    let contact_w = wf * inv_picks;
+    let contact_t = tf * inv_picks;
+    var weight = 0.0;
+    var torque = 0.0;
+    var fx = 0.0;
+    var fz = 0.0;
+    var bouncing = 1.0;
+    for (var j = 0u; j < cfg.picks; j++) {
+        let spot = cutter_spot(pos, tables[cfg.pick_bins + j]);
+        let depth = depth_at(pos, spot);
+        if depth > 0.0 {
+            let load = 1.0 + pick_xi(j, frac);
+            weight = weight + cut_unit * depth * load + contact_w;
+            let tangential = tangential_unit * depth * load;
+            torque = torque + tables[cfg.pick_radius + j] * tangential + contact_t;
+            let dir = pick_direction(j, sin_a, cos_a);
+            let radial = cfg.radial_ratio * tangential;
+            fx = fx - radial * dir.x;
+            fz = fz - radial * dir.y;
+            bouncing = 0.0;
+            record_crossing(pos, spot);
+        }
+    }
+    state[at(cfg.bouncing)] = bouncing;
+    add_bit_loads(weight, torque, fx, fz);
 }
 
 // The scheme's constants, computed once per system step (system.rs `HouboltForm`,

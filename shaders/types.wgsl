@@ -5,6 +5,8 @@ struct InstanceParams {
     bit_weight_n: f32,
     bit_torque_n_m: f32,
     bit_damping_n_s_per_m: f32,
+    bit_contact_weight_n: f32,
+    bit_contact_torque_n_m: f32,
     wall_clearance_m: f32,
     wall_stiffness_n_per_m: f32,
     wall_damping_n_s_per_m: f32,
@@ -90,6 +92,19 @@ struct StepConfig {
     axial_compliance: u32,
     // Bit k: node k is a measure point's nearest node (layout.rs `observed_mask`).
     observed_mask: vec4<u32>,
+    // The bit–coal law (BIT_LAW_*) and, for `depth_of_cut`, the rock profile (rock_surface.rs).
+    bit_law: u32,
+    profile_bins: u32,
+    rock_surface: u32,
+    rock_turns: u32,
+    rock_bit: u32,
+    pick_bins: u32,
+    inv_advance: f32,
+    feed_per_rad: f32,
+    advance_per_turn: f32,
+    feed_per_bin: f32,
+    bins_per_rad: f32,
+    inv_bins: f32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

@@ -12,6 +12,7 @@ use auger::low_level::setup::Tables;
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
 use auger::observe::Observables;
+use auger::model::params::BitLaw;
 use auger::Params;
 use common::gpu_or_skip;
 
@@ -249,6 +250,58 @@ fn gpu_and_cpu_agree_on_every_observable() {
         "explicit friction: worst relative difference {:.2e} ({})",
         worst.0, worst.1
     );
+}
+
+/// Every bit–coal law on both sides (bit.rs and WGSL's `bit_forces`; the default `depth_of_cut`
+/// is the other tests' law): the same cases as `gpu_and_cpu_agree_on_every_observable` in
+/// straight holes. Each law is felt: it differs from `depth_of_cut` by far more than the
+/// tolerance in some observables of every case.
+fn every_bit_law_agrees_on_both_backends() {
+    let Some(gpu) = gpu_or_skip("every_bit_law_agrees_on_both_backends") else {
+        return;
+    };
+    let quiet = auger::progress::Stage::quiet();
+    let run_law = |law: BitLaw| {
+        let mut base = common::short_rod(1.5, 1.0);
+        base.bit_law = law;
+        let tables = Tables::<f32>::new(&base);
+        let cpu = Engine::cpu(0).run(&tables, &cases(&base), &quiet).unwrap();
+        let run = gpu
+            .run(&tables, &cases(&base), &RunOptions::default(), &quiet)
+            .unwrap();
+        let twins: Vec<Vec<Observables>> = [1e-7, -1e-7, 1e-6, -1e-6]
+            .iter()
+            .map(|&r| {
+                Engine::cpu(0)
+                    .run(&tables, &cases_perturbed(&base, r), &quiet)
+                    .unwrap()
+            })
+            .collect();
+        let worst = assert_agree_within(&cpu, &run.observables, &twins);
+        println!(
+            "{}: worst relative difference {:.2e} ({})",
+            law.name(),
+            worst.0,
+            worst.1
+        );
+        cpu
+    };
+    let reference = run_law(BitLaw::DepthOfCut);
+    for law in [BitLaw::Prescribed, BitLaw::Rate] {
+        let cpu = run_law(law);
+        for (k, (a, b)) in cpu.iter().zip(&reference).enumerate() {
+            let changed = observables(a)
+                .into_iter()
+                .zip(observables(b))
+                .filter(|((_, x, floor), (_, y, _))| (x - y).abs() > 0.05 * x.abs().max(*floor))
+                .count();
+            assert!(
+                changed >= 3,
+                "case {k}: {} differs from depth_of_cut in only {changed} observables",
+                law.name()
+            );
+        }
+    }
 }
 
 /// Every observable of every instance within the tolerance (the worst: relative, where), each
@@ -881,6 +934,10 @@ fn main() {
         (
             "gpu_and_cpu_agree_on_every_observable",
             gpu_and_cpu_agree_on_every_observable,
+        ),
+        (
+            "every_bit_law_agrees_on_both_backends",
+            every_bit_law_agrees_on_both_backends,
         ),
         (
             "gpu_and_cpu_agree_with_the_geometric_stiffness",

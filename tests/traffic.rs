@@ -14,6 +14,7 @@ use auger::low_level::bench::bench_params;
 use auger::low_level::integrate::scheme::Integrator;
 use auger::low_level::setup::Tables;
 use auger::low_level::traffic::{Side, StepTraffic};
+use auger::model::params::BitLaw;
 
 fn required() -> bool {
     std::env::var("AUGER_REQUIRE_VALGRIND").is_ok_and(|v| v == "1")
@@ -41,6 +42,7 @@ fn dhat_state_bytes(
     cells: u32,
     integrator: &str,
     geometric: bool,
+    law: BitLaw,
 ) -> (f64, f64) {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let out = dir.path().join("dhat.json");
@@ -52,6 +54,7 @@ fn dhat_state_bytes(
         .arg(integrator)
         .args(geometric.then_some("geometric"))
         .arg(format!("vreg={UNSTIFF_VREG}"))
+        .arg(format!("law={}", law.name()))
         .output()
         .expect("valgrind runs");
     assert!(status.status.success(), "{status:?}");
@@ -94,15 +97,17 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
         return;
     }
     // Full and quarter blocks and a tail lane, both integrators, two rods, the geometric
-    // stiffness off and on.
-    for (lanes, cells, integrator, geometric) in [
-        (37, 10, "houbolt", false),
-        (32, 20, "newmark", false),
-        (37, 10, "houbolt", true),
+    // stiffness off and on, each bit law.
+    for (lanes, cells, integrator, geometric, law) in [
+        (37, 10, "houbolt", false, BitLaw::DepthOfCut),
+        (32, 20, "newmark", false, BitLaw::DepthOfCut),
+        (37, 10, "houbolt", true, BitLaw::DepthOfCut),
+        (37, 10, "houbolt", false, BitLaw::Prescribed),
+        (37, 10, "houbolt", false, BitLaw::Rate),
     ] {
         let (s0, s1) = (10, 30);
-        let (r0, w0) = dhat_state_bytes(&exe, lanes, s0, cells, integrator, geometric);
-        let (r1, w1) = dhat_state_bytes(&exe, lanes, s1, cells, integrator, geometric);
+        let (r0, w0) = dhat_state_bytes(&exe, lanes, s0, cells, integrator, geometric, law);
+        let (r1, w1) = dhat_state_bytes(&exe, lanes, s1, cells, integrator, geometric, law);
         let per = (lanes * (s1 - s0)) as f64;
         let (read, written) = ((r1 - r0) / per, (w1 - w0) / per);
         let mut p = bench_params(cells, s1).unwrap();
@@ -111,6 +116,7 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
             _ => Integrator::Newmark,
         };
         p.geometric_stiffness = geometric;
+        p.bit_law = law;
         let tables = Tables::<f32>::new(&p);
         let counted = StepTraffic::of(
             &tables,
@@ -120,8 +126,9 @@ fn counted_cpu_traffic_matches_what_the_compiled_step_does() {
         );
         let (cr, cw) = counted.state_bytes();
         println!(
-            "{cells} cells, {lanes} lanes, {integrator}, geometric {geometric}: DHAT {read:.1} B read, {written:.1} B \
-             written per instance-step; counted {cr:.1}, {cw:.1}"
+            "{cells} cells, {lanes} lanes, {integrator}, geometric {geometric}, {}: DHAT {read:.1} B read, {written:.1} B \
+             written per instance-step; counted {cr:.1}, {cw:.1}",
+            law.name()
         );
         for (what, measured, count) in [("read", read, cr), ("written", written, cw)] {
             let off = (count - measured).abs() / measured;

@@ -4,6 +4,7 @@
 //! every node touched the wall (the rod mostly rests on it) and the bit as cutting.
 
 use crate::integrate::scheme::Integrator;
+use crate::model::params::BitLaw;
 use crate::setup::Tables;
 
 /// Per-step operation counts of the step's phases.
@@ -44,7 +45,16 @@ impl StepCost {
         let contact = contact + if implicit { cells * (14 + 9) } else { 0 };
         // Constants (about 20), per pick: interpolation 3, tangential 3, torque 2, sum 1,
         // rotation 6, radial 1, lateral 4.
-        let bit = 20 + 2 * predict + picks * 20;
+        // `depth_of_cut` adds the bit's position and helix offset (6), its turn and angle (8),
+        // and per pick its spot (6), the two bins' depths and their interpolation (11), the
+        // load (4) and the crossing test (3).
+        let bit = 20
+            + 2 * predict
+            + picks * 20
+            + match t.bit_law {
+                BitLaw::DepthOfCut => predict + 14 + picks * 24,
+                BitLaw::Prescribed | BitLaw::Rate => 0,
+            };
         // Per element: two axial displacement predictions (3 each) and the compression (4);
         // per plane four predictions, four shape additions, the difference, the three entries
         // (4, 5, 5) and the four row updates (7).

@@ -14,6 +14,7 @@ use crate::backend::gpu::layout::observed_mask;
 use crate::integrate::scheme::Integrator;
 use crate::integrate::system::{sweep_block_lanes, BLOCK};
 use crate::model::instance::perturbation_knot_steps;
+use crate::model::params::BitLaw;
 use crate::observe::slot;
 use crate::setup::Tables;
 
@@ -210,24 +211,52 @@ impl StepTraffic {
                 (Words::new(5.0 * n, 0.0), Reuse::Block),
             );
         }
-        // The bit: its damper and predicted speed, the bouncing flag (a byte on the CPU), the
-        // torsion history at the bit, each pick's two knots, four forces read and written. The
-        // CPU's block kernel also reads the axial history at the bit (a bouncing lane's damper
-        // term, selected), the lane's nominal torque and weight rows and its knot fraction,
-        // which a loop over the lanes first writes from the lane's knot length.
+        // The bit, by its law. Every law reads the torsion history at the bit (its angle), each
+        // pick's two knots and the bit's four force rows, and writes the rows and the bouncing
+        // flag (a byte on the CPU). On the CPU a loop over the lanes first writes each lane's
+        // knot fraction from its knot length, and the block kernel reads the lane's nominal
+        // torque and weight rows and its knot fraction.
         let flag = if cpu { 0.25 } else { 1.0 };
-        let bit_cpu = if cpu {
-            Words::new(3.0 + 2.0 + 1.0 + 1.0, 1.0)
-        } else {
-            Words::default()
+        let (bit, bit_tables) = match t.bit_law {
+            BitLaw::Rate => {
+                // Also its damper and predicted speed; the CPU's block kernel also reads the
+                // axial history at the bit (a bouncing lane's damper term, selected).
+                let mut bit = Words::new(2.0 + 3.0 + 2.0 * picks + 4.0, flag + 4.0);
+                if cpu {
+                    bit.add(Words::new(3.0 + 2.0 + 1.0 + 1.0, 1.0));
+                }
+                (bit, Words::new(2.0 + 3.0 * picks, 0.0))
+            }
+            BitLaw::Prescribed => {
+                let mut bit = Words::new(3.0 + 2.0 * picks + 4.0, flag + 4.0);
+                if cpu {
+                    // The knot fraction again for each pick (a lane at a time).
+                    bit.add(Words::new(2.0 + 1.0 + picks, 1.0));
+                }
+                (bit, Words::new(1.0 + 3.0 * picks, 0.0))
+            }
+            BitLaw::DepthOfCut => {
+                // Also the axial history at the bit (its position), the bit's turn and angle
+                // read and written, and per pick the two bins' surfaces and turns around it; a
+                // pick records a bin where it crosses its centre, Ω·Δt·B/2π of its steps (the
+                // nominal speed's share, counted as taken).
+                let q = &t.params;
+                let crossings = picks * q.rock_profile_bins as f64 * q.omega_rad_s() * q.dt_s
+                    / std::f64::consts::TAU;
+                let mut bit = Words::new(
+                    3.0 + 3.0 + 2.0 + picks * (2.0 + 4.0) + 4.0,
+                    flag + 2.0 + 4.0 + 2.0 * crossings,
+                );
+                if cpu {
+                    // The wear flats' two rows, and the knot fraction for each pick.
+                    bit.add(Words::new(2.0 + 2.0 + 1.0 + picks, 1.0));
+                }
+                // The Green's values at the bit, and per pick its angle in bins with the three
+                // values the other laws read.
+                (bit, Words::new(2.0 + 4.0 * picks, 0.0))
+            }
         };
-        let mut bit = Words::new(2.0 + 3.0 + 2.0 * picks + 4.0, flag + 4.0);
-        bit.add(bit_cpu);
-        pass(
-            "bit_forces",
-            bit,
-            (Words::new(2.0 + 3.0 * picks, 0.0), Reuse::Lane),
-        );
+        pass("bit_forces", bit, (bit_tables, Reuse::Lane));
         // The GPU's node_forces keeps the implicit friction's slopes in private memory: a
         // store per node and chain.
         let mut slopes_private = Words::default();

@@ -14,6 +14,7 @@ use crate::backend::traffic::StepTraffic;
 use crate::backend::Engine;
 use crate::error::{Error, Result};
 use crate::model::instance::InstanceParams;
+use crate::model::params::BitLaw;
 use crate::setup::Tables;
 use crate::Params;
 
@@ -25,7 +26,9 @@ pub struct BenchRow {
     pub instances: u32,
     pub cells: u32,
     pub steps: u32,
-    /// Whether the step carried the axial load's geometric stiffness, and the implicit friction.
+    /// The bit–coal law, whether the step carried the axial load's geometric stiffness, and the
+    /// implicit friction.
+    pub bit_law: BitLaw,
     pub geometric_stiffness: bool,
     pub implicit_friction: bool,
     /// Upload, every step and the read-back (and, on the CPU, the batches' set-up).
@@ -81,21 +84,45 @@ pub fn bench_instances(p: &Params, instances: u32) -> Vec<InstanceParams> {
         .collect()
 }
 
+/// The model a benchmark steps: the paper preset's, or a variant to price a term.
+#[derive(Clone, Copy, Debug)]
+pub struct StepModel {
+    pub bit_law: BitLaw,
+    pub geometric: bool,
+    pub implicit: bool,
+}
+
+impl Default for StepModel {
+    /// The paper preset's.
+    fn default() -> Self {
+        let p = Params::paper();
+        StepModel {
+            bit_law: p.bit_law,
+            geometric: p.geometric_stiffness,
+            implicit: p.implicit_friction,
+        }
+    }
+}
+
 /// Runs `engine` once on `instances` instances of a `cells`-cell rod for `steps` steps, with
-/// the axial load's geometric stiffness where `geometric` and the implicit friction where
-/// `implicit` (the default model).
+/// `model`'s bit law, geometric stiffness and friction.
 pub fn measure(
     engine: &Engine,
     instances: u32,
     cells: u32,
     steps: u32,
-    geometric: bool,
-    implicit: bool,
+    model: StepModel,
 ) -> Result<BenchRow> {
     if instances == 0 {
         return Err(Error::invalid("instances", 0, "must be at least 1"));
     }
+    let StepModel {
+        bit_law,
+        geometric,
+        implicit,
+    } = model;
     let mut p = bench_params(cells, steps)?;
+    p.bit_law = bit_law;
     p.geometric_stiffness = geometric;
     p.implicit_friction = implicit;
     let tables = Tables::<f32>::new(&p);
@@ -115,6 +142,7 @@ pub fn measure(
         instances,
         cells,
         steps,
+        bit_law,
         geometric_stiffness: geometric,
         implicit_friction: implicit,
         wall_s: wall,
@@ -210,7 +238,7 @@ pub fn tune(
         device = engine.device();
         for &steps_per_dispatch in &plans {
             engine.set_steps_per_dispatch(steps_per_dispatch)?;
-            let row = measure(&engine, instances, cells, steps, false, true)?;
+            let row = measure(&engine, instances, cells, steps, StepModel::default())?;
             let row = TuningRow {
                 workgroup_size,
                 steps_per_dispatch,

@@ -22,9 +22,12 @@ pub struct BenchArgs {
     /// CPU worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Step with the axial load's geometric stiffness (off in the paper preset).
-    #[arg(long)]
+    /// Step with the axial load's geometric stiffness (true, the default) or without it.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub geometric_stiffness: bool,
+    /// The bit–coal law: depth_of_cut (the default), prescribed or rate.
+    #[arg(long, default_value = "depth_of_cut")]
+    pub bit_law: String,
     /// Step with the explicit friction of the builds before (implicit_friction = false).
     #[arg(long)]
     pub explicit_friction: bool,
@@ -46,6 +49,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(n) = a.instances.iter().find(|&&n| n == 0) {
         bail!("invalid --instances = {n}: must be at least 1");
     }
+    let bit_law: auger::model::params::BitLaw =
+        serde_json::from_value(serde_json::Value::String(a.bit_law.clone())).map_err(|_| {
+            anyhow::anyhow!(
+                "invalid --bit-law = {}: expected depth_of_cut, prescribed or rate",
+                a.bit_law
+            )
+        })?;
     // Every rod and size before the machine is measured.
     for &cells in &a.cells {
         bench::bench_params(cells, a.steps).map_err(|e| match e {
@@ -112,8 +122,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
                     n,
                     cells,
                     a.steps,
-                    a.geometric_stiffness,
-                    !a.explicit_friction,
+                    bench::StepModel {
+                        bit_law,
+                        geometric: a.geometric_stiffness,
+                        implicit: !a.explicit_friction,
+                    },
                 )?;
                 if !a.json {
                     eprintln!(

@@ -30,7 +30,7 @@ pub struct Cli {
 /// Flags that pick and change the rod parameters, shared by the commands that run one rod.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RodArgs {
-    /// Parameter preset: paper or steel.
+    /// Parameter preset: paper (steel's G), as-printed (Table 1's printed G) or steel (= paper).
     #[arg(long, default_value = "paper")]
     pub preset: String,
     /// Coal hardness (Protodyakonov f) [default: the preset's, 4.65].

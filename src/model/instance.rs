@@ -3,19 +3,23 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::model::params::Params;
+use crate::model::params::{BitLaw, Params};
 use crate::model::{bit, stabilizer};
 
 /// Per-instance constants. Field order and types match `InstanceParams` in `shaders/types.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct InstanceParams {
-    /// Nominal weight on bit W₀ = ζ·ε·a·δ₀ (N).
+    /// Nominal weight on bit W₀ (N): the cutting part ζ·ε·a·δ₀ and the wear flats' contact.
     pub bit_weight_n: f32,
-    /// Nominal cutting torque T₀ = ½·ε·a²·δ₀ (N·m).
+    /// Nominal torque T₀ (N·m): the cutting part ½·ε·a²·δ₀ and the wear flats' contact.
     pub bit_torque_n_m: f32,
-    /// dW/dv of the cutting law, W₀/V: the coal face acts on the bit as this damper (N·s/m).
+    /// dW/dv of the `rate` law, W₀/V: the coal face acts on the bit as this damper (N·s/m);
+    /// zero under the other laws.
     pub bit_damping_n_s_per_m: f32,
+    /// The wear flats' contact load W_f and torque T_f within W₀ and T₀ (`depth_of_cut`).
+    pub bit_contact_weight_n: f32,
+    pub bit_contact_torque_n_m: f32,
     pub wall_clearance_m: f32,
     pub wall_stiffness_n_per_m: f32,
     pub wall_damping_n_s_per_m: f32,
@@ -48,7 +52,12 @@ impl InstanceParams {
         InstanceParams {
             bit_weight_n: law.weight_on_bit_n as f32,
             bit_torque_n_m: law.torque_n_m as f32,
-            bit_damping_n_s_per_m: (law.weight_on_bit_n / p.feed_m_s()) as f32,
+            bit_damping_n_s_per_m: match p.bit_law {
+                BitLaw::Rate => (law.weight_on_bit_n / p.feed_m_s()) as f32,
+                BitLaw::DepthOfCut | BitLaw::Prescribed => 0.0,
+            },
+            bit_contact_weight_n: law.contact_weight_n as f32,
+            bit_contact_torque_n_m: law.contact_torque_n_m as f32,
             wall_clearance_m: p.clearance_m as f32,
             wall_stiffness_n_per_m: wall_k as f32,
             wall_damping_n_s_per_m: (p.wall_damping_ratio * critical(wall_k)) as f32,

@@ -26,6 +26,12 @@ pub const PICK_STEPS_PER_PERIOD: f64 = 200.0;
 pub const KNOT_STEPS_PER_INTERVAL: f64 = 5.0;
 /// Steps over the drive's spin-up, when there is one.
 pub const SPIN_UP_STEPS: f64 = 50.0;
+/// Steps per period of the bit on the face's cutting stiffness n·W_c/δ (`depth_of_cut`), which
+/// the step takes explicitly, as the gap element's.
+pub const CUTTING_STEPS_PER_PERIOD: f64 = 25.0;
+/// Steps for the nominal bit to turn through one bin of its rock profile: a bit turning up to
+/// this many times its nominal speed still crosses at most one bin centre a step.
+pub const PROFILE_STEPS_PER_BIN: f64 = 4.0;
 
 /// The largest step for one instance and the time scale that sets it.
 #[derive(Clone, Debug, PartialEq)]
@@ -73,6 +79,31 @@ pub fn step_limit(p: &Params) -> StepLimit {
             format!(
                 "the perturbation's knot interval {:.2} ms over {KNOT_STEPS_PER_INTERVAL}",
                 1e3 * knot
+            ),
+        ));
+    }
+    if p.bit_law == crate::model::params::BitLaw::DepthOfCut {
+        let law = crate::model::bit::CuttingLaw::new(p);
+        let stiffness = p.picks as f64 * law.cutting_weight_n / law.depth_of_cut_m;
+        if stiffness > 0.0 {
+            let period = TAU * (p.bit_mass_kg / stiffness).sqrt();
+            scales.push((
+                period / CUTTING_STEPS_PER_PERIOD,
+                format!(
+                    "the bit's period {:.3} ms on the face's cutting stiffness {stiffness:.3e} N/m (mass {:.1} kg) over {CUTTING_STEPS_PER_PERIOD}",
+                    1e3 * period,
+                    p.bit_mass_kg
+                ),
+            ));
+        }
+        let bin_time = TAU / (p.rock_profile_bins as f64 * p.omega_rad_s());
+        scales.push((
+            bin_time / PROFILE_STEPS_PER_BIN,
+            format!(
+                "the rock profile's bin passage {:.3} ms ({} bins at {} rev/min) over {PROFILE_STEPS_PER_BIN}",
+                1e3 * bin_time,
+                p.rock_profile_bins,
+                p.rotary_speed_rpm
             ),
         ));
     }

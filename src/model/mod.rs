@@ -7,6 +7,7 @@ pub mod hole;
 pub mod instance;
 pub mod limits;
 pub mod params;
+pub mod rock_surface;
 pub mod rod;
 pub mod stabilizer;
 pub mod statics;

@@ -470,6 +470,17 @@ impl Params {
                 &format!("must lie in {MIN_PROFILE_BINS}..={MAX_PROFILE_BINS}"),
             ));
         }
+        if self.rock_profile_bins < 4 * self.picks {
+            return Err(Error::invalid(
+                "rock_profile_bins",
+                self.rock_profile_bins,
+                &format!(
+                    "must be at least 4 bins per pick ({} for {} picks): a pick records its surface where the next never reads in the same step",
+                    4 * self.picks,
+                    self.picks
+                ),
+            ));
+        }
         if let Some(depth) = self.hole_depth_m {
             if !(depth.is_finite() && depth > 0.0 && depth <= self.length_m) {
                 return Err(Error::invalid(

@@ -7,6 +7,8 @@ use rayon::prelude::*;
 use crate::integrate::scheme::Integrator;
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
+use crate::model::params::BitLaw;
+use crate::model::rock_surface::{steady_profile, RockRows};
 use crate::model::statics;
 use crate::observe;
 use crate::real::Real;
@@ -33,6 +35,13 @@ pub struct InitialState<R> {
     pub acc: Vec<R>,
     pub bit_damping: Vec<R>,
     pub axial_last_inv: Vec<R>,
+    /// The rock profile a steadily cutting bit has left (`depth_of_cut` only, else empty):
+    /// per bin and lane its surface E_b and turn T_b, and per lane the bit's turn (0) and angle
+    /// in bins (`model::rock_surface`).
+    pub rock_surface: Vec<R>,
+    pub rock_turns: Vec<R>,
+    pub rock_bit_turn: Vec<R>,
+    pub rock_bit_angle: Vec<R>,
     /// The torsion and axial history slots (n rows each): at rest, with the acceleration that
     /// the spin-up's forcing gives at t = 0 (see `consistent_history`).
     pub torsion_history: [Vec<R>; 3],
@@ -50,6 +59,45 @@ fn consistent_history<R: Real>(a0: &[f64], integrator: Integrator, dt: f64) -> [
         Integrator::Houbolt => [of(0.0), of(-0.5 * dt * dt), of(-1.5 * dt * dt)],
         Integrator::Newmark => [of(0.0), of(0.0), of(1.0)],
     }
+}
+
+/// Each lane's rock profile at t = 0 (`rock_surface::steady_profile`): the bit at its static
+/// twist and compression, the drive at s(0), the history at rest (q̂ = 0).
+fn initial_profile<R: Real>(tables: &Tables<R>, params: &[InstanceParams]) -> RockRows<R> {
+    let p = &tables.params;
+    if tables.bit_law != BitLaw::DepthOfCut {
+        return RockRows {
+            surface: vec![],
+            turns: vec![],
+            bit_turn: vec![],
+            bit_angle: vec![],
+        };
+    }
+    let lanes = params.len();
+    let bins = tables.profile_bins;
+    let bit = tables.nodes - 1;
+    let d = tables.drive(0);
+    let advance = std::f64::consts::TAU * p.feed_m_s() / p.omega_rad_s();
+    let offsets: Vec<f64> = tables.pick_bins.iter().map(|b| b.f64()).collect();
+    let mut rows = RockRows {
+        surface: vec![R::zero(); bins * lanes],
+        turns: vec![R::zero(); bins * lanes],
+        bit_turn: vec![R::zero(); lanes],
+        bit_angle: vec![R::zero(); lanes],
+    };
+    for (l, ip) in params.iter().enumerate() {
+        let twist = -d.s * ip.bit_torque_n_m as f64 * tables.torsion_green[bit].f64();
+        let offset = -d.s * ip.bit_weight_n as f64 * tables.axial_green[bit].f64();
+        let w0 = offset - p.feed_m_s() / p.omega_rad_s() * twist;
+        let angle0 = ((d.phase + twist) * bins as f64 / std::f64::consts::TAU).rem_euclid(bins as f64);
+        let profile = steady_profile(bins as u32, angle0, w0, d.s, &offsets, advance);
+        for (b, (e, turn)) in profile.into_iter().enumerate() {
+            rows.surface[b * lanes + l] = R::of(e);
+            rows.turns[b * lanes + l] = R::of(turn);
+        }
+        rows.bit_angle[l] = R::of(angle0);
+    }
+    rows
 }
 
 impl<R: Real> InitialState<R> {
@@ -157,7 +205,12 @@ impl<R: Real> InitialState<R> {
                     s_ddot0 * ip.bit_weight_n as f64 * tables.axial_green[i].f64();
             }
         }
+        let rock = initial_profile(tables, params);
         InitialState {
+            rock_surface: rock.surface,
+            rock_turns: rock.turns,
+            rock_bit_turn: rock.bit_turn,
+            rock_bit_angle: rock.bit_angle,
             torsion_history: consistent_history(&a0_torsion, tables.integrator, p.dt_s),
             axial_history: consistent_history(&a0_axial, tables.integrator, p.dt_s),
             static_lateral: lane_major(&offset_z, 2 * n),

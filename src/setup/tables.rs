@@ -5,7 +5,8 @@
 use crate::integrate::effective::SystemTables;
 use crate::integrate::scheme::Integrator;
 use crate::model::bit::PickLayout;
-use crate::model::params::Params;
+use crate::model::params::{BitLaw, Params};
+use crate::model::rock_surface::ProfileConstants;
 use crate::model::rod::{LinearSystem, RodMatrices};
 use crate::real::Real;
 
@@ -63,6 +64,16 @@ pub struct Tables<R> {
     pub pick_sin0: Vec<R>,
     pub inv_radius_sum: R,
     pub radial_ratio: R,
+    /// The bit–coal law, and for `depth_of_cut` its rock profile's constants and each pick's
+    /// angle α_j0 in the profile's bins.
+    pub bit_law: BitLaw,
+    pub profile_bins: usize,
+    pub profile: ProfileConstants<R>,
+    pub pick_bins: Vec<R>,
+    /// 1/δ (per m): a cutter's depth over the nominal revolution's.
+    pub inv_advance: R,
+    /// V/Ω (m per rad): the helix the nominal motion cuts.
+    pub feed_per_rad: R,
     pub measure: Vec<MeasurePoint>,
     pub steps: u32,
     pub settle_steps: u32,
@@ -94,6 +105,7 @@ impl<R: Real> Tables<R> {
                 }
             })
             .collect();
+        let advance = std::f64::consts::TAU * p.feed_m_s() / p.omega_rad_s();
         let system =
             |sys: &LinearSystem| SystemTables::new(&sys.mass, &sys.stiffness, p.integrator, dt, c);
         Tables {
@@ -121,6 +133,16 @@ impl<R: Real> Tables<R> {
             pick_sin0: picks.angle_rad.iter().map(|a| R::of(a.sin())).collect(),
             inv_radius_sum: R::of(1.0 / picks.radius_sum_m()),
             radial_ratio: R::of(p.pick_radial_force_ratio),
+            bit_law: p.bit_law,
+            profile_bins: p.rock_profile_bins as usize,
+            profile: ProfileConstants::new(p.rock_profile_bins, advance),
+            pick_bins: picks
+                .angle_rad
+                .iter()
+                .map(|a| R::of(a * p.rock_profile_bins as f64 / std::f64::consts::TAU))
+                .collect(),
+            inv_advance: R::of(1.0 / advance),
+            feed_per_rad: R::of(p.feed_m_s() / p.omega_rad_s()),
             measure,
             steps: p.steps(),
             settle_steps: p.settle_steps(),

@@ -16,6 +16,9 @@ pub const INSTANCE_PARAMETERS: &[&str] = &[
     "hardness_f",
     "specific_energy_ratio",
     "cutting_force_ratio",
+    "wear_flat_length_m",
+    "contact_strength_ratio",
+    "bit_friction_coefficient",
     "perturbation_std",
     "perturbation_correlation_s",
     "clearance_m",
@@ -95,7 +98,7 @@ impl SweepPlan {
             ));
         }
         let mut base = Params::preset(&s.preset).map_err(|_| {
-            Error::invalid("sweep.preset", &s.preset, "known presets: paper, steel")
+            Error::invalid("sweep.preset", &s.preset, "known presets: paper, as-printed, steel")
         })?;
         for (k, v) in &file.overrides {
             base.set(k, &value_text(&format!("overrides.{k}"), v)?)

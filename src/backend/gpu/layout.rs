@@ -6,6 +6,7 @@ use bytemuck::{Pod, Zeroable};
 use crate::integrate::effective::SystemTables;
 use crate::integrate::scheme::Integrator;
 use crate::model::instance::InstanceParams;
+use crate::model::params::BitLaw;
 use crate::observe;
 use crate::setup::tables::MeasurePoint;
 use crate::setup::Tables;
@@ -120,6 +121,22 @@ pub struct StepConfig {
     /// Bit k: node k is a measure point's nearest node, where `observe` reads the normal force,
     /// so `node_forces` stores it there (and at a stiff node, for `friction_correction`) only.
     pub observed_mask: [u32; 4],
+    /// The bit–coal law (`BitLaw::code`) and, for `depth_of_cut`, the rock profile: its bins,
+    /// the state rows of its surfaces E_b and turns T_b (`profile_bins` rows each), the bit's
+    /// turn and angle (2 rows), each pick's angle in bins (a table), 1/δ and V/Ω.
+    pub bit_law: u32,
+    pub profile_bins: u32,
+    pub rock_surface: u32,
+    pub rock_turns: u32,
+    pub rock_bit: u32,
+    pub pick_bins: u32,
+    pub inv_advance: f32,
+    pub feed_per_rad: f32,
+    /// `rock_surface::ProfileConstants`: δ, λ = δ/B, B/2π and 1/B.
+    pub advance_per_turn: f32,
+    pub feed_per_bin: f32,
+    pub bins_per_rad: f32,
+    pub inv_bins: f32,
 }
 
 /// The nodes whose normal force `observe` reads, as `StepConfig::observed_mask`'s bits: the
@@ -180,7 +197,7 @@ pub fn device_structs() -> Vec<StructLayout> {
             "InstanceParams",
             std::mem::size_of::<InstanceParams>(),
             field_offsets!(InstanceParams; bit_weight_n, bit_torque_n_m, bit_damping_n_s_per_m,
-                wall_clearance_m, wall_stiffness_n_per_m, wall_damping_n_s_per_m, wall_yield_m,
+                bit_contact_weight_n, bit_contact_torque_n_m, wall_clearance_m, wall_stiffness_n_per_m, wall_damping_n_s_per_m, wall_yield_m,
                 wall_friction, axial_friction, stabilizer_clearance_m,
                 stabilizer_stiffness_n_per_m, stabilizer_damping_n_s_per_m, stabilizer_friction,
                 perturbation_std, perturbation_decay, perturbation_knot_steps, seed_lo, seed_hi,
@@ -203,7 +220,9 @@ pub fn device_structs() -> Vec<StructLayout> {
                 geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
                 inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance,
-                torsion_compliance, axial_compliance, observed_mask),
+                torsion_compliance, axial_compliance, observed_mask, bit_law, profile_bins,
+                rock_surface, rock_turns, rock_bit, pick_bins, inv_advance, feed_per_rad,
+                advance_per_turn, feed_per_bin, bins_per_rad, inv_bins),
         ),
         (
             "DispatchRange",
@@ -322,6 +341,9 @@ impl DeviceLayout {
         let n = t.nodes;
         let picks = t.pick_radius.len();
         let points = t.measure.len();
+        // Only the depth-of-cut law keeps a rock profile in the state.
+        let cuts = t.bit_law == BitLaw::DepthOfCut;
+        let profile_rows = if cuts { t.profile_bins } else { 0 };
         let measure: Vec<f32> = t
             .measure
             .iter()
@@ -380,6 +402,18 @@ impl DeviceLayout {
             torsion_compliance: push(&mut tables, &t.torsion.self_compliance),
             axial_compliance: push(&mut tables, &t.axial.self_compliance),
             observed_mask: observed_mask(&t.measure, t.cells),
+            bit_law: t.bit_law.code(),
+            profile_bins: t.profile_bins as u32,
+            rock_surface: rows.take(profile_rows),
+            rock_turns: rows.take(profile_rows),
+            rock_bit: rows.take(if cuts { 2 } else { 0 }),
+            pick_bins: push(&mut tables, &t.pick_bins),
+            inv_advance: t.inv_advance,
+            feed_per_rad: t.feed_per_rad,
+            advance_per_turn: t.profile.advance_per_turn,
+            feed_per_bin: t.profile.feed_per_bin,
+            bins_per_rad: t.profile.bins_per_rad,
+            inv_bins: t.profile.inv_bins,
             ..Default::default()
         };
         DeviceLayout {

@@ -6,6 +6,7 @@ use crate::backend::gpu::layout::{
 };
 use crate::integrate::scheme::Integrator;
 use crate::integrate::system::MAX_BANDWIDTH;
+use crate::model::params::BitLaw;
 use crate::observe::slot;
 use crate::rng::stream;
 
@@ -13,6 +14,7 @@ pub const TYPES: &str = include_str!("../../../shaders/types.wgsl");
 pub const RNG: &str = include_str!("../../../shaders/rng.wgsl");
 pub const STEP: &str = include_str!("../../../shaders/step.wgsl");
 pub const RNG_CHECK: &str = include_str!("../../../shaders/rng_check.wgsl");
+pub const ROCK_SURFACE: &str = include_str!("../../../shaders/rock_surface.wgsl");
 
 // step.wgsl's window shifts are written out for this width.
 const _: () = assert!(MAX_BANDWIDTH == 3);
@@ -33,6 +35,9 @@ pub fn constants(workgroup_size: u32) -> String {
         ("SYS_LATERAL_X", SYS_LATERAL_X),
         ("SYS_LATERAL_Z", SYS_LATERAL_Z),
         ("INTEGRATOR_HOUBOLT", integrator_code(Integrator::Houbolt)),
+        ("BIT_LAW_DEPTH_OF_CUT", BitLaw::DepthOfCut.code()),
+        ("BIT_LAW_PRESCRIBED", BitLaw::Prescribed.code()),
+        ("BIT_LAW_RATE", BitLaw::Rate.code()),
         ("NO_ROW", NO_ROW),
         ("MAX_DOFS", MAX_DOFS),
         ("MAX_NODES", MAX_DOFS / 2),
@@ -116,7 +121,10 @@ pub fn step_source() -> String {
 
 /// The step kernel's full source with `workgroup_size` invocations per workgroup.
 pub fn step_source_for(workgroup_size: u32) -> String {
-    format!("{}\n{TYPES}\n{RNG}\n{STEP}", constants(workgroup_size))
+    format!(
+        "{}\n{TYPES}\n{RNG}\n{ROCK_SURFACE}\n{STEP}",
+        constants(workgroup_size)
+    )
 }
 
 /// The generator check kernel's full source (entry point `rng_check`), with the workgroup
@@ -130,7 +138,10 @@ pub fn modules() -> Vec<(&'static str, String)> {
     vec![
         ("types.wgsl", TYPES.to_string()),
         ("rng.wgsl", RNG.to_string()),
-        ("step (constants + types + rng + step.wgsl)", step_source()),
+        (
+            "step (constants + types + rng + rock_surface + step.wgsl)",
+            step_source(),
+        ),
         ("rng_check (rng + rng_check.wgsl)", rng_check_source()),
     ]
 }

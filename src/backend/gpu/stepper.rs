@@ -494,6 +494,10 @@ impl GpuStepper {
             (cfg.acc, &init.acc),
             (cfg.bit_damping, &init.bit_damping),
             (cfg.axial_last_inv, &init.axial_last_inv),
+            (cfg.rock_surface, &init.rock_surface),
+            (cfg.rock_turns, &init.rock_turns),
+            (cfg.rock_bit, &init.rock_bit_turn),
+            (cfg.rock_bit + 1, &init.rock_bit_angle),
         ]
         .into_iter()
         .chain((0..3).flat_map(|slot| {

@@ -8,6 +8,7 @@
 //! axial states are likewise offsets from the static equilibrium under gravity, whose forces
 //! (gravity against the static wall reaction) cancel exactly and so never enter the step.
 
+mod bit;
 mod contact;
 mod forces;
 pub(crate) mod friction_correction;
@@ -22,6 +23,7 @@ use crate::integrate::system::{
 };
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
+use crate::model::rock_surface::RockRows;
 use crate::observe::{self, slot};
 use crate::real::Real;
 use crate::setup::perturbation::{knot_normal, ou_step};
@@ -147,9 +149,13 @@ pub struct Batch<'t, R> {
     /// loop reads unit-stride rows instead of branching per lane: clearance, stiffness,
     /// damping, circumferential and axial friction, contact radius, yield.
     contact: ContactRows<R>,
-    /// Per lane: the nominal bit torque T₀ and weight W₀.
+    /// Per lane: the nominal bit torque T₀ and weight W₀, and the wear flats' W_f and T_f
+    /// within them.
     bit_torque: Vec<R>,
     bit_weight: Vec<R>,
+    bit_contact: [Vec<R>; 2],
+    /// Per lane: the rock profile the cutters leave (`depth_of_cut`; empty otherwise).
+    pub rock: RockRows<R>,
     /// Per lane: this step's fraction of the way between perturbation knots (`bit_forces`).
     knot_fraction: Vec<R>,
     /// Velocities at n+1 (for observation), per node; the lateral ones nothing reads.
@@ -194,6 +200,10 @@ impl<'t, R: Real> Batch<'t, R> {
             acc,
             bit_damping,
             axial_last_inv,
+            rock_surface,
+            rock_turns,
+            rock_bit_turn,
+            rock_bit_angle,
             torsion_history,
             axial_history,
         } = InitialState::in_holes(tables, &params, holes);
@@ -208,6 +218,16 @@ impl<'t, R: Real> Batch<'t, R> {
             .iter()
             .map(|ip| R::of(ip.bit_weight_n as f64))
             .collect();
+        let bit_contact = [
+            params
+                .iter()
+                .map(|ip| R::of(ip.bit_contact_weight_n as f64))
+                .collect(),
+            params
+                .iter()
+                .map(|ip| R::of(ip.bit_contact_torque_n_m as f64))
+                .collect(),
+        ];
         Batch {
             tables,
             lanes,
@@ -260,6 +280,13 @@ impl<'t, R: Real> Batch<'t, R> {
             contact,
             bit_torque,
             bit_weight,
+            bit_contact,
+            rock: RockRows {
+                surface: rock_surface,
+                turns: rock_turns,
+                bit_turn: rock_bit_turn,
+                bit_angle: rock_bit_angle,
+            },
             knot_fraction: vec![R::zero(); lanes],
             v_axial_new: zeros(n),
             v_torsion_new: zeros(n),
