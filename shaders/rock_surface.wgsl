@@ -10,6 +10,8 @@ struct BitPosition {
     level: f32,
     // The angle's change since the last step, in bins (the turn's wrap taken out).
     advance: f32,
+    // The last step's level in this step's turn.
+    last_level: f32,
 }
 
 struct CutterSpot {
@@ -25,20 +27,28 @@ fn wrap_bins(x: f32) -> f32 {
     return x - floor(x * cfg.inv_bins) * f32(cfg.profile_bins);
 }
 
-fn advance_bit(theta: f32, w: f32, last_turn: f32, last_angle: f32) -> BitPosition {
+// The bit's turn, angle and level are the rows rock_bit .. + 3.
+fn advance_bit(theta: f32, w: f32) -> BitPosition {
     let bins = f32(cfg.profile_bins);
     let half_bins = 0.5 * bins;
     let angle = wrap_bins(theta * cfg.bins_per_rad);
-    var advance = angle - last_angle;
-    var turn = last_turn;
+    var advance = angle - state[at(cfg.rock_bit + 1u)];
+    var turn = state[at(cfg.rock_bit)];
+    var last_level = state[at(cfg.rock_bit + 2u)];
     if advance < -half_bins {
         turn = turn + 1.0;
         advance = advance + bins;
+        last_level = last_level - cfg.advance_per_turn;
     } else if advance > half_bins {
         turn = turn - 1.0;
         advance = advance - bins;
+        last_level = last_level + cfg.advance_per_turn;
     }
-    return BitPosition(turn, angle, cfg.feed_per_bin * angle + w, advance);
+    let level = cfg.feed_per_bin * angle + w;
+    state[at(cfg.rock_bit)] = turn;
+    state[at(cfg.rock_bit + 1u)] = angle;
+    state[at(cfg.rock_bit + 2u)] = level;
+    return BitPosition(turn, angle, level, advance, last_level);
 }
 
 // The bin index of a whole-valued `x` in -1..=B, wrapped into 0..B.
@@ -73,9 +83,11 @@ fn depth_at(bit: BitPosition, spot: CutterSpot) -> f32 {
     return d0 + spot.weight * (d1 - d0);
 }
 
-// Records the surface where the cutter crossed a bin's centre this step (rock_surface.rs
-// `crossing`): E = level − λ·ε, ε how far past the centre the cutter is now.
-fn record_crossing(bit: BitPosition, spot: CutterSpot) {
+// At a crossing of a bin's centre this step (rock_surface.rs `crossing` and `settle`): the
+// pick's pending crossing is written, and this one (the level interpolated in time to the
+// crossing) becomes pending where the pick cuts. Pick j's pending crossing is the rows
+// rock_bit + 3 + 3j .. + 3: [bin (−1: none), E, T].
+fn settle_crossing(bit: BitPosition, spot: CutterSpot, j: u32, cutting: bool) {
     let before = floor(spot.centred - bit.advance);
     if before == spot.floor_centred {
         return;
@@ -84,8 +96,20 @@ fn record_crossing(bit: BitPosition, spot: CutterSpot) {
     if bit.advance > 0.0 {
         centre = spot.floor_centred;
     }
-    let past = spot.centred - centre;
-    let bin = bin_of(centre);
-    state[rock_row(cfg.rock_surface, bin)] = bit.level - cfg.feed_per_bin * past;
-    state[rock_row(cfg.rock_turns, bin)] = bit.turn;
+    let since = (spot.centred - centre) / bit.advance;
+    let pending = cfg.rock_bit + 3u + 3u * j;
+    let bin = state[at(pending)];
+    if bin >= 0.0 {
+        state[rock_row(cfg.rock_surface, u32(bin))] = state[at(pending + 1u)];
+        state[rock_row(cfg.rock_turns, u32(bin))] = state[at(pending + 2u)];
+    }
+    if cutting {
+        state[at(pending)] = f32(bin_of(centre));
+        state[at(pending + 1u)] = bit.level - (bit.level - bit.last_level) * since;
+        state[at(pending + 2u)] = bit.turn;
+    } else {
+        state[at(pending)] = -1.0;
+        state[at(pending + 1u)] = 0.0;
+        state[at(pending + 2u)] = 0.0;
+    }
 }

@@ -594,9 +594,7 @@ fn depth_of_cut_bit_forces(d: vec4<f32>, next: u32) {
     let q_axial = predict(SYS_AXIAL, bit).x;
     let offset = q_axial - s * w0 * tables[cfg.axial_green + bit];
     let w = offset - cfg.feed_per_rad * twist;
-    let pos = advance_bit(angle, w, state[at(cfg.rock_bit)], state[at(cfg.rock_bit + 1u)]);
-    state[at(cfg.rock_bit)] = pos.turn;
-    state[at(cfg.rock_bit + 1u)] = pos.angle;
+    let pos = advance_bit(angle, w);
     let sin_a = sin(angle);
     let cos_a = cos(angle);
     let inv_picks = 1.0 / f32(cfg.picks);
@@ -612,7 +610,8 @@ fn depth_of_cut_bit_forces(d: vec4<f32>, next: u32) {
     for (var j = 0u; j < cfg.picks; j++) {
         let spot = cutter_spot(pos, tables[cfg.pick_bins + j]);
         let depth = depth_at(pos, spot);
-        if depth > 0.0 {
+        let cutting = depth > 0.0;
+        if cutting {
             let load = 1.0 + pick_xi(j, frac);
             weight = weight + cut_unit * depth * load + contact_w;
             let tangential = tangential_unit * depth * load;
@@ -622,8 +621,8 @@ fn depth_of_cut_bit_forces(d: vec4<f32>, next: u32) {
             fx = fx - radial * dir.x;
             fz = fz - radial * dir.y;
             bouncing = 0.0;
-            record_crossing(pos, spot);
         }
+        settle_crossing(pos, spot, j, cutting);
     }
     state[at(cfg.bouncing)] = bouncing;
     add_bit_loads(weight, torque, fx, fz);

@@ -236,16 +236,17 @@ impl StepTraffic {
                 (bit, Words::new(1.0 + 3.0 * picks, 0.0))
             }
             BitLaw::DepthOfCut => {
-                // Also the axial history at the bit (its position), the bit's turn and angle
-                // read and written, and per pick the two bins' surfaces and turns around it; a
-                // pick records a bin where it crosses its centre, Ω·Δt·B/2π of its steps (the
-                // nominal speed's share, counted as taken).
+                // Also the axial history at the bit (its position), the bit's turn, angle and
+                // level read and written, and per pick the two bins' surfaces and turns around it;
+                // where a pick crosses a bin's centre, Ω·Δt·B/2π of its steps at the nominal
+                // speed, it reads its pending crossing's three rows, writes them to the bin
+                // (two) and the new one in their place (three).
                 let q = &t.params;
                 let crossings = picks * q.rock_profile_bins as f64 * q.omega_rad_s() * q.dt_s
                     / std::f64::consts::TAU;
                 let mut bit = Words::new(
-                    3.0 + 3.0 + 2.0 + picks * (2.0 + 4.0) + 4.0,
-                    flag + 2.0 + 4.0 + 2.0 * crossings,
+                    3.0 + 3.0 + 3.0 + picks * (2.0 + 4.0) + 4.0 + 3.0 * crossings,
+                    flag + 3.0 + 4.0 + 5.0 * crossings,
                 );
                 if cpu {
                     // The wear flats' two rows, and the knot fraction for each pick.

@@ -20,6 +20,10 @@
 //! linearly interpolated between the two bins around it. Each term stays small however long the
 //! run, and the delay τ (φ(t) − φ(t − τ) = 2π/n) is whatever the bit's rotation made it. A cutter
 //! that is not cutting (d ≤ 0: bit bounce) leaves the surface as it was.
+//!
+//! A cutter's crossing is written to its bin only when it crosses the next centre (until then it
+//! is the cutter's pending crossing): between two centres a cutter reads both as the cutter ahead
+//! left them, not the one behind it as it left it itself a moment ago.
 
 use crate::real::Real;
 
@@ -31,6 +35,10 @@ pub struct RockRows<R> {
     pub turns: Vec<R>,
     pub bit_turn: Vec<R>,
     pub bit_angle: Vec<R>,
+    /// The bit's level λ·p₀ + w at the last step (`BitPosition::level`).
+    pub bit_level: Vec<R>,
+    /// Per pick and lane (rows 3·j .. 3·j + 3): its pending crossing, [bin (−1: none), E, T].
+    pub pending: Vec<R>,
 }
 
 /// One lane's view of the bit this step: its turn, its angle in bins, and its level λ·p₀ + w.
@@ -41,6 +49,8 @@ pub struct BitPosition<R> {
     pub level: R,
     /// The angle's change since the last step, in bins (the turn's wrap taken out).
     pub advance: R,
+    /// The last step's level in this step's turn.
+    pub last_level: R,
 }
 
 /// `x` wrapped into [0, bins) (`bins` a whole number), by a product and a floor only, as the
@@ -50,32 +60,36 @@ pub fn wrap_bins<R: Real>(x: R, bins: R, inv_bins: R) -> R {
     x - (x * inv_bins).floor() * bins
 }
 
-/// The bit's turn and angle this step from its angle θ (rad), given the last step's: a change of
-/// more than half a revolution in one step is a wrap of the angle, not a motion (the step limit
-/// keeps the bit far below a bin a step).
+/// The bit's turn and angle this step from its angle θ (rad), given the last step's turn, angle
+/// and level: a change of more than half a revolution in one step is a wrap of the angle, not a
+/// motion (the step limit keeps the bit far below a bin a step).
 #[inline(always)]
 pub fn advance_bit<R: Real>(
     theta: R,
     w: R,
-    last_turn: R,
-    last_angle: R,
+    last: [R; 3],
     c: &ProfileConstants<R>,
 ) -> BitPosition<R> {
+    let [last_turn, last_angle, last_level] = last;
     let angle = wrap_bins(theta * c.bins_per_rad, c.bins, c.inv_bins);
     let mut advance = angle - last_angle;
     let mut turn = last_turn;
+    let mut last_level = last_level;
     if advance < -c.half_bins {
         turn = turn + R::one();
         advance = advance + c.bins;
+        last_level = last_level - c.advance_per_turn;
     } else if advance > c.half_bins {
         turn = turn - R::one();
         advance = advance - c.bins;
+        last_level = last_level + c.advance_per_turn;
     }
     BitPosition {
         turn,
         angle,
         level: c.feed_per_bin * angle + w,
         advance,
+        last_level,
     }
 }
 
@@ -149,8 +163,9 @@ pub fn depth_at<R: Real>(
     d0 + spot.weight * (d1 - d0)
 }
 
-/// The bin whose centre the cutter crossed this step, and its surface then (E = level − λ·ε, ε
-/// how far past the centre the cutter is now), or None where it crossed none.
+/// The bin whose centre the cutter crossed this step, and its surface then: the bit's level
+/// interpolated in time between the last step's and this one's at the crossing (ε/advance of the
+/// step ago, ε how far past the centre the cutter is now), or None where it crossed none.
 #[inline(always)]
 pub fn crossing<R: Real>(
     bit: &BitPosition<R>,
@@ -166,15 +181,43 @@ pub fn crossing<R: Real>(
     } else {
         spot.floor + R::one()
     };
-    let past = spot.centred - centre;
+    let since = (spot.centred - centre) / bit.advance;
     let bins = c.bins.f64() as i64;
     let bin = (centre.f64() as i64).rem_euclid(bins) as usize;
-    Some((bin, bit.level - c.feed_per_bin * past))
+    Some((bin, bit.level - (bit.level - bit.last_level) * since))
+}
+
+/// At a cutter's crossing of `crossed` (bin, surface) this step: its pending crossing is written
+/// (`write(bin, E, T)`), and this one becomes pending where the cutter cuts; one that does not
+/// cut leaves the surface as it was.
+#[inline(always)]
+pub fn settle<R: Real>(
+    pending: &mut [R; 3],
+    crossed: (usize, R),
+    turn: R,
+    cutting: bool,
+    mut write: impl FnMut(usize, R, R),
+) {
+    if pending[0] >= R::zero() {
+        write(pending[0].f64() as usize, pending[1], pending[2]);
+    }
+    *pending = if cutting {
+        [R::of(crossed.0 as f64), crossed.1, turn]
+    } else {
+        [-R::one(), R::zero(), R::zero()]
+    };
 }
 
 /// The profile a steadily cutting bit has left at t = 0, scaled by the drive's s(0) (1: the
-/// steady helix, 0: a flat face the bit rests on): per bin its (E_b, T_b) for a bit at angle
-/// `angle0` (bins, turn 0) and offset `w0`, with cutters at `offsets` (bins).
+/// steady helix, 0: a flat face the bit rests on), for a bit at angle `angle0` (bins, turn 0)
+/// and offset `w0`, with cutters at `offsets` (bins).
+pub struct SteadyProfile {
+    /// Per bin its (E_b, T_b).
+    pub bins: Vec<(f64, f64)>,
+    /// Per cutter its pending crossing [bin, E, T]: of the last centre it crossed.
+    pub pending: Vec<[f64; 3]>,
+}
+
 pub fn steady_profile(
     bins: u32,
     angle0: f64,
@@ -182,22 +225,42 @@ pub fn steady_profile(
     s0: f64,
     offsets: &[f64],
     advance_per_turn_m: f64,
-) -> Vec<(f64, f64)> {
+) -> SteadyProfile {
     let b = bins as f64;
     let lambda = advance_per_turn_m / b;
-    (0..bins)
-        .map(|bin| {
-            let centre = bin as f64 + 0.5;
-            // The bit angle at the most recent crossing of this centre by any cutter.
-            let behind = offsets
-                .iter()
-                .map(|&o| (angle0 + o - centre).rem_euclid(b))
-                .fold(f64::INFINITY, f64::min);
-            let pass = angle0 - s0 * behind;
-            let turn = (pass / b).floor();
-            (w0 + lambda * (pass - turn * b), turn)
-        })
-        .collect()
+    let surface = |behind: f64| {
+        let pass = angle0 - s0 * behind;
+        let turn = (pass / b).floor();
+        (w0 + lambda * (pass - turn * b), turn)
+    };
+    // How far the bit has turned since cutter `o` crossed the centre of bin `bin`.
+    let since = |o: f64, bin: usize| (angle0 + o - (bin as f64 + 0.5)).rem_euclid(b);
+    let last: Vec<usize> = offsets
+        .iter()
+        .map(|&o| ((angle0 + o - 0.5).floor() as i64).rem_euclid(bins as i64) as usize)
+        .collect();
+    SteadyProfile {
+        bins: (0..bins as usize)
+            .map(|bin| {
+                // The most recent crossing written: a cutter's own last one is still pending,
+                // so there its one before, a revolution earlier.
+                let behind = offsets
+                    .iter()
+                    .zip(&last)
+                    .map(|(&o, &l)| since(o, bin) + if l == bin { b } else { 0.0 })
+                    .fold(f64::INFINITY, f64::min);
+                surface(behind)
+            })
+            .collect(),
+        pending: offsets
+            .iter()
+            .zip(&last)
+            .map(|(&o, &l)| {
+                let (e, turn) = surface(since(o, l));
+                [l as f64, e, turn]
+            })
+            .collect(),
+    }
 }
 
 #[cfg(test)]
@@ -207,43 +270,75 @@ mod tests {
     const BINS: u32 = 128;
     const DELTA: f64 = 0.0167;
 
+    /// One rod's profile and its cutters, stepped as the batch steps them.
+    struct Face {
+        c: ProfileConstants<f64>,
+        offsets: Vec<f64>,
+        surface: Vec<f64>,
+        turns: Vec<f64>,
+        pending: Vec<[f64; 3]>,
+        last: [f64; 3],
+    }
+
+    impl Face {
+        /// A steady profile for a bit at angle 0 with `picks` cutters evenly spaced, δ = `delta`.
+        fn steady(picks: usize, delta: f64, w0: f64) -> Self {
+            let b = BINS as f64;
+            let offsets: Vec<f64> = (0..picks).map(|j| b * j as f64 / picks as f64).collect();
+            let s = steady_profile(BINS, 0.0, w0, 1.0, &offsets, delta);
+            let (surface, turns) = s.bins.into_iter().unzip();
+            Face {
+                c: ProfileConstants::new(BINS, delta),
+                offsets,
+                surface,
+                turns,
+                pending: s.pending,
+                last: [0.0, 0.0, w0],
+            }
+        }
+
+        /// The bit at angle θ (rad) and axial offset w: each cutter's depth, the crossings
+        /// settled where it cuts.
+        fn cut(&mut self, theta: f64, w: f64) -> Vec<f64> {
+            let c = self.c;
+            let bit = advance_bit(theta, w, self.last, &c);
+            self.last = [bit.turn, bit.angle, bit.level];
+            let mut depths = vec![];
+            for j in 0..self.offsets.len() {
+                let spot = cutter_spot(&bit, self.offsets[j], &c);
+                let (surface, turns) = (&self.surface, &self.turns);
+                let d = depth_at(&bit, &spot, |i| (surface[i], turns[i]), &c);
+                if let Some(crossed) = crossing(&bit, &spot, &c) {
+                    let (surface, turns) = (&mut self.surface, &mut self.turns);
+                    settle(&mut self.pending[j], crossed, bit.turn, d > 0.0, |i, e, t| {
+                        surface[i] = e;
+                        turns[i] = t;
+                    });
+                }
+                depths.push(d);
+            }
+            depths
+        }
+    }
+
     /// Turns a bit steadily from a steady profile for `revolutions`, with its axial offset
-    /// `w(A)` (A the angle in bins since t = 0), every cutter recording where it cuts as the
-    /// step does, and returns each step's angle and its cutters' depths.
+    /// `w(A)` (A the angle in bins since t = 0), and returns each step's angle and its cutters'
+    /// depths.
     fn turn(
         picks: usize,
         steps_per_rev: usize,
         revolutions: f64,
         w: impl Fn(f64) -> f64,
     ) -> Vec<(f64, Vec<f64>)> {
-        let c = ProfileConstants::<f64>::new(BINS, DELTA);
+        let mut face = Face::steady(picks, DELTA, w(0.0));
         let b = BINS as f64;
-        let offsets: Vec<f64> = (0..picks).map(|j| b * j as f64 / picks as f64).collect();
-        let profile = steady_profile(BINS, 0.0, w(0.0), 1.0, &offsets, DELTA);
-        let (mut surface, mut turns): (Vec<f64>, Vec<f64>) = profile.into_iter().unzip();
-        let (mut last_turn, mut last_angle) = (0.0, 0.0);
         let steps = (steps_per_rev as f64 * revolutions) as usize;
-        let mut out = vec![];
-        for k in 1..=steps {
-            let a = b * k as f64 / steps_per_rev as f64;
-            let theta = a / c.bins_per_rad;
-            let bit = advance_bit(theta, w(a), last_turn, last_angle, &c);
-            (last_turn, last_angle) = (bit.turn, bit.angle);
-            let mut depths = vec![];
-            for &o in &offsets {
-                let spot = cutter_spot(&bit, o, &c);
-                let d = depth_at(&bit, &spot, |i| (surface[i], turns[i]), &c);
-                if d > 0.0 {
-                    if let Some((i, e)) = crossing(&bit, &spot, &c) {
-                        surface[i] = e;
-                        turns[i] = bit.turn;
-                    }
-                }
-                depths.push(d);
-            }
-            out.push((a, depths));
-        }
-        out
+        (1..=steps)
+            .map(|k| {
+                let a = b * k as f64 / steps_per_rev as f64;
+                (a, face.cut(a / face.c.bins_per_rad, w(a)))
+            })
+            .collect()
     }
 
     #[test]
@@ -264,43 +359,38 @@ mod tests {
         let lambda = DELTA / BINS as f64;
         let spacing = BINS as f64 / 4.0;
         for (a, depths) in turn(4, 1000, 1.5, |a| -lambda * a) {
+            // The linear interpolation rounds the kink off over the bins around it.
+            if (a - spacing).abs() < 2.0 {
+                continue;
+            }
             let expected = (lambda * (spacing - a)).max(0.0);
             for d in depths {
-                assert!((d.max(0.0) - expected).abs() < 1e-12, "A = {a}: {d} against {expected}");
+                assert!(
+                    (d.max(0.0) - expected).abs() < 1e-12,
+                    "A = {a}: {d} against {expected}"
+                );
             }
         }
     }
 
     #[test]
     fn a_bit_turning_back_recuts_nothing() {
-        // Half a revolution forward, then back: going back each cutter meets the surface it
+        // Half a revolution forward (each of 4 cutters the last over a quarter revolution
+        // behind it), then back by under a quarter: going back each cutter meets the surface it
         // just left, a depth of zero (not a revolution's).
         let half = BINS as f64 / 2.0;
-        let c = ProfileConstants::<f64>::new(BINS, DELTA);
-        let offsets = [0.0, 32.0, 64.0, 96.0];
-        let (mut surface, mut turns): (Vec<f64>, Vec<f64>) =
-            steady_profile(BINS, 0.0, 0.0, 1.0, &offsets, DELTA).into_iter().unzip();
-        let (mut last_turn, mut last_angle) = (0.0, 0.0);
+        let mut face = Face::steady(4, DELTA, 0.0);
         let path: Vec<f64> = (1..=500)
             .map(|k| half * k as f64 / 500.0)
-            .chain((1..=400).map(|k| half - half * k as f64 / 500.0))
+            .chain((1..=220).map(|k| half - half * k as f64 / 500.0))
             .collect();
         for (k, &a) in path.iter().enumerate() {
             // The bit's position follows its angle on the helix, as a steady bit's does.
-            let bit = advance_bit(a / c.bins_per_rad, 0.0, last_turn, last_angle, &c);
-            (last_turn, last_angle) = (bit.turn, bit.angle);
-            for &o in &offsets {
-                let spot = cutter_spot(&bit, o, &c);
-                let d = depth_at(&bit, &spot, |i| (surface[i], turns[i]), &c);
-                // Once back past the last centre it crossed going forward (under a bin).
-                if k >= 510 {
+            let depths = face.cut(a / face.c.bins_per_rad, 0.0);
+            // Once back past the last centre it crossed going forward (under two bins).
+            if k >= 520 {
+                for d in depths {
                     assert!(d.abs() < 1e-12, "step {k}: {d}");
-                }
-                if d > 0.0 {
-                    if let Some((i, e)) = crossing(&bit, &spot, &c) {
-                        surface[i] = e;
-                        turns[i] = bit.turn;
-                    }
                 }
             }
         }
@@ -326,32 +416,23 @@ mod tests {
             (a / (a * a + b * b), -b / (a * a + b * b))
         };
         let g2 = re * re + im * im;
-        let phase = (-2.0 * re * im / g2).atan2(1.0 - 2.0 * re * re / g2).rem_euclid(TAU);
+        let phase = (-2.0 * re * im / g2)
+            .atan2(1.0 - 2.0 * re * re / g2)
+            .rem_euclid(TAU);
         let tau = (3.0 * TAU + phase) / wc;
         let delta = 1e-3;
-        let c_profile = ProfileConstants::<f64>::new(BINS, delta);
-        let (mut surface, mut turns): (Vec<f64>, Vec<f64>) =
-            steady_profile(BINS, 0.0, 0.0, 1.0, &[0.0], delta).into_iter().unzip();
+        let mut face = Face::steady(1, delta, 0.0);
         // A step that is no divisor of a bin's passage.
         let dt = tau / (BINS as f64 * 7.3);
         let omega = TAU / tau;
         let kc = factor * limit;
         let (mut x, mut v) = (1e-6, 0.0);
-        let (mut last_turn, mut last_angle) = (0.0, 0.0);
         let period = (TAU / wc / dt).round() as usize;
         let steps = (30.0 / dt) as usize;
         let (mut early, mut late) = (0.0f64, 0.0f64);
         for n in 0..steps {
-            let theta = omega * n as f64 * dt;
-            let bit = advance_bit(theta, x, last_turn, last_angle, &c_profile);
-            (last_turn, last_angle) = (bit.turn, bit.angle);
-            let spot = cutter_spot(&bit, 0.0, &c_profile);
-            let d = depth_at(&bit, &spot, |i| (surface[i], turns[i]), &c_profile);
+            let d = face.cut(omega * n as f64 * dt, x)[0];
             assert!(d > 0.0, "the cutter never leaves the face here");
-            if let Some((i, e)) = crossing(&bit, &spot, &c_profile) {
-                surface[i] = e;
-                turns[i] = bit.turn;
-            }
             // Semi-implicit Euler: symplectic, so the scheme adds no damping of its own.
             let a = (-kc * (d - delta) - c * v - k * x) / m;
             v += a * dt;
@@ -376,38 +457,21 @@ mod tests {
     }
 
     /// The total depth per revolution the cutters take from a bit advancing at v(t), against
-    /// the `rate` law's 2π·v/Ω, over revolutions 3..6 of a modulation at `revolutions_per_wave`.
+    /// the `rate` law's 2π·v/Ω, over revolutions 3..6 of a modulation of period
+    /// `revolutions_per_wave`.
     fn worst_rate_error(revolutions_per_wave: f64) -> f64 {
         use std::f64::consts::TAU;
-        let picks = 3usize;
-        let c = ProfileConstants::<f64>::new(BINS, DELTA);
-        let offsets: Vec<f64> = (0..picks).map(|j| BINS as f64 * j as f64 / picks as f64).collect();
-        let (mut surface, mut turns): (Vec<f64>, Vec<f64>) =
-            steady_profile(BINS, 0.0, 0.0, 1.0, &offsets, DELTA).into_iter().unzip();
-        let (omega, steps_per_rev) = (TAU, 2000usize);
+        let mut face = Face::steady(3, DELTA, 0.0);
+        let steps_per_rev = 2000usize;
         let dt = 1.0 / steps_per_rev as f64;
         // v/V = 1 + 0.3·sin(2π·t/T) from t = 0, as w = ∫(v − V): y = V·t + w.
         let wave = revolutions_per_wave;
         let w = |t: f64| 0.3 * DELTA * wave / TAU * (1.0 - (TAU * t / wave).cos());
         let speed = |t: f64| 1.0 + 0.3 * (TAU * t / wave).sin();
-        let (mut last_turn, mut last_angle) = (0.0, 0.0);
         let mut worst = 0.0f64;
         for n in 1..=6 * steps_per_rev {
             let t = n as f64 * dt;
-            let bit = advance_bit(omega * t, w(t), last_turn, last_angle, &c);
-            (last_turn, last_angle) = (bit.turn, bit.angle);
-            let mut total = 0.0;
-            for &o in &offsets {
-                let spot = cutter_spot(&bit, o, &c);
-                let d = depth_at(&bit, &spot, |i| (surface[i], turns[i]), &c);
-                if d > 0.0 {
-                    total += d;
-                    if let Some((i, e)) = crossing(&bit, &spot, &c) {
-                        surface[i] = e;
-                        turns[i] = bit.turn;
-                    }
-                }
-            }
+            let total: f64 = face.cut(TAU * t, w(t)).iter().map(|d| d.max(0.0)).sum();
             if t > 3.0 {
                 worst = worst.max((total / (DELTA * speed(t)) - 1.0).abs());
             }

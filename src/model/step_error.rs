@@ -106,6 +106,9 @@ const STUDY_FIELDS: &[(&str, Field)] = &[
     ("geometric_stiffness", |p| {
         p.geometric_stiffness as u8 as f64
     }),
+    ("bit_law", |p| p.bit_law.code() as f64),
+    ("rock_profile_bins", |p| p.rock_profile_bins as f64),
+    ("free span (length_m - hole_depth_m)", |p| p.free_span_m()),
     ("rotary_speed_rpm", |p| p.rotary_speed_rpm),
     ("feed_speed_m_per_min", |p| p.feed_speed_m_per_min),
     ("picks", |p| p.picks as f64),
@@ -246,8 +249,10 @@ mod tests {
         // Another rod, another contact stiffness or a hardness the study did not run: no claim.
         for change in [
             (|p: &mut Params| p.cells = 20) as fn(&mut Params),
-            |p| p.geometric_stiffness = true,
-            |p| p.shear_modulus_pa = 79.6e9,
+            |p| p.geometric_stiffness = false,
+            |p| p.shear_modulus_pa = 7.96e9,
+            |p| p.bit_law = crate::model::params::BitLaw::Rate,
+            |p| p.hole_depth_m = Some(40.0),
             |p| p.wall_stiffness_per_hardness_n_per_m *= 2.0,
             |p| p.hardness_f = 1.5,
         ] {

@@ -42,6 +42,9 @@ pub struct InitialState<R> {
     pub rock_turns: Vec<R>,
     pub rock_bit_turn: Vec<R>,
     pub rock_bit_angle: Vec<R>,
+    pub rock_bit_level: Vec<R>,
+    /// Per pick and lane its pending crossing [bin, E, T] (`RockRows::pending`).
+    pub rock_pending: Vec<R>,
     /// The torsion and axial history slots (n rows each): at rest, with the acceleration that
     /// the spin-up's forcing gives at t = 0 (see `consistent_history`).
     pub torsion_history: [Vec<R>; 3],
@@ -71,6 +74,8 @@ fn initial_profile<R: Real>(tables: &Tables<R>, params: &[InstanceParams]) -> Ro
             turns: vec![],
             bit_turn: vec![],
             bit_angle: vec![],
+            bit_level: vec![],
+            pending: vec![],
         };
     }
     let lanes = params.len();
@@ -84,6 +89,8 @@ fn initial_profile<R: Real>(tables: &Tables<R>, params: &[InstanceParams]) -> Ro
         turns: vec![R::zero(); bins * lanes],
         bit_turn: vec![R::zero(); lanes],
         bit_angle: vec![R::zero(); lanes],
+        bit_level: vec![R::zero(); lanes],
+        pending: vec![R::zero(); 3 * offsets.len() * lanes],
     };
     for (l, ip) in params.iter().enumerate() {
         let twist = -d.s * ip.bit_torque_n_m as f64 * tables.torsion_green[bit].f64();
@@ -91,11 +98,17 @@ fn initial_profile<R: Real>(tables: &Tables<R>, params: &[InstanceParams]) -> Ro
         let w0 = offset - p.feed_m_s() / p.omega_rad_s() * twist;
         let angle0 = ((d.phase + twist) * bins as f64 / std::f64::consts::TAU).rem_euclid(bins as f64);
         let profile = steady_profile(bins as u32, angle0, w0, d.s, &offsets, advance);
-        for (b, (e, turn)) in profile.into_iter().enumerate() {
+        for (b, (e, turn)) in profile.bins.into_iter().enumerate() {
             rows.surface[b * lanes + l] = R::of(e);
             rows.turns[b * lanes + l] = R::of(turn);
         }
+        for (j, pending) in profile.pending.iter().enumerate() {
+            for (k, &v) in pending.iter().enumerate() {
+                rows.pending[(3 * j + k) * lanes + l] = R::of(v);
+            }
+        }
         rows.bit_angle[l] = R::of(angle0);
+        rows.bit_level[l] = R::of(advance / bins as f64 * angle0 + w0);
     }
     rows
 }
@@ -211,6 +224,8 @@ impl<R: Real> InitialState<R> {
             rock_turns: rock.turns,
             rock_bit_turn: rock.bit_turn,
             rock_bit_angle: rock.bit_angle,
+            rock_bit_level: rock.bit_level,
+            rock_pending: rock.pending,
             torsion_history: consistent_history(&a0_torsion, tables.integrator, p.dt_s),
             axial_history: consistent_history(&a0_axial, tables.integrator, p.dt_s),
             static_lateral: lane_major(&offset_z, 2 * n),

@@ -123,7 +123,8 @@ pub struct StepConfig {
     pub observed_mask: [u32; 4],
     /// The bit–coal law (`BitLaw::code`) and, for `depth_of_cut`, the rock profile: its bins,
     /// the state rows of its surfaces E_b and turns T_b (`profile_bins` rows each), the bit's
-    /// turn and angle (2 rows), each pick's angle in bins (a table), 1/δ and V/Ω.
+    /// turn, angle and level and each pick's pending crossing (3 + 3·picks rows), each pick's angle
+    /// in bins (a table), 1/δ and V/Ω.
     pub bit_law: u32,
     pub profile_bins: u32,
     pub rock_surface: u32,
@@ -406,7 +407,8 @@ impl DeviceLayout {
             profile_bins: t.profile_bins as u32,
             rock_surface: rows.take(profile_rows),
             rock_turns: rows.take(profile_rows),
-            rock_bit: rows.take(if cuts { 2 } else { 0 }),
+            // The bit's turn, angle and level, then each pick's pending crossing [bin, E, T].
+            rock_bit: rows.take(if cuts { 3 + 3 * picks } else { 0 }),
             pick_bins: push(&mut tables, &t.pick_bins),
             inv_advance: t.inv_advance,
             feed_per_rad: t.feed_per_rad,

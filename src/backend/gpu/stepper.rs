@@ -498,6 +498,8 @@ impl GpuStepper {
             (cfg.rock_turns, &init.rock_turns),
             (cfg.rock_bit, &init.rock_bit_turn),
             (cfg.rock_bit + 1, &init.rock_bit_angle),
+            (cfg.rock_bit + 2, &init.rock_bit_level),
+            (cfg.rock_bit + 3, &init.rock_pending),
         ]
         .into_iter()
         .chain((0..3).flat_map(|slot| {

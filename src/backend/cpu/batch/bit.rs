@@ -7,7 +7,7 @@ use super::forces::{block_integrator, by_tiers, BlockKernel};
 use super::{r, Batch};
 use crate::integrate::system::{history_row, predict_values};
 use crate::model::params::BitLaw;
-use crate::model::rock_surface::{advance_bit, crossing, cutter_spot, depth_at, RockRows};
+use crate::model::rock_surface::{advance_bit, crossing, cutter_spot, depth_at, settle, RockRows};
 use crate::real::Real;
 use crate::setup::tables::{DriveState, Tables};
 
@@ -320,9 +320,11 @@ fn depth_of_cut_block<R: Real, const W: usize, const HOUBOLT: bool>(
         // The bit's axial offset from the nominal feed, then from the helix it cuts.
         let offset = q_axial - s * w0[l] * t.axial_green[bit];
         let w = offset - t.feed_per_rad * twist[l];
-        let pos = advance_bit(angle[l], w, rock.bit_turn[lane], rock.bit_angle[lane], p);
+        let last = [rock.bit_turn[lane], rock.bit_angle[lane], rock.bit_level[lane]];
+        let pos = advance_bit(angle[l], w, last, p);
         rock.bit_turn[lane] = pos.turn;
         rock.bit_angle[lane] = pos.angle;
+        rock.bit_level[lane] = pos.level;
         let (sin_a, cos_a) = (angle[l].sin(), angle[l].cos());
         let cut_unit = (w0[l] - wf[l]) * t.inv_advance;
         let tangential_unit = (t0[l] - tf[l]) * t.inv_radius_sum * picks * t.inv_advance;
@@ -336,7 +338,8 @@ fn depth_of_cut_block<R: Real, const W: usize, const HOUBOLT: bool>(
                 |b| (rock.surface[b * lanes + lane], rock.turns[b * lanes + lane]),
                 p,
             );
-            if depth > R::zero() {
+            let cutting = depth > R::zero();
+            if cutting {
                 let row = j * lanes + lane;
                 let frac = c.knot_fraction[lane];
                 let xi = c.xi_prev[row] + frac * (c.xi_next[row] - c.xi_prev[row]);
@@ -349,9 +352,17 @@ fn depth_of_cut_block<R: Real, const W: usize, const HOUBOLT: bool>(
                 fx = fx - radial * ca;
                 fz = fz - radial * sa;
                 bouncing[l] = false;
-                if let Some((b, surface)) = crossing(&pos, &spot, p) {
-                    rock.surface[b * lanes + lane] = surface;
-                    rock.turns[b * lanes + lane] = pos.turn;
+            }
+            if let Some(crossed) = crossing(&pos, &spot, p) {
+                let at = |k: usize| (3 * j + k) * lanes + lane;
+                let mut pending = [0, 1, 2].map(|k| rock.pending[at(k)]);
+                let (surface, turns) = (&mut rock.surface, &mut rock.turns);
+                settle(&mut pending, crossed, pos.turn, cutting, |b, e, turn| {
+                    surface[b * lanes + lane] = e;
+                    turns[b * lanes + lane] = turn;
+                });
+                for (k, v) in pending.into_iter().enumerate() {
+                    rock.pending[at(k)] = v;
                 }
             }
         }

@@ -204,6 +204,8 @@ impl<'t, R: Real> Batch<'t, R> {
             rock_turns,
             rock_bit_turn,
             rock_bit_angle,
+            rock_bit_level,
+            rock_pending,
             torsion_history,
             axial_history,
         } = InitialState::in_holes(tables, &params, holes);
@@ -286,6 +288,8 @@ impl<'t, R: Real> Batch<'t, R> {
                 turns: rock_turns,
                 bit_turn: rock_bit_turn,
                 bit_angle: rock_bit_angle,
+                bit_level: rock_bit_level,
+                pending: rock_pending,
             },
             knot_fraction: vec![R::zero(); lanes],
             v_axial_new: zeros(n),
