@@ -1,5 +1,6 @@
 //! Host-side analysis in f64: fits, statistics, the spacing study and sensitivity indices.
 
+pub mod compare;
 pub mod convergence;
 pub mod fit;
 pub mod sequential;
