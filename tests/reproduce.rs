@@ -1,16 +1,18 @@
 //! A reduced reproduction of the paper (`ReproduceConfig::quick`): the calibration hits its
-//! target, every row is labelled, and the paper's qualitative claims hold.
+//! target under every preset, every row is labelled, and every claim carries the intervals it
+//! is judged on, with an outcome that follows from them.
 
 use auger::backend::Engine;
-use auger::reproduce::{paper, reproduce, ReproduceConfig, Role};
+use auger::reproduce::{paper, reproduce, Outcome, ReproduceConfig, Role};
 
 #[test]
 fn a_reduced_reproduction_shows_the_papers_claims() {
     let cfg = ReproduceConfig::quick();
     let r = reproduce(&Engine::cpu(0), &cfg, &auger::progress::Quiet).unwrap();
     for c in &r.claims {
-        println!("{}: {} ({})", c.claim, c.holds, c.evidence);
+        println!("{:?}: {} ({})", c.outcome, c.claim, c.evidence);
     }
+    println!("{}", r.section3.better_fit);
     for row in &r.rows {
         println!(
             "{}: paper {}, auger {:?}, error {:?}, {}",
@@ -44,14 +46,66 @@ fn a_reduced_reproduction_shows_the_papers_claims() {
         assert!(g.depth_m.ci95[0] <= g.depth_m.mean && g.depth_m.mean <= g.depth_m.ci95[1]);
         assert_eq!(g.holes, cfg.field.holes as usize);
     }
-    // The field depths' order is a prediction the drill-ahead model gets wrong (its stabilizers,
-    // undersized and resting on the floor, tilt the bit: docs/VALIDATION.md), so that claim is
-    // reported, not asserted; every other claim must hold.
-    let failed: Vec<&str> = r
-        .claims
-        .iter()
-        .filter(|c| !c.holds && !c.claim.starts_with("the field depth"))
-        .map(|c| c.claim.as_str())
-        .collect();
-    assert!(failed.is_empty(), "claims that do not hold: {failed:?}");
+    // §3 ran under the configured law, each preset calibrated on its own to the f = 4.65 peak.
+    assert_eq!(r.section3.bit_law, cfg.section3_bit_law);
+    assert_eq!(r.section3.presets.len(), cfg.section3_presets.len());
+    for p in &r.section3.presets {
+        let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
+        assert!(
+            (p.peak_axial_velocity_mm_s[0] / target - 1.0).abs() < 0.02,
+            "{p:?}"
+        );
+        assert_eq!(p.peak_axial_velocity_mm_s.len(), paper::HARDNESS.len());
+        assert!(p.peak_rms_relative_error.is_finite() && p.peak_rms_relative_error >= 0.0);
+    }
+    for p in &cfg.section3_presets {
+        assert!(r.section3.better_fit.contains(&format!("preset {p}")));
+    }
+    // Every claim carries the interval of each difference it rests on, from the ensembles
+    // (their sizes), and its outcome is the rule's reading of those intervals.
+    let json = serde_json::to_value(&r).unwrap();
+    for (c, j) in r.claims.iter().zip(json["claims"].as_array().unwrap()) {
+        assert!(!c.differences.is_empty(), "{}", c.claim);
+        // A t interval is centred on its estimate (a percentile bootstrap's need not be).
+        let t_based = !c.method.contains("bootstrap");
+        for d in &c.differences {
+            assert!(d.ci95.iter().all(|x| x.is_finite()), "{d:?}");
+            assert!(!t_based || (d.ci95[0] <= d.estimate && d.estimate <= d.ci95[1]));
+            assert_eq!(d.p_value.is_some(), t_based, "{d:?}");
+        }
+        let outcome = j["outcome"].as_str().unwrap();
+        assert!(["holds", "fails", "not_resolved"].contains(&outcome));
+        assert_eq!(j["holds"], serde_json::json!(outcome == "holds"));
+        assert!(j["differences"][0]["ci95"].as_array().unwrap().len() == 2);
+        // Holding needs every interval above 0 (the spacing claim: its last, f = 2.7 against
+        // 4.65; its steps need only not be resolved narrower).
+        if c.outcome == Outcome::Holds {
+            let last = c.differences.last().unwrap();
+            assert!(last.ci95[0] > 0.0, "{}", c.evidence);
+            let lows = c.differences.iter().map(|d| d.ci95[0]);
+            assert!(
+                !t_based || lows.clone().all(|lo| lo > 0.0),
+                "{}",
+                c.evidence
+            );
+        }
+        if c.outcome == Outcome::NotResolved {
+            assert!(
+                c.evidence.contains("not resolved at n = "),
+                "{}",
+                c.evidence
+            );
+        }
+    }
+    let n_mc = cfg.mc_instances as usize;
+    for c in &r.claims[..5] {
+        assert_eq!(c.n, n_mc, "{}", c.claim);
+    }
+    assert_eq!(r.claims[5].n, cfg.spacing_instances as usize);
+    // The exponential claim names the model's shape from its saturating alternative.
+    let shape = r.claims[0].shape.as_deref().unwrap();
+    assert!(!r.claims[0].shape_fits.is_empty(), "{shape}");
+    // The two presets are steel's rod and the printed one.
+    let g = |p: usize| r.section3.presets[p].shear_modulus_pa;
+    assert!(g(0) > 5.0 * g(1), "steel's G against the printed one");
 }

@@ -248,7 +248,7 @@ pub fn aicc(sse: f64, n: usize, k: usize) -> f64 {
 pub fn shape_fit(depth_m: &[f64], radius_mm: &[f64]) -> Option<ShapeFit> {
     let n = depth_m.len();
     let finite = radius_mm.iter().all(|r| r.is_finite());
-    if n < 5 || n != radius_mm.len() || !finite || depth_m.iter().any(|&y| !(y > 0.0)) {
+    if n < 5 || n != radius_mm.len() || !finite || depth_m.iter().any(|&y| y.is_nan() || y <= 0.0) {
         return None;
     }
     let reach = depth_m.iter().copied().fold(0.0, f64::max);
@@ -306,7 +306,7 @@ pub fn curvature(depth_m: &[f64], radius_mm: &[f64]) -> f64 {
     // parabola's y² coefficient.
     let p2: Vec<f64> = t.iter().map(|x| x * x - (t3 / t2) * x - t2 / n).collect();
     let pp: f64 = p2.iter().map(|p| p * p).sum();
-    if !(pp > 1e-12 * t2 * t2 / n) {
+    if pp.is_nan() || pp <= 1e-12 * t2 * t2 / n {
         return f64::NAN;
     }
     let rp: f64 = p2.iter().zip(radius_mm).map(|(p, r)| p * r).sum();

@@ -2,6 +2,7 @@
 
 use super::field::FieldModel;
 use crate::drill::HoleCourse;
+use crate::model::params::BitLaw;
 use serde::Serialize;
 
 /// How big the reproduction is. `full` is the paper's setup; `quick` is the test's.
@@ -9,6 +10,14 @@ use serde::Serialize;
 pub struct ReproduceConfig {
     /// §3's deterministic cases (and the calibration): the paper's 10 s.
     pub duration_s: f64,
+    /// The bit–coal law of every §3 run (deterministic cases, ensembles, spacing study) and of
+    /// their calibration: `prescribed` by default, the paper's ADAMS set-up, which applies the
+    /// measured torque and feed resistance at the bit.
+    pub section3_bit_law: BitLaw,
+    /// The presets whose §3 deterministic cases are compared with the paper, each calibrated on
+    /// its own; the first is the one the ensembles and the spacing study use.
+    pub section3_presets: Vec<String>,
+
     pub mc_instances: u32,
     pub mc_duration_s: f64,
     pub spacing_instances: u32,
@@ -30,6 +39,8 @@ impl ReproduceConfig {
     pub fn full() -> Self {
         ReproduceConfig {
             duration_s: 10.0,
+            section3_bit_law: BitLaw::Prescribed,
+            section3_presets: vec!["paper".into(), "as-printed".into()],
             mc_instances: 32,
             mc_duration_s: 4.0,
             spacing_instances: 16,

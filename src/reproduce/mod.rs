@@ -12,8 +12,12 @@ pub mod paper;
 pub mod report;
 pub(crate) mod results;
 pub(crate) mod run;
+pub mod section3;
 pub(crate) mod stages;
 
 pub use config::ReproduceConfig;
-pub use results::{Case, Claim, Ensemble, Report, Role, Row, SpacingResult};
+pub use results::{
+    Case, Claim, Ensemble, FieldHoles, Outcome, PresetCases, Report, RodSample, Role, Row,
+    Section3, SpacingResult,
+};
 pub use run::reproduce;

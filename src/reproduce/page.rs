@@ -15,15 +15,23 @@ pub fn page(dir: &Path, r: &crate::reproduce::Report) -> Result<Page> {
         ..Default::default()
     };
     for c in &r.claims {
+        let bracketed = c
+            .verdict
+            .as_deref()
+            .map_or(String::new(), |v| format!(", bracketed: {v}"));
         page.verdict.push(format!(
-            "{}: {} ({})",
+            "{}{bracketed}: {}: {} ({})",
+            c.outcome.name(),
             c.claim,
-            c.verdict
-                .as_deref()
-                .unwrap_or(if c.holds { "holds" } else { "fails" }),
+            crate::reproduce::claims::listed(&c.differences, 3, &c.unit, "; "),
             c.evidence
         ));
     }
+    page.verdict.push(format!(
+        "§3 ran the {} bit law; {}",
+        r.section3.bit_law.name(),
+        r.section3.better_fit
+    ));
     page.tables.push(Table {
         caption: "Every number compared with the paper".into(),
         header: vec![
@@ -71,7 +79,14 @@ pub fn page(dir: &Path, r: &crate::reproduce::Report) -> Result<Page> {
         (
             "calibrated".into(),
             format!(
-                "specific_energy_ratio {:.4}, steerability {:.5}, cylinder area {:.3e} m²",
+                "§3: specific_energy_ratio {} ({} law); field: specific_energy_ratio {:.4}, steerability {:.5}, cylinder area {:.3e} m²",
+                r.section3
+                    .presets
+                    .iter()
+                    .map(|p| format!("{:.4} ({})", p.specific_energy_ratio, p.preset))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.section3.bit_law.name(),
                 r.calibration.specific_energy_ratio,
                 r.calibration.field_steerability,
                 r.calibration.field_cylinder_area_m2

@@ -42,9 +42,23 @@ pub fn markdown(r: &Report) -> String {
     );
     let _ = writeln!(m, "## Calibration\n");
     let _ = writeln!(m, "| parameter | fitted to | value |\n| --- | --- | --- |");
+    for p in &r.section3.presets {
+        let _ = writeln!(
+            m,
+            "| §3, preset {} ({} law): specific_energy_ratio (ε/σ_c) | peak axial velocity 6.474 mm/s at f = 4.65 | {:.4} ({:.3} mm/s, {}) |",
+            p.preset,
+            r.section3.bit_law.name(),
+            p.specific_energy_ratio,
+            p.calibrated_peak_mm_s,
+            match p.calibration_runs {
+                0 => "the field's calibration, the same case".to_string(),
+                n => format!("{n} runs"),
+            }
+        );
+    }
     let _ = writeln!(
         m,
-        "| specific_energy_ratio (ε/σ_c) | peak axial velocity 6.474 mm/s at f = 4.65 | {:.4} ({:.3} mm/s, {} runs) |",
+        "| field (and `auger calibrate`): specific_energy_ratio (ε/σ_c) | peak axial velocity 6.474 mm/s at f = 4.65, the paper preset's own law | {:.4} ({:.3} mm/s, {} runs) |",
         c.specific_energy_ratio, c.peak_axial_velocity_mm_s, c.iterations
     );
     let _ = writeln!(
@@ -74,23 +88,20 @@ pub fn markdown(r: &Report) -> String {
             row.role
         );
     }
-    let _ = writeln!(m, "\n## The paper's qualitative claims\n");
-    let _ = writeln!(m, "| claim | holds | evidence |\n| --- | --- | --- |");
-    for cl in &r.claims {
-        let _ = writeln!(
-            m,
-            "| {} | {} | {} |",
-            cl.claim,
-            cl.verdict
-                .as_deref()
-                .unwrap_or(if cl.holds { "yes" } else { "no" }),
-            cl.evidence
-        );
-    }
-    let _ = writeln!(m, "\n## §3 deterministic cases (seed 1)\n");
+    m.push_str(&claims_markdown(r));
+    m.push_str(&presets_markdown(r));
     let _ = writeln!(
         m,
-        "| f | max radius at 4/8/12/16/20 m (mm) | mean radius (mm) | variance (mm²) | fit b (/m), R² | peak axial (mm/s) | axial frequency (Hz) |\n| --- | --- | --- | --- | --- | --- | --- |"
+        "\n## §3 deterministic cases (seed 1, preset {}, {} law)\n",
+        r.section3
+            .presets
+            .first()
+            .map_or("paper", |p| p.preset.as_str()),
+        r.section3.bit_law.name()
+    );
+    let _ = writeln!(
+        m,
+        "| f | max radius at 4/8/12/16/20 m (mm) | mean radius (mm) | variance (mm²) | fit b (/m), R² | shape (ΔAICc) | peak axial (mm/s) | axial frequency (Hz) |\n| --- | --- | --- | --- | --- | --- | --- | --- |"
     );
     let list = |v: &[f64], d: usize| {
         v.iter()
@@ -101,7 +112,7 @@ pub fn markdown(r: &Report) -> String {
     for d in &r.deterministic {
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {} | {} | {:.3} | {:.2} |",
+            "| {} | {} | {} | {} | {} | {} | {:.3} | {:.2} |",
             d.hardness_f,
             list(&d.max_radius_mm, 2),
             list(&d.mean_radius_mm, 2),
@@ -109,6 +120,11 @@ pub fn markdown(r: &Report) -> String {
             d.fit
                 .as_ref()
                 .map_or("—".into(), |f| format!("{:.4}, {:.2}", f.b_per_m, f.r2)),
+            d.shape.as_ref().map_or("—".into(), |s| format!(
+                "{} ({:+.1})",
+                s.shape.name(),
+                s.delta_aicc
+            )),
             d.peak_axial_velocity_mm_s,
             d.axial_frequency_hz
         );
@@ -209,6 +225,77 @@ pub fn markdown(r: &Report) -> String {
             "\n### The field order, bracketed over the choices the paper does not fix\n"
         );
         m.push_str(&crate::reproduce::bracket::markdown(b, &spacings));
+    }
+    m
+}
+
+/// The claims, outcome first, each with the intervals it rests on.
+fn claims_markdown(r: &Report) -> String {
+    let mut m = String::new();
+    let _ = writeln!(m, "\n## The paper's qualitative claims\n");
+    let _ = writeln!(
+        m,
+        "Each claim is judged on the 95 % intervals of the differences it rests on, each oriented \
+         so that the claim says it is positive: it holds where every interval lies above 0, fails \
+         where one lies below, and is otherwise not resolved at the ensembles' size.\n"
+    );
+    let _ = writeln!(
+        m,
+        "| outcome | claim | differences, 95 % intervals | method | evidence |\n| --- | --- | --- | --- | --- |"
+    );
+    for cl in &r.claims {
+        let outcome = match &cl.verdict {
+            Some(v) => format!("**{}** (bracketed: {v})", cl.outcome.name()),
+            None => format!("**{}**", cl.outcome.name()),
+        };
+        let d = crate::reproduce::claims::listed(&cl.differences, 3, &cl.unit, "<br>");
+        let _ = writeln!(
+            m,
+            "| {outcome} | {} | {d} | {} | {} |",
+            cl.claim, cl.method, cl.evidence
+        );
+    }
+    m
+}
+
+/// §3's cases under each preset against the paper's numbers.
+fn presets_markdown(r: &Report) -> String {
+    let mut m = String::new();
+    let s = &r.section3;
+    let _ = writeln!(
+        m,
+        "\n## §3 under each preset ({} law, each calibrated on f = 4.65)\n",
+        s.bit_law.name()
+    );
+    let _ = writeln!(m, "{}.\n", s.better_fit);
+    let _ = writeln!(
+        m,
+        "| preset | G (Pa) | ε/σ_c | peak axial at f = 4.65 / 3.7 / 2.7 (mm/s; paper 6.474 / 5.243 / 3.785) | RMS relative error, predicted peaks | max radius point 2 − point 1 at f = 4.65 / 3.7 / 2.7 (mm; paper 1–1.5 at 4.65 and 3.7) | shape by AICc |\n| --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for p in &s.presets {
+        let _ = writeln!(
+            m,
+            "| {} | {:.3e} | {:.4} | {} | {:.1} % | {} | {} |",
+            p.preset,
+            p.shear_modulus_pa,
+            p.specific_energy_ratio,
+            p.peak_axial_velocity_mm_s
+                .iter()
+                .map(|x| format!("{x:.3}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            100.0 * p.peak_rms_relative_error,
+            p.first_jump_mm
+                .iter()
+                .map(|x| format!("{x:.2}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            p.shape
+                .iter()
+                .map(|x| x.map_or("—", |s| s.name()))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        );
     }
     m
 }
