@@ -12,7 +12,7 @@ pub mod paper;
 pub mod report;
 pub(crate) mod results;
 pub(crate) mod run;
-pub mod section3;
+pub(crate) mod section3;
 pub(crate) mod stages;
 
 pub use config::ReproduceConfig;
