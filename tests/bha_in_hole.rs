@@ -8,7 +8,8 @@
 use auger::model::bha::{in_hole, solve, BhaSetup, Centreline, InHole};
 use auger::Params;
 
-/// A 10 m paper rod under 49.5 kN with stabilizers 0.77 m and 2.27 m from the bit.
+/// A 10 m paper rod as printed (its softer tube meets the wall in the bent holes below) under
+/// 49.5 kN with stabilizers 0.77 m and 2.27 m from the bit.
 fn setup(p: &Params) -> BhaSetup {
     BhaSetup {
         weight_on_bit_n: 49.5e3,
@@ -18,7 +19,7 @@ fn setup(p: &Params) -> BhaSetup {
 }
 
 fn rod() -> Params {
-    let mut p = Params::paper();
+    let mut p = Params::preset("as-printed").unwrap();
     p.length_m = 10.0;
     p.cells = 8;
     p.measure_points_m = vec![5.0];

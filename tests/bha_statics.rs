@@ -1,5 +1,5 @@
-//! The BHA statics against the classic results, on the paper's rod (EI = 1.95·10⁵ N·m² from
-//! the printed G, q = 638 N/m, 50 mm flight clearance) in a straight level hole with the bit
+//! The BHA statics against the classic results, on the paper's rod as printed (the `as-printed`
+//! preset: EI = 1.95·10⁵ N·m² from the printed G, q = 638 N/m, 50 mm flight clearance) in a straight level hole with the bit
 //! held at the hole's centre: the slick pendulum's closed forms without and with the axial
 //! compression (beam-column), the classic trio of stabilizer placements, and the weight on bit's
 //! effect on a pendulum and a fulcrum.
@@ -8,7 +8,7 @@ use auger::model::bha::{solve, BhaResult, BhaSetup};
 use auger::Params;
 
 fn paper() -> Params {
-    Params::paper()
+    Params::preset("as-printed").unwrap()
 }
 
 fn run(setup: impl FnOnce(&mut BhaSetup)) -> BhaResult {
@@ -227,7 +227,7 @@ fn the_statics_command_reports_the_closed_forms_and_refuses_bad_keys() {
         ("49500", -599.0, 0.0258, 3.878),
     ] {
         let o = common::auger()
-            .args(["statics", "--json", "--set"])
+            .args(["statics", "--json", "--preset", "as-printed", "--set"])
             .arg(format!("weight_on_bit_n={w}"))
             .output()
             .unwrap();

@@ -1,7 +1,8 @@
-//! The time-step convergence study, reduced: the implicit friction removes most of the step
-//! error of the stick–slip observable the paper's calibration rests on (the peak axial
-//! velocity 4 m from the drive, f = 4.65, stabilizers every 4 m), which the explicit friction
-//! of the builds before carries, and the study gives the same means on both backends.
+//! The time-step convergence study, reduced: on the model it was measured on (the printed rod,
+//! the `rate` law, the plain beam) the implicit friction removes most of the step error of the
+//! stick–slip observable the paper's calibration rests on (the peak axial velocity 4 m from the
+//! drive, f = 4.65, stabilizers every 4 m), which the explicit friction of the builds before
+//! carries; and the study gives the same means on both backends (the default model).
 
 mod common;
 
@@ -10,9 +11,17 @@ use auger::backend::Engine;
 use auger::sweep::convergence::{run, StudySize};
 use auger::sweep::SweepPlan;
 
-fn plan(rods: u32, duration_s: f64, implicit: bool) -> SweepPlan {
+/// `legacy`: the model the implicit friction was measured on (the printed rod, the `rate` law,
+/// the plain beam, the drive power's cutting scale), where the explicit friction's step error is.
+fn plan(rods: u32, duration_s: f64, implicit: bool, legacy: bool) -> SweepPlan {
+    let model = if legacy {
+        "bit_law = \"rate\"\ngeometric_stiffness = false\nspecific_energy_ratio = 1.195\n"
+    } else {
+        ""
+    };
+    let preset = if legacy { "as-printed" } else { "paper" };
     let text = format!(
-        "[sweep]\npreset = \"paper\"\ninstances = {rods}\nseed = 24\n\n[overrides]\nduration_s = {duration_s:?}\nimplicit_friction = {implicit}\n\n[grid]\nhardness_f = [4.65]\nstabilizer_spacing_m = [4.0]\n"
+        "[sweep]\npreset = \"{preset}\"\ninstances = {rods}\nseed = 24\n\n[overrides]\nduration_s = {duration_s:?}\nimplicit_friction = {implicit}\n{model}\n[grid]\nhardness_f = [4.65]\nstabilizer_spacing_m = [4.0]\n"
     );
     SweepPlan::new(auger::sweep::schema::parse(&text, "convergence test").unwrap()).unwrap()
 }
@@ -43,8 +52,8 @@ fn the_implicit_friction_removes_most_of_the_peak_axial_velocitys_step_error() {
         halvings: 2,
     };
     let engine = Engine::cpu(0);
-    let implicit = study(&engine, &plan(8, 10.0, true), size);
-    let explicit = study(&engine, &plan(8, 10.0, false), size);
+    let implicit = study(&engine, &plan(8, 10.0, true, true), size);
+    let explicit = study(&engine, &plan(8, 10.0, false, true), size);
     let peak = "peak_axial_velocity_mm_s@4m";
     let (now, before) = (
         relative_change(find(&implicit, peak)),
@@ -87,7 +96,7 @@ fn the_study_gives_the_same_means_on_both_backends() {
         rods: 4,
         halvings: 1,
     };
-    let p = plan(4, 3.0, true);
+    let p = plan(4, 3.0, true, false);
     let cpu = study(&Engine::cpu(0), &p, size);
     let gpu = study(&Engine::Gpu(Box::new(gpu)), &p, size);
     let mut worst = (0.0f64, String::new());

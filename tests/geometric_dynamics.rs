@@ -13,9 +13,13 @@ use auger::observe::Observables;
 use auger::Params;
 
 /// A 6 m rod in a hole far wider than its sag, without pick-load noise, the load ramped in
-/// over 0.5 s and observed over two whole revolutions after 2 s of settling.
+/// over 0.5 s and observed over two whole revolutions after 2 s of settling: the printed rod
+/// under the `rate` law at the drive power's cutting scale, whose 81 kN is three quarters of
+/// its Euler load (steel's rod would need 0.8 MN).
 fn short_rod(geometric: bool) -> Params {
-    let mut p = Params::paper();
+    let mut p = Params::preset("as-printed").unwrap();
+    p.bit_law = auger::model::params::BitLaw::Rate;
+    p.specific_energy_ratio = 1.195;
     p.length_m = 6.0;
     p.cells = 10;
     p.clearance_m = 0.5;

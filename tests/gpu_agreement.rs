@@ -11,8 +11,8 @@ use auger::low_level::rng;
 use auger::low_level::setup::Tables;
 use auger::model::hole::HoleShape;
 use auger::model::instance::InstanceParams;
-use auger::observe::Observables;
 use auger::model::params::BitLaw;
+use auger::observe::Observables;
 use auger::Params;
 use common::gpu_or_skip;
 

@@ -1,5 +1,7 @@
-//! `geometric_stiffness = false` with `implicit_friction = false` is the model before the axial
-//! load's geometric stiffness and the implicit friction entered the step: the same instances
+//! The `as-printed` preset (Table 1's printed G) with `bit_law = rate`,
+//! `geometric_stiffness = false` and `implicit_friction = false` is the model before steel's G,
+//! the depth-of-cut law, the axial load's geometric stiffness and the implicit friction entered
+//! the step: the same instances
 //! give the same trajectories as that build did: every maximum and count to the bit, and the
 //! running means and variances, Kahan-compensated since, within 10⁻⁴. The golden file was
 //! written by the build before the change (commit 3ecf8a5) with AUGER_WRITE_GOLDEN=1; it holds
@@ -15,7 +17,9 @@ use auger::Params;
 const GOLDEN: &str = "tests/golden/legacy_step.json";
 
 fn legacy_params() -> Params {
-    let mut p = Params::paper();
+    let mut p = Params::preset("as-printed").unwrap();
+    p.set("bit_law", "rate").unwrap();
+    p.specific_energy_ratio = 1.195;
     p.length_m = 16.0;
     p.cells = 16;
     p.duration_s = 0.6;

@@ -252,8 +252,11 @@ impl Params {
             wear_flat_length_m: WEAR_FLAT_M,
             contact_strength_ratio: 1.0,
             bit_friction_coefficient: BIT_FRICTION,
-            // ε = P/(π a² V) with P = 220 kW at f = 4.65: 55.6 MPa = 1.195 σ_c.
-            specific_energy_ratio: 1.195,
+            // Calibrated on the paper's peak axial velocity at f = 4.65 (6.474 mm/s, 10 s, seed
+            // 1) under the default law: 6.47 mm/s. ε = P/(π a² V) with all of P = 220 kW
+            // cutting at one bit would be 1.195 σ_c (55.6 MPa): ten times the paper's vibration
+            // and a bit that turns backwards (docs/MODEL.md, "How each part enters").
+            specific_energy_ratio: 0.088,
             cutting_force_ratio: 0.5,
             picks: 6,
             pick_radius_outer_m: 0.26,

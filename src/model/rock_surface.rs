@@ -133,7 +133,11 @@ pub struct CutterSpot<R> {
 
 /// The bins around a cutter `offset` bins ahead of the bit's reference angle.
 #[inline(always)]
-pub fn cutter_spot<R: Real>(bit: &BitPosition<R>, offset: R, c: &ProfileConstants<R>) -> CutterSpot<R> {
+pub fn cutter_spot<R: Real>(
+    bit: &BitPosition<R>,
+    offset: R,
+    c: &ProfileConstants<R>,
+) -> CutterSpot<R> {
     let at = wrap_bins(bit.angle + offset, c.bins, c.inv_bins);
     let centred = at - R::of(0.5);
     let floor = centred.floor();
@@ -310,10 +314,16 @@ mod tests {
                 let d = depth_at(&bit, &spot, |i| (surface[i], turns[i]), &c);
                 if let Some(crossed) = crossing(&bit, &spot, &c) {
                     let (surface, turns) = (&mut self.surface, &mut self.turns);
-                    settle(&mut self.pending[j], crossed, bit.turn, d > 0.0, |i, e, t| {
-                        surface[i] = e;
-                        turns[i] = t;
-                    });
+                    settle(
+                        &mut self.pending[j],
+                        crossed,
+                        bit.turn,
+                        d > 0.0,
+                        |i, e, t| {
+                            surface[i] = e;
+                            turns[i] = t;
+                        },
+                    );
                 }
                 depths.push(d);
             }

@@ -17,6 +17,7 @@ use crate::backend::Engine;
 use crate::drill::economy;
 use crate::drill::steering::TiltWeight;
 use crate::error::Result;
+use crate::model::params::Params;
 use crate::progress::{Muted, Observer};
 use crate::reproduce::calibrate::fit_field_rod;
 use crate::reproduce::field::{field_rod, FieldModel};
@@ -180,6 +181,11 @@ pub fn bracket(
         let mut rod = field_rod(ratio)?;
         if choice.steel_young_modulus {
             rod.young_modulus_pa = STEEL_YOUNG_MODULUS_PA;
+        } else {
+            // The `as-printed` rod: Table 1's G and the E it gives.
+            let printed = Params::preset("as-printed")?;
+            rod.shear_modulus_pa = printed.shear_modulus_pa;
+            rod.young_modulus_pa = printed.young_modulus_pa;
         }
         if choice.bit_clamped {
             rod.bit_rotational_stiffness_n_m_per_rad = CLAMPED_BIT_N_M_PER_RAD;

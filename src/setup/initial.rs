@@ -96,7 +96,8 @@ fn initial_profile<R: Real>(tables: &Tables<R>, params: &[InstanceParams]) -> Ro
         let twist = -d.s * ip.bit_torque_n_m as f64 * tables.torsion_green[bit].f64();
         let offset = -d.s * ip.bit_weight_n as f64 * tables.axial_green[bit].f64();
         let w0 = offset - p.feed_m_s() / p.omega_rad_s() * twist;
-        let angle0 = ((d.phase + twist) * bins as f64 / std::f64::consts::TAU).rem_euclid(bins as f64);
+        let angle0 =
+            ((d.phase + twist) * bins as f64 / std::f64::consts::TAU).rem_euclid(bins as f64);
         let profile = steady_profile(bins as u32, angle0, w0, d.s, &offsets, advance);
         for (b, (e, turn)) in profile.bins.into_iter().enumerate() {
             rows.surface[b * lanes + l] = R::of(e);

@@ -98,7 +98,11 @@ impl SweepPlan {
             ));
         }
         let mut base = Params::preset(&s.preset).map_err(|_| {
-            Error::invalid("sweep.preset", &s.preset, "known presets: paper, as-printed, steel")
+            Error::invalid(
+                "sweep.preset",
+                &s.preset,
+                "known presets: paper, as-printed, steel",
+            )
         })?;
         for (k, v) in &file.overrides {
             base.set(k, &value_text(&format!("overrides.{k}"), v)?)

@@ -320,7 +320,11 @@ fn depth_of_cut_block<R: Real, const W: usize, const HOUBOLT: bool>(
         // The bit's axial offset from the nominal feed, then from the helix it cuts.
         let offset = q_axial - s * w0[l] * t.axial_green[bit];
         let w = offset - t.feed_per_rad * twist[l];
-        let last = [rock.bit_turn[lane], rock.bit_angle[lane], rock.bit_level[lane]];
+        let last = [
+            rock.bit_turn[lane],
+            rock.bit_angle[lane],
+            rock.bit_level[lane],
+        ];
         let pos = advance_bit(angle[l], w, last, p);
         rock.bit_turn[lane] = pos.turn;
         rock.bit_angle[lane] = pos.angle;
@@ -392,7 +396,11 @@ mod tests {
         batch.f_axial.fill(0.0);
         batch.f_torsion.fill(0.0);
         batch.bit_forces(&tables.drive(1));
-        (-batch.f_axial[bit], -batch.f_torsion[bit], batch.bouncing[0])
+        (
+            -batch.f_axial[bit],
+            -batch.f_torsion[bit],
+            batch.bouncing[0],
+        )
     }
 
     fn quiet_paper() -> Params {
@@ -408,11 +416,22 @@ mod tests {
         let (w, t, bounced) = loads_with_bit_at(&p, 0.0);
         assert!(!bounced);
         // One step of rotation past rest: the cutters' depths are δ/n to f64 rounding.
-        assert!((w / law.weight_on_bit_n - 1.0).abs() < 1e-9, "{w} against {}", law.weight_on_bit_n);
-        assert!((t / law.torque_n_m - 1.0).abs() < 1e-9, "{t} against {}", law.torque_n_m);
+        assert!(
+            (w / law.weight_on_bit_n - 1.0).abs() < 1e-9,
+            "{w} against {}",
+            law.weight_on_bit_n
+        );
+        assert!(
+            (t / law.torque_n_m - 1.0).abs() < 1e-9,
+            "{t} against {}",
+            law.torque_n_m
+        );
         let stiffness = p.picks as f64 * law.cutting_weight_n / law.depth_of_cut_m;
         let (deeper, _, _) = loads_with_bit_at(&p, 1e-4);
-        assert!(((deeper - w) / (stiffness * 1e-4) - 1.0).abs() < 1e-9, "{deeper}");
+        assert!(
+            ((deeper - w) / (stiffness * 1e-4) - 1.0).abs() < 1e-9,
+            "{deeper}"
+        );
     }
 
     #[test]
@@ -428,9 +447,12 @@ mod tests {
                 assert!(bounced && w == 0.0 && t == 0.0, "shift {shift}: W = {w}");
             } else if shift > -per_pick * (1.0 - 1e-9) {
                 // Every pick still cuts: the cutting part falls linearly to the wear flats'.
-                let expected = law.contact_weight_n
-                    + law.cutting_weight_n * (1.0 + shift / per_pick);
-                assert!(!bounced && (w - expected).abs() < 1e-6 * law.weight_on_bit_n, "{w} against {expected}");
+                let expected =
+                    law.contact_weight_n + law.cutting_weight_n * (1.0 + shift / per_pick);
+                assert!(
+                    !bounced && (w - expected).abs() < 1e-6 * law.weight_on_bit_n,
+                    "{w} against {expected}"
+                );
             }
         }
     }
