@@ -16,7 +16,7 @@ fn each_combination_is_recalibrated_on_group_4_and_the_verdict_follows_them() {
     let b = bracket(
         &Engine::cpu(0),
         &model,
-        0.8631,
+        auger::Params::paper().specific_energy_ratio,
         &[4.0],
         &choices,
         &auger::progress::Quiet,

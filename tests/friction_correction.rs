@@ -168,7 +168,8 @@ fn a_lateral_force_moves_its_neighbours_by_under_six_percent_of_itself() {
         radius * radius * t.torsion.self_compliance[mid],
         t.axial.self_compliance[mid]
     );
-    assert!((3e-9..8e-9).contains(&summed), "{summed}");
+    // Steel's rod: 2.5e-9 m/N.
+    assert!((2e-9..4e-9).contains(&summed), "{summed}");
     // The torsion's neighbours answer a node's moment far more than the planes' (its inertia is
     // small against its stiffness): why the chains' changes are solved with their factors, not
     // applied to their node alone.

@@ -1,6 +1,7 @@
 //! The step-size limit: at the largest step `model::limits` allows, every observable of the
-//! paper's cases (f = 4.65, 3.7, 2.7, 10 s, with stabilizers every 4 m and without) is within
-//! 1 % of the Δt/2 run, with the friction regularisation at 0.1 m/s (see `limits::friction_step`).
+//! paper's cases (f = 4.65, 3.7, 2.7, 10 s, with stabilizers every 4 m and without) on the model
+//! the limit was measured on (the printed rod, the `rate` law, the plain beam) is within 1 % of
+//! the Δt/2 run, with the friction regularisation at 0.1 m/s (see `limits::friction_step`).
 
 mod common;
 
@@ -77,7 +78,13 @@ fn at_the_step_limit_every_observable_is_within_one_percent_of_half_the_step() {
     let mut cases = vec![];
     for f in [4.65, 3.7, 2.7] {
         for spacing in [None, Some(4.0)] {
-            let mut p = Params::paper();
+            // The model the limit's fractions were measured on: the printed rod, the `rate`
+            // law, the plain beam, the drive power's cutting scale. Under the default model the
+            // step error is measured by `auger convergence` (docs/step-error.json).
+            let mut p = Params::preset("as-printed").unwrap();
+            p.bit_law = auger::model::params::BitLaw::Rate;
+            p.geometric_stiffness = false;
+            p.specific_energy_ratio = 1.195;
             // The regularisation that the friction's time scale resolves (limits::friction_step):
             // at the preset's 0.01 m/s the f = 4.65 stick–slip does not converge in Δt at all.
             p.friction_regularisation_m_s = 0.1;

@@ -92,6 +92,7 @@ fn free_rod(integrator: Integrator) -> Params {
     p.gravity_m_s2 = 0.0;
     p.cutting_force_ratio = 0.0;
     p.specific_energy_ratio = 0.0;
+    p.wear_flat_length_m = 0.0;
     p.perturbation_std = 0.0;
     p
 }
@@ -244,6 +245,9 @@ fn a_spin_up_starts_without_a_velocity_kick() {
     // forcing step, which Houbolt turns into a lasting velocity error of about a0·Δt/2 (so it
     // halves with Δt). Started consistently, Δt and Δt/2 agree to second order in Δt.
     let mut coarse = short_paper(0.6);
+    // The `rate` law: a face without the wear flats' contact threshold, which a bit starting at
+    // rest on the face crosses in its first step, so that only the history's start differs.
+    coarse.bit_law = auger::model::params::BitLaw::Rate;
     coarse.spin_up_s = 0.5;
     coarse.settle_s = 0.1;
     coarse.perturbation_std = 0.0;

@@ -1,9 +1,10 @@
 //! Bit–coal interaction (paper §2.3): the cutting law's nominal loads and the pick layout.
 //!
 //! Cutting law (Detournay–Defourny form): T_c = ½·ε·a²·δ, W_c = ζ·ε·a·δ, with ε = κ·σ_c and
-//! σ_c = 10·f MPa, δ = 2π·V/Ω the nominal depth of cut per revolution. κ is calibrated so that
-//! cutting at f = 4.65, 60 rev/min and 1 m/min takes the installed drive power 2 × 110 kW:
-//! P = T·Ω = ½·ε·a²·(2π·V/Ω)·Ω = π·ε·a²·V, so ε = P/(π·a²·V) = 55.6 MPa = 1.195·σ_c.
+//! σ_c = 10·f MPa, δ = 2π·V/Ω the nominal depth of cut per revolution. κ = 0.088 is calibrated
+//! on the paper's peak axial velocity at f = 4.65 under the default law (docs/VALIDATION.md);
+//! all of the installed 2 × 110 kW cutting at one bit, P = T·Ω = π·ε·a²·V, would give
+//! ε = P/(π·a²·V) = 55.6 MPa = 1.195·σ_c.
 //!
 //! How the face answers the bit's motion is `Params::bit_law` (docs/MODEL.md, "The bit on the
 //! coal face"):

@@ -282,7 +282,7 @@ pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
     ),
     (
         "specific_energy_ratio",
-        0.2,
+        0.02,
         3.0,
         "ε/σ_c of the cutting law",
     ),

@@ -112,7 +112,7 @@ pub fn fit_cutting_scale(
         };
         let x2 = (x1.ln() + (target.ln() - y1.ln()) / slope).exp();
         (x0, y0) = (x1, y1);
-        x1 = x2.clamp(0.05, 20.0);
+        x1 = x2.clamp(0.002, 20.0);
         y1 = run(x1, it + 1)?;
     }
     if (y1 / target - 1.0).abs() < 0.02 {

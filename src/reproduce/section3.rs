@@ -85,7 +85,7 @@ pub fn fit_scale(
         };
         let x2 = (x1.ln() + (target.ln() - y1.ln()) / slope).exp();
         (x0, y0) = (x1, y1);
-        x1 = x2.clamp(0.05, 20.0);
+        x1 = x2.clamp(0.002, 20.0);
         runs += 1;
         y1 = run(x1, runs)?;
     }

@@ -32,10 +32,10 @@ use crate::real::Real;
 /// (A⁻¹_lateral(w, w) + r²·A⁻¹_torsion(i, i) + A⁻¹_axial(i, i)), above which a node takes the
 /// correction: there the law's slope is stiffer than the node's own effective stiffness, and a
 /// force from the predicted state (with the chains' own slopes) misses its new state by as much
-/// as its change. At the paper's step (β = 11/(6Δt), the summed compliance 5.0·10⁻⁹ m/N mid-rod,
+/// as its change. At the paper's step (β = 11/(6Δt), the summed compliance 2.5·10⁻⁹ m/N mid-rod,
 /// nine tenths of it the torsion's; tests/friction_correction.rs) a node sliding at the rod's
-/// surface speed, 1.4 m/s, on 700 N sits near 7·10⁻³; one sticking (S ≈ v_reg) under 700 N near
-/// 1, under 25 kN near 30. In builds with lower thresholds (10⁻⁴, 10⁻², 10⁻¹) seed 28
+/// surface speed, 1.4 m/s, on 700 N sits near 3.5·10⁻³; one sticking (S ≈ v_reg) under 700 N
+/// near 0.5, under 25 kN near 15. In builds with lower thresholds (10⁻⁴, 10⁻², 10⁻¹) seed 28
 /// (docs/VALIDATION.md) moved by no more than the step's own scatter, and at 10⁻⁴ the correction,
 /// which then runs on nearly every node of a sticking rod, cost 26 times as much
 /// (docs/PERFORMANCE.md).
