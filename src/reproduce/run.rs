@@ -24,7 +24,8 @@ fn section3_scale(
     if section3_case(preset, cfg.section3_bit_law, f, d, r)? == calibrate::paper_case(f, d, r)? {
         return Ok((r, calibration.peak_axial_velocity_mm_s, 0));
     }
-    fit_scale(engine, preset, cfg.section3_bit_law, d, observer)
+    let strict = preset == cfg.section3_presets[0];
+    fit_scale(engine, preset, cfg.section3_bit_law, d, strict, observer)
 }
 
 /// Runs everything and returns the report (nothing written).

@@ -52,12 +52,15 @@ fn peak(engine: &Engine, preset: &str, law: BitLaw, duration_s: f64, ratio: f64)
 
 /// Fits `specific_energy_ratio` so that f = 4.65 peaks at 6.474 mm/s under `preset` and `law`,
 /// as `calibrate::fit_cutting_scale` does for the paper preset's own law (secant iterations on
-/// log peak against log ratio, to 0.5 %). Returns (ratio, peak, runs).
+/// log peak against log ratio, to 0.5 %). Returns (ratio, peak, runs). Where `strict` is false
+/// (a preset only compared, not the one the ensembles run), a scale that cannot reach the
+/// target returns its last try, whose peak the report shows beside the target.
 pub fn fit_scale(
     engine: &Engine,
     preset: &str,
     law: BitLaw,
     duration_s: f64,
+    strict: bool,
     observer: &dyn Observer,
 ) -> Result<(f64, f64, usize)> {
     let target = paper::PEAK_AXIAL_VELOCITY_MM_S[0];
@@ -89,7 +92,7 @@ pub fn fit_scale(
         runs += 1;
         y1 = run(x1, runs)?;
     }
-    if (y1 / target - 1.0).abs() < 0.02 {
+    if (y1 / target - 1.0).abs() < 0.02 || !strict {
         return Ok((x1, y1, runs));
     }
     Err(Error::invalid(
