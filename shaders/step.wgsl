@@ -223,8 +223,9 @@ fn advance_perturbations(next: u32) {
     }
 }
 
-// What rod node `node` meets, the wall or its stabilizer (contact.rs `contact_surface`; the CPU
-// lays it out per node and lane once per batch, the same choice).
+// What rod node `node` meets: nothing outside the hole, else the wall or its stabilizer
+// (contact.rs `contact_surface`; the CPU lays it out per node and lane once per batch, the same
+// choice).
 struct Surface {
     clearance_m: f32,
     stiffness_n_per_m: f32,
@@ -234,7 +235,14 @@ struct Surface {
     radius_m: f32,
 }
 
+// Outside the hole the gap never closes: the largest f32 as clearance (contact.rs
+// `NO_WALL_CLEARANCE_M`), and no stiffness, damping or friction.
+const NO_WALL_CLEARANCE_M: f32 = 3.4028235e38;
+
 fn contact_surface(node: u32) -> Surface {
+    if node < cfg.outside_nodes {
+        return Surface(NO_WALL_CLEARANCE_M, 0.0, 0.0, 0.0, 0.0, cfg.rod_radius);
+    }
     if is_stabilizer(node) {
         return Surface(
             ip.stabilizer_clearance_m,

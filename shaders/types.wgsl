@@ -90,6 +90,8 @@ struct StepConfig {
     axial_compliance: u32,
     // Bit k: node k is a measure point's nearest node (layout.rs `observed_mask`).
     observed_mask: vec4<u32>,
+    // Rod nodes 0..outside_nodes stand outside the hole: no wall (layout.rs `outside_nodes`).
+    outside_nodes: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

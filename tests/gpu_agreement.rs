@@ -372,6 +372,84 @@ fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
     );
 }
 
+/// A hole shorter than the rod (`hole_depth_m` = 40 m of the 48.2): no wall, wall friction or
+/// stabilizer contact in the 8.2 m from the chuck on either side (contact.rs and WGSL's
+/// `contact_surface`). In a 10 mm clearance the rod in a full hole touches there, so each case
+/// differs from its full-hole twin by far more than the tolerance somewhere, and agreeing tests
+/// the span.
+fn gpu_and_cpu_agree_with_a_free_span() {
+    let Some(gpu) = gpu_or_skip("gpu_and_cpu_agree_with_a_free_span") else {
+        return;
+    };
+    let mut full = common::short_rod(1.5, 1.0);
+    full.clearance_m = 0.01;
+    full.stabilizer_oversize_m = 0.004;
+    let mut base = full.clone();
+    base.hole_depth_m = Some(40.0);
+    let tables = Tables::<f32>::new(&base);
+    assert_eq!(tables.outside_nodes, 7);
+    let params = cases(&base);
+    let cpu = Engine::cpu(0)
+        .run(&tables, &params, &auger::progress::Stage::quiet())
+        .unwrap();
+    let in_full = Engine::cpu(0)
+        .run(
+            &Tables::<f32>::new(&full),
+            &cases(&full),
+            &auger::progress::Stage::quiet(),
+        )
+        .unwrap();
+    for (k, (short, long)) in cpu.iter().zip(&in_full).enumerate() {
+        let changed = observables(short)
+            .into_iter()
+            .zip(observables(long))
+            .filter(|((_, x, floor), (_, y, _))| (x - y).abs() > 0.05 * x.abs().max(*floor))
+            .count();
+        assert!(
+            changed >= 3,
+            "case {k}: the free span changed only {changed} observables"
+        );
+        // The points at 4 and 8 m stand outside the hole.
+        for point in &short.points[..2] {
+            assert_eq!(point.contact_fraction, 0.0, "case {k}");
+            assert_eq!(point.peak_normal_force_n, 0.0, "case {k}");
+        }
+    }
+    let run = gpu
+        .run(
+            &tables,
+            &params,
+            &RunOptions::default(),
+            &auger::progress::Stage::quiet(),
+        )
+        .unwrap();
+    for (k, o) in run.observables.iter().enumerate() {
+        for point in &o.points[..2] {
+            assert_eq!(point.contact_fraction, 0.0, "gpu case {k}");
+            assert_eq!(point.peak_normal_force_n, 0.0, "gpu case {k}");
+        }
+    }
+    let twins: Vec<Vec<Observables>> = [1e-7, -1e-7, 1e-6, -1e-6, 1e-5, -1e-5]
+        .iter()
+        .map(|&r| {
+            Engine::cpu(0)
+                .run(
+                    &tables,
+                    &cases_perturbed(&base, r),
+                    &auger::progress::Stage::quiet(),
+                )
+                .unwrap()
+        })
+        .collect();
+    let worst = assert_agree_within(&cpu, &run.observables, &twins);
+    println!(
+        "free span: {} instances, worst relative difference {:.2e} ({})",
+        params.len(),
+        worst.0,
+        worst.1
+    );
+}
+
 fn dispatch_chunking_and_batch_size_do_not_change_gpu_results() {
     let Some(gpu) = gpu_or_skip("dispatch_chunking_and_batch_size_do_not_change_gpu_results")
     else {
@@ -885,6 +963,10 @@ fn main() {
         (
             "gpu_and_cpu_agree_with_the_geometric_stiffness",
             gpu_and_cpu_agree_with_the_geometric_stiffness,
+        ),
+        (
+            "gpu_and_cpu_agree_with_a_free_span",
+            gpu_and_cpu_agree_with_a_free_span,
         ),
         (
             "dispatch_chunking_and_batch_size_do_not_change_gpu_results",

@@ -1,6 +1,7 @@
 //! The bottom-hole-assembly (BHA) statics drilling engineers run: the rod at rest in a straight
 //! hole under its weight and the axial load, on a fine mesh of its own, with the wall as a
-//! one-sided spring at every mesh node (so the tangency point is found to the mesh size), the
+//! one-sided spring at every mesh node in the hole (so the tangency point is found to the mesh
+//! size; the span outside a hole shorter than the rod meets none), the
 //! bit held at the hole's centre by the face, free to rotate or restrained by a rotational
 //! spring, stabilizers at given distances from the bit, and the axial compression's geometric
 //! stiffness (the beam-column of Lubinski's and Williamson and Lubinski's BHA analyses).
@@ -315,7 +316,8 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
         load[dof(node, 1)] -= q * if node == bit { 0.5 * h } else { h };
     }
     // Each node's contact: a stabilizer where one sits (the node nearest it), else the wall
-    // (its stiffness per metre of rod, from the model's per-node stiffness over its cell).
+    // (its stiffness per metre of rod, from the model's per-node stiffness over its cell); none
+    // for the nodes outside the hole, stabilizer or not.
     let wall_per_m = p.wall_stiffness_n_per_m() / p.cell_length_m();
     let mut support: Vec<(f64, f64)> = (0..=n).map(|_| (p.clearance_m, wall_per_m * h)).collect();
     for &s in &setup.stabilizers_from_bit_m {
@@ -323,6 +325,8 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
         let node = node.clamp(1, n - 1);
         support[node] = (setup.stabilizer_clearance_m, p.stabilizer_stiffness_n_per_m);
     }
+    let node_y: Vec<f64> = (0..=n).map(|k| k as f64 * h).collect();
+    let outside = crate::model::hole::nodes_outside(p, &node_y);
     let cap = p.wall_yield_m;
     let deflection = |w: &[f64], node: usize| -> [f64; 2] {
         if planes == 1 {
@@ -387,7 +391,7 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
     // so that a compressed rod bows onto the wall between its supports instead. Contacts stay
     // elastic until the states settle; only then may a node yield (as the rod mesh's statics).
     let mut state = vec![Contact::Elastic(0.0, -1.0); n + 1];
-    state[0] = Contact::Free;
+    state[..outside.max(1)].fill(Contact::Free);
     state[bit] = Contact::Free;
     let mut w = system(&state, None).ok_or_else(|| buckled(setup))?;
     let mut allow_yield = false;
@@ -396,7 +400,7 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
     for _ in 0..500 {
         let next: Vec<Contact> = (0..=n)
             .map(|node| {
-                if node == 0 || node == bit {
+                if node < outside.max(1) || node == bit {
                     return Contact::Free;
                 }
                 let (c, _) = support[node];

@@ -364,6 +364,20 @@ pub fn validity(p: &Params) -> Result<()> {
             ),
         ));
     }
+    // A hole that holds none of the rod's nodes leaves only the bit's, which has no wall
+    // contact: the rod would be all free span, with no wall to report.
+    if let Some(depth) = p.hole_depth_m {
+        let half_cell = 0.5 * p.cell_length_m();
+        if depth < half_cell {
+            return Err(Error::invalid(
+                "hole_depth_m",
+                depth,
+                &format!(
+                    "must reach the rod's last node, half a cell ({half_cell} m) from the bit"
+                ),
+            ));
+        }
+    }
     Ok(())
 }
 

@@ -3,7 +3,8 @@
 //! Gravity acts in the vertical (z) plane; the hole's centreline (`HoleShape`) may curve in both.
 //! The wall is a one-sided radial spring about the centreline at every rod node, solved by
 //! active-set iteration: free (inside the clearance), elastic (penetration up to ΔM: force k·e)
-//! or yielded (force capped at k·ΔM).
+//! or yielded (force capped at k·ΔM). The nodes outside a hole shorter than the rod
+//! (`Params::hole_depth_m`) meet no wall: they hang free from the chuck to the hole's mouth.
 
 use crate::model::hole::HoleShape;
 use crate::model::instance::InstanceParams;
@@ -40,6 +41,8 @@ enum WallState {
 pub struct Equilibrium {
     pub x: Vec<f64>,
     pub z: Vec<f64>,
+    /// Rod nodes 0..this stand outside the hole (`hole::nodes_outside`): no wall holds them.
+    pub outside: usize,
 }
 
 /// Node i's offset from the hole's centre and its distance, (dx, dz, r). A node on the z axis
@@ -75,6 +78,7 @@ pub fn lateral_equilibrium(
     let cells = rod.nodes - 1;
     let dofs = 2 * rod.nodes;
     let bit = 2 * cells;
+    let outside = crate::model::hole::nodes_outside(p, &rod.node_y);
     let mut states = vec![WallState::Free; cells];
     let (mut x, mut z) = (vec![0.0; dofs], vec![0.0; dofs]);
     // The directions the states were formed with: a converged solve has the same states and
@@ -125,7 +129,7 @@ pub fn lateral_equilibrium(
                 let (dx, dz, r) = offset(&x, &z, hole, i);
                 next_directions[i] = outward(dx, dz, r);
                 let e = r - clr;
-                if e <= 0.0 {
+                if i < outside || e <= 0.0 {
                     WallState::Free
                 } else if !allow_yield || e <= inst.wall_yield_m as f64 {
                     WallState::Elastic
@@ -148,7 +152,7 @@ pub fn lateral_equilibrium(
         states = next;
         directions = next_directions;
     }
-    Equilibrium { x, z }
+    Equilibrium { x, z, outside }
 }
 
 /// Clearance, stiffness, damping and friction of node i's contact (wall or stabilizer), in f64.
@@ -190,7 +194,7 @@ pub fn wall_reaction(
     let (clr, kw, _, _) = wall_of(inst, node);
     let (dx, dz, r) = offset(&eq.x, &eq.z, hole, node);
     let e = r - clr;
-    if e <= 0.0 {
+    if node < eq.outside || e <= 0.0 {
         (0.0, 0.0)
     } else {
         let (nx, nz) = outward(dx, dz, r);

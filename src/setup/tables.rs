@@ -55,6 +55,8 @@ pub struct Tables<R> {
     pub feed: R,
     pub rod_radius: R,
     pub stabilizer_radius: R,
+    /// Rod nodes 0..this stand outside the hole (`hole::nodes_outside`): no wall meets them.
+    pub outside_nodes: usize,
     pub friction_regularisation: R,
     /// Whether the friction's own-speed slope is implicit (`Params::implicit_friction`).
     pub implicit_friction: bool,
@@ -114,6 +116,7 @@ impl<R: Real> Tables<R> {
             feed: R::of(p.feed_m_s()),
             rod_radius: R::of(p.rod_radius_m()),
             stabilizer_radius: R::of(p.rod_radius_m() + 0.5 * p.stabilizer_oversize_m),
+            outside_nodes: crate::model::hole::nodes_outside(p, &rod.node_y),
             friction_regularisation: R::of(p.friction_regularisation_m_s),
             implicit_friction: p.implicit_friction,
             pick_radius: cast(&picks.radius_m),

@@ -120,6 +120,11 @@ pub struct StepConfig {
     /// Bit k: node k is a measure point's nearest node, where `observe` reads the normal force,
     /// so `node_forces` stores it there (and at a stiff node, for `friction_correction`) only.
     pub observed_mask: [u32; 4],
+    /// Rod nodes 0..this stand outside the hole: `contact_surface` gives them no wall
+    /// (`Tables::outside_nodes`).
+    pub outside_nodes: u32,
+    /// Pads the struct to the 16-byte multiple WGSL rounds it to.
+    pub outside_pad: [u32; 3],
 }
 
 /// The nodes whose normal force `observe` reads, as `StepConfig::observed_mask`'s bits: the
@@ -203,7 +208,7 @@ pub fn device_structs() -> Vec<StructLayout> {
                 geometric, dt,
                 damping, omega, feed, rod_radius, stabilizer_radius, friction_regularisation,
                 inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance,
-                torsion_compliance, axial_compliance, observed_mask),
+                torsion_compliance, axial_compliance, observed_mask, outside_nodes),
         ),
         (
             "DispatchRange",
@@ -380,6 +385,7 @@ impl DeviceLayout {
             torsion_compliance: push(&mut tables, &t.torsion.self_compliance),
             axial_compliance: push(&mut tables, &t.axial.self_compliance),
             observed_mask: observed_mask(&t.measure, t.cells),
+            outside_nodes: t.outside_nodes as u32,
             ..Default::default()
         };
         DeviceLayout {

@@ -1,6 +1,6 @@
-//! Which surface each rod node meets, wall or stabilizer (`contact_surface`, the twin of
-//! step.wgsl's `contact_surface`), laid out per node and lane once per batch so that the
-//! contact pass reads unit-stride rows instead of branching per lane.
+//! Which surface each rod node meets, wall, stabilizer or nothing outside the hole
+//! (`contact_surface`, the twin of step.wgsl's `contact_surface`), laid out per node and lane
+//! once per batch so that the contact pass reads unit-stride rows instead of branching per lane.
 
 use crate::model::instance::InstanceParams;
 use crate::real::Real;
@@ -19,14 +19,30 @@ pub struct Surface {
     pub radius_m: f64,
 }
 
-/// The surface rod node `node` of instance `ip` meets (WGSL `contact_surface`).
+/// What a node outside the hole meets: nothing. The clearance is the largest f32, so the
+/// gap never closes (e = r − c stays far below any penetration, and 0·e is 0, not NaN), and
+/// the stiffness, damping and friction are 0 besides.
+pub const NO_WALL_CLEARANCE_M: f32 = f32::MAX;
+
+/// The surface rod node `node` of instance `ip` meets (WGSL `contact_surface`): none for the
+/// nodes outside the hole (`node < outside_nodes`), else the stabilizer fitted there or the wall.
 pub fn contact_surface(
     ip: &InstanceParams,
     node: usize,
+    outside_nodes: usize,
     rod_radius: f64,
     stabilizer_radius: f64,
 ) -> Surface {
-    if ip.is_stabilizer(node) {
+    if node < outside_nodes {
+        Surface {
+            clearance_m: NO_WALL_CLEARANCE_M,
+            stiffness_n_per_m: 0.0,
+            damping_n_s_per_m: 0.0,
+            friction: 0.0,
+            axial_friction: 0.0,
+            radius_m: rod_radius,
+        }
+    } else if ip.is_stabilizer(node) {
         Surface {
             clearance_m: ip.stabilizer_clearance_m,
             stiffness_n_per_m: ip.stabilizer_stiffness_n_per_m,
@@ -78,7 +94,7 @@ impl<R: Real> ContactRows<R> {
         let f = |v: f32| R::of(v as f64);
         for i in 0..tables.cells {
             for ip in params {
-                let surface = contact_surface(ip, i, rod, stabilizer);
+                let surface = contact_surface(ip, i, tables.outside_nodes, rod, stabilizer);
                 rows.clearance.push(f(surface.clearance_m));
                 rows.stiffness.push(f(surface.stiffness_n_per_m));
                 rows.damping.push(f(surface.damping_n_s_per_m));
