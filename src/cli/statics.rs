@@ -1,4 +1,5 @@
-//! `auger statics`: the BHA analysis of the rod at rest in a straight hole (`model::bha`).
+//! `auger statics`: the BHA analysis of the rod at rest in a straight hole (`model::bha`),
+//! with its load against the rod's buckling loads (`model::buckling`).
 
 use std::io::Write;
 
@@ -6,6 +7,7 @@ use anyhow::{bail, Result};
 use serde::Serialize;
 
 use auger::model::bha::{self, BhaResult, BhaSetup};
+use auger::model::buckling::Buckling;
 
 use super::RodArgs;
 
@@ -35,6 +37,11 @@ struct Report<'a> {
     setup: &'a BhaSetup,
     #[serde(flatten)]
     result: &'a BhaResult,
+    /// The weight on bit against the rod's buckling loads: the solve is in the vertical plane
+    /// and cannot see the sideways (sinusoidal) buckling these state.
+    buckling: &'a Buckling,
+    /// One line per critical load the weight on bit passes.
+    warnings: Vec<String>,
 }
 
 pub fn run(a: StaticsArgs) -> Result<()> {
@@ -101,7 +108,19 @@ pub fn run(a: StaticsArgs) -> Result<()> {
             _ => unreachable!("an analysis key"),
         }
     }
-    let r = bha::solve(&p, &setup)?;
+    let buckling = Buckling::of(&p, setup.weight_on_bit_n);
+    let warnings = buckling.warnings();
+    // A span outside the hole past its Euler load has no equilibrium to report: say which.
+    let r = bha::solve(&p, &setup).map_err(|e| match buckling.free_span_euler_n {
+        Some(euler) if warnings.iter().any(|w| w.contains("outside the hole")) => {
+            anyhow::anyhow!(
+                "{e}: the {:.2} m span outside the hole buckles at {:.1} kN",
+                buckling.free_span_m.unwrap_or(0.0),
+                1e-3 * euler
+            )
+        }
+        _ => e.into(),
+    })?;
     // Written, not printed: a reader that leaves (`| head`) ends the run quietly.
     let mut out = std::io::stdout().lock();
     if a.json {
@@ -110,7 +129,9 @@ pub fn run(a: StaticsArgs) -> Result<()> {
             "{}",
             serde_json::to_string_pretty(&Report {
                 setup: &setup,
-                result: &r
+                result: &r,
+                buckling: &buckling,
+                warnings,
             })?
         )?;
         return Ok(());
@@ -175,5 +196,24 @@ pub fn run(a: StaticsArgs) -> Result<()> {
             )
         }
     )?;
+    let kn = |v: f64| format!("{:.1} kN", 1e-3 * v);
+    writeln!(
+        out,
+        "  buckling in the hole      {} at {}: sinusoidal (Dawson–Paslay) {}, helical {}",
+        buckling.state.name(),
+        kn(buckling.hole_load_n),
+        kn(buckling.sinusoidal_n),
+        kn(buckling.helical_n)
+    )?;
+    if let (Some(span), Some(euler)) = (buckling.free_span_m, buckling.free_span_euler_n) {
+        writeln!(
+            out,
+            "  span outside the hole     {span:.2} m, Euler load {} (clamped at the chuck, pinned at the mouth)",
+            kn(euler)
+        )?;
+    }
+    for w in &warnings {
+        writeln!(out, "warning: {w}")?;
+    }
     Ok(())
 }
