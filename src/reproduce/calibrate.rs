@@ -45,9 +45,11 @@ pub struct Calibration {
     pub fingerprint: Option<String>,
 }
 
-/// The deterministic case of §3 at hardness `f`: the paper preset, 10 s (or `duration`), seed 1.
+/// The deterministic case of §3 at hardness `f`: the paper preset in §3's 40 m hole, 10 s (or
+/// `duration`), seed 1.
 pub fn paper_case(f: f64, duration_s: f64, specific_energy_ratio: f64) -> Result<Params> {
     let mut p = Params::paper();
+    p.hole_depth_m = Some(paper::HOLE_DEPTH_M);
     p.hardness_f = f;
     p.duration_s = duration_s;
     p.specific_energy_ratio = specific_energy_ratio;

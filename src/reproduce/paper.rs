@@ -5,6 +5,8 @@ pub const HARDNESS: [f64; 3] = [4.65, 3.7, 2.7];
 pub const PEAK_AXIAL_VELOCITY_MM_S: [f64; 3] = [6.474, 5.243, 3.785];
 /// §3's recommended stabilizer spacing per hardness (m).
 pub const RECOMMENDED_SPACING_M: [f64; 3] = [4.0, 8.0, 12.0];
+/// §3's hole: 40 m deep for the 48.2 m rod, so its first 8.2 m from the drive stand outside.
+pub const HOLE_DEPTH_M: f64 = 40.0;
 
 /// §4's field experiment: f = 2.5 on an 8° seam, stabilizers every 4, 6, 8 m and none.
 pub const FIELD_HARDNESS: f64 = 2.5;

@@ -43,8 +43,9 @@ pub(super) fn deterministic(
     })
 }
 
-/// The sweep of a §3 stage: the paper's rod at the calibrated cutting scale, clearance and
-/// pick-load noise drawn by Latin hypercube, over the three hardnesses and `spacings`.
+/// The sweep of a §3 stage: the paper's rod in §3's 40 m hole at the calibrated cutting scale,
+/// clearance and pick-load noise drawn by Latin hypercube, over the three hardnesses and
+/// `spacings`.
 pub(super) fn paper_sweep(
     instances: u32,
     seed: u64,
@@ -66,6 +67,7 @@ pub(super) fn paper_sweep(
         overrides: [
             ("duration_s".to_string(), Float(duration)),
             ("specific_energy_ratio".to_string(), Float(ratio)),
+            ("hole_depth_m".to_string(), Float(paper::HOLE_DEPTH_M)),
         ]
         .into(),
         random: [
