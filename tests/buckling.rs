@@ -443,3 +443,130 @@ fn the_statics_command_states_the_buckling_loads_and_warns_past_them() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("hole_depth_m = 60"), "{err}");
 }
+
+/// `auger simulate` on the CPU for 0.3 s (0.1 s settling) with `args`: its summary.json.
+fn simulate_summary(dir: &std::path::Path, args: &[&str]) -> (serde_json::Value, String) {
+    let out = dir.join(args.join("_").replace(['=', '-', '.'], ""));
+    let o = common::auger()
+        .args(["simulate", "--backend", "cpu", "--duration", "0.3"])
+        .args(["--set", "settle_s=0.1"])
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    common::assert_ok(&o);
+    let v = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    (v, String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// The printed G at f = 4.65 and ε/σ_c = 1.195 puts the cutting law's 127 kN past the
+/// printed rod's 99.8 kN: summary.json says so, in `buckling` and `warnings`, and so does the
+/// console; the paper's steel rod at the same load (below its 316 kN) carries no warning.
+#[test]
+fn simulate_warns_where_the_weight_on_bit_passes_a_buckling_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, stderr) = simulate_summary(
+        dir.path(),
+        &[
+            "--preset",
+            "as-printed",
+            "--hardness",
+            "4.65",
+            "--set",
+            "specific_energy_ratio=1.195",
+        ],
+    );
+    let load = v["buckling"]["load_n"].as_f64().unwrap();
+    // W = ζ·ε·a·δ with ζ = 0.5, ε = 1.195·46.5 MPa, a = 0.275 m, δ = 2π·(1/60)/(2π) m.
+    let w = 0.5 * 1.195 * 46.5e6 * 0.275 * (1.0 / 60.0);
+    assert!((load / w - 1.0).abs() < 1e-9, "{load} against {w}");
+    assert!((126e3..128e3).contains(&load));
+    assert_eq!(v["buckling"]["state"], "sinusoidal");
+    let warnings = v["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0]
+        .as_str()
+        .unwrap()
+        .contains("(Dawson–Paslay) load 99.8 kN"));
+    assert!(stderr.contains("warning: buckling:"), "{stderr}");
+    let (v, stderr) = simulate_summary(dir.path(), &["--hardness", "4.65"]);
+    assert_eq!(v["buckling"]["state"], "straight");
+    assert!(v["buckling"]["load_n"].as_f64().unwrap() > 126e3);
+    assert!((v["buckling"]["sinusoidal_n"].as_f64().unwrap() - 315.5e3).abs() < 0.1e3);
+    assert_eq!(v["warnings"], serde_json::json!([]));
+    assert!(!stderr.contains("buckling"), "{stderr}");
+}
+
+/// A sweep of the printed rod over f = 4.65 and 2.7 with the clearance drawn (F_s from
+/// 97.8 to 101.8 kN): every rod of the first grid point (127 kN) passes its sinusoidal load
+/// and none of the second (74 kN). results.json names the first in its warnings and counts
+/// each grid point's rods in `buckling`; report.html lists the same warning.
+#[test]
+fn a_sweep_names_the_grid_points_past_a_buckling_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "[sweep]\npreset = \"as-printed\"\ninstances = 3\nseed = 2\n\
+                [overrides]\nduration_s = 0.3\nsettle_s = 0.1\n\
+                [grid]\nhardness_f = [4.65, 2.7]\n\
+                [random.clearance_m]\ndist = \"uniform\"\nlow = 0.048\nhigh = 0.052\n";
+    let (o, out) = common::sweep_text(dir.path(), "printed", text, &[]);
+    common::assert_ok(&o);
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let groups = v["buckling"]["groups"].as_array().unwrap();
+    assert_eq!(groups.len(), 2);
+    assert_eq!(groups[0]["rods"], 3);
+    assert_eq!(groups[0]["rods_past_sinusoidal"], 3);
+    assert_eq!(groups[0]["rods_past_helical"], 0);
+    assert_eq!(groups[0]["at_grid_point"]["state"], "sinusoidal");
+    assert_eq!(groups[1]["rods_past_sinusoidal"], 0);
+    assert_eq!(groups[1]["at_grid_point"]["state"], "straight");
+    assert_eq!(
+        groups[0]["rods_past_free_span_euler"],
+        serde_json::Value::Null
+    );
+    let warnings = v["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let w = warnings[0].as_str().unwrap();
+    assert!(
+        w.contains("grid point 0 (hardness_f = 4.65)") && w.contains("3 of 3 rods"),
+        "{w}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let section = html
+        .split("<h2>Warnings</h2>")
+        .nth(1)
+        .expect("a warnings section");
+    assert!(
+        section.contains("grid point 0 (hardness_f = 4.65)"),
+        "{section}"
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: buckling: grid point 0"));
+    // The steel rod in §3's 40 m hole: its span's 585 kN is far above 127 kN.
+    let text = "[sweep]\ninstances = 2\nseed = 2\n\
+                [overrides]\nduration_s = 0.3\nsettle_s = 0.1\nhole_depth_m = 40.0\n";
+    let (o, out) = common::sweep_text(dir.path(), "steel", text, &[]);
+    common::assert_ok(&o);
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(v["buckling"]["groups"][0]["rods_past_free_span_euler"], 0);
+    assert_eq!(v["warnings"], serde_json::json!([]));
+}
+
+/// The sweep's check sets only the instance parameters that enter the weight on bit or the
+/// critical loads (`AFFECTING`): every other one leaves them as they are.
+#[test]
+fn only_the_affecting_instance_parameters_move_the_check() {
+    use auger::sweep::plan::INSTANCE_PARAMETERS;
+    use auger::sweep::results::buckling::AFFECTING;
+    let mut base = Params::paper();
+    base.hole_depth_m = Some(40.0);
+    let at = Buckling::at_weight_on_bit(&base);
+    for &name in INSTANCE_PARAMETERS {
+        let mut p = base.clone();
+        let v = p.to_json()[name].as_f64().unwrap_or(4.0);
+        p.set(name, &format!("{}", 1.1 * v + 0.001)).unwrap();
+        let moved = Buckling::at_weight_on_bit(&p) != at;
+        assert_eq!(moved, AFFECTING.contains(&name), "{name}");
+    }
+}

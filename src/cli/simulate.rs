@@ -94,7 +94,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         sim.fit.as_ref(),
     )?;
     // The summary last: its presence means the run completed.
-    atomic::write_json(&out.join("summary.json"), &summary::Summary::of(&sim))?;
+    let summary = summary::Summary::of(&sim);
+    atomic::write_json(&out.join("summary.json"), &summary)?;
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
     let steps = p.steps() as f64;
     println!(
         "simulated {:.1} s in {} steps ({:.2} s wall, {:.0} steps/s, {} backend: {}); wrote {}",

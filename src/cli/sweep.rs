@@ -233,6 +233,9 @@ fn print_summary(plan: &SweepPlan, done: &results::Complete, out: &Path) {
     if let Some(sens) = &done.sensitivity {
         print_sensitivity(sens, out);
     }
+    for w in &done.warnings {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// Per grid point and output, the factors by total index, rounded, with their intervals.

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use crate::error::Result;
+use crate::model::buckling::Buckling;
 use crate::model::params::Params;
 use crate::model::rod::RodMatrices;
 use crate::output::atomic;
@@ -23,6 +24,9 @@ pub struct Summary {
     pub bit_bounce_fraction: f64,
     #[serde(with = "nan_as_null_scalar")]
     pub bit_speed_fluctuation: f64,
+    /// The cutting law's weight on bit (the compression at the bit) against the rod's
+    /// buckling loads.
+    pub buckling: Buckling,
     /// Only with --allow-coarse-dt above the step limit.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub coarse_dt: Option<CoarseStep>,
@@ -55,6 +59,9 @@ pub struct Summary {
     /// The study's step error for a run like this one, or why it does not apply.
     pub step_error: crate::model::step_error::StepError,
     pub wall_s: f64,
+    /// One line per buckling load the weight on bit passes (`buckling`).
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// The exponential depth–radius fit r = a·e^(b·y) of the rod's maximum radius.
@@ -89,11 +96,14 @@ impl Summary {
             reason: limit.reason.to_string(),
             step_limit_s: limit.dt_max_s,
         });
+        let buckling = Buckling::at_weight_on_bit(&sim.params);
         Summary {
             axial_frequency_hz: per(&|p| p.axial_frequency_hz),
             backend: sim.backend.to_string(),
             bit_bounce_fraction: o.bit_bounce_fraction,
             bit_speed_fluctuation: o.bit_speed_fluctuation,
+            warnings: buckling.warnings(),
+            buckling,
             coarse_dt,
             contact_fraction: per(&|p| p.contact_fraction),
             device: sim.device.clone(),
