@@ -554,7 +554,8 @@ fn a_sweep_names_the_grid_points_past_a_buckling_load() {
 }
 
 /// The sweep's check sets only the instance parameters that enter the weight on bit or the
-/// critical loads (`AFFECTING`): every other one leaves them as they are.
+/// critical loads (`AFFECTING`), each as `Params::set` would: every other one leaves them as
+/// they are.
 #[test]
 fn only_the_affecting_instance_parameters_move_the_check() {
     use auger::sweep::plan::INSTANCE_PARAMETERS;
@@ -564,9 +565,15 @@ fn only_the_affecting_instance_parameters_move_the_check() {
     let at = Buckling::at_weight_on_bit(&base);
     for &name in INSTANCE_PARAMETERS {
         let mut p = base.clone();
-        let v = p.to_json()[name].as_f64().unwrap_or(4.0);
-        p.set(name, &format!("{}", 1.1 * v + 0.001)).unwrap();
+        let v = 1.1 * p.to_json()[name].as_f64().unwrap_or(4.0) + 0.001;
+        p.set(name, &format!("{v}")).unwrap();
         let moved = Buckling::at_weight_on_bit(&p) != at;
-        assert_eq!(moved, AFFECTING.contains(&name), "{name}");
+        let setter = AFFECTING.iter().find(|(n, _)| *n == name);
+        assert_eq!(moved, setter.is_some(), "{name}");
+        if let Some((_, set)) = setter {
+            let mut q = base.clone();
+            set(&mut q, v);
+            assert_eq!(q, p, "{name}: the setter sets it");
+        }
     }
 }

@@ -7,7 +7,7 @@ use anyhow::{bail, Result};
 use serde::Serialize;
 
 use auger::model::bha::{self, BhaResult, BhaSetup};
-use auger::model::buckling::Buckling;
+use auger::model::buckling::{Buckling, SpanState};
 
 use super::RodArgs;
 
@@ -111,15 +111,15 @@ pub fn run(a: StaticsArgs) -> Result<()> {
     let buckling = Buckling::of(&p, setup.weight_on_bit_n);
     let warnings = buckling.warnings();
     // A span outside the hole past its Euler load has no equilibrium to report: say which.
-    let r = bha::solve(&p, &setup).map_err(|e| match buckling.free_span_euler_n {
-        Some(euler) if warnings.iter().any(|w| w.contains("outside the hole")) => {
-            anyhow::anyhow!(
+    let r = bha::solve(&p, &setup).map_err(|e| {
+        match (buckling.free_span_state, buckling.free_span_euler_n) {
+            (Some(SpanState::Buckled), Some(euler)) => anyhow::anyhow!(
                 "{e}: the {:.2} m span outside the hole buckles at {:.1} kN",
                 buckling.free_span_m.unwrap_or(0.0),
                 1e-3 * euler
-            )
+            ),
+            _ => e.into(),
         }
-        _ => e.into(),
     })?;
     // Written, not printed: a reader that leaves (`| head`) ends the run quietly.
     let mut out = std::io::stdout().lock();

@@ -322,13 +322,18 @@ pub fn implausible(p: &Params) -> Vec<Implausible> {
     out
 }
 
-/// The likeliest cause of a divergence of `p`, in words: its implausible values if any, else
-/// the step's share of its limit, else the stiff inputs that usually drive one.
+/// The likeliest cause of a divergence of `p`, in words: its implausible values if any, else a
+/// buckling load its weight on bit passes (where the beam-column feels it), else the step's
+/// share of its limit, else the stiff inputs that usually drive one.
 pub fn likely_divergence_cause(p: &Params) -> String {
     let odd = implausible(p);
     if !odd.is_empty() {
         let list: Vec<String> = odd.iter().map(|i| i.to_string()).collect();
         return format!("likely cause: {}", list.join("; "));
+    }
+    let buckled = crate::model::buckling::Buckling::at_weight_on_bit(p).warnings();
+    if p.geometric_stiffness && !buckled.is_empty() {
+        return format!("likely cause: {}", buckled.join("; "));
     }
     let limit = step_limit(p);
     if p.dt_s > limit.dt_max_s {

@@ -10,14 +10,18 @@ use crate::model::params::Params;
 use crate::sweep::plan::SweepPlan;
 use crate::sweep::table::source::TableSource;
 
+/// Sets one parameter of a rod to a drawn value.
+pub type Setter = fn(&mut Params, f64);
+
 /// The instance parameters (`plan::INSTANCE_PARAMETERS`, the only ones a sweep draws) that
-/// enter the weight on bit or the critical loads: the cutting law's three and the clearance.
-/// The others enter neither (tests/buckling.rs checks it).
-pub const AFFECTING: &[&str] = &[
-    "hardness_f",
-    "specific_energy_ratio",
-    "cutting_force_ratio",
-    "clearance_m",
+/// enter the weight on bit or the critical loads, each with how a drawn value sets it: the
+/// cutting law's three and the clearance. The others enter neither (tests/buckling.rs checks
+/// both).
+pub const AFFECTING: &[(&str, Setter)] = &[
+    ("hardness_f", |p, v| p.hardness_f = v),
+    ("specific_energy_ratio", |p, v| p.specific_energy_ratio = v),
+    ("cutting_force_ratio", |p, v| p.cutting_force_ratio = v),
+    ("clearance_m", |p, v| p.clearance_m = v),
 ];
 
 /// One grid point's rods against their buckling loads.
@@ -44,18 +48,6 @@ pub struct SweepBuckling {
     pub load: String,
     pub groups: Vec<GroupBuckling>,
     pub warnings: Vec<String>,
-}
-
-/// The rod of grid point `p` with drawn value `v` of `name` (an instance parameter): those in
-/// `AFFECTING` are set, the others cannot change the check.
-fn with_drawn(p: &mut Params, name: &str, v: f64) {
-    match name {
-        "hardness_f" => p.hardness_f = v,
-        "specific_energy_ratio" => p.specific_energy_ratio = v,
-        "cutting_force_ratio" => p.cutting_force_ratio = v,
-        "clearance_m" => p.clearance_m = v,
-        _ => {}
-    }
 }
 
 /// The check of every grid point over the rods in `source`; where no drawn parameter enters
@@ -92,17 +84,15 @@ pub fn check(plan: &SweepPlan, source: &dyn TableSource) -> Result<SweepBuckling
             *n += u64::from(b.free_span_state == Some(SpanState::Buckled));
         }
     };
-    let drawn: Vec<(usize, &str)> = plan
+    let drawn: Vec<(&str, Setter)> = plan
         .random
         .iter()
-        .enumerate()
-        .filter(|(_, (name, _))| AFFECTING.contains(&name.as_str()))
-        .map(|(i, (name, _))| (i, name.as_str()))
+        .filter_map(|(name, _)| AFFECTING.iter().find(|(n, _)| n == name).copied())
         .collect();
     let table = source.table();
     let columns: Vec<usize> = drawn
         .iter()
-        .map(|(_, name)| table.position(name).expect("a drawn parameter's column"))
+        .map(|(name, _)| table.position(name).expect("a drawn parameter's column"))
         .collect();
     source.scan(&columns, &mut |rows| {
         let group_of = rows.columns[1].ints();
@@ -113,9 +103,9 @@ pub fn check(plan: &SweepPlan, source: &dyn TableSource) -> Result<SweepBuckling
                 continue;
             }
             let mut p = plan.groups[g].params.clone();
-            for (&(_, name), &c) in drawn.iter().zip(&columns) {
+            for (&(_, set), &c) in drawn.iter().zip(&columns) {
                 if let Some(v) = rows.columns[c].reals()[i] {
-                    with_drawn(&mut p, name, v);
+                    set(&mut p, v);
                 }
             }
             count(&mut groups[g], &Buckling::at_weight_on_bit(&p));
