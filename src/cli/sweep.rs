@@ -233,7 +233,7 @@ fn print_summary(plan: &SweepPlan, done: &results::Complete, out: &Path) {
     if let Some(sens) = &done.sensitivity {
         print_sensitivity(sens, out);
     }
-    for w in &done.warnings {
+    for w in &res.warnings {
         eprintln!("warning: {w}");
     }
 }

@@ -90,8 +90,10 @@ pub fn sweep(
             res.instances
         ));
     }
-    // The run's own warnings: plausible ranges, an unresolved friction step, allowed divergence.
+    // The run's own warnings: plausible ranges, an unresolved friction step, allowed divergence;
+    // then the grid points past a buckling load.
     page.warnings.extend(info.warnings.iter().cloned());
+    page.warnings.extend(res.warnings.iter().cloned());
     if plan.file.sweep.allow_coarse_dt {
         page.warnings.push("allow_coarse_dt: rods above their step limit were run; their results are not converged in the step".into());
     }

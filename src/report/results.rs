@@ -153,29 +153,17 @@ pub fn write_complete(
         "mm/s",
         &peak_velocity_histogram(plan, &source, 30)?,
     )?;
-    let buckling = crate::sweep::results::buckling::check(plan, &source)?;
     // Through a Value: its keys are sorted, as results.json has always had them.
     let mut value = serde_json::to_value(&results).expect("results serialise");
-    if let Some(obj) = value.as_object_mut() {
-        if let Some(mark) = coarse_mark(plan) {
-            obj.insert("coarse_dt".into(), mark);
-        }
-        obj.insert(
-            "buckling".into(),
-            serde_json::to_value(&buckling).expect("buckling serialises"),
-        );
-        obj.insert("warnings".into(), buckling.warnings.clone().into());
+    if let (Some(mark), Some(obj)) = (coarse_mark(plan), value.as_object_mut()) {
+        obj.insert("coarse_dt".into(), mark);
     }
-    // The page lists the run's warnings, then the grid points past a buckling load.
-    let mut info = info.clone();
-    info.warnings.extend(buckling.warnings.iter().cloned());
-    let page = crate::report::pages::sweep(dir, plan, &results, sensitivity.as_ref(), &info)?;
+    let page = crate::report::pages::sweep(dir, plan, &results, sensitivity.as_ref(), info)?;
     crate::report::html::write(dir, &page)?;
     atomic::write_json(&dir.join("results.json"), &value)?;
     Ok(Complete {
         results,
         sensitivity,
-        warnings: buckling.warnings,
     })
 }
 
@@ -204,6 +192,4 @@ pub struct Complete {
     pub results: SweepResults,
     /// `sensitivity.json`, with `[sensitivity]`.
     pub sensitivity: Option<crate::sweep::results::sensitivity::SensitivityResults>,
-    /// The grid points past a buckling load (`results.json`'s `warnings`).
-    pub warnings: Vec<String>,
 }

@@ -41,8 +41,9 @@ pub struct GroupBuckling {
     pub rods_past_free_span_euler: Option<u64>,
 }
 
-/// Every grid point's check, and one warning per grid point whose rods pass a critical load.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Every grid point's check, and one warning per grid point whose rods pass a critical load
+/// (empty in a results.json from before it was recorded).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SweepBuckling {
     /// What load is compared.
     pub load: String,

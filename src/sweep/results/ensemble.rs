@@ -14,6 +14,7 @@ use crate::error::Result;
 use crate::model::step_error::{step_error_drawn, StepError};
 use crate::output::json::nan_as_null;
 use crate::sweep::plan::SweepPlan;
+use crate::sweep::results::buckling::SweepBuckling;
 use crate::sweep::table::source::{RecordSource, TableSource};
 use crate::sweep::table::InstanceRecord;
 
@@ -97,6 +98,12 @@ pub struct SweepResults {
     /// not speak for it (`model::step_error`).
     #[serde(default)]
     pub step_error: StepError,
+    /// Each grid point's weight on bit against its rods' buckling loads.
+    #[serde(default)]
+    pub buckling: SweepBuckling,
+    /// One line per grid point whose rods pass a buckling load (`buckling`'s warnings).
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// The statistics of a complete set of records in memory (`analyse_table` over them).
@@ -217,6 +224,7 @@ pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<Sweep
             fit: fits[g].finish(),
         });
     }
+    let buckling = crate::sweep::results::buckling::check(plan, source)?;
     Ok(SweepResults {
         fingerprint: plan.fingerprint.clone(),
         seed: plan.seed,
@@ -226,6 +234,8 @@ pub fn analyse_table(plan: &SweepPlan, source: &dyn TableSource) -> Result<Sweep
         groups,
         spacing_study: spacing_studies(plan, cells),
         step_error: sweep_step_error(plan),
+        warnings: buckling.warnings.clone(),
+        buckling,
     })
 }
 
