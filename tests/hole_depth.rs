@@ -164,3 +164,19 @@ fn a_run_whose_span_buckles_says_so_when_it_diverges() {
         "{err}"
     );
 }
+
+/// The drill-ahead model's rod is in the hole it drills: a hole depth of its own is refused.
+#[test]
+fn drill_ahead_refuses_a_hole_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::auger()
+        .args(["drill-ahead", "--backend", "cpu", "--calibration"])
+        .arg(dir.path().join("calibration.json"))
+        .args(["--set", "hole_depth_m=40", "--out"])
+        .arg(dir.path().join("drill"))
+        .output()
+        .unwrap();
+    let err = common::failure_text(&o);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("--set hole_depth_m=40"), "{err}");
+}

@@ -328,6 +328,7 @@ fn refuse_study_sets(sets: &[String]) -> Result<()> {
                 "duration_s" | "settle_s" => "use --duration",
                 "specific_energy_ratio" => "it is the calibration's",
                 "stabilizer_spacing_m" | "stabilizer_positions_m" => "use --spacings",
+                "hole_depth_m" => "each section's rod is in the hole it has drilled",
                 _ => "the study sets it per hole and section",
             };
             anyhow::bail!(

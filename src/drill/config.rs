@@ -21,6 +21,8 @@ pub const STUDY_PARAMETERS: &[&str] = &[
     "duration_s",
     "settle_s",
     "specific_energy_ratio",
+    // Each section's rod fills the hole drilled so far: no span stands outside it.
+    "hole_depth_m",
 ];
 
 /// Which way the holes run in the seam.
