@@ -381,7 +381,7 @@ fn statics_json(args: &[&str]) -> serde_json::Value {
 
 #[test]
 fn the_statics_command_states_the_buckling_loads_and_warns_past_them() {
-    // The paper's steel rod at the cutting law's 127 kN: straight, no warning.
+    // The paper's steel rod at the default law's 140 kN: straight, no warning.
     let v = statics_json(&[]);
     let b = &v["buckling"];
     let (ei, q, c) = raw(79.6e9);
@@ -390,9 +390,9 @@ fn the_statics_command_states_the_buckling_loads_and_warns_past_them() {
     assert!((b["helical_n"].as_f64().unwrap() / (2f64.sqrt() * dp) - 1.0).abs() < 1e-9);
     assert_eq!(b["free_span_euler_n"], serde_json::Value::Null);
     assert_eq!(b["state"], "straight");
-    assert!((b["load_n"].as_f64().unwrap() - 127.3e3).abs() < 0.1e3);
+    assert!((b["load_n"].as_f64().unwrap() / default_law_weight(4.65) - 1.0).abs() < 1e-9);
     assert_eq!(v["warnings"], serde_json::json!([]));
-    // The printed G: past F_s = 99.8 kN, below the helical 141 kN.
+    // The printed G: past F_s = 99.8 kN, below the helical 141.1 kN.
     let v = statics_json(&["--preset", "as-printed"]);
     assert_eq!(v["buckling"]["state"], "sinusoidal");
     let w = v["warnings"].as_array().unwrap();
@@ -434,7 +434,7 @@ fn the_statics_command_states_the_buckling_loads_and_warns_past_them() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         text.contains("buckling in the hole      sinusoidal")
-            && text.contains("warning: buckling: the compression in the hole, 127.3 kN"),
+            && text.contains("warning: buckling: the compression in the hole, 140.1 kN"),
         "{text}"
     );
     // A hole deeper than the rod is refused, naming the field and its value.
@@ -460,9 +460,18 @@ fn simulate_summary(dir: &std::path::Path, args: &[&str]) -> (serde_json::Value,
     (v, String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
-/// The printed G at f = 4.65 and ε/σ_c = 1.195 puts the cutting law's 127 kN past the
-/// printed rod's 99.8 kN: summary.json says so, in `buckling` and `warnings`, and so does the
-/// console; the paper's steel rod at the same load (below its 316 kN) carries no warning.
+/// The default law's weight on bit at ε/σ_c = 1.195 and hardness `f`, from the raw numbers:
+/// the cutting part W_c = ζ·ε·a·δ (ζ = 0.5, ε = 1.195·10f MPa, a = 0.275 m, δ = 2π·(1/60)/(2π)
+/// m per revolution) and the wear flats' W_f = a·ℓ·σ_c (ℓ = 1 mm, σ = σ_c).
+fn default_law_weight(f: f64) -> f64 {
+    let sigma = 10e6 * f;
+    0.5 * 1.195 * sigma * 0.275 * (1.0 / 60.0) + 0.275 * 1e-3 * sigma
+}
+
+/// The printed G at f = 4.65 and ε/σ_c = 1.195 puts the weight on bit, 140.1 kN (127.3 kN
+/// cutting, 12.8 kN wear flats), past the printed rod's 99.8 kN: summary.json says so, in
+/// `buckling` and `warnings`, and so does the console; the paper's steel rod at the same load
+/// (below its 316 kN) carries no warning.
 #[test]
 fn simulate_warns_where_the_weight_on_bit_passes_a_buckling_load() {
     let dir = tempfile::tempdir().unwrap();
@@ -478,10 +487,11 @@ fn simulate_warns_where_the_weight_on_bit_passes_a_buckling_load() {
         ],
     );
     let load = v["buckling"]["load_n"].as_f64().unwrap();
-    // W = ζ·ε·a·δ with ζ = 0.5, ε = 1.195·46.5 MPa, a = 0.275 m, δ = 2π·(1/60)/(2π) m.
-    let w = 0.5 * 1.195 * 46.5e6 * 0.275 * (1.0 / 60.0);
-    assert!((load / w - 1.0).abs() < 1e-9, "{load} against {w}");
-    assert!((126e3..128e3).contains(&load));
+    assert!(
+        (load / default_law_weight(4.65) - 1.0).abs() < 1e-9,
+        "{load}"
+    );
+    assert!((140e3..140.3e3).contains(&load));
     assert_eq!(v["buckling"]["state"], "sinusoidal");
     let warnings = v["warnings"].as_array().unwrap();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
@@ -499,9 +509,11 @@ fn simulate_warns_where_the_weight_on_bit_passes_a_buckling_load() {
 }
 
 /// A sweep of the printed rod over f = 4.65 and 2.7 with the clearance drawn (F_s from
-/// 97.8 to 101.8 kN): every rod of the first grid point (127 kN) passes its sinusoidal load
-/// and none of the second (74 kN). results.json names the first in its warnings and counts
-/// each grid point's rods in `buckling`; report.html lists the same warning.
+/// 97.8 to 101.8 kN, F_hel from 138.4 to 144.0 kN): every rod of the first grid point
+/// (140.1 kN) passes its sinusoidal load, those whose clearance is wide enough its helical one,
+/// and none of the second (81.4 kN). The counts are checked against each rod's drawn clearance
+/// in instances.csv and the closed forms; results.json names the first grid point in its
+/// warnings and report.html lists the same warning.
 #[test]
 fn a_sweep_names_the_grid_points_past_a_buckling_load() {
     let dir = tempfile::tempdir().unwrap();
@@ -509,17 +521,38 @@ fn a_sweep_names_the_grid_points_past_a_buckling_load() {
                 [overrides]\nduration_s = 0.3\nsettle_s = 0.1\n\
                 [grid]\nhardness_f = [4.65, 2.7]\n\
                 [random.clearance_m]\ndist = \"uniform\"\nlow = 0.048\nhigh = 0.052\n";
-    let (o, out) = common::sweep_text(dir.path(), "printed", text, &[]);
+    let (o, out) = common::sweep_text(dir.path(), "printed", text, &["--csv"]);
     common::assert_ok(&o);
     let v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
     let groups = v["buckling"]["groups"].as_array().unwrap();
     assert_eq!(groups.len(), 2);
-    assert_eq!(groups[0]["rods"], 3);
-    assert_eq!(groups[0]["rods_past_sinusoidal"], 3);
-    assert_eq!(groups[0]["rods_past_helical"], 0);
+    // Each rod's loads from its drawn clearance, counted per grid point.
+    let csv = std::fs::read_to_string(out.join("instances.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (group, clearance) = (column("group"), column("clearance_m"));
+    let (ei, q, _) = raw(7.96e9);
+    let mut expected = [[0u64; 3]; 2];
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let g: usize = cells[group].parse().unwrap();
+        let c: f64 = cells[clearance].parse().unwrap();
+        let w = default_law_weight([4.65, 2.7][g]);
+        let dp = 2.0 * (ei * q / c).sqrt();
+        expected[g][0] += 1;
+        expected[g][1] += u64::from(w >= dp);
+        expected[g][2] += u64::from(w >= 2f64.sqrt() * dp);
+    }
+    println!("rods, past F_s, past F_hel per grid point: {expected:?}");
+    for (g, e) in expected.iter().enumerate() {
+        assert_eq!(groups[g]["rods"], e[0]);
+        assert_eq!(groups[g]["rods_past_sinusoidal"], e[1]);
+        assert_eq!(groups[g]["rods_past_helical"], e[2]);
+    }
+    assert_eq!(expected[0][..2], [3, 3]);
+    assert_eq!(expected[1][1], 0);
     assert_eq!(groups[0]["at_grid_point"]["state"], "sinusoidal");
-    assert_eq!(groups[1]["rods_past_sinusoidal"], 0);
     assert_eq!(groups[1]["at_grid_point"]["state"], "straight");
     assert_eq!(
         groups[0]["rods_past_free_span_euler"],

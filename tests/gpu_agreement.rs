@@ -429,12 +429,15 @@ fn gpu_and_cpu_agree_with_the_geometric_stiffness() {
 /// stabilizer contact in the 8.2 m from the chuck on either side (contact.rs and WGSL's
 /// `contact_surface`). In a 10 mm clearance the rod in a full hole touches there, so each case
 /// differs from its full-hole twin by far more than the tolerance somewhere, and agreeing tests
-/// the span.
+/// the span. Under §3's `prescribed` bit law: the span is the wall's question, and in so narrow
+/// a hole the `depth_of_cut` law's regenerative bit makes some of these rods' peaks move by
+/// several per cent under f32 rounding, which the hardness twins do not capture.
 fn gpu_and_cpu_agree_with_a_free_span() {
     let Some(gpu) = gpu_or_skip("gpu_and_cpu_agree_with_a_free_span") else {
         return;
     };
     let mut full = common::short_rod(1.5, 1.0);
+    full.bit_law = BitLaw::Prescribed;
     full.clearance_m = 0.01;
     full.stabilizer_oversize_m = 0.004;
     let mut base = full.clone();

@@ -1,6 +1,7 @@
 //! Each grid point's weight on bit against its rods' buckling loads (`model::buckling`), for
-//! `results.json`'s `buckling` and `warnings` and the warnings of `report.html`: the cutting
-//! law's nominal weight on bit, the compression at the bit, of every rod as it was drawn.
+//! `results.json`'s `buckling` and `warnings` and the warnings of `report.html`: the bit law's
+//! nominal weight on bit (`bit::CuttingLaw`), the compression at the bit, of every rod as it
+//! was drawn.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,12 +16,16 @@ pub type Setter = fn(&mut Params, f64);
 
 /// The instance parameters (`plan::INSTANCE_PARAMETERS`, the only ones a sweep draws) that
 /// enter the weight on bit or the critical loads, each with how a drawn value sets it: the
-/// cutting law's three and the clearance. The others enter neither (tests/buckling.rs checks
-/// both).
+/// cutting part's three, the wear flats' two and the clearance. The others enter neither
+/// (tests/buckling.rs checks both).
 pub const AFFECTING: &[(&str, Setter)] = &[
     ("hardness_f", |p, v| p.hardness_f = v),
     ("specific_energy_ratio", |p, v| p.specific_energy_ratio = v),
     ("cutting_force_ratio", |p, v| p.cutting_force_ratio = v),
+    ("wear_flat_length_m", |p, v| p.wear_flat_length_m = v),
+    ("contact_strength_ratio", |p, v| {
+        p.contact_strength_ratio = v
+    }),
     ("clearance_m", |p, v| p.clearance_m = v),
 ];
 
@@ -115,7 +120,7 @@ pub fn check(plan: &SweepPlan, source: &dyn TableSource) -> Result<SweepBuckling
     })?;
     let warnings = groups.iter().filter_map(warning).collect();
     Ok(SweepBuckling {
-        load: "the cutting law's nominal weight on bit, the compression at the bit (each part of the rod judged at its largest compression: in a rising hole the rod's weight along it adds towards the chuck)".into(),
+        load: "the bit law's nominal weight on bit (bit::CuttingLaw: cutting plus, under depth_of_cut, the wear flats' contact), the compression at the bit (each part of the rod judged at its largest compression: in a rising hole the rod's weight along it adds towards the chuck)".into(),
         groups,
         warnings,
     })
