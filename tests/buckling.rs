@@ -362,10 +362,15 @@ fn the_rod_with_a_free_span_buckles_in_the_span() {
 
 mod common;
 
-/// `auger statics --json`'s buckling object and warnings, through the binary.
+/// The cutting scale of all of the drive's 220 kW cutting at one bit, ε = 1.195·σ_c: the
+/// review's 127 kN cutting load at f = 4.65 (the preset's calibrated scale is far smaller).
+const FULL_POWER: [&str; 2] = ["--set", "specific_energy_ratio=1.195"];
+
+/// `auger statics` at `FULL_POWER` with `args`, through the binary.
 fn statics(args: &[&str]) -> std::process::Output {
     common::auger()
         .args(["statics"])
+        .args(FULL_POWER)
         .args(args)
         .output()
         .unwrap()
@@ -390,7 +395,7 @@ fn the_statics_command_states_the_buckling_loads_and_warns_past_them() {
     assert!((b["helical_n"].as_f64().unwrap() / (2f64.sqrt() * dp) - 1.0).abs() < 1e-9);
     assert_eq!(b["free_span_euler_n"], serde_json::Value::Null);
     assert_eq!(b["state"], "straight");
-    assert!((b["load_n"].as_f64().unwrap() / default_law_weight(4.65) - 1.0).abs() < 1e-9);
+    assert!((b["load_n"].as_f64().unwrap() / full_power_weight(4.65) - 1.0).abs() < 1e-9);
     assert_eq!(v["warnings"], serde_json::json!([]));
     // The printed G: past F_s = 99.8 kN, below the helical 141.1 kN.
     let v = statics_json(&["--preset", "as-printed"]);
@@ -444,12 +449,14 @@ fn the_statics_command_states_the_buckling_loads_and_warns_past_them() {
     assert!(err.contains("hole_depth_m = 60"), "{err}");
 }
 
-/// `auger simulate` on the CPU for 0.3 s (0.1 s settling) with `args`: its summary.json.
+/// `auger simulate` on the CPU for 0.3 s (0.1 s settling) at `FULL_POWER` with `args`: its
+/// summary.json.
 fn simulate_summary(dir: &std::path::Path, args: &[&str]) -> (serde_json::Value, String) {
     let out = dir.join(args.join("_").replace(['=', '-', '.'], ""));
     let o = common::auger()
         .args(["simulate", "--backend", "cpu", "--duration", "0.3"])
         .args(["--set", "settle_s=0.1"])
+        .args(FULL_POWER)
         .args(args)
         .arg("--out")
         .arg(&out)
@@ -460,10 +467,10 @@ fn simulate_summary(dir: &std::path::Path, args: &[&str]) -> (serde_json::Value,
     (v, String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
-/// The default law's weight on bit at ε/σ_c = 1.195 and hardness `f`, from the raw numbers:
+/// The default law's weight on bit at `FULL_POWER` and hardness `f`, from the raw numbers:
 /// the cutting part W_c = ζ·ε·a·δ (ζ = 0.5, ε = 1.195·10f MPa, a = 0.275 m, δ = 2π·(1/60)/(2π)
 /// m per revolution) and the wear flats' W_f = a·ℓ·σ_c (ℓ = 1 mm, σ = σ_c).
-fn default_law_weight(f: f64) -> f64 {
+fn full_power_weight(f: f64) -> f64 {
     let sigma = 10e6 * f;
     0.5 * 1.195 * sigma * 0.275 * (1.0 / 60.0) + 0.275 * 1e-3 * sigma
 }
@@ -477,18 +484,11 @@ fn simulate_warns_where_the_weight_on_bit_passes_a_buckling_load() {
     let dir = tempfile::tempdir().unwrap();
     let (v, stderr) = simulate_summary(
         dir.path(),
-        &[
-            "--preset",
-            "as-printed",
-            "--hardness",
-            "4.65",
-            "--set",
-            "specific_energy_ratio=1.195",
-        ],
+        &["--preset", "as-printed", "--hardness", "4.65"],
     );
     let load = v["buckling"]["load_n"].as_f64().unwrap();
     assert!(
-        (load / default_law_weight(4.65) - 1.0).abs() < 1e-9,
+        (load / full_power_weight(4.65) - 1.0).abs() < 1e-9,
         "{load}"
     );
     assert!((140e3..140.3e3).contains(&load));
@@ -518,7 +518,7 @@ fn simulate_warns_where_the_weight_on_bit_passes_a_buckling_load() {
 fn a_sweep_names_the_grid_points_past_a_buckling_load() {
     let dir = tempfile::tempdir().unwrap();
     let text = "[sweep]\npreset = \"as-printed\"\ninstances = 3\nseed = 2\n\
-                [overrides]\nduration_s = 0.3\nsettle_s = 0.1\n\
+                [overrides]\nduration_s = 0.3\nsettle_s = 0.1\nspecific_energy_ratio = 1.195\n\
                 [grid]\nhardness_f = [4.65, 2.7]\n\
                 [random.clearance_m]\ndist = \"uniform\"\nlow = 0.048\nhigh = 0.052\n";
     let (o, out) = common::sweep_text(dir.path(), "printed", text, &["--csv"]);
@@ -538,7 +538,7 @@ fn a_sweep_names_the_grid_points_past_a_buckling_load() {
         let cells: Vec<&str> = line.split(',').collect();
         let g: usize = cells[group].parse().unwrap();
         let c: f64 = cells[clearance].parse().unwrap();
-        let w = default_law_weight([4.65, 2.7][g]);
+        let w = full_power_weight([4.65, 2.7][g]);
         let dp = 2.0 * (ei * q / c).sqrt();
         expected[g][0] += 1;
         expected[g][1] += u64::from(w >= dp);
@@ -575,7 +575,7 @@ fn a_sweep_names_the_grid_points_past_a_buckling_load() {
         "{section}"
     );
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: buckling: grid point 0"));
-    // The steel rod in §3's 40 m hole: its span's 585 kN is far above 127 kN.
+    // The steel rod in §3's 40 m hole at the preset's own cutting scale: its span holds 585 kN.
     let text = "[sweep]\ninstances = 2\nseed = 2\n\
                 [overrides]\nduration_s = 0.3\nsettle_s = 0.1\nhole_depth_m = 40.0\n";
     let (o, out) = common::sweep_text(dir.path(), "steel", text, &[]);

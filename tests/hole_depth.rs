@@ -144,16 +144,18 @@ fn a_hole_that_holds_no_rod_node_is_refused() {
     assert!(auger::model::limits::check(&p, false, false).is_ok());
 }
 
-/// The printed rod at f = 2.7 (74 kN) in §3's 40 m hole: its 8.2 m span is past its 58.5 kN
-/// Euler load with no wall to hold it, and the beam-column run diverges; the refusal names the
-/// buckled span as the likely cause, not the wall.
+/// The printed rod at f = 2.7 with all of the drive's power cutting (ε/σ_c = 1.195: 81 kN) in
+/// §3's 40 m hole: its 8.2 m span is past its 58.5 kN Euler load with no wall to hold it, and
+/// the beam-column run diverges; the refusal names the buckled span as the likely cause, not
+/// the wall.
 #[test]
 fn a_run_whose_span_buckles_says_so_when_it_diverges() {
     let dir = tempfile::tempdir().unwrap();
     let o = common::auger()
         .args(["simulate", "--backend", "cpu", "--preset", "as-printed"])
         .args(["--hardness", "2.7", "--duration", "1.5"])
-        .args(["--set", "settle_s=0.1", "--set", "hole_depth_m=40", "--out"])
+        .args(["--set", "settle_s=0.1", "--set", "hole_depth_m=40"])
+        .args(["--set", "specific_energy_ratio=1.195", "--out"])
         .arg(dir.path())
         .output()
         .unwrap();
