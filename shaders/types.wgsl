@@ -105,6 +105,8 @@ struct StepConfig {
     feed_per_bin: f32,
     bins_per_rad: f32,
     inv_bins: f32,
+    // Rod nodes 0..outside_nodes stand outside the hole: no wall (layout.rs `outside_nodes`).
+    outside_nodes: u32,
 }
 
 // What changes between dispatches. It lives in a storage buffer, not in the uniform: lavapipe

@@ -353,13 +353,18 @@ pub fn implausible(p: &Params) -> Vec<Implausible> {
     out
 }
 
-/// The likeliest cause of a divergence of `p`, in words: its implausible values if any, else
-/// the step's share of its limit, else the stiff inputs that usually drive one.
+/// The likeliest cause of a divergence of `p`, in words: its implausible values if any, else a
+/// buckling load its weight on bit passes (where the beam-column feels it), else the step's
+/// share of its limit, else the stiff inputs that usually drive one.
 pub fn likely_divergence_cause(p: &Params) -> String {
     let odd = implausible(p);
     if !odd.is_empty() {
         let list: Vec<String> = odd.iter().map(|i| i.to_string()).collect();
         return format!("likely cause: {}", list.join("; "));
+    }
+    let buckled = crate::model::buckling::Buckling::at_weight_on_bit(p).warnings();
+    if p.geometric_stiffness && !buckled.is_empty() {
+        return format!("likely cause: {}", buckled.join("; "));
     }
     let limit = step_limit(p);
     if p.dt_s > limit.dt_max_s {
@@ -394,6 +399,20 @@ pub fn validity(p: &Params) -> Result<()> {
                 p.bit_radius_m()
             ),
         ));
+    }
+    // A hole that holds none of the rod's nodes leaves only the bit's, which has no wall
+    // contact: the rod would be all free span, with no wall to report.
+    if let Some(depth) = p.hole_depth_m {
+        let half_cell = 0.5 * p.cell_length_m();
+        if depth < half_cell {
+            return Err(Error::invalid(
+                "hole_depth_m",
+                depth,
+                &format!(
+                    "must reach the rod's last node, half a cell ({half_cell} m) from the bit"
+                ),
+            ));
+        }
     }
     Ok(())
 }

@@ -52,8 +52,8 @@ pub(super) fn deterministic(
 }
 
 /// The sweep of a §3 stage: the paper's rod (the first of `section3_presets`, with the §3 bit
-/// law) at the calibrated cutting scale, clearance and pick-load noise drawn by Latin
-/// hypercube, over the three hardnesses and `spacings`.
+/// law) in §3's 40 m hole at the calibrated cutting scale, clearance and pick-load noise drawn
+/// by Latin hypercube, over the three hardnesses and `spacings`.
 pub(super) fn paper_sweep(
     instances: u32,
     seed: u64,
@@ -79,6 +79,7 @@ pub(super) fn paper_sweep(
                 "bit_law".to_string(),
                 Text(cfg.section3_bit_law.name().into()),
             ),
+            ("hole_depth_m".to_string(), Float(paper::HOLE_DEPTH_M)),
         ]
         .into(),
         random: [

@@ -138,6 +138,11 @@ pub struct StepConfig {
     pub feed_per_bin: f32,
     pub bins_per_rad: f32,
     pub inv_bins: f32,
+    /// Rod nodes 0..this stand outside the hole: `contact_surface` gives them no wall
+    /// (`Tables::outside_nodes`).
+    pub outside_nodes: u32,
+    /// Pads the struct to the 16-byte multiple WGSL rounds it to.
+    pub outside_pad: [u32; 3],
 }
 
 /// The nodes whose normal force `observe` reads, as `StepConfig::observed_mask`'s bits: the
@@ -223,7 +228,7 @@ pub fn device_structs() -> Vec<StructLayout> {
                 inv_radius_sum, radial_ratio, implicit_friction, damper_coefficient, lateral_compliance,
                 torsion_compliance, axial_compliance, observed_mask, bit_law, profile_bins,
                 rock_surface, rock_turns, rock_bit, pick_bins, inv_advance, feed_per_rad,
-                advance_per_turn, feed_per_bin, bins_per_rad, inv_bins),
+                advance_per_turn, feed_per_bin, bins_per_rad, inv_bins, outside_nodes),
         ),
         (
             "DispatchRange",
@@ -416,6 +421,7 @@ impl DeviceLayout {
             feed_per_bin: t.profile.feed_per_bin,
             bins_per_rad: t.profile.bins_per_rad,
             inv_bins: t.profile.inv_bins,
+            outside_nodes: t.outside_nodes as u32,
             ..Default::default()
         };
         DeviceLayout {
