@@ -21,10 +21,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(k) => Some(args.remove(k)["vreg=".len()..].parse::<f64>()?),
         None => None,
     };
-    let law = match args.iter().position(|a| a.starts_with("law=")) {
-        Some(k) => Some(args.remove(k)["law=".len()..].to_string()),
-        None => None,
-    };
+    let law = args
+        .iter()
+        .position(|a| a.starts_with("law="))
+        .map(|k| args.remove(k)["law=".len()..].to_string());
     let [lanes, steps, cells] = match &args[..args.len().min(3)] {
         [a, b, c] => [a.parse::<u32>()?, b.parse()?, c.parse()?],
         _ => return Err(usage.into()),
