@@ -140,6 +140,8 @@ impl BhaSetup {
 /// under `DIRECTION_NOISE`, no longer halves: Newton's steps have reached the rounding.
 const DIRECTION_TOLERANCE: f64 = 1e-9;
 const DIRECTION_NOISE: f64 = 1e-6;
+/// Steps of the contact iteration before it is called unsettled.
+const CONTACT_ITERATIONS: usize = 500;
 
 /// The hole the rod rests in: its centre's offset (x, z) from the straight design line at
 /// distance y from the chuck, and the hole's slope (x, z) at the bit, along which the face holds
@@ -397,7 +399,7 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
     let mut allow_yield = false;
     let mut converged = false;
     let mut last_turn = f64::INFINITY;
-    for _ in 0..500 {
+    for _ in 0..CONTACT_ITERATIONS {
         let next: Vec<Contact> = (0..=n)
             .map(|node| {
                 if node < outside.max(1) || node == bit {
@@ -476,7 +478,7 @@ pub fn in_hole(p: &Params, setup: &BhaSetup, hole: &Centreline) -> Result<InHole
         return Err(Error::invalid(
             "rod",
             "in the hole",
-            "the contact iteration did not settle in 500 steps",
+            &format!("the contact iteration did not settle in {CONTACT_ITERATIONS} steps"),
         ));
     }
     let mut contacts = vec![];
