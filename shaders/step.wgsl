@@ -510,6 +510,37 @@ fn knot_fraction(next: u32) -> f32 {
     return f32(next % knot_steps) / f32(knot_steps);
 }
 
+struct PickSums {
+    torque: f32,
+    xi_sum: f32,
+    fx: f32,
+    fz: f32,
+}
+
+// The picks' sums under `rate` and `prescribed` (bit.rs `pick_sums`): pick j's tangential force
+// (T₀/Σr)·(base + s·ξ_j), the torque, Σξ_j and the radial pushes along π + α_j.
+fn pick_sums(d: vec4<f32>, next: u32, base: f32) -> PickSums {
+    let s = d.x;
+    let frac = knot_fraction(next);
+    let q_bit = predict(SYS_TORSION, cfg.nodes - 1u).x;
+    let angle = d.w - bit_wound(d) + q_bit;
+    let sin_a = sin(angle);
+    let cos_a = cos(angle);
+    let tangential_unit = ip.bit_torque_n_m * cfg.inv_radius_sum;
+    var sums = PickSums(0.0, 0.0, 0.0, 0.0);
+    for (var j = 0u; j < cfg.picks; j++) {
+        let xi = pick_xi(j, frac);
+        let tangential = tangential_unit * (base + s * xi);
+        sums.torque = sums.torque + tables[cfg.pick_radius + j] * tangential;
+        sums.xi_sum = sums.xi_sum + xi;
+        let dir = pick_direction(j, sin_a, cos_a);
+        let radial = cfg.radial_ratio * tangential;
+        sums.fx = sums.fx - radial * dir.x;
+        sums.fz = sums.fz - radial * dir.y;
+    }
+    return sums;
+}
+
 // `rate` (bit.rs `rate_block`).
 fn rate_bit_forces(d: vec4<f32>, next: u32) {
     let s = d.x;
@@ -520,69 +551,28 @@ fn rate_bit_forces(d: vec4<f32>, next: u32) {
     let v_bit = state[at(cfg.bit_speed_pred)];
     let cutting = v_bit > 0.0;
     state[at(cfg.bouncing)] = select(1.0, 0.0, cutting);
-    let t0 = ip.bit_torque_n_m;
     let w0 = ip.bit_weight_n;
     if !cutting {
         let q_dot = predict(SYS_AXIAL, bit).y;
         state[k_a] = state[k_a] + c_bit * q_dot;
         return;
     }
-    let frac = knot_fraction(next);
-    let depth_ratio = v_bit / cfg.feed;
-    let q_bit = predict(SYS_TORSION, bit).x;
-    let angle = d.w - bit_wound(d) + q_bit;
-    let sin_a = sin(angle);
-    let cos_a = cos(angle);
-    let tangential_unit = t0 * cfg.inv_radius_sum;
-    var torque = 0.0;
-    var xi_sum = 0.0;
-    var fx = 0.0;
-    var fz = 0.0;
-    for (var j = 0u; j < cfg.picks; j++) {
-        let xi = pick_xi(j, frac);
-        let tangential = tangential_unit * (depth_ratio + s * xi);
-        torque = torque + tables[cfg.pick_radius + j] * tangential;
-        xi_sum = xi_sum + xi;
-        let dir = pick_direction(j, sin_a, cos_a);
-        let radial = cfg.radial_ratio * tangential;
-        fx = fx - radial * dir.x;
-        fz = fz - radial * dir.y;
-    }
+    let sums = pick_sums(d, next, v_bit / cfg.feed);
     let inv_picks = 1.0 / f32(cfg.picks);
     let explicit_weight = c_bit * (s * cfg.feed - s_dot * w0 * tables[cfg.axial_green + bit])
-        + s * w0 * xi_sum * inv_picks;
-    add_bit_loads(explicit_weight, torque, fx, fz);
+        + s * w0 * sums.xi_sum * inv_picks;
+    add_bit_loads(explicit_weight, sums.torque, sums.fx, sums.fz);
 }
 
 // `prescribed` (bit.rs `prescribed_block`): the nominal loads with the picks' perturbations,
 // whatever the bit does; it never bounces.
 fn prescribed_bit_forces(d: vec4<f32>, next: u32) {
     let s = d.x;
-    let bit = cfg.nodes - 1u;
     state[at(cfg.bouncing)] = 0.0;
-    let frac = knot_fraction(next);
-    let q_bit = predict(SYS_TORSION, bit).x;
-    let angle = d.w - bit_wound(d) + q_bit;
-    let sin_a = sin(angle);
-    let cos_a = cos(angle);
-    let tangential_unit = ip.bit_torque_n_m * cfg.inv_radius_sum;
-    var torque = 0.0;
-    var xi_sum = 0.0;
-    var fx = 0.0;
-    var fz = 0.0;
-    for (var j = 0u; j < cfg.picks; j++) {
-        let xi = pick_xi(j, frac);
-        let tangential = tangential_unit * (s + s * xi);
-        torque = torque + tables[cfg.pick_radius + j] * tangential;
-        xi_sum = xi_sum + xi;
-        let dir = pick_direction(j, sin_a, cos_a);
-        let radial = cfg.radial_ratio * tangential;
-        fx = fx - radial * dir.x;
-        fz = fz - radial * dir.y;
-    }
+    let sums = pick_sums(d, next, s);
     let inv_picks = 1.0 / f32(cfg.picks);
     let w0 = ip.bit_weight_n;
-    add_bit_loads(s * w0 + s * w0 * xi_sum * inv_picks, torque, fx, fz);
+    add_bit_loads(s * w0 + s * w0 * sums.xi_sum * inv_picks, sums.torque, sums.fx, sums.fz);
 }
 
 // `depth_of_cut` (bit.rs `depth_of_cut_block`): each pick cuts the depth between the bit and the

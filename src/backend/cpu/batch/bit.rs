@@ -174,11 +174,57 @@ fn write_bit<R: Real, const W: usize>(
     out.bouncing[rows].copy_from_slice(&bouncing);
 }
 
+/// The picks' sums on lanes l0..l0 + W under `rate` and `prescribed` (WGSL's `pick_sums`):
+/// pick j's tangential force (T₀/Σr)·(base + s·ξ_j) (base v_bit/V, or s), the torque, Σξ_j and
+/// the radial pushes along π + α_j. The angles' sine and cosine stay libm's, a lane at a time.
+struct PickSums<R, const W: usize> {
+    torque: [R; W],
+    xi_sum: [R; W],
+    fx: [R; W],
+    fz: [R; W],
+}
+
+#[inline(always)]
+fn pick_sums<R: Real, const W: usize>(
+    c: &BitInputs<R>,
+    l0: usize,
+    angle: &[R; W],
+    t0: &[R; W],
+    base: [R; W],
+) -> PickSums<R, W> {
+    let t = c.tables;
+    let [s, _, _] = c.drive;
+    let (mut sin_a, mut cos_a) = ([R::zero(); W], [R::zero(); W]);
+    for l in 0..W {
+        (sin_a[l], cos_a[l]) = (angle[l].sin(), angle[l].cos());
+    }
+    let tangential_unit: [R; W] = std::array::from_fn(|l| t0[l] * t.inv_radius_sum);
+    let zero = [R::zero(); W];
+    let mut sums = PickSums {
+        torque: zero,
+        xi_sum: zero,
+        fx: zero,
+        fz: zero,
+    };
+    for j in 0..t.pick_radius.len() {
+        let xi = pick_xi::<R, W>(c, j, l0);
+        let radius = t.pick_radius[j];
+        for l in 0..W {
+            let tangential = tangential_unit[l] * (base[l] + s * xi[l]);
+            sums.torque[l] = sums.torque[l] + radius * tangential;
+            sums.xi_sum[l] = sums.xi_sum[l] + xi[l];
+            let (ca, sa) = pick_direction(t, j, sin_a[l], cos_a[l]);
+            let radial = t.radial_ratio * tangential;
+            sums.fx[l] = sums.fx[l] - radial * ca;
+            sums.fz[l] = sums.fz[l] - radial * sa;
+        }
+    }
+    sums
+}
+
 /// `rate` on lanes l0..l0 + W, a lane's operations those of WGSL's `rate_bit_forces` in its
-/// order: where the bit advances (v_bit > 0) the pick loads (each pick's share of the nominal
-/// torque times v_bit/V plus its perturbation, and its radial push along π + α_j), else only
-/// the implicit face damper's history term. The angles' sine and cosine stay libm's, a lane at
-/// a time.
+/// order: where the bit advances (v_bit > 0) the pick loads (`pick_sums` with base v_bit/V),
+/// else only the implicit face damper's history term.
 #[inline(always)]
 fn rate_block<R: Real, const W: usize, const HOUBOLT: bool>(
     c: &BitInputs<R>,
@@ -197,31 +243,13 @@ fn rate_block<R: Real, const W: usize, const HOUBOLT: bool>(
     let (f_x, f_z) = (get(out.f_x), get(out.f_z));
     let cutting: [bool; W] = std::array::from_fn(|l| v_bit[l] > R::zero());
     let (angle, _) = bit_angles::<R, W, HOUBOLT>(c, l0);
-    let (mut sin_a, mut cos_a) = ([R::zero(); W], [R::zero(); W]);
-    for l in 0..W {
-        (sin_a[l], cos_a[l]) = (angle[l].sin(), angle[l].cos());
-    }
-    let mut depth_ratio = [R::zero(); W];
-    let mut tangential_unit = [R::zero(); W];
-    for l in 0..W {
-        depth_ratio[l] = v_bit[l] / t.feed;
-        tangential_unit[l] = t0[l] * t.inv_radius_sum;
-    }
-    let zero = [R::zero(); W];
-    let (mut torque, mut xi_sum, mut fx, mut fz) = (zero, zero, zero, zero);
-    for j in 0..t.pick_radius.len() {
-        let xi = pick_xi::<R, W>(c, j, l0);
-        let radius = t.pick_radius[j];
-        for l in 0..W {
-            let tangential = tangential_unit[l] * (depth_ratio[l] + s * xi[l]);
-            torque[l] = torque[l] + radius * tangential;
-            xi_sum[l] = xi_sum[l] + xi[l];
-            let (ca, sa) = pick_direction(t, j, sin_a[l], cos_a[l]);
-            let radial = t.radial_ratio * tangential;
-            fx[l] = fx[l] - radial * ca;
-            fz[l] = fz[l] - radial * sa;
-        }
-    }
+    let depth_ratio: [R; W] = std::array::from_fn(|l| v_bit[l] / t.feed);
+    let PickSums {
+        torque,
+        xi_sum,
+        fx,
+        fz,
+    } = pick_sums::<R, W>(c, l0, &angle, &t0, depth_ratio);
     let mut new = [f_axial, f_torsion, f_x, f_z];
     for l in 0..W {
         if cutting[l] {
@@ -250,31 +278,18 @@ fn prescribed_block<R: Real, const W: usize, const HOUBOLT: bool>(
     l0: usize,
     out: &mut BitOutputs<R>,
 ) {
-    let t = c.tables;
     let [s, _, _] = c.drive;
     let get = |v: &[R]| -> [R; W] { v[l0..l0 + W].try_into().expect("W lanes") };
     let (t0, w0) = (get(c.bit_torque), get(c.bit_weight));
     let (f_axial, f_torsion) = (get(out.f_axial), get(out.f_torsion));
     let (f_x, f_z) = (get(out.f_x), get(out.f_z));
     let (angle, _) = bit_angles::<R, W, HOUBOLT>(c, l0);
-    let zero = [R::zero(); W];
-    let (mut torque, mut xi_sum, mut fx, mut fz) = (zero, zero, zero, zero);
-    for l in 0..W {
-        let (sin_a, cos_a) = (angle[l].sin(), angle[l].cos());
-        let tangential_unit = t0[l] * t.inv_radius_sum;
-        for j in 0..t.pick_radius.len() {
-            let row = j * c.lanes + l0 + l;
-            let frac = c.knot_fraction[l0 + l];
-            let xi = c.xi_prev[row] + frac * (c.xi_next[row] - c.xi_prev[row]);
-            let tangential = tangential_unit * (s + s * xi);
-            torque[l] = torque[l] + t.pick_radius[j] * tangential;
-            xi_sum[l] = xi_sum[l] + xi;
-            let (ca, sa) = pick_direction(t, j, sin_a, cos_a);
-            let radial = t.radial_ratio * tangential;
-            fx[l] = fx[l] - radial * ca;
-            fz[l] = fz[l] - radial * sa;
-        }
-    }
+    let PickSums {
+        torque,
+        xi_sum,
+        fx,
+        fz,
+    } = pick_sums::<R, W>(c, l0, &angle, &t0, [s; W]);
     let mut new = [f_axial, f_torsion, f_x, f_z];
     for l in 0..W {
         let weight = s * w0[l] + s * w0[l] * xi_sum[l] * c.inv_picks;
